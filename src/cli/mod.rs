@@ -1,0 +1,42 @@
+//! Command-line definitions (clap) and dispatch. Each command prints JSON with
+//! `--json`, readable text otherwise; errors go to stderr with a non-zero exit.
+
+mod args;
+mod simulate;
+mod track;
+
+pub use args::Cli;
+use args::{Command, SimulateCommand, TrackCommand};
+
+/// Runs one parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        None => {
+            anyhow::bail!("the desktop app is not built yet; try `ecolap --help` for the command-line tools")
+        }
+        Some(Command::Simulate { command }) => match command {
+            SimulateCommand::Braking(a) => simulate::braking(a),
+            SimulateCommand::Lap(a) => simulate::lap(a),
+        },
+        Some(Command::Track { command }) => match command {
+            TrackCommand::Info(a) => track::info(a),
+        },
+    }
+}
+
+/// Prints `value` as pretty JSON on stdout.
+pub fn print_json<T: serde::Serialize>(value: &T) -> anyhow::Result<()> {
+    println!("{}", serde_json::to_string_pretty(value)?);
+    Ok(())
+}
+
+/// Writes a file atomically: a temporary file next to it, then a rename.
+pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    let name = path.file_name().context("output path has no file name")?.to_string_lossy();
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+    Ok(())
+}

@@ -1,0 +1,18 @@
+//! Physics data and laws: vehicle, powertrain maps, resistance, tracks and the
+//! scenario that bundles them. No GPU or UI code here.
+
+pub mod error;
+pub mod geometry;
+pub mod interp;
+pub mod powertrain;
+pub mod resistance;
+pub mod scenario;
+pub mod track;
+pub mod vehicle;
+
+pub use error::ModelError;
+pub use powertrain::{Mode, OperatingPoint, Powertrain};
+pub use resistance::Resistance;
+pub use scenario::Scenario;
+pub use track::Track;
+pub use vehicle::Vehicle;

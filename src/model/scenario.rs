@@ -1,0 +1,196 @@
+//! A scenario: vehicle + powertrain + track + braking-torque function + race limits.
+//! The default one (SZEmission at the Assen Eco-Marathon lap) is embedded in the
+//! binary, so ecolap runs with no files around it.
+
+use serde::{Deserialize, Serialize};
+
+use super::error::ModelError;
+use super::interp::Curve;
+use super::powertrain::{Envelope, LossMap, Mode, Powertrain};
+use super::track::Track;
+use super::vehicle::Vehicle;
+use crate::units::kmh_to_mps;
+
+/// Number of nodes of the braking-torque function (paper Eq. 13–15).
+pub const BRAKE_NODES: usize = 13;
+/// Spacing of the braking-torque nodes, km/h (0, 2.5, …, 30).
+pub const BRAKE_NODE_STEP_KMH: f64 = 2.5;
+
+const VEHICLE_TOML: &str = include_str!("../../assets/vehicles/szemission.toml");
+const MOTOR_CSV: &str = include_str!("../../assets/powertrain/motor_map.csv");
+const GENERATOR_CSV: &str = include_str!("../../assets/powertrain/generator_map.csv");
+const ENVELOPE_CSV: &str = include_str!("../../assets/powertrain/envelope.csv");
+const BRAKING_TORQUE_JSON: &str = include_str!("../../assets/powertrain/braking_torque.json");
+
+/// Speeds of the braking-torque nodes, km/h.
+pub fn brake_node_speeds_kmh() -> [f64; BRAKE_NODES] {
+    std::array::from_fn(|i| i as f64 * BRAKE_NODE_STEP_KMH)
+}
+
+/// The regenerative braking-torque function: 13 torques (Nm, ≤ 0) at 0..30 km/h,
+/// linearly interpolated in speed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BrakingTorque {
+    curve: Curve,
+}
+
+impl BrakingTorque {
+    /// Validates 13 finite, non-positive torques (Nm).
+    pub fn new(torque_nm: &[f64]) -> Result<Self, ModelError> {
+        if torque_nm.len() != BRAKE_NODES {
+            return Err(ModelError::parameter(
+                "braking torque",
+                format!("expected {BRAKE_NODES} values (one per 2.5 km/h from 0 to 30 km/h), found {}", torque_nm.len()),
+            ));
+        }
+        for (i, &t) in torque_nm.iter().enumerate() {
+            if !t.is_finite() || t > 0.0 {
+                return Err(ModelError::parameter(
+                    "braking torque",
+                    format!("value {} (at {} km/h) must be a finite braking torque ≤ 0 Nm, found {t}", i + 1, i as f64 * BRAKE_NODE_STEP_KMH),
+                ));
+            }
+        }
+        let speeds: Vec<f64> = brake_node_speeds_kmh().iter().map(|&v| kmh_to_mps(v)).collect();
+        Ok(Self {
+            curve: Curve::new(speeds, torque_nm.to_vec()).expect("nodes are increasing and values finite"),
+        })
+    }
+
+    /// The torque at `speed_mps`, Nm (≤ 0).
+    #[inline]
+    pub fn torque_nm(&self, speed_mps: f64) -> f64 {
+        self.curve.eval(speed_mps)
+    }
+
+    /// The 13 node values, Nm.
+    pub fn values_nm(&self) -> &[f64] {
+        self.curve.ys()
+    }
+
+    /// Reads a torque file: JSON with a `torque_nm` array (what `optimize braking --save` writes).
+    pub fn from_json(source_name: &str, text: &str) -> Result<Self, ModelError> {
+        #[derive(Deserialize)]
+        struct File {
+            torque_nm: Vec<f64>,
+        }
+        let file: File = serde_json::from_str(text)
+            .map_err(|e| ModelError::invalid(source_name, format!("line {}, column {}", e.line(), e.column()), e.to_string()))?;
+        Self::new(&file.torque_nm).map_err(|e| ModelError::invalid(source_name, "torque_nm", e.to_string()))
+    }
+
+    /// Reads a torque file from disk.
+    pub fn load(path: &std::path::Path) -> Result<Self, ModelError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io { path: path.to_path_buf(), source })?;
+        Self::from_json(&path.display().to_string(), &text)
+    }
+}
+
+/// Race rules for one lap (paper Eq. 20–25).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Limits {
+    /// Maximum lap time, s.
+    pub lap_time_max_s: f64,
+    /// The lap may end this much short of its length, m.
+    pub distance_tolerance_m: f64,
+    /// Strategy resolution: one decision per this many metres.
+    pub segment_m: f64,
+    /// Braking is allowed only in this last stretch of the lap, m.
+    pub brake_zone_m: f64,
+    /// The first segments that must drive (z = 1).
+    pub start_drive_segments: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            lap_time_max_s: 342.0,
+            distance_tolerance_m: 3.0,
+            segment_m: 10.0,
+            brake_zone_m: 70.0,
+            start_drive_segments: 4,
+        }
+    }
+}
+
+/// Everything one simulation needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    pub vehicle: Vehicle,
+    pub powertrain: Powertrain,
+    pub track: Track,
+    pub braking_torque: BrakingTorque,
+    pub limits: Limits,
+}
+
+impl Scenario {
+    /// The embedded default: SZEmission on the Assen Eco-Marathon lap.
+    pub fn default_embedded() -> Self {
+        match Self::try_default() {
+            Ok(s) => s,
+            // The embedded assets are checked by the test suite; failing here is a build defect.
+            Err(e) => panic!("embedded default scenario is invalid: {e}"),
+        }
+    }
+
+    /// Number of strategy decisions for the track, n = ⌊length / segment⌋ + 1
+    /// (paper Eq. 21–22: 232 for 2312 m).
+    pub fn segment_count(&self) -> usize {
+        (self.track.length_m() / self.limits.segment_m).floor() as usize + 1
+    }
+
+    /// Index of the first segment of the braking zone (paper: z_226, index 225).
+    pub fn brake_zone_first_segment(&self) -> usize {
+        let zone = (self.limits.brake_zone_m / self.limits.segment_m).round() as usize;
+        self.segment_count().saturating_sub(zone)
+    }
+
+    /// Where the braking zone starts, m.
+    pub fn brake_zone_start_m(&self) -> f64 {
+        self.brake_zone_first_segment() as f64 * self.limits.segment_m
+    }
+
+    fn try_default() -> Result<Self, ModelError> {
+        Ok(Self {
+            vehicle: Vehicle::from_toml("assets/vehicles/szemission.toml", VEHICLE_TOML)?,
+            powertrain: default_powertrain()?,
+            track: Track::default_track(),
+            braking_torque: BrakingTorque::from_json("assets/powertrain/braking_torque.json", BRAKING_TORQUE_JSON)?,
+            limits: Limits::default(),
+        })
+    }
+}
+
+/// The embedded surrogate powertrain.
+pub fn default_powertrain() -> Result<Powertrain, ModelError> {
+    Ok(Powertrain {
+        motor: LossMap::from_csv("assets/powertrain/motor_map.csv", MOTOR_CSV, Mode::Motor)?,
+        generator: LossMap::from_csv("assets/powertrain/generator_map.csv", GENERATOR_CSV, Mode::Generator)?,
+        envelope: Envelope::from_csv("assets/powertrain/envelope.csv", ENVELOPE_CSV)?,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_default_loads() {
+        let s = Scenario::default_embedded();
+        assert_eq!(s.vehicle.mass_kg, 164.5);
+        assert_eq!(s.braking_torque.values_nm().len(), BRAKE_NODES);
+        assert_eq!(s.track.name, "assen_eco");
+    }
+
+    #[test]
+    fn torque_list_is_validated() {
+        assert!(BrakingTorque::new(&[-1.0; 12]).is_err());
+        let mut t = [-5.0; 13];
+        t[3] = 1.0;
+        assert!(BrakingTorque::new(&t).is_err());
+        t[3] = f64::NAN;
+        assert!(BrakingTorque::new(&t).is_err());
+        let ok = BrakingTorque::new(&[-10.0; 13]).unwrap();
+        assert_eq!(ok.torque_nm(kmh_to_mps(17.3)), -10.0);
+    }
+}

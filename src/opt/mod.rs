@@ -1,0 +1,4 @@
+//! Optimisation: the GA engine, the braking-torque and strategy problems, their
+//! exact / dynamic-programming references, and sweeps. No GPU or UI code here.
+
+pub mod heuristic;
