@@ -42,12 +42,20 @@ const DRIVE_FADE_START_RPM: f64 = 280.0;
 const DRIVE_FADE_END_RPM: f64 = 304.0;
 
 fn loss_w(p: &Params, omega: f64, torque_abs_nm: f64) -> f64 {
-    p.standby_w + p.switching_w_per_nm * torque_abs_nm + p.copper_w_per_nm2 * torque_abs_nm * torque_abs_nm + p.iron_w_per_radps * omega + p.iron_w_per_radps2 * omega * omega
+    p.standby_w
+        + p.switching_w_per_nm * torque_abs_nm
+        + p.copper_w_per_nm2 * torque_abs_nm * torque_abs_nm
+        + p.iron_w_per_radps * omega
+        + p.iron_w_per_radps2 * omega * omega
 }
 
 fn map_csv(p: &Params, generator: bool) -> String {
     let mut out = String::new();
-    let mode = if generator { "generator (braking, torque ≤ 0)" } else { "motor (driving, torque ≥ 0)" };
+    let mode = if generator {
+        "generator (braking, torque ≤ 0)"
+    } else {
+        "motor (driving, torque ≥ 0)"
+    };
     writeln!(out, "# ecolap powertrain map, {mode}; surrogate from examples/gen_powertrain.rs (assets/powertrain/README.md)").unwrap();
     writeln!(out, "# wheel-side speed and torque; efficiency empty where undefined (no power flow, or losses exceed braking power)").unwrap();
     writeln!(out, "speed_rpm,torque_nm,power_loss_w,efficiency").unwrap();
@@ -58,8 +66,16 @@ fn map_csv(p: &Params, generator: bool) -> String {
             let m = j as f64 * 2.5;
             let loss = loss_w(p, omega, m);
             let mech = m * omega;
-            let eff = if generator { (mech - loss) / mech } else { mech / (mech + loss) };
-            let eff = if mech > 0.0 && eff > 0.0 { format!("{eff:.5}") } else { String::new() };
+            let eff = if generator {
+                (mech - loss) / mech
+            } else {
+                mech / (mech + loss)
+            };
+            let eff = if mech > 0.0 && eff > 0.0 {
+                format!("{eff:.5}")
+            } else {
+                String::new()
+            };
             let torque = if generator && m > 0.0 { -m } else { m };
             writeln!(out, "{rpm:.1},{torque:.2},{loss:.4},{eff}").unwrap();
         }
@@ -77,9 +93,15 @@ fn envelope_csv(p: &Params) -> String {
         let drive = if rpm <= DRIVE_FADE_START_RPM {
             DRIVE_TORQUE_NM
         } else {
-            (DRIVE_TORQUE_NM * (DRIVE_FADE_END_RPM - rpm) / (DRIVE_FADE_END_RPM - DRIVE_FADE_START_RPM)).max(0.0)
+            (DRIVE_TORQUE_NM * (DRIVE_FADE_END_RPM - rpm)
+                / (DRIVE_FADE_END_RPM - DRIVE_FADE_START_RPM))
+                .max(0.0)
         };
-        let brake = if omega > 0.0 { (p.brake_power_limit_w / omega).min(p.brake_torque_limit_nm) } else { p.brake_torque_limit_nm };
+        let brake = if omega > 0.0 {
+            (p.brake_power_limit_w / omega).min(p.brake_torque_limit_nm)
+        } else {
+            p.brake_torque_limit_nm
+        };
         writeln!(out, "{rpm:.1},{drive:.4},{:.4}", -brake).unwrap();
     }
     out
@@ -93,7 +115,10 @@ fn write(path: &str, text: &str) -> std::io::Result<()> {
 
 fn main() -> std::io::Result<()> {
     write("assets/powertrain/motor_map.csv", &map_csv(&PARAMS, false))?;
-    write("assets/powertrain/generator_map.csv", &map_csv(&PARAMS, true))?;
+    write(
+        "assets/powertrain/generator_map.csv",
+        &map_csv(&PARAMS, true),
+    )?;
     write("assets/powertrain/envelope.csv", &envelope_csv(&PARAMS))?;
     println!("wrote assets/powertrain/{{motor_map,generator_map,envelope}}.csv");
     Ok(())

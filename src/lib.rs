@@ -11,7 +11,6 @@
 //! - [`sim`]: the braking and lap integrators (no GPU/UI);
 //! - [`opt`]: the GA engine, the braking and strategy problems, exact optima (no GPU/UI);
 
-
 pub mod model;
 pub mod opt;
 pub mod sim;

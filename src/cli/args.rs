@@ -5,7 +5,11 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 #[derive(Parser, Debug)]
-#[command(name = "ecolap", version, about = "Energy-efficient driving strategy for the Shell Eco-Marathon (SZEmission at TT Circuit Assen)")]
+#[command(
+    name = "ecolap",
+    version,
+    about = "Energy-efficient driving strategy for the Shell Eco-Marathon (SZEmission at TT Circuit Assen)"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -18,6 +22,13 @@ pub enum Command {
         #[command(subcommand)]
         command: SimulateCommand,
     },
+    /// Optimise the braking-torque function or the lap strategy.
+    Optimize {
+        #[command(subcommand)]
+        command: OptimizeCommand,
+    },
+    /// The braking optimisation repeated with scaled mass and resistance (paper's sensitivity analysis).
+    Sensitivity(SensitivityArgs),
     /// Inspect tracks.
     Track {
         #[command(subcommand)]
@@ -34,6 +45,66 @@ pub enum SimulateCommand {
 }
 
 #[derive(Subcommand, Debug)]
+pub enum OptimizeCommand {
+    /// The regenerative braking-torque function (GA, several attempts, certified against the exact optimum).
+    Braking(OptBrakingArgs),
+}
+
+/// GA settings shared by the optimisers.
+#[derive(Args, Debug, Clone)]
+pub struct GaArgs {
+    /// Base seed; attempt k uses seed + k.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Maximum generations per attempt (the run may stop earlier on stall).
+    #[arg(long)]
+    pub generations: Option<usize>,
+}
+
+#[derive(Args, Debug)]
+pub struct OptBrakingArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    #[command(flatten)]
+    pub ga: GaArgs,
+    /// Independent attempts; the best is kept.
+    #[arg(long, default_value_t = 10)]
+    pub attempts: usize,
+    /// Population size.
+    #[arg(long, default_value_t = 260)]
+    pub population: usize,
+    /// Save the optimal torque function (JSON, usable as --torque-file).
+    #[arg(long)]
+    pub save: Option<PathBuf>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct SensitivityArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    #[command(flatten)]
+    pub ga: GaArgs,
+    /// Mass ratios (resistance held at 1).
+    #[arg(long, value_delimiter = ',', default_value = "1,0.95,0.9,1.05,2")]
+    pub mass_ratios: Vec<f64>,
+    /// Resistance ratios (mass held at 1).
+    #[arg(long, value_delimiter = ',', default_value = "1,0.9,0.8,0.5,0,2")]
+    pub resistance_ratios: Vec<f64>,
+    /// GA attempts per case.
+    #[arg(long, default_value_t = 3)]
+    pub attempts: usize,
+    /// Population size.
+    #[arg(long, default_value_t = 260)]
+    pub population: usize,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Subcommand, Debug)]
 pub enum TrackCommand {
     /// Length, elevation range and sample count of a track.
     Info(TrackInfoArgs),
@@ -42,14 +113,27 @@ pub enum TrackCommand {
 /// Changes to the embedded default scenario shared by several commands.
 #[derive(Args, Debug, Clone)]
 pub struct ScenarioArgs {
-    /// Vehicle mass with driver, kg [default: 164.5].
+    /// Vehicle TOML file [default: the embedded SZEmission].
     #[arg(long)]
+    pub vehicle: Option<PathBuf>,
+    /// Folder with motor_map.csv, generator_map.csv and envelope.csv
+    /// [default: the embedded surrogate].
+    #[arg(long)]
+    pub powertrain_dir: Option<PathBuf>,
+    /// Vehicle mass with driver, kg [default: 164.5].
+    #[arg(long, allow_negative_numbers = true)]
     pub mass_kg: Option<f64>,
     /// Scale of the driving resistance (1.0 = reference vehicle).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub resistance_ratio: Option<f64>,
     /// Braking-torque function: 13 values in Nm (≤ 0) at 0, 2.5, …, 30 km/h.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1, conflicts_with = "torque_file")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        num_args = 1,
+        conflicts_with = "torque_file"
+    )]
     pub torque_nm: Option<Vec<f64>>,
     /// Braking-torque function from a JSON file with a `torque_nm` array
     /// (as written by `optimize braking --save`).

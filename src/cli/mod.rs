@@ -2,22 +2,30 @@
 //! `--json`, readable text otherwise; errors go to stderr with a non-zero exit.
 
 mod args;
+mod optimize;
+mod progress;
 mod simulate;
 mod track;
 
 pub use args::Cli;
-use args::{Command, SimulateCommand, TrackCommand};
+use args::{Command, OptimizeCommand, SimulateCommand, TrackCommand};
 
 /// Runs one parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         None => {
-            anyhow::bail!("the desktop app is not built yet; try `ecolap --help` for the command-line tools")
+            anyhow::bail!(
+                "the desktop app is not built yet; try `ecolap --help` for the command-line tools"
+            )
         }
         Some(Command::Simulate { command }) => match command {
             SimulateCommand::Braking(a) => simulate::braking(a),
             SimulateCommand::Lap(a) => simulate::lap(a),
         },
+        Some(Command::Optimize { command }) => match command {
+            OptimizeCommand::Braking(a) => optimize::braking(a),
+        },
+        Some(Command::Sensitivity(a)) => optimize::sensitivity(a),
         Some(Command::Track { command }) => match command {
             TrackCommand::Info(a) => track::info(a),
         },
@@ -33,10 +41,17 @@ pub fn print_json<T: serde::Serialize>(value: &T) -> anyhow::Result<()> {
 /// Writes a file atomically: a temporary file next to it, then a rename.
 pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> {
     use anyhow::Context;
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-    let name = path.file_name().context("output path has no file name")?.to_string_lossy();
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    let name = path
+        .file_name()
+        .context("output path has no file name")?
+        .to_string_lossy();
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
     std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+    std::fs::rename(&tmp, path)
+        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
     Ok(())
 }

@@ -6,19 +6,34 @@ use serde::Serialize;
 use super::args::{BrakingArgs, LapArgs, OnOff, ScenarioArgs};
 use super::{print_json, write_atomic};
 use ecolap::model::scenario::{BrakingTorque, brake_node_speeds_kmh};
-use ecolap::model::{Scenario, Track};
+use ecolap::model::{Powertrain, Scenario, Track, Vehicle};
 use ecolap::opt::heuristic::best_pulse_and_glide;
-use ecolap::sim::{BrakeMode, BrakingSetup, Course, LapEnd, Strategy, TracePoint, simulate_braking, simulate_lap, trace};
+use ecolap::sim::{
+    BrakeMode, BrakingSetup, Course, LapEnd, Strategy, TracePoint, simulate_braking, simulate_lap,
+    trace,
+};
 use ecolap::units::{j_to_kwh, mps_to_kmh};
 
 /// The default scenario with the command line's changes applied.
 pub fn scenario_from(args: &ScenarioArgs) -> anyhow::Result<Scenario> {
     let mut s = Scenario::default_embedded();
+    if let Some(path) = &args.vehicle {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("{}: cannot read file", path.display()))?;
+        s.vehicle = Vehicle::from_toml(&path.display().to_string(), &text)?;
+    }
+    if let Some(dir) = &args.powertrain_dir {
+        s.powertrain = Powertrain::from_dir(dir)?;
+    }
     if let Some(m) = args.mass_kg {
         s.vehicle = s.vehicle.with_mass(m).context("--mass-kg")?;
     }
     if let Some(r) = args.resistance_ratio {
-        s.vehicle.resistance = s.vehicle.resistance.with_ratio(r).context("--resistance-ratio")?;
+        s.vehicle.resistance = s
+            .vehicle
+            .resistance
+            .with_ratio(r)
+            .context("--resistance-ratio")?;
     }
     if let Some(t) = &args.torque_nm {
         s.braking_torque = BrakingTorque::new(t).context("--torque-nm")?;
@@ -57,7 +72,9 @@ pub fn braking(args: BrakingArgs) -> anyhow::Result<()> {
     let mut tr = Vec::new();
     let sum = simulate_braking(&s, BrakingSetup::paper(&s), Some(&mut tr));
     if !sum.stops {
-        anyhow::bail!("the car never slows to 3 km/h: at some speed neither the braking torque nor the resistance decelerates it (zero torque with --resistance-ratio 0?)");
+        anyhow::bail!(
+            "the car never slows to 3 km/h: at some speed neither the braking torque nor the resistance decelerates it (zero torque with --resistance-ratio 0?)"
+        );
     }
     if let Some(p) = &args.trace_csv {
         write_trace(p, &tr)?;
@@ -77,15 +94,43 @@ pub fn braking(args: BrakingArgs) -> anyhow::Result<()> {
     if args.json {
         return print_json(&report);
     }
-    println!("braking 30 → 3 km/h, {:.1} kg, resistance ratio {}", report.mass_kg, report.resistance_ratio);
-    println!("  recovered energy     {:>9.1} J", report.recovered_energy_j);
+    println!(
+        "braking 30 → 3 km/h, {:.1} kg, resistance ratio {}",
+        report.mass_kg, report.resistance_ratio
+    );
+    println!(
+        "  recovered energy     {:>9.1} J",
+        report.recovered_energy_j
+    );
     println!("  braking work         {:>9.1} J", report.braking_work_j);
     println!("  resistance work      {:>9.1} J", report.resistance_work_j);
-    println!("  recovery efficiency  {:>9.2} %", 100.0 * report.recovery_efficiency);
-    println!("  braking distance     {:>9.2} m", report.braking_distance_m);
+    println!(
+        "  recovery efficiency  {:>9.2} %",
+        100.0 * report.recovery_efficiency
+    );
+    println!(
+        "  braking distance     {:>9.2} m",
+        report.braking_distance_m
+    );
     println!("  braking time         {:>9.2} s", report.braking_time_s);
-    println!("  torque (Nm) at {} km/h:", report.speeds_kmh.iter().map(|v| format!("{v}")).collect::<Vec<_>>().join(", "));
-    println!("    {}", report.torque_nm.iter().map(|v| format!("{v:.2}")).collect::<Vec<_>>().join(", "));
+    println!(
+        "  torque (Nm) at {} km/h:",
+        report
+            .speeds_kmh
+            .iter()
+            .map(|v| format!("{v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    println!(
+        "    {}",
+        report
+            .torque_nm
+            .iter()
+            .map(|v| format!("{v:.2}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     Ok(())
 }
 
@@ -113,7 +158,11 @@ pub fn lap_report(s: &Scenario, sum: &ecolap::sim::LapSummary) -> LapReport {
         lap_time_s: sum.lap_time_s,
         distance_m: sum.distance_m,
         final_speed_kmh: mps_to_kmh(sum.final_speed_mps),
-        km_per_kwh: if sum.energy_j > 0.0 { sum.distance_m / 1000.0 / j_to_kwh(sum.energy_j) } else { f64::INFINITY },
+        km_per_kwh: if sum.energy_j > 0.0 {
+            sum.distance_m / 1000.0 / j_to_kwh(sum.energy_j)
+        } else {
+            f64::INFINITY
+        },
         brake_start_m: sum.brake_start_m,
         brake_start_speed_kmh: sum.brake_start_speed_mps.map(mps_to_kmh),
         end: sum.end,
@@ -125,14 +174,24 @@ pub fn lap_report(s: &Scenario, sum: &ecolap::sim::LapSummary) -> LapReport {
 pub fn lap(args: LapArgs) -> anyhow::Result<()> {
     let s = scenario_from(&args.scenario)?;
     let course = Course::new(&s);
-    let brake = if args.regen == OnOff::On { BrakeMode::Regenerative } else { BrakeMode::Hydraulic };
+    let brake = if args.regen == OnOff::On {
+        BrakeMode::Regenerative
+    } else {
+        BrakeMode::Hydraulic
+    };
     let strategy = match &args.strategy {
         Some(p) => Strategy::load(p)?,
         None => best_pulse_and_glide(&s, &course, brake),
     };
     let n = s.segment_count();
     if strategy.z.len() != n {
-        anyhow::bail!("strategy has {} values but the track '{}' ({:.0} m) needs {n} (one per {} m)", strategy.z.len(), s.track.name, s.track.length_m(), s.limits.segment_m);
+        anyhow::bail!(
+            "strategy has {} values but the track '{}' ({:.0} m) needs {n} (one per {} m)",
+            strategy.z.len(),
+            s.track.name,
+            s.track.length_m(),
+            s.limits.segment_m
+        );
     }
     let mut tr = Vec::new();
     let sum = simulate_lap(&s, &course, &strategy.z, brake, Some(&mut tr));
@@ -148,18 +207,38 @@ pub fn lap(args: LapArgs) -> anyhow::Result<()> {
 }
 
 pub fn print_lap(r: &LapReport, s: &Scenario) {
-    println!("lap of {} ({:.0} m), {:.1} kg", r.track, s.track.length_m(), s.vehicle.mass_kg);
-    println!("  net energy        {:>9.1} J  ({:.0} km/kWh)", r.energy_j, r.km_per_kwh);
+    println!(
+        "lap of {} ({:.0} m), {:.1} kg",
+        r.track,
+        s.track.length_m(),
+        s.vehicle.mass_kg
+    );
+    println!(
+        "  net energy        {:>9.1} J  ({:.0} km/kWh)",
+        r.energy_j, r.km_per_kwh
+    );
     println!("  drive energy      {:>9.1} J", r.drive_energy_j);
     println!("  recovered energy  {:>9.1} J", r.recovered_energy_j);
-    println!("  lap time          {:>9.1} s  (limit {:.0} s)", r.lap_time_s, s.limits.lap_time_max_s);
+    println!(
+        "  lap time          {:>9.1} s  (limit {:.0} s)",
+        r.lap_time_s, s.limits.lap_time_max_s
+    );
     println!("  distance          {:>9.1} m", r.distance_m);
     println!("  final speed       {:>9.2} km/h", r.final_speed_kmh);
     if let (Some(bs), Some(bv)) = (r.brake_start_m, r.brake_start_speed_kmh) {
         println!("  braking from      {bs:>9.0} m at {bv:.1} km/h");
     }
     match r.end {
-        LapEnd::Stalled { s_m } => println!("  STALLED at {s_m:.1} m: the car stopped before the finish"),
-        _ => println!("  {}", if r.feasible { "meets the lap rules" } else { "VIOLATES the lap rules (time, distance or final speed)" }),
+        LapEnd::Stalled { s_m } => {
+            println!("  STALLED at {s_m:.1} m: the car stopped before the finish")
+        }
+        _ => println!(
+            "  {}",
+            if r.feasible {
+                "meets the lap rules"
+            } else {
+                "VIOLATES the lap rules (time, distance or final speed)"
+            }
+        ),
     }
 }

@@ -33,8 +33,16 @@ pub fn info(args: TrackInfoArgs) -> anyhow::Result<()> {
         return print_json(&info);
     }
     println!("track      {}", info.name);
-    println!("length     {:.1} m ({} samples, {})", info.length_m, info.points, if info.closed { "closed loop" } else { "open" });
-    println!("elevation  {:.2} … {:.2} m", info.elevation_min_m, info.elevation_max_m);
+    println!(
+        "length     {:.1} m ({} samples, {})",
+        info.length_m,
+        info.points,
+        if info.closed { "closed loop" } else { "open" }
+    );
+    println!(
+        "elevation  {:.2} … {:.2} m",
+        info.elevation_min_m, info.elevation_max_m
+    );
     println!("source     {}", info.source);
     Ok(())
 }

@@ -30,7 +30,11 @@ pub enum ModelError {
 
 impl ModelError {
     /// Shorthand for [`ModelError::Invalid`].
-    pub fn invalid(source_name: &str, place: impl Into<String>, message: impl Into<String>) -> Self {
+    pub fn invalid(
+        source_name: &str,
+        place: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
         Self::Invalid {
             source_name: source_name.to_string(),
             place: place.into(),

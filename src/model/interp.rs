@@ -58,10 +58,16 @@ impl Axis {
         if x >= self.nodes[n - 1] {
             return (n - 2, 1.0);
         }
-        let i = match self.inv_step {
-            Some(inv) => (((x - x0) * inv) as usize).min(n - 2),
-            None => self.nodes.partition_point(|&node| node <= x).saturating_sub(1).min(n - 2),
-        };
+        if let Some(inv) = self.inv_step {
+            let t = (x - x0) * inv;
+            let i = (t as usize).min(n - 2);
+            return (i, (t - i as f64).clamp(0.0, 1.0));
+        }
+        let i = self
+            .nodes
+            .partition_point(|&node| node <= x)
+            .saturating_sub(1)
+            .min(n - 2);
         let (a, b) = (self.nodes[i], self.nodes[i + 1]);
         (i, ((x - a) / (b - a)).clamp(0.0, 1.0))
     }
@@ -116,7 +122,9 @@ pub struct Grid {
 impl Grid {
     /// `None` unless both axes are valid and there are nx·ny finite values.
     pub fn new(x: Axis, y: Axis, values: Vec<f64>) -> Option<Self> {
-        if values.len() != x.nodes().len() * y.nodes().len() || values.iter().any(|v| !v.is_finite()) {
+        if values.len() != x.nodes().len() * y.nodes().len()
+            || values.iter().any(|v| !v.is_finite())
+        {
             return None;
         }
         Some(Self { x, y, values })
@@ -195,7 +203,10 @@ mod tests {
         let mut prev = c.eval(0.0);
         for k in 1..=400 {
             let v = c.eval(k as f64 * 0.01);
-            assert!(v <= prev + 1e-12, "monotone decreasing data must interpolate monotone");
+            assert!(
+                v <= prev + 1e-12,
+                "monotone decreasing data must interpolate monotone"
+            );
             prev = v;
         }
         assert_eq!(c.eval(-5.0), 0.0);

@@ -87,7 +87,11 @@ impl LossMap {
                 )
             })
         };
-        let (c_speed, c_torque, c_loss) = (column("speed_rpm")?, column("torque_nm")?, column("power_loss_w")?);
+        let (c_speed, c_torque, c_loss) = (
+            column("speed_rpm")?,
+            column("torque_nm")?,
+            column("power_loss_w")?,
+        );
         let c_eff = headers.iter().position(|h| h == "efficiency");
         let mut rows: Vec<(f64, f64, f64)> = Vec::new();
         for record in reader.records() {
@@ -99,10 +103,18 @@ impl LossMap {
             let get = |col: usize, what: &str| -> Result<f64, ModelError> {
                 let raw = record.get(col).unwrap_or("");
                 let v: f64 = raw.parse().map_err(|_| {
-                    ModelError::invalid(name, format!("line {line}, column {what}"), format!("expected a number, found '{raw}'"))
+                    ModelError::invalid(
+                        name,
+                        format!("line {line}, column {what}"),
+                        format!("expected a number, found '{raw}'"),
+                    )
                 })?;
                 if !v.is_finite() {
-                    return Err(ModelError::invalid(name, format!("line {line}, column {what}"), format!("expected a finite number, found {raw}")));
+                    return Err(ModelError::invalid(
+                        name,
+                        format!("line {line}, column {what}"),
+                        format!("expected a finite number, found {raw}"),
+                    ));
                 }
                 Ok(v)
             };
@@ -111,26 +123,46 @@ impl LossMap {
             let loss_w = get(c_loss, "power_loss_w")?;
             let place = |col: &str| format!("line {line}, column {col}");
             if speed_rpm < 0.0 {
-                return Err(ModelError::invalid(name, place("speed_rpm"), format!("expected a speed ≥ 0, found {speed_rpm}")));
+                return Err(ModelError::invalid(
+                    name,
+                    place("speed_rpm"),
+                    format!("expected a speed ≥ 0, found {speed_rpm}"),
+                ));
             }
             match mode {
                 Mode::Generator if torque_nm > 0.0 => {
-                    return Err(ModelError::invalid(name, place("torque_nm"), format!("generator-mode torque must be ≤ 0 (braking), found {torque_nm}")));
+                    return Err(ModelError::invalid(
+                        name,
+                        place("torque_nm"),
+                        format!("generator-mode torque must be ≤ 0 (braking), found {torque_nm}"),
+                    ));
                 }
                 Mode::Motor if torque_nm < 0.0 => {
-                    return Err(ModelError::invalid(name, place("torque_nm"), format!("motor-mode torque must be ≥ 0 (driving), found {torque_nm}")));
+                    return Err(ModelError::invalid(
+                        name,
+                        place("torque_nm"),
+                        format!("motor-mode torque must be ≥ 0 (driving), found {torque_nm}"),
+                    ));
                 }
                 _ => {}
             }
             if loss_w < 0.0 {
-                return Err(ModelError::invalid(name, place("power_loss_w"), format!("expected a loss ≥ 0 W, found {loss_w}")));
+                return Err(ModelError::invalid(
+                    name,
+                    place("power_loss_w"),
+                    format!("expected a loss ≥ 0 W, found {loss_w}"),
+                ));
             }
             if let Some(c) = c_eff {
                 let raw = record.get(c).unwrap_or("");
                 if !raw.is_empty() {
                     let eff = get(c, "efficiency")?;
                     if !(eff > 0.0 && eff <= 1.0) {
-                        return Err(ModelError::invalid(name, place("efficiency"), format!("expected an efficiency in (0, 1], found {eff}")));
+                        return Err(ModelError::invalid(
+                            name,
+                            place("efficiency"),
+                            format!("expected an efficiency in (0, 1], found {eff}"),
+                        ));
                     }
                     let mech_w = rpm_to_radps(speed_rpm) * torque_nm.abs();
                     let implied = match mode {
@@ -141,7 +173,9 @@ impl LossMap {
                         return Err(ModelError::invalid(
                             name,
                             place("efficiency"),
-                            format!("efficiency {eff} disagrees with power_loss_w {loss_w} at this speed and torque (implies {implied:.4}); leave it empty where undefined"),
+                            format!(
+                                "efficiency {eff} disagrees with power_loss_w {loss_w} at this speed and torque (implies {implied:.4}); leave it empty where undefined"
+                            ),
                         ));
                     }
                 }
@@ -161,13 +195,27 @@ fn grid_from_rows(name: &str, rows: &[(f64, f64, f64)]) -> Result<Grid, ModelErr
         v.dedup();
     }
     if speeds.len() < 2 || torques.len() < 2 {
-        return Err(ModelError::invalid(name, "grid", format!(
-            "expected at least 2 speeds and 2 torques, found {} and {}", speeds.len(), torques.len())));
+        return Err(ModelError::invalid(
+            name,
+            "grid",
+            format!(
+                "expected at least 2 speeds and 2 torques, found {} and {}",
+                speeds.len(),
+                torques.len()
+            ),
+        ));
     }
     let (ns, nt) = (speeds.len(), torques.len());
     if rows.len() != ns * nt {
-        return Err(ModelError::invalid(name, "grid", format!(
-            "expected a complete grid of {ns} speeds × {nt} torques = {} rows, found {} rows", ns * nt, rows.len())));
+        return Err(ModelError::invalid(
+            name,
+            "grid",
+            format!(
+                "expected a complete grid of {ns} speeds × {nt} torques = {} rows, found {} rows",
+                ns * nt,
+                rows.len()
+            ),
+        ));
     }
     let mut values = vec![f64::NAN; ns * nt];
     for (speed, torque, value) in rows {
@@ -175,16 +223,23 @@ fn grid_from_rows(name: &str, rows: &[(f64, f64, f64)]) -> Result<Grid, ModelErr
         let j = torques.partition_point(|t| t < torque);
         let slot = &mut values[i * nt + j];
         if !slot.is_nan() {
-            return Err(ModelError::invalid(name, "grid", format!(
-                "speed {speed} rpm and torque {torque} Nm appear twice")));
+            return Err(ModelError::invalid(
+                name,
+                "grid",
+                format!("speed {speed} rpm and torque {torque} Nm appear twice"),
+            ));
         }
         *slot = *value;
     }
-    let speed_axis = Axis::new(speeds.iter().map(|&s| rpm_to_radps(s)).collect())
-        .ok_or_else(|| ModelError::invalid(name, "speed_rpm", "speeds must be distinct and finite"))?;
-    let torque_axis = Axis::new(torques)
-        .ok_or_else(|| ModelError::invalid(name, "torque_nm", "torques must be distinct and finite"))?;
-    Grid::new(speed_axis, torque_axis, values).ok_or_else(|| ModelError::invalid(name, "grid", "incomplete grid"))
+    let speed_axis =
+        Axis::new(speeds.iter().map(|&s| rpm_to_radps(s)).collect()).ok_or_else(|| {
+            ModelError::invalid(name, "speed_rpm", "speeds must be distinct and finite")
+        })?;
+    let torque_axis = Axis::new(torques).ok_or_else(|| {
+        ModelError::invalid(name, "torque_nm", "torques must be distinct and finite")
+    })?;
+    Grid::new(speed_axis, torque_axis, values)
+        .ok_or_else(|| ModelError::invalid(name, "grid", "incomplete grid"))
 }
 
 /// Torque limits against wheel speed.
@@ -211,7 +266,11 @@ impl Envelope {
         let mut cols = [0usize; 3];
         for (k, w) in wanted.iter().enumerate() {
             cols[k] = headers.iter().position(|h| h == *w).ok_or_else(|| {
-                ModelError::invalid(name, "header", format!("missing column '{w}' (expected {})", wanted.join(", ")))
+                ModelError::invalid(
+                    name,
+                    "header",
+                    format!("missing column '{w}' (expected {})", wanted.join(", ")),
+                )
             })?;
         }
         let (mut speeds, mut drive, mut brake) = (Vec::new(), Vec::new(), Vec::new());
@@ -224,26 +283,56 @@ impl Envelope {
             let mut v = [0.0; 3];
             for k in 0..3 {
                 let raw = record.get(cols[k]).unwrap_or("");
-                v[k] = raw.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| {
-                    ModelError::invalid(name, format!("line {line}, column {}", wanted[k]), format!("expected a finite number, found '{raw}'"))
-                })?;
+                v[k] = raw
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| {
+                        ModelError::invalid(
+                            name,
+                            format!("line {line}, column {}", wanted[k]),
+                            format!("expected a finite number, found '{raw}'"),
+                        )
+                    })?;
             }
-            if let Some(&last) = speeds.last() {
-                if v[0] <= radps_to_rpm(last) {
-                    return Err(ModelError::invalid(name, format!("line {line}, column speed_rpm"), format!("speeds must increase, found {} after {:.3}", v[0], radps_to_rpm(last))));
-                }
+            if let Some(&last) = speeds.last()
+                && v[0] <= radps_to_rpm(last)
+            {
+                return Err(ModelError::invalid(
+                    name,
+                    format!("line {line}, column speed_rpm"),
+                    format!(
+                        "speeds must increase, found {} after {:.3}",
+                        v[0],
+                        radps_to_rpm(last)
+                    ),
+                ));
             }
             if v[1] < 0.0 {
-                return Err(ModelError::invalid(name, format!("line {line}, column max_drive_torque_nm"), format!("expected ≥ 0, found {}", v[1])));
+                return Err(ModelError::invalid(
+                    name,
+                    format!("line {line}, column max_drive_torque_nm"),
+                    format!("expected ≥ 0, found {}", v[1]),
+                ));
             }
             if v[2] > 0.0 {
-                return Err(ModelError::invalid(name, format!("line {line}, column max_brake_torque_nm"), format!("braking torque must be ≤ 0, found {}", v[2])));
+                return Err(ModelError::invalid(
+                    name,
+                    format!("line {line}, column max_brake_torque_nm"),
+                    format!("braking torque must be ≤ 0, found {}", v[2]),
+                ));
             }
             speeds.push(rpm_to_radps(v[0]));
             drive.push(v[1]);
             brake.push(-v[2]);
         }
-        let too_few = || ModelError::invalid(name, "rows", "expected at least 2 rows with increasing speed");
+        let too_few = || {
+            ModelError::invalid(
+                name,
+                "rows",
+                "expected at least 2 rows with increasing speed",
+            )
+        };
         Ok(Self {
             drive_nm: Curve::new(speeds.clone(), drive).ok_or_else(too_few)?,
             brake_nm: Curve::new(speeds, brake).ok_or_else(too_few)?,

@@ -41,7 +41,8 @@ impl Resistance {
             "resistance.cornering_stiffness_n_per_rad",
             self.cornering_stiffness_n_per_rad,
         )?;
-        check_ratio(self.ratio).map_err(|e| ModelError::invalid(source_name, "resistance.ratio", e.to_string()))
+        check_ratio(self.ratio)
+            .map_err(|e| ModelError::invalid(source_name, "resistance.ratio", e.to_string()))
     }
 
     /// The same resistance with another ratio (validated).
@@ -60,9 +61,16 @@ impl Resistance {
     /// Full resistance at `speed_mps` on a path of curvature `curvature_1pm`, N.
     #[inline]
     pub fn force_n(&self, speed_mps: f64, curvature_1pm: f64, mass_kg: f64) -> f64 {
-        let lateral_n = mass_kg * speed_mps * speed_mps * curvature_1pm.abs();
-        let cornering_n = lateral_n * lateral_n / self.cornering_stiffness_n_per_rad;
-        self.straight_force_n(speed_mps) + self.ratio * cornering_n
+        let v2 = speed_mps * speed_mps;
+        self.straight_force_n(speed_mps) + self.cornering_coeff(curvature_1pm, mass_kg) * v2 * v2
+    }
+
+    /// The cornering part is this coefficient times v⁴ (N·s⁴/m⁴): ratio·(m·κ)²/C_α.
+    /// Hot loops compute it once per track step, off the speed's dependency chain.
+    #[inline]
+    pub fn cornering_coeff(&self, curvature_1pm: f64, mass_kg: f64) -> f64 {
+        let mk = mass_kg * curvature_1pm;
+        self.ratio * mk * mk / self.cornering_stiffness_n_per_rad
     }
 }
 

@@ -40,20 +40,31 @@ impl BrakingTorque {
         if torque_nm.len() != BRAKE_NODES {
             return Err(ModelError::parameter(
                 "braking torque",
-                format!("expected {BRAKE_NODES} values (one per 2.5 km/h from 0 to 30 km/h), found {}", torque_nm.len()),
+                format!(
+                    "expected {BRAKE_NODES} values (one per 2.5 km/h from 0 to 30 km/h), found {}",
+                    torque_nm.len()
+                ),
             ));
         }
         for (i, &t) in torque_nm.iter().enumerate() {
             if !t.is_finite() || t > 0.0 {
                 return Err(ModelError::parameter(
                     "braking torque",
-                    format!("value {} (at {} km/h) must be a finite braking torque ≤ 0 Nm, found {t}", i + 1, i as f64 * BRAKE_NODE_STEP_KMH),
+                    format!(
+                        "value {} (at {} km/h) must be a finite braking torque ≤ 0 Nm, found {t}",
+                        i + 1,
+                        i as f64 * BRAKE_NODE_STEP_KMH
+                    ),
                 ));
             }
         }
-        let speeds: Vec<f64> = brake_node_speeds_kmh().iter().map(|&v| kmh_to_mps(v)).collect();
+        let speeds: Vec<f64> = brake_node_speeds_kmh()
+            .iter()
+            .map(|&v| kmh_to_mps(v))
+            .collect();
         Ok(Self {
-            curve: Curve::new(speeds, torque_nm.to_vec()).expect("nodes are increasing and values finite"),
+            curve: Curve::new(speeds, torque_nm.to_vec())
+                .expect("nodes are increasing and values finite"),
         })
     }
 
@@ -61,6 +72,16 @@ impl BrakingTorque {
     #[inline]
     pub fn torque_nm(&self, speed_mps: f64) -> f64 {
         self.curve.eval(speed_mps)
+    }
+
+    /// Interpolates 13 node values (Nm) at `speed_mps` without building a function:
+    /// the same result as [`BrakingTorque::torque_nm`], for hot loops.
+    #[inline]
+    pub fn eval_nodes(values_nm: &[f64; BRAKE_NODES], speed_mps: f64) -> f64 {
+        let x = (speed_mps * 3.6 / BRAKE_NODE_STEP_KMH).clamp(0.0, (BRAKE_NODES - 1) as f64);
+        let i = (x as usize).min(BRAKE_NODES - 2);
+        let f = x - i as f64;
+        values_nm[i] + (values_nm[i + 1] - values_nm[i]) * f
     }
 
     /// The 13 node values, Nm.
@@ -74,14 +95,23 @@ impl BrakingTorque {
         struct File {
             torque_nm: Vec<f64>,
         }
-        let file: File = serde_json::from_str(text)
-            .map_err(|e| ModelError::invalid(source_name, format!("line {}, column {}", e.line(), e.column()), e.to_string()))?;
-        Self::new(&file.torque_nm).map_err(|e| ModelError::invalid(source_name, "torque_nm", e.to_string()))
+        let file: File = serde_json::from_str(text).map_err(|e| {
+            ModelError::invalid(
+                source_name,
+                format!("line {}, column {}", e.line(), e.column()),
+                e.to_string(),
+            )
+        })?;
+        Self::new(&file.torque_nm)
+            .map_err(|e| ModelError::invalid(source_name, "torque_nm", e.to_string()))
     }
 
     /// Reads a torque file from disk.
     pub fn load(path: &std::path::Path) -> Result<Self, ModelError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io { path: path.to_path_buf(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
         Self::from_json(&path.display().to_string(), &text)
     }
 }
@@ -155,7 +185,10 @@ impl Scenario {
             vehicle: Vehicle::from_toml("assets/vehicles/szemission.toml", VEHICLE_TOML)?,
             powertrain: default_powertrain()?,
             track: Track::default_track(),
-            braking_torque: BrakingTorque::from_json("assets/powertrain/braking_torque.json", BRAKING_TORQUE_JSON)?,
+            braking_torque: BrakingTorque::from_json(
+                "assets/powertrain/braking_torque.json",
+                BRAKING_TORQUE_JSON,
+            )?,
             limits: Limits::default(),
         })
     }
@@ -165,7 +198,11 @@ impl Scenario {
 pub fn default_powertrain() -> Result<Powertrain, ModelError> {
     Ok(Powertrain {
         motor: LossMap::from_csv("assets/powertrain/motor_map.csv", MOTOR_CSV, Mode::Motor)?,
-        generator: LossMap::from_csv("assets/powertrain/generator_map.csv", GENERATOR_CSV, Mode::Generator)?,
+        generator: LossMap::from_csv(
+            "assets/powertrain/generator_map.csv",
+            GENERATOR_CSV,
+            Mode::Generator,
+        )?,
         envelope: Envelope::from_csv("assets/powertrain/envelope.csv", ENVELOPE_CSV)?,
     })
 }

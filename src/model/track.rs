@@ -115,8 +115,12 @@ impl Track {
         let mut closed = None;
         let mut source = String::new();
         for (k, line) in text.lines().enumerate() {
-            let Some(meta) = line.strip_prefix('#') else { continue };
-            let Some((key, value)) = meta.split_once(':') else { continue };
+            let Some(meta) = line.strip_prefix('#') else {
+                continue;
+            };
+            let Some((key, value)) = meta.split_once(':') else {
+                continue;
+            };
             let value = value.trim();
             match key.trim() {
                 "name" => name = Some(value.to_string()),
@@ -151,7 +155,10 @@ impl Track {
                 ModelError::invalid(
                     source_name,
                     "header",
-                    format!("missing column '{wanted}' (expected {})", TRACK_COLUMNS.join(", ")),
+                    format!(
+                        "missing column '{wanted}' (expected {})",
+                        TRACK_COLUMNS.join(", ")
+                    ),
                 )
             })?;
         }
@@ -165,13 +172,17 @@ impl Track {
             let mut v = [0.0; 8];
             for k in 0..8 {
                 let raw = record.get(cols[k]).unwrap_or("");
-                v[k] = raw.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| {
-                    ModelError::invalid(
-                        source_name,
-                        format!("line {line}, column {}", TRACK_COLUMNS[k]),
-                        format!("expected a finite number, found '{raw}'"),
-                    )
-                })?;
+                v[k] = raw
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| {
+                        ModelError::invalid(
+                            source_name,
+                            format!("line {line}, column {}", TRACK_COLUMNS[k]),
+                            format!("expected a finite number, found '{raw}'"),
+                        )
+                    })?;
             }
             if let Some(prev) = points.last().map(|p: &TrackPoint| p.s_m) {
                 if v[0] <= prev {
@@ -185,14 +196,25 @@ impl Track {
                     return Err(ModelError::invalid(
                         source_name,
                         format!("line {line}, column s_m"),
-                        format!("samples must be at most 1 m apart, found a gap of {:.3} m (resample with `ecolap track import`)", v[0] - prev),
+                        format!(
+                            "samples must be at most 1 m apart, found a gap of {:.3} m (resample with `ecolap track import`)",
+                            v[0] - prev
+                        ),
                     ));
                 }
             } else if v[0] != 0.0 {
-                return Err(ModelError::invalid(source_name, format!("line {line}, column s_m"), format!("the first sample must be at s_m = 0, found {}", v[0])));
+                return Err(ModelError::invalid(
+                    source_name,
+                    format!("line {line}, column s_m"),
+                    format!("the first sample must be at s_m = 0, found {}", v[0]),
+                ));
             }
             if v[7] <= 0.0 {
-                return Err(ModelError::invalid(source_name, format!("line {line}, column width_m"), format!("expected a positive width, found {}", v[7])));
+                return Err(ModelError::invalid(
+                    source_name,
+                    format!("line {line}, column width_m"),
+                    format!("expected a positive width, found {}", v[7]),
+                ));
             }
             points.push(TrackPoint {
                 s_m: v[0],
@@ -206,14 +228,33 @@ impl Track {
             });
         }
         if points.len() < MIN_POINTS {
-            return Err(ModelError::invalid(source_name, "rows", format!("expected at least {MIN_POINTS} samples, found {}", points.len())));
+            return Err(ModelError::invalid(
+                source_name,
+                "rows",
+                format!(
+                    "expected at least {MIN_POINTS} samples, found {}",
+                    points.len()
+                ),
+            ));
         }
-        let closed = closed.ok_or_else(|| ModelError::invalid(source_name, "metadata", "missing '# closed: true|false' line"))?;
+        let closed = closed.ok_or_else(|| {
+            ModelError::invalid(
+                source_name,
+                "metadata",
+                "missing '# closed: true|false' line",
+            )
+        })?;
         if closed {
             let (a, b) = (points[0], points[points.len() - 1]);
             let gap_m = (a.x_m - b.x_m).hypot(a.y_m - b.y_m);
             if gap_m > 1.0 {
-                return Err(ModelError::invalid(source_name, "last row", format!("a closed track must end where it starts (last sample repeats the first); the ends are {gap_m:.2} m apart")));
+                return Err(ModelError::invalid(
+                    source_name,
+                    "last row",
+                    format!(
+                        "a closed track must end where it starts (last sample repeats the first); the ends are {gap_m:.2} m apart"
+                    ),
+                ));
             }
         }
         Ok(Self {
@@ -231,17 +272,26 @@ impl Track {
 
     /// Lowest and highest elevation, m.
     pub fn elevation_range_m(&self) -> (f64, f64) {
-        self.points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(p.elevation_m), hi.max(p.elevation_m))
-        })
+        self.points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p.elevation_m), hi.max(p.elevation_m))
+            })
     }
 
     /// The centreline sample interpolated at distance `s_m` (wrapped on closed tracks,
     /// clamped on open ones).
     pub fn sample_at(&self, s_m: f64) -> TrackPoint {
         let len = self.length_m();
-        let s = if self.closed { s_m.rem_euclid(len) } else { s_m.clamp(0.0, len) };
-        let i = self.points.partition_point(|p| p.s_m <= s).clamp(1, self.points.len() - 1);
+        let s = if self.closed {
+            s_m.rem_euclid(len)
+        } else {
+            s_m.clamp(0.0, len)
+        };
+        let i = self
+            .points
+            .partition_point(|p| p.s_m <= s)
+            .clamp(1, self.points.len() - 1);
         let (a, b) = (self.points[i - 1], self.points[i]);
         let f = ((s - a.s_m) / (b.s_m - a.s_m)).clamp(0.0, 1.0);
         let lerp = |x: f64, y: f64| x + (y - x) * f;
@@ -271,7 +321,14 @@ impl Track {
         for p in &self.points {
             out.push_str(&format!(
                 "{:.3},{:.4},{:.4},{:.4},{:.6},{:.6},{:.6},{:.3}\n",
-                p.s_m, p.x_m, p.y_m, p.elevation_m, p.heading_rad, p.curvature_1pm, p.grade, p.width_m
+                p.s_m,
+                p.x_m,
+                p.y_m,
+                p.elevation_m,
+                p.heading_rad,
+                p.curvature_1pm,
+                p.grade,
+                p.width_m
             ));
         }
         out

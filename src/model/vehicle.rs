@@ -36,8 +36,9 @@ pub struct Vehicle {
 impl Vehicle {
     /// Parses and validates a vehicle TOML; `source_name` is used in messages.
     pub fn from_toml(source_name: &str, text: &str) -> Result<Self, ModelError> {
-        let vehicle: Vehicle = toml::from_str(text)
-            .map_err(|e| ModelError::invalid(source_name, "TOML", e.to_string().trim_end().to_string()))?;
+        let vehicle: Vehicle = toml::from_str(text).map_err(|e| {
+            ModelError::invalid(source_name, "TOML", e.to_string().trim_end().to_string())
+        })?;
         vehicle.validate(source_name)?;
         Ok(vehicle)
     }
@@ -50,15 +51,26 @@ impl Vehicle {
         require_non_negative(source_name, "drag_coefficient", self.drag_coefficient)?;
         require_non_negative(source_name, "frontal_area_m2", self.frontal_area_m2)?;
         require_finite(source_name, "nominal_voltage_v", self.nominal_voltage_v)?;
-        require_positive(source_name, "brake_handover_speed_kmh", self.brake_handover_speed_kmh)?;
-        require_positive(source_name, "hydraulic_decel_mps2", self.hydraulic_decel_mps2)?;
+        require_positive(
+            source_name,
+            "brake_handover_speed_kmh",
+            self.brake_handover_speed_kmh,
+        )?;
+        require_positive(
+            source_name,
+            "hydraulic_decel_mps2",
+            self.hydraulic_decel_mps2,
+        )?;
         self.resistance.validate(source_name)
     }
 
     /// The same vehicle with another mass (validated).
     pub fn with_mass(mut self, mass_kg: f64) -> Result<Self, ModelError> {
         if !(mass_kg.is_finite() && mass_kg > 0.0) {
-            return Err(ModelError::parameter("mass", format!("expected a positive mass in kg, found {mass_kg}")));
+            return Err(ModelError::parameter(
+                "mass",
+                format!("expected a positive mass in kg, found {mass_kg}"),
+            ));
         }
         self.mass_kg = mass_kg;
         Ok(self)

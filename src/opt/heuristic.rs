@@ -7,7 +7,13 @@ use crate::sim::{BrakeMode, Course, Strategy, TracePoint, simulate_lap};
 use crate::units::kmh_to_mps;
 
 /// Builds a pulse-and-glide strategy between `low_kmh` and `high_kmh`.
-pub fn pulse_and_glide(scenario: &Scenario, course: &Course, low_kmh: f64, high_kmh: f64, brake: BrakeMode) -> Strategy {
+pub fn pulse_and_glide(
+    scenario: &Scenario,
+    course: &Course,
+    low_kmh: f64,
+    high_kmh: f64,
+    brake: BrakeMode,
+) -> Strategy {
     let lim = &scenario.limits;
     let n = scenario.segment_count();
     let zone_first = scenario.brake_zone_first_segment();
@@ -23,9 +29,15 @@ pub fn pulse_and_glide(scenario: &Scenario, course: &Course, low_kmh: f64, high_
         trace.clear();
         simulate_lap(scenario, course, &z[..i.max(1)], brake, Some(&mut trace));
         let s_i = i as f64 * lim.segment_m;
-        let v = trace.iter().take_while(|p| p.s_m <= s_i).last().map_or(0.0, |p| p.speed_mps);
+        let v = trace
+            .iter()
+            .take_while(|p| p.s_m <= s_i)
+            .last()
+            .map_or(0.0, |p| p.speed_mps);
         if i >= zone_first {
-            return Strategy { z: best_stop(scenario, course, z, zone_first, brake) };
+            return Strategy {
+                z: best_stop(scenario, course, z, zone_first, brake),
+            };
         }
         driving = if driving { v < hi } else { v < lo };
         z[i] = if driving { 1 } else { 0 };
@@ -35,7 +47,13 @@ pub fn pulse_and_glide(scenario: &Scenario, course: &Course, low_kmh: f64, high_
 
 /// Coast from the zone start to segment k, brake from k on: the feasible k with the
 /// lowest lap energy (or, if none is feasible, the one that stops nearest the line).
-fn best_stop(scenario: &Scenario, course: &Course, mut z: Vec<i8>, zone_first: usize, brake: BrakeMode) -> Vec<i8> {
+fn best_stop(
+    scenario: &Scenario,
+    course: &Course,
+    mut z: Vec<i8>,
+    zone_first: usize,
+    brake: BrakeMode,
+) -> Vec<i8> {
     let n = z.len();
     let mut best: Option<(bool, f64, usize)> = None;
     for k in zone_first..=n {
@@ -44,7 +62,11 @@ fn best_stop(scenario: &Scenario, course: &Course, mut z: Vec<i8>, zone_first: u
         }
         let run = simulate_lap(scenario, course, &z, brake, None);
         let feasible = run.violations(scenario).feasible();
-        let score = if feasible { run.energy_j } else { (scenario.track.length_m() - run.distance_m).abs() + 1e9 };
+        let score = if feasible {
+            run.energy_j
+        } else {
+            (scenario.track.length_m() - run.distance_m).abs() + 1e9
+        };
         if best.is_none_or(|(_, b, _)| score < b) {
             best = Some((feasible, score, k));
         }
@@ -68,11 +90,18 @@ pub fn best_pulse_and_glide(scenario: &Scenario, course: &Course, brake: BrakeMo
             let s = pulse_and_glide(scenario, course, low, high, brake);
             let run = simulate_lap(scenario, course, &s.z, brake, None);
             let v = run.violations(scenario);
-            let score = run.energy_j + if v.feasible() { 0.0 } else { 1e7 + 1e4 * (v.time_over_s + v.distance_short_m + v.final_speed_over_mps) };
+            let score = run.energy_j
+                + if v.feasible() {
+                    0.0
+                } else {
+                    1e7 + 1e4 * (v.time_over_s + v.distance_short_m + v.final_speed_over_mps)
+                };
             if best.as_ref().is_none_or(|(b, _)| score < *b) {
                 best = Some((score, s));
             }
         }
     }
-    best.map(|(_, s)| s).unwrap_or_else(|| Strategy { z: vec![1; scenario.segment_count()] })
+    best.map(|(_, s)| s).unwrap_or_else(|| Strategy {
+        z: vec![1; scenario.segment_count()],
+    })
 }

@@ -1,4 +1,8 @@
 //! Optimisation: the GA engine, the braking-torque and strategy problems, their
 //! exact / dynamic-programming references, and sweeps. No GPU or UI code here.
 
+pub mod braking;
+pub mod exact;
+pub mod ga;
 pub mod heuristic;
+pub mod sensitivity;

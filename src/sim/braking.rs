@@ -11,11 +11,12 @@
 use serde::Serialize;
 
 use super::trace::TracePoint;
-use crate::model::Scenario;
+use crate::model::scenario::BrakingTorque;
+use crate::model::{Powertrain, Scenario, Vehicle};
 use crate::units::{kmh_to_mps, radps_to_rpm};
 
-/// Speed intervals of the quadrature (0.25 km/h each for 30 → 3 km/h).
-pub const STEPS: usize = 108;
+/// Speed intervals of the quadrature (0.5 km/h each for 30 → 3 km/h).
+pub const STEPS: usize = 54;
 
 /// Start and end of the braking manoeuvre.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -63,17 +64,49 @@ struct Rates {
     dw_res: f64,
 }
 
-/// Runs the braking manoeuvre. With `trace`, one point per speed node is recorded.
-pub fn simulate_braking(scenario: &Scenario, setup: BrakingSetup, mut trace: Option<&mut Vec<TracePoint>>) -> BrakingSummary {
-    let vehicle = &scenario.vehicle;
-    let pt = &scenario.powertrain;
+/// Runs the braking manoeuvre with the scenario's vehicle, powertrain and torque
+/// function. With `trace`, one point per speed node is recorded.
+pub fn simulate_braking(
+    scenario: &Scenario,
+    setup: BrakingSetup,
+    trace: Option<&mut Vec<TracePoint>>,
+) -> BrakingSummary {
+    let torque = &scenario.braking_torque;
+    integrate_braking(
+        &scenario.vehicle,
+        &scenario.powertrain,
+        setup,
+        |v| torque.torque_nm(v),
+        trace,
+    )
+}
+
+/// The braking run for a torque function given apart from a scenario.
+pub fn simulate_braking_with(
+    vehicle: &Vehicle,
+    powertrain: &Powertrain,
+    torque: &BrakingTorque,
+    setup: BrakingSetup,
+) -> BrakingSummary {
+    integrate_braking(vehicle, powertrain, setup, |v| torque.torque_nm(v), None)
+}
+
+/// The quadrature behind every braking run: `torque_at(speed_mps)` gives the torque
+/// reference (Nm, ≤ 0), evaluated at the Simpson nodes v₀ − k·h/2 only.
+pub fn integrate_braking(
+    vehicle: &Vehicle,
+    pt: &Powertrain,
+    setup: BrakingSetup,
+    torque_at: impl Fn(f64) -> f64,
+    mut trace: Option<&mut Vec<TracePoint>>,
+) -> BrakingSummary {
     let mass_kg = vehicle.mass_kg;
     let r = vehicle.wheel_radius_m;
     let (v0, v1) = (setup.start_speed_mps, setup.end_speed_mps);
     let mut stops = v0 > v1;
     let point = |v: f64| {
         let omega = v / r;
-        pt.operate(omega, scenario.braking_torque.torque_nm(v))
+        pt.operate(omega, torque_at(v))
     };
     let mut rates = |v: f64| -> Rates {
         let op = point(v);
@@ -82,7 +115,13 @@ pub fn simulate_braking(scenario: &Scenario, setup: BrakingSetup, mut trace: Opt
         let decel_n = brake_n + res_n;
         if decel_n <= 1e-9 {
             stops = false;
-            return Rates { dt: 0.0, ds: 0.0, de_rec: 0.0, dw_brake: 0.0, dw_res: 0.0 };
+            return Rates {
+                dt: 0.0,
+                ds: 0.0,
+                de_rec: 0.0,
+                dw_brake: 0.0,
+                dw_res: 0.0,
+            };
         }
         let k = mass_kg / decel_n; // dt/dv
         Rates {

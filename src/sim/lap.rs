@@ -2,7 +2,8 @@
 //! (1 = maximum drive torque, 0 = coast, −1 = brake), integrated along the track.
 //!
 //! Integration is over distance with the kinetic energy per unit mass e = ½v² as the
-//! state, one step per track sample (≤ 1 m), by the midpoint rule: the forces at the
+//! state, one step per track sample (≤ 1 m, never across a strategy-segment
+//! boundary), by the midpoint rule: the forces at the
 //! step's midpoint move the state and are booked as work, so the discrete energy
 //! balance ΔKE = W_trac − W_res − W_hyd − m·g·Δh closes to rounding. Time follows
 //! from dt = ds / v̄ with v̄ the mean of the step's end speeds (exact for constant
@@ -40,10 +41,16 @@ impl Strategy {
     /// Validates the values.
     pub fn new(z: Vec<i8>) -> Result<Self, ModelError> {
         if z.is_empty() {
-            return Err(ModelError::parameter("strategy", "expected at least one value"));
+            return Err(ModelError::parameter(
+                "strategy",
+                "expected at least one value",
+            ));
         }
         if let Some((i, v)) = z.iter().enumerate().find(|(_, v)| !(-1..=1).contains(*v)) {
-            return Err(ModelError::parameter("strategy", format!("z[{i}] must be -1, 0 or 1, found {v}")));
+            return Err(ModelError::parameter(
+                "strategy",
+                format!("z[{i}] must be -1, 0 or 1, found {v}"),
+            ));
         }
         Ok(Self { z })
     }
@@ -54,12 +61,21 @@ impl Strategy {
         struct File {
             z: Vec<f64>,
         }
-        let file: File = serde_json::from_str(text)
-            .map_err(|e| ModelError::invalid(source_name, format!("line {}, column {}", e.line(), e.column()), e.to_string()))?;
+        let file: File = serde_json::from_str(text).map_err(|e| {
+            ModelError::invalid(
+                source_name,
+                format!("line {}, column {}", e.line(), e.column()),
+                e.to_string(),
+            )
+        })?;
         let mut z = Vec::with_capacity(file.z.len());
         for (i, v) in file.z.iter().enumerate() {
             if *v != -1.0 && *v != 0.0 && *v != 1.0 {
-                return Err(ModelError::invalid(source_name, format!("field z, element {i}"), format!("expected -1, 0 or 1, found {v}")));
+                return Err(ModelError::invalid(
+                    source_name,
+                    format!("field z, element {i}"),
+                    format!("expected -1, 0 or 1, found {v}"),
+                ));
             }
             z.push(*v as i8);
         }
@@ -68,7 +84,10 @@ impl Strategy {
 
     /// Reads a strategy file from disk.
     pub fn load(path: &std::path::Path) -> Result<Self, ModelError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io { path: path.to_path_buf(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
         Self::from_json(&path.display().to_string(), &text)
     }
 }
@@ -136,37 +155,85 @@ pub struct Violations {
 
 impl Violations {
     pub fn feasible(&self) -> bool {
-        !self.stalled && self.time_over_s == 0.0 && self.distance_short_m == 0.0 && self.final_speed_over_mps == 0.0
+        !self.stalled
+            && self.time_over_s == 0.0
+            && self.distance_short_m == 0.0
+            && self.final_speed_over_mps == 0.0
     }
 }
 
-/// Per-step track data precomputed once per track (ds, Δh, curvature at the middle).
+/// Longest integration step of the lap run, m (the track itself is sampled at ≤ 1 m).
+/// One track sample per step: merging two (2 m steps) runs the lap in ~60 % of the
+/// time but moves the lap energy by ~0.15 % (tests/physics.rs measures it).
+pub const MAX_STEP_M: f64 = 1.0;
+
+/// Per-step track data precomputed once per track (ds, Δh, mean curvature).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Course {
     /// Start distance of each step, m.
     pub s_m: Vec<f64>,
     pub ds_m: Vec<f64>,
     pub dh_m: Vec<f64>,
+    /// Mean grade Δh/ds of the step.
+    pub grade: Vec<f64>,
     pub curvature_1pm: Vec<f64>,
 }
 
 impl Course {
+    /// Integration steps of the lap: consecutive track samples merged up to
+    /// [`MAX_STEP_M`], never across a strategy-segment boundary (so every action
+    /// switch falls on a step boundary). Curvature is the length-weighted mean of the
+    /// merged intervals; Δh is exact, so the potential energy stays exact.
     pub fn new(scenario: &Scenario) -> Self {
+        Self::with_max_step(scenario, MAX_STEP_M)
+    }
+
+    /// As [`Course::new`] with another step limit (for convergence checks).
+    pub fn with_max_step(scenario: &Scenario, max_step_m: f64) -> Self {
         let pts = &scenario.track.points;
-        let n = pts.len() - 1;
-        let mut c = Course { s_m: Vec::with_capacity(n), ds_m: Vec::with_capacity(n), dh_m: Vec::with_capacity(n), curvature_1pm: Vec::with_capacity(n) };
-        for w in pts.windows(2) {
-            c.s_m.push(w[0].s_m);
-            c.ds_m.push(w[1].s_m - w[0].s_m);
-            c.dh_m.push(w[1].elevation_m - w[0].elevation_m);
-            c.curvature_1pm.push(0.5 * (w[0].curvature_1pm + w[1].curvature_1pm));
+        let seg = scenario.limits.segment_m;
+        let mut c = Course {
+            s_m: vec![],
+            ds_m: vec![],
+            dh_m: vec![],
+            grade: vec![],
+            curvature_1pm: vec![],
+        };
+        let (mut start, mut kappa_ds) = (0usize, 0.0);
+        for i in 1..pts.len() {
+            let (a, b) = (pts[i - 1], pts[i]);
+            kappa_ds += 0.5 * (a.curvature_1pm + b.curvature_1pm) * (b.s_m - a.s_m);
+            let s0 = pts[start].s_m;
+            let next_len = pts.get(i + 1).map(|n| n.s_m - s0);
+            let boundary = ((s0 / seg).floor() + 1.0) * seg;
+            let close = match next_len {
+                None => true,
+                Some(len) => len > max_step_m + 1e-9 || pts[i + 1].s_m > boundary + 1e-9,
+            };
+            if close {
+                let ds = b.s_m - s0;
+                let dh = b.elevation_m - pts[start].elevation_m;
+                c.s_m.push(s0);
+                c.ds_m.push(ds);
+                c.dh_m.push(dh);
+                c.grade.push(dh / ds);
+                c.curvature_1pm.push(kappa_ds / ds);
+                start = i;
+                kappa_ds = 0.0;
+            }
         }
         c
     }
 }
 
 /// Simulates one lap from rest with strategy `z` (values beyond its end repeat the last).
-pub fn simulate_lap(scenario: &Scenario, course: &Course, z: &[i8], brake: BrakeMode, mut trace: Option<&mut Vec<TracePoint>>) -> LapSummary {
+pub fn simulate_lap(
+    scenario: &Scenario,
+    course: &Course,
+    z: &[i8],
+    brake: BrakeMode,
+    mut trace: Option<&mut Vec<TracePoint>>,
+) -> LapSummary {
     let veh = &scenario.vehicle;
     let pt = &scenario.powertrain;
     let lim = &scenario.limits;
@@ -179,30 +246,83 @@ pub fn simulate_lap(scenario: &Scenario, course: &Course, z: &[i8], brake: Brake
     let inv_seg = 1.0 / lim.segment_m;
     let last = z.len().saturating_sub(1);
 
-    // Forces per unit mass at state e for action `action`: (accel, op, trac_n, res_n, hyd_n).
-    let forces = |e: f64, action: i8, curvature: f64, grade_n: f64| {
-        let v = (2.0 * e.max(0.0)).sqrt();
-        let omega = v / r;
+    let inv_r = 1.0 / r;
+    let inv_m = 1.0 / m;
+    let hyd_n_full = m * veh.hydraulic_decel_mps2;
+    let res = veh.resistance;
+    // Resistance at speed v with the step's cornering coefficient.
+    let resistance_n = |v: f64, corner: f64| {
+        let v2 = v * v;
+        res.straight_force_n(v) + corner * v2 * v2
+    };
+    // Forces at state e for `action`: (accel, op, trac_n, res_n, hyd_n). Divisions
+    // are replaced by reciprocals: this sits on the loop's dependency chain.
+    let forces = |v: f64, action: i8, corner: f64, grade_n: f64| {
+        let omega = v * inv_r;
         let (op, hyd_n) = match action {
-            1 => (pt.point(Mode::Motor, omega, pt.max_drive_torque_nm(omega)), 0.0),
+            1 => (
+                pt.point(Mode::Motor, omega, pt.max_drive_torque_nm(omega)),
+                0.0,
+            ),
             -1 => match brake {
-                BrakeMode::Regenerative => (pt.operate(omega, scenario.braking_torque.torque_nm(v)), 0.0),
-                BrakeMode::Hydraulic => (pt.point(Mode::Coast, omega, 0.0), if v > 0.0 { m * veh.hydraulic_decel_mps2 } else { 0.0 }),
+                BrakeMode::Regenerative => {
+                    (pt.operate(omega, scenario.braking_torque.torque_nm(v)), 0.0)
+                }
+                BrakeMode::Hydraulic => (
+                    pt.point(Mode::Coast, omega, 0.0),
+                    if v > 0.0 { hyd_n_full } else { 0.0 },
+                ),
             },
             _ => (pt.point(Mode::Coast, omega, 0.0), 0.0),
         };
-        let trac_n = op.torque_nm / r;
-        let res_n = if v > 0.0 || trac_n > 0.0 { veh.resistance.force_n(v, curvature, m) } else { 0.0 };
-        let accel = (trac_n - res_n - hyd_n - grade_n) / m;
+        let trac_n = op.torque_nm * inv_r;
+        let res_n = if v > 0.0 || trac_n > 0.0 {
+            resistance_n(v, corner)
+        } else {
+            0.0
+        };
+        let accel = (trac_n - res_n - hyd_n - grade_n) * inv_m;
         (accel, op, trac_n, res_n, hyd_n)
+    };
+    // The predictor needs only the acceleration: no loss-map lookup.
+    let accel_only = |v: f64, action: i8, corner: f64, grade_n: f64| {
+        let omega = v * inv_r;
+        let (trac_n, hyd_n) = match action {
+            1 => (pt.max_drive_torque_nm(omega) * inv_r, 0.0),
+            -1 => match brake {
+                BrakeMode::Regenerative => (
+                    scenario
+                        .braking_torque
+                        .torque_nm(v)
+                        .max(-pt.max_brake_torque_nm(omega))
+                        * inv_r,
+                    0.0,
+                ),
+                BrakeMode::Hydraulic => (0.0, if v > 0.0 { hyd_n_full } else { 0.0 }),
+            },
+            _ => (0.0, 0.0),
+        };
+        let res_n = if v > 0.0 || trac_n > 0.0 {
+            resistance_n(v, corner)
+        } else {
+            0.0
+        };
+        (trac_n - res_n - hyd_n - grade_n) * inv_m
     };
 
     let (mut t, mut e) = (0.0, 0.0f64);
-    let (mut drive_j, mut rec_j, mut w_trac, mut w_res, mut w_hyd, mut pe) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let mut v0 = 0.0f64;
+    let (mut drive_j, mut rec_j, mut w_trac, mut w_res, mut w_hyd, mut pe) =
+        (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     let mut brake_start: Option<(f64, f64)> = None;
     let mut end = LapEnd::Finished;
     let mut s_end = length;
-    let push = |trace: &mut Option<&mut Vec<TracePoint>>, t: f64, s: f64, v: f64, op: &crate::model::OperatingPoint, energy: f64| {
+    let push = |trace: &mut Option<&mut Vec<TracePoint>>,
+                t: f64,
+                s: f64,
+                v: f64,
+                op: &crate::model::OperatingPoint,
+                energy: f64| {
         if let Some(tr) = trace.as_deref_mut() {
             tr.push(TracePoint {
                 t_s: t,
@@ -220,7 +340,7 @@ pub fn simulate_lap(scenario: &Scenario, course: &Course, z: &[i8], brake: Brake
     };
     if trace.is_some() {
         let a0 = z.first().copied().unwrap_or(0);
-        let (_, op, ..) = forces(0.0, a0, course.curvature_1pm[0], 0.0);
+        let (_, op, ..) = forces(0.0, a0, 0.0, 0.0);
         push(&mut trace, 0.0, 0.0, 0.0, &op, 0.0);
     }
     for i in 0..course.s_m.len() {
@@ -229,23 +349,35 @@ pub fn simulate_lap(scenario: &Scenario, course: &Course, z: &[i8], brake: Brake
         let seg = (((s0 + 0.5 * ds) * inv_seg) as usize).min(last);
         let action = z.get(seg).copied().unwrap_or(0);
         let in_zone = s0 + 0.5 * ds >= zone_start_m;
-        let grade_n = m * GRAVITY_MPS2 * course.dh_m[i] / ds;
-        let kappa = course.curvature_1pm[i];
-        let (a0, ..) = forces(e, action, kappa, grade_n);
+        let grade_n = m * GRAVITY_MPS2 * course.grade[i];
+        let corner = res.cornering_coeff(course.curvature_1pm[i], m);
+        let a0 = accel_only(v0, action, corner, grade_n);
         let e_mid = e + 0.5 * ds * a0;
-        let (a_mid, op, trac_n, res_n, hyd_n) = forces(e_mid, action, kappa, grade_n);
+        let (a_mid, op, trac_n, res_n, hyd_n) =
+            forces((2.0 * e_mid.max(0.0)).sqrt(), action, corner, grade_n);
         let e1 = e + ds * a_mid;
-        let v0 = (2.0 * e).sqrt();
         if action == -1 && brake_start.is_none() {
             brake_start = Some((s0, v0));
         }
         // Stop inside this step? (in the zone at the hand-over speed, elsewhere at zero)
-        let e_floor = if in_zone && action <= 0 { e_handover } else { 0.0 };
+        let e_floor = if in_zone && action <= 0 {
+            e_handover
+        } else {
+            0.0
+        };
         if e1 <= e_floor && a_mid < 0.0 {
-            let frac = if e > e_floor { ((e - e_floor) / (e - e1)).clamp(0.0, 1.0) } else { 0.0 };
+            let frac = if e > e_floor {
+                ((e - e_floor) / (e - e1)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
             let dsp = ds * frac;
             let v_f = (2.0 * e_floor).sqrt();
-            let dt = if v0 + v_f > 0.0 { 2.0 * dsp / (v0 + v_f) } else { 0.0 };
+            let dt = if v0 + v_f > 0.0 {
+                2.0 * dsp / (v0 + v_f)
+            } else {
+                0.0
+            };
             t += dt;
             drive_j += op.electric_power_w.max(0.0) * dt;
             rec_j += (-op.electric_power_w).max(0.0) * dt;
@@ -284,6 +416,7 @@ pub fn simulate_lap(scenario: &Scenario, course: &Course, z: &[i8], brake: Brake
         w_hyd += hyd_n * ds;
         pe += grade_n * ds;
         e = e1.max(0.0);
+        v0 = v1;
         push(&mut trace, t, s0 + ds, v1, &op, drive_j - rec_j);
     }
     let (bs, bv) = brake_start.unzip();

@@ -4,6 +4,8 @@ pub mod braking;
 pub mod lap;
 pub mod trace;
 
-pub use braking::{BrakingSetup, BrakingSummary, simulate_braking};
+pub use braking::{
+    BrakingSetup, BrakingSummary, integrate_braking, simulate_braking, simulate_braking_with,
+};
 pub use lap::{BrakeMode, Course, LapEnd, LapSummary, Strategy, simulate_lap};
 pub use trace::TracePoint;

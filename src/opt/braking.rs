@@ -1,0 +1,180 @@
+//! Optimisation 1 (paper Eq. 12–17): the regenerative braking-torque function.
+//! 13 torques at 0, 2.5, …, 30 km/h, each in [−M_brake,max, 0], maximising the
+//! electric energy recovered on the braking run from 30 to 3 km/h; several GA
+//! attempts with different seeds, the best kept.
+
+use std::sync::atomic::AtomicBool;
+
+use serde::Serialize;
+
+use super::exact::{ExactBraking, exact_braking};
+use super::ga::{self, GaResult, GaSettings, Gene, Problem, Progress};
+use crate::model::scenario::{BRAKE_NODES, BrakingTorque};
+use crate::model::{Powertrain, Vehicle};
+use crate::sim::{BrakingSetup, BrakingSummary, integrate_braking, simulate_braking_with};
+
+/// Cost of a torque function that never brings the car to the end speed.
+pub const NEVER_STOPS_COST: f64 = 1e9;
+
+/// The braking problem for one vehicle and powertrain.
+pub struct BrakingProblem<'a> {
+    pub vehicle: &'a Vehicle,
+    pub powertrain: &'a Powertrain,
+    pub setup: BrakingSetup,
+    genes: Vec<Gene>,
+}
+
+impl<'a> BrakingProblem<'a> {
+    /// Bounds: [−M_brake,min, 0] with M_brake,min the envelope's largest braking torque.
+    pub fn new(vehicle: &'a Vehicle, powertrain: &'a Powertrain, setup: BrakingSetup) -> Self {
+        let max_nm = powertrain
+            .envelope
+            .brake_nm
+            .ys()
+            .iter()
+            .copied()
+            .fold(0.0, f64::max);
+        Self {
+            vehicle,
+            powertrain,
+            setup,
+            genes: vec![
+                Gene::Real {
+                    lo: -max_nm,
+                    hi: 0.0
+                };
+                BRAKE_NODES
+            ],
+        }
+    }
+
+    /// The braking run for a genome.
+    pub fn summary(&self, genome: &[f64]) -> Option<BrakingSummary> {
+        let torque = BrakingTorque::new(genome).ok()?;
+        Some(simulate_braking_with(
+            self.vehicle,
+            self.powertrain,
+            &torque,
+            self.setup,
+        ))
+    }
+}
+
+impl Problem for BrakingProblem<'_> {
+    fn genes(&self) -> &[Gene] {
+        &self.genes
+    }
+
+    /// Eq. (12): minus the recovered energy, J.
+    fn cost(&self, genome: &[f64]) -> f64 {
+        let Ok(nodes) = <&[f64; BRAKE_NODES]>::try_from(genome) else {
+            return NEVER_STOPS_COST;
+        };
+        if nodes.iter().any(|t| !t.is_finite() || *t > 0.0) {
+            return NEVER_STOPS_COST;
+        }
+        let s = integrate_braking(
+            self.vehicle,
+            self.powertrain,
+            self.setup,
+            |v| BrakingTorque::eval_nodes(nodes, v),
+            None,
+        );
+        if s.stops {
+            -s.recovered_energy_j
+        } else {
+            NEVER_STOPS_COST
+        }
+    }
+}
+
+/// One GA attempt's outcome.
+#[derive(Debug, Clone, Serialize)]
+pub struct Attempt {
+    pub seed: u64,
+    pub recovered_energy_j: f64,
+    pub generations: usize,
+    pub evaluations: usize,
+    #[serde(skip)]
+    pub result: GaResult,
+}
+
+/// The result of a multi-attempt braking optimisation.
+#[derive(Debug, Clone, Serialize)]
+pub struct BrakingOptimum {
+    pub torque_nm: Vec<f64>,
+    pub summary: BrakingSummary,
+    pub attempts: Vec<Attempt>,
+    /// Population variance of the recovered energy over the attempts, J².
+    pub variance_j2: f64,
+    /// Generations and evaluations of the best attempt.
+    pub generations: usize,
+    pub evaluations: usize,
+    pub exact: ExactBraking,
+    pub cancelled: bool,
+}
+
+/// Runs `attempts` GA attempts with seeds seed, seed+1, …; `observe` gets
+/// (attempt index, progress) after every generation.
+pub fn optimize_braking(
+    vehicle: &Vehicle,
+    powertrain: &Powertrain,
+    setup: BrakingSetup,
+    settings: &GaSettings,
+    attempts: usize,
+    cancel: Option<&AtomicBool>,
+    mut observe: impl FnMut(usize, &Progress),
+) -> BrakingOptimum {
+    let problem = BrakingProblem::new(vehicle, powertrain, setup);
+    let mut runs = Vec::with_capacity(attempts);
+    let mut cancelled = false;
+    for k in 0..attempts.max(1) {
+        let s = GaSettings {
+            seed: settings.seed.wrapping_add(k as u64),
+            ..settings.clone()
+        };
+        let r = ga::run(&problem, &s, &[], cancel, |p| observe(k, p));
+        cancelled |= r.termination == ga::Termination::Cancelled;
+        runs.push(Attempt {
+            seed: s.seed,
+            recovered_energy_j: -r.best_cost,
+            generations: r.generations,
+            evaluations: r.evaluations,
+            result: r,
+        });
+        if cancelled {
+            break;
+        }
+    }
+    let best = runs
+        .iter()
+        .max_by(|a, b| a.recovered_energy_j.total_cmp(&b.recovered_energy_j))
+        .expect("at least one attempt");
+    let mut torque_nm = best.result.best.clone();
+    // Nodes entirely below the end speed never act; show them equal to the first
+    // node that does, rather than as whatever the GA left there.
+    let step_mps = crate::units::kmh_to_mps(crate::model::scenario::BRAKE_NODE_STEP_KMH);
+    let first_active = ((setup.end_speed_mps / step_mps).floor() as usize).min(BRAKE_NODES - 1);
+    for i in 0..first_active {
+        torque_nm[i] = torque_nm[first_active];
+    }
+    let summary = problem
+        .summary(&torque_nm)
+        .expect("GA genomes stay within the bounds");
+    let mean = runs.iter().map(|a| a.recovered_energy_j).sum::<f64>() / runs.len() as f64;
+    let variance_j2 = runs
+        .iter()
+        .map(|a| (a.recovered_energy_j - mean).powi(2))
+        .sum::<f64>()
+        / runs.len() as f64;
+    BrakingOptimum {
+        generations: best.generations,
+        evaluations: best.evaluations,
+        torque_nm,
+        summary,
+        variance_j2,
+        exact: exact_braking(vehicle, powertrain, setup),
+        attempts: runs,
+        cancelled,
+    }
+}

@@ -1,0 +1,86 @@
+//! The exact optimum of the braking problem. Written over speed instead of time
+//! (dt = m·dv / (F_brake + F_res) on a flat road), the recovered energy is
+//! ∫ m·(F_brake·v − P_loss(v, M)) / (F_brake + F_res(v)) dv: no term couples
+//! different speeds, so the best torque can be chosen at each speed on its own.
+//!
+//! The integral is taken on the same Simpson nodes as the braking simulation, with
+//! the pointwise best torque at each node; Simpson's weights are positive, so this
+//! bounds every torque function the simulation can evaluate: no 13-node function
+//! recovers more.
+
+use serde::Serialize;
+
+use crate::model::{Powertrain, Vehicle};
+use crate::sim::{BrakingSetup, integrate_braking};
+
+/// Torque resolution of the pointwise search before refinement, Nm.
+const SCAN_STEP_NM: f64 = 0.05;
+
+/// The exact reference.
+#[derive(Debug, Clone, Serialize)]
+pub struct ExactBraking {
+    pub recovered_energy_j: f64,
+    pub recovery_efficiency: f64,
+    pub braking_distance_m: f64,
+    pub braking_time_s: f64,
+    /// The optimal torque at a few speeds for plots: (speed m/s, torque Nm).
+    pub curve: Vec<(f64, f64)>,
+}
+
+/// The pointwise best braking torque at `speed_mps` (Nm, ≤ 0).
+pub fn best_torque_nm(vehicle: &Vehicle, pt: &Powertrain, speed_mps: f64) -> f64 {
+    let r = vehicle.wheel_radius_m;
+    let omega = speed_mps / r;
+    let res_n = vehicle.resistance.straight_force_n(speed_mps);
+    let m_max = pt.max_brake_torque_nm(omega);
+    // Recovered energy per unit speed drop, up to the factor m.
+    let gain = |m_abs: f64| {
+        let op = pt.operate(omega, -m_abs);
+        let decel_n = -op.torque_nm / r + res_n;
+        if decel_n <= 1e-12 {
+            f64::NEG_INFINITY
+        } else {
+            -op.electric_power_w / decel_n
+        }
+    };
+    let steps = (m_max / SCAN_STEP_NM).ceil().max(1.0) as usize;
+    let (mut best_m, mut best_g) = (0.0, gain(0.0));
+    for k in 1..=steps {
+        let m = (m_max * k as f64 / steps as f64).min(m_max);
+        let g = gain(m);
+        if g > best_g {
+            best_g = g;
+            best_m = m;
+        }
+    }
+    // Golden-section refinement around the best scan point.
+    let h = m_max / steps as f64;
+    let (mut a, mut b) = ((best_m - h).max(0.0), (best_m + h).min(m_max));
+    let phi = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..40 {
+        let c = b - phi * (b - a);
+        let d = a + phi * (b - a);
+        if gain(c) >= gain(d) { b = d } else { a = c }
+    }
+    let m = 0.5 * (a + b);
+    if gain(m) > best_g { -m } else { -best_m }
+}
+
+/// The exact optimum over the braking run.
+pub fn exact_braking(vehicle: &Vehicle, pt: &Powertrain, setup: BrakingSetup) -> ExactBraking {
+    let s = integrate_braking(vehicle, pt, setup, |v| best_torque_nm(vehicle, pt, v), None);
+    let curve = (0..=24)
+        .map(|k| {
+            let v = setup.end_speed_mps
+                + (setup.start_speed_mps - setup.end_speed_mps) * k as f64 / 24.0;
+            (v, best_torque_nm(vehicle, pt, v))
+        })
+        .collect();
+    ExactBraking {
+        recovered_energy_j: s.recovered_energy_j,
+        recovery_efficiency: s.recovery_efficiency,
+        braking_distance_m: s.braking_distance_m,
+        braking_time_s: s.braking_time_s,
+        curve,
+    }
+}

@@ -1,0 +1,322 @@
+//! A genetic algorithm, generic over the problem, in the spirit of MATLAB's `ga`.
+//!
+//! The problem, the settings and the loop are separate (as in argmin): a
+//! [`Problem`] says what a genome is and what it costs; [`GaSettings`] holds every
+//! operator setting; [`run`] owns the loop, termination, cancellation and the
+//! observer. Genomes are `Vec<f64>`; a discrete gene stores one of its allowed values.
+//!
+//! One generation: the `elite` best survive unchanged; of the other children a
+//! `crossover_fraction` come from scattered (uniform) crossover of two parents and
+//! the rest from mutation of one parent; parents are picked by tournaments on the
+//! cost. Real genes mutate by a Gaussian step whose scale shrinks linearly over
+//! the run (MATLAB's `mutationgaussian`), clamped to the bounds; discrete genes
+//! switch to another allowed value with probability `discrete_mutation_rate`.
+//!
+//! Determinism: every random draw happens on the calling thread in a fixed order;
+//! only the cost evaluations run in parallel (rayon), and their results are
+//! collected in order. The same seed gives the same result with any thread count.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// The domain of one gene.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Gene {
+    /// A real value in [lo, hi].
+    Real { lo: f64, hi: f64 },
+    /// One of these values (at least one).
+    Discrete(Vec<f64>),
+}
+
+impl Gene {
+    fn random(&self, rng: &mut ChaCha8Rng) -> f64 {
+        match self {
+            Gene::Real { lo, hi } => {
+                if hi > lo {
+                    rng.random_range(*lo..=*hi)
+                } else {
+                    *lo
+                }
+            }
+            Gene::Discrete(values) => values[rng.random_range(0..values.len())],
+        }
+    }
+
+    /// Whether `x` lies in the domain.
+    pub fn contains(&self, x: f64) -> bool {
+        match self {
+            Gene::Real { lo, hi } => x >= *lo && x <= *hi,
+            Gene::Discrete(values) => values.contains(&x),
+        }
+    }
+}
+
+/// What the GA optimises: a cost to minimise over genomes in `genes()`.
+pub trait Problem: Sync {
+    /// The domain of each gene.
+    fn genes(&self) -> &[Gene];
+    /// Cost of a genome (lower is better; must be finite for comparison).
+    fn cost(&self, genome: &[f64]) -> f64;
+}
+
+/// Every operator setting, with MATLAB-like defaults.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GaSettings {
+    pub population: usize,
+    /// Survivors per generation; default ⌈5 % of the population⌉.
+    pub elite: usize,
+    /// Share of non-elite children made by crossover (the rest by mutation).
+    pub crossover_fraction: f64,
+    /// Tournament size for parent selection.
+    pub tournament_size: usize,
+    /// Gaussian mutation: initial standard deviation as a fraction of each bound range.
+    pub mutation_scale: f64,
+    /// How far the scale shrinks by the last generation (1 = to zero).
+    pub mutation_shrink: f64,
+    /// Per-gene probability that a mutation child changes a gene.
+    pub mutation_rate: f64,
+    /// Per-gene probability that a discrete gene switches value in a mutation child.
+    pub discrete_mutation_rate: f64,
+    pub max_generations: usize,
+    /// Stop when the average improvement of the best cost per generation over this
+    /// many generations is at most `stall_tolerance`·max(1, |best|) (MATLAB's
+    /// MaxStallGenerations and FunctionTolerance).
+    pub stall_generations: usize,
+    pub stall_tolerance: f64,
+    pub seed: u64,
+}
+
+impl GaSettings {
+    /// Defaults for a population size.
+    pub fn new(population: usize, seed: u64) -> Self {
+        Self {
+            population,
+            elite: (population as f64 * 0.05).ceil() as usize,
+            crossover_fraction: 0.8,
+            tournament_size: 4,
+            mutation_scale: 0.2,
+            mutation_shrink: 1.0,
+            mutation_rate: 0.3,
+            discrete_mutation_rate: 0.02,
+            max_generations: 300,
+            stall_generations: 50,
+            stall_tolerance: 1e-6,
+            seed,
+        }
+    }
+}
+
+/// A progress snapshot, sent to the observer after every generation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Progress {
+    pub generation: usize,
+    pub best_cost: f64,
+    pub mean_cost: f64,
+    pub evaluations: usize,
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Termination {
+    MaxGenerations,
+    Stall,
+    Cancelled,
+}
+
+/// The outcome of a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GaResult {
+    pub best: Vec<f64>,
+    pub best_cost: f64,
+    pub generations: usize,
+    pub evaluations: usize,
+    pub termination: Termination,
+    /// Best cost after each generation (generation 0 = the initial population).
+    pub history: Vec<f64>,
+}
+
+/// Runs the GA. `seeds` are genomes placed in the initial population (the rest is
+/// random); `cancel` is checked once per generation; `observe` sees each generation.
+pub fn run<P: Problem + ?Sized>(
+    problem: &P,
+    settings: &GaSettings,
+    seeds: &[Vec<f64>],
+    cancel: Option<&AtomicBool>,
+    mut observe: impl FnMut(&Progress),
+) -> GaResult {
+    let genes = problem.genes();
+    let n = settings.population.max(2);
+    let elite = settings.elite.min(n - 1);
+    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
+    let mut pop: Vec<Vec<f64>> = seeds
+        .iter()
+        .take(n)
+        .map(|s| s.iter().zip(genes).map(|(x, g)| clamp_to(g, *x)).collect())
+        .collect();
+    while pop.len() < n {
+        pop.push(genes.iter().map(|g| g.random(&mut rng)).collect());
+    }
+    let mut cost = evaluate(problem, &pop);
+    let mut evaluations = n;
+    let mut order = ranked(&cost);
+    let mut history = vec![cost[order[0]]];
+    observe(&progress(0, &cost, order[0], evaluations));
+    let mut generation = 0;
+    let termination = loop {
+        if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            break Termination::Cancelled;
+        }
+        if generation >= settings.max_generations {
+            break Termination::MaxGenerations;
+        }
+        let g = settings.stall_generations;
+        if g > 0 && history.len() > g {
+            let then = history[history.len() - 1 - g];
+            let now = history[history.len() - 1];
+            if (then - now) / g as f64 <= settings.stall_tolerance * now.abs().max(1.0) {
+                break Termination::Stall;
+            }
+        }
+        generation += 1;
+        let scale = settings.mutation_scale
+            * (1.0
+                - settings.mutation_shrink * generation as f64
+                    / settings.max_generations.max(1) as f64)
+                .max(0.0);
+        let n_children = n - elite;
+        let n_cross = (settings.crossover_fraction * n_children as f64).round() as usize;
+        let mut children: Vec<Vec<f64>> = Vec::with_capacity(n_children);
+        for k in 0..n_children {
+            let a = &pop[tournament(&cost, settings.tournament_size, &mut rng)];
+            if k < n_cross {
+                let b = &pop[tournament(&cost, settings.tournament_size, &mut rng)];
+                children.push(
+                    a.iter()
+                        .zip(b)
+                        .map(|(x, y)| if rng.random::<bool>() { *x } else { *y })
+                        .collect(),
+                );
+            } else {
+                children.push(mutate(a, genes, scale, settings, &mut rng));
+            }
+        }
+        let child_cost = evaluate(problem, &children);
+        evaluations += children.len();
+        let mut next: Vec<Vec<f64>> = order[..elite].iter().map(|&i| pop[i].clone()).collect();
+        let mut next_cost: Vec<f64> = order[..elite].iter().map(|&i| cost[i]).collect();
+        next.extend(children);
+        next_cost.extend(child_cost);
+        pop = next;
+        cost = next_cost;
+        order = ranked(&cost);
+        history.push(cost[order[0]]);
+        observe(&progress(generation, &cost, order[0], evaluations));
+    };
+    GaResult {
+        best: pop[order[0]].clone(),
+        best_cost: cost[order[0]],
+        generations: generation,
+        evaluations,
+        termination,
+        history,
+    }
+}
+
+fn evaluate<P: Problem + ?Sized>(problem: &P, pop: &[Vec<f64>]) -> Vec<f64> {
+    pop.par_iter()
+        .map(|g| {
+            let c = problem.cost(g);
+            if c.is_nan() { f64::INFINITY } else { c }
+        })
+        .collect()
+}
+
+/// Indices sorted by cost (ties by index, so the order is deterministic).
+fn ranked(cost: &[f64]) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..cost.len()).collect();
+    idx.sort_by(|&a, &b| cost[a].total_cmp(&cost[b]).then(a.cmp(&b)));
+    idx
+}
+
+fn tournament(cost: &[f64], size: usize, rng: &mut ChaCha8Rng) -> usize {
+    let mut best = rng.random_range(0..cost.len());
+    for _ in 1..size.max(1) {
+        let c = rng.random_range(0..cost.len());
+        if cost[c] < cost[best] {
+            best = c;
+        }
+    }
+    best
+}
+
+fn clamp_to(gene: &Gene, x: f64) -> f64 {
+    match gene {
+        Gene::Real { lo, hi } => x.clamp(*lo, *hi),
+        Gene::Discrete(values) => *values
+            .iter()
+            .min_by(|a, b| (*a - x).abs().total_cmp(&(*b - x).abs()))
+            .unwrap_or(&x),
+    }
+}
+
+fn mutate(
+    parent: &[f64],
+    genes: &[Gene],
+    scale: f64,
+    s: &GaSettings,
+    rng: &mut ChaCha8Rng,
+) -> Vec<f64> {
+    let mut child = parent.to_vec();
+    let mut changed = false;
+    for (x, g) in child.iter_mut().zip(genes) {
+        match g {
+            Gene::Real { lo, hi } => {
+                if rng.random::<f64>() < s.mutation_rate {
+                    let z: f64 = StandardNormal.sample(rng);
+                    *x = (*x + z * scale * (hi - lo)).clamp(*lo, *hi);
+                    changed = true;
+                }
+            }
+            Gene::Discrete(values) => {
+                if values.len() > 1 && rng.random::<f64>() < s.discrete_mutation_rate {
+                    let k = rng.random_range(0..values.len() - 1);
+                    let current = values.iter().position(|v| v == x).unwrap_or(0);
+                    *x = values[if k >= current { k + 1 } else { k }];
+                    changed = true;
+                }
+            }
+        }
+    }
+    if !changed {
+        // Always change at least one gene, so a mutation child is never a copy.
+        let i = rng.random_range(0..genes.len());
+        child[i] = match &genes[i] {
+            Gene::Real { lo, hi } => {
+                let z: f64 = StandardNormal.sample(rng);
+                (child[i] + z * scale.max(1e-3) * (hi - lo)).clamp(*lo, *hi)
+            }
+            g => g.random(rng),
+        };
+    }
+    child
+}
+
+fn progress(generation: usize, cost: &[f64], best: usize, evaluations: usize) -> Progress {
+    let finite: Vec<f64> = cost.iter().copied().filter(|c| c.is_finite()).collect();
+    Progress {
+        generation,
+        best_cost: cost[best],
+        mean_cost: if finite.is_empty() {
+            f64::INFINITY
+        } else {
+            finite.iter().sum::<f64>() / finite.len() as f64
+        },
+        evaluations,
+    }
+}

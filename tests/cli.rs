@@ -1,0 +1,391 @@
+//! The command line: JSON outputs carry their fields, and every kind of bad input
+//! gets a clear message naming the file or field, and a non-zero exit.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn ecolap(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ecolap"))
+        .args(args)
+        .output()
+        .expect("run ecolap")
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = ecolap(args);
+    assert!(
+        out.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
+}
+
+/// Runs a command that must fail; returns its stderr.
+fn fails(args: &[&str]) -> String {
+    let out = ecolap(args);
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!out.status.success(), "{args:?} should fail");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    err
+}
+
+fn tmp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ecolap-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn copy_powertrain(dir: &std::path::Path) {
+    for f in ["motor_map.csv", "generator_map.csv", "envelope.csv"] {
+        std::fs::copy(format!("assets/powertrain/{f}"), dir.join(f)).unwrap();
+    }
+}
+
+#[test]
+fn simulate_braking_json_fields() {
+    let v = json(&["simulate", "braking", "--json"]);
+    for f in [
+        "recovered_energy_j",
+        "braking_work_j",
+        "recovery_efficiency",
+        "braking_distance_m",
+        "braking_time_s",
+    ] {
+        assert!(v[f].is_f64(), "{f}");
+    }
+    assert!(v["recovered_energy_j"].as_f64().unwrap() > 0.0);
+    let eff = v["recovery_efficiency"].as_f64().unwrap();
+    assert!(eff > 0.0 && eff < 1.0);
+    assert_eq!(v["torque_nm"].as_array().unwrap().len(), 13);
+    assert_eq!(v["speeds_kmh"].as_array().unwrap().len(), 13);
+    let heavy = json(&[
+        "simulate",
+        "braking",
+        "--json",
+        "--mass-kg",
+        "200",
+        "--torque-nm",
+        "-20,-20,-20,-20,-20,-20,-20,-20,-20,-20,-20,-20,-20",
+    ]);
+    assert!(heavy["braking_distance_m"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn simulate_lap_json_fields_and_strategy_file() {
+    let v = json(&["simulate", "lap", "--json"]);
+    for f in [
+        "energy_j",
+        "drive_energy_j",
+        "recovered_energy_j",
+        "lap_time_s",
+        "distance_m",
+        "final_speed_kmh",
+    ] {
+        assert!(v[f].is_f64(), "{f}");
+    }
+    assert_eq!(v["feasible"], true);
+    // A strategy file: drive the first 400 m, coast the rest.
+    let d = tmp_dir("lap");
+    let mut z = vec![0; 232];
+    z[..40].fill(1);
+    let path = d.join("s.json");
+    std::fs::write(&path, serde_json::json!({ "z": z }).to_string()).unwrap();
+    let out = ecolap(&[
+        "simulate",
+        "lap",
+        "--strategy",
+        path.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        v["end"]["kind"], "stalled",
+        "coasting 1.9 km from 30 km/h cannot finish"
+    );
+    assert_eq!(v["feasible"], false);
+}
+
+#[test]
+fn track_info_json_fields() {
+    let v = json(&["track", "info", "--json"]);
+    assert_eq!(v["name"], "assen_eco");
+    assert!((v["length_m"].as_f64().unwrap() - 2312.0).abs() <= 1.0);
+    assert!(v["elevation_min_m"].as_f64().unwrap() < v["elevation_max_m"].as_f64().unwrap());
+    assert!(v["points"].as_u64().unwrap() > 2312);
+    assert_eq!(v["closed"], true);
+    let gp = json(&["track", "info", "--track", "assen_gp", "--json"]);
+    assert!(gp["length_m"].as_f64().unwrap() > 4500.0);
+}
+
+#[test]
+fn bad_parameters_are_refused() {
+    assert!(fails(&["simulate", "braking", "--mass-kg", "0"]).contains("mass"));
+    assert!(fails(&["simulate", "braking", "--mass-kg", "-5"]).contains("mass"));
+    assert!(fails(&["simulate", "braking", "--resistance-ratio", "-1"]).contains("resistance"));
+    assert!(
+        fails(&["simulate", "braking", "--torque-nm", "-1,-2,-3"]).contains("expected 13 values")
+    );
+    assert!(
+        fails(&[
+            "simulate",
+            "braking",
+            "--torque-nm",
+            "-1,-1,-1,-1,-1,-1,5,-1,-1,-1,-1,-1,-1"
+        ])
+        .contains("≤ 0")
+    );
+    assert!(
+        fails(&["simulate", "lap", "--track", "nowhere_ring"])
+            .contains("unknown track 'nowhere_ring'")
+    );
+    assert!(
+        fails(&[
+            "simulate",
+            "braking",
+            "--resistance-ratio",
+            "0",
+            "--torque-nm",
+            "0,0,0,0,0,0,0,0,0,0,0,0,0"
+        ])
+        .contains("never slows")
+    );
+}
+
+#[test]
+fn bad_track_files_name_file_line_and_expectation() {
+    let d = tmp_dir("tracks");
+    let good = std::fs::read_to_string("tracks/assen_eco.csv").unwrap();
+    let lines: Vec<&str> = good.lines().collect();
+    let header_end = lines.iter().position(|l| l.starts_with("s_m")).unwrap();
+    let write = |name: &str, text: String| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let head = lines[..=header_end].join("\n");
+    let body = |range: std::ops::Range<usize>| lines[header_end + 1..][range].join("\n");
+
+    let missing = d.join("missing.csv");
+    let e = fails(&["track", "info", "--track", missing.to_str().unwrap()]);
+    assert!(e.contains("unknown track"), "{e}");
+
+    let p = write(
+        "nan.csv",
+        format!(
+            "{head}\n{}\n0.5,1,NaN,13,0,0,0,12\n{}",
+            body(0..1),
+            body(2..20)
+        ),
+    );
+    let e = fails(&["track", "info", "--track", &p]);
+    assert!(
+        e.contains("nan.csv") && e.contains("line") && e.contains("finite"),
+        "{e}"
+    );
+
+    let p = write(
+        "order.csv",
+        format!("{head}\n{}\n{}\n{}", body(0..5), body(3..4), body(6..20)),
+    );
+    let e = fails(&["track", "info", "--track", &p]);
+    assert!(
+        e.contains("order.csv") && e.contains("distance must increase"),
+        "{e}"
+    );
+
+    let p = write("few.csv", format!("{head}\n{}", body(0..3)));
+    let e = fails(&["track", "info", "--track", &p]);
+    assert!(
+        e.contains("few.csv") && e.contains("at least 10 samples"),
+        "{e}"
+    );
+
+    let p = write(
+        "column.csv",
+        head.replace(",grade", ",slope") + "\n" + &body(0..20),
+    );
+    let e = fails(&["track", "info", "--track", &p]);
+    assert!(
+        e.contains("column.csv") && e.contains("missing column 'grade'"),
+        "{e}"
+    );
+
+    let p = write(
+        "malformed.csv",
+        format!("{head}\n{}\n1.0,2.0\n", body(0..3)),
+    );
+    let e = fails(&["track", "info", "--track", &p]);
+    assert!(e.contains("malformed.csv") && e.contains("line"), "{e}");
+}
+
+#[test]
+fn bad_powertrain_and_vehicle_files_are_refused() {
+    let d = tmp_dir("powertrain");
+    copy_powertrain(&d);
+    let map = d.join("generator_map.csv");
+    let text = std::fs::read_to_string(&map).unwrap();
+    // Efficiency outside (0, 1]: the first row with a value.
+    let bad: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("100.0,-10.00,") {
+                let mut f: Vec<&str> = l.split(',').collect();
+                f[3] = "1.7";
+                f.join(",")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(&map, bad).unwrap();
+    let e = fails(&[
+        "simulate",
+        "braking",
+        "--powertrain-dir",
+        d.to_str().unwrap(),
+    ]);
+    assert!(
+        e.contains("generator_map.csv") && e.contains("efficiency") && e.contains("(0, 1]"),
+        "{e}"
+    );
+
+    std::fs::write(
+        &map,
+        text.lines()
+            .filter(|l| !l.starts_with("100.0,-10.00,"))
+            .collect::<Vec<_>>()
+            .join("\n"),
+    )
+    .unwrap();
+    let e = fails(&[
+        "simulate",
+        "braking",
+        "--powertrain-dir",
+        d.to_str().unwrap(),
+    ]);
+    assert!(e.contains("complete grid"), "{e}");
+
+    std::fs::remove_file(&map).unwrap();
+    let e = fails(&[
+        "simulate",
+        "braking",
+        "--powertrain-dir",
+        d.to_str().unwrap(),
+    ]);
+    assert!(
+        e.contains("generator_map.csv") && e.contains("cannot read"),
+        "{e}"
+    );
+
+    let veh = std::fs::read_to_string("assets/vehicles/szemission.toml").unwrap();
+    let p = d.join("v.toml");
+    std::fs::write(&p, veh.replace("mass_kg = 164.5", "mass_kg = -3")).unwrap();
+    let e = fails(&["simulate", "braking", "--vehicle", p.to_str().unwrap()]);
+    assert!(
+        e.contains("v.toml") && e.contains("mass_kg") && e.contains("positive"),
+        "{e}"
+    );
+    std::fs::write(&p, veh.replace("mass_kg = 164.5", "mass_kg = \"heavy\"")).unwrap();
+    let e = fails(&["simulate", "braking", "--vehicle", p.to_str().unwrap()]);
+    assert!(e.contains("v.toml") && e.contains("line"), "{e}");
+    std::fs::write(&p, veh.replace("gear_ratio", "gear_ration")).unwrap();
+    let e = fails(&["simulate", "braking", "--vehicle", p.to_str().unwrap()]);
+    assert!(e.contains("unknown field"), "{e}");
+}
+
+#[test]
+fn bad_strategy_and_torque_files_are_refused() {
+    let d = tmp_dir("files");
+    let p = d.join("z.json");
+    std::fs::write(&p, r#"{"z": [1, 1, 2]}"#).unwrap();
+    let e = fails(&["simulate", "lap", "--strategy", p.to_str().unwrap()]);
+    assert!(e.contains("z.json") && e.contains("element 2"), "{e}");
+    std::fs::write(&p, r#"{"z": [1, 1, 0]}"#).unwrap();
+    let e = fails(&["simulate", "lap", "--strategy", p.to_str().unwrap()]);
+    assert!(e.contains("needs 232"), "{e}");
+    std::fs::write(&p, "{ not json").unwrap();
+    let e = fails(&["simulate", "lap", "--strategy", p.to_str().unwrap()]);
+    assert!(e.contains("z.json") && e.contains("line 1"), "{e}");
+    let t = d.join("t.json");
+    std::fs::write(&t, r#"{"torque_nm": [-1, -2]}"#).unwrap();
+    let e = fails(&["simulate", "braking", "--torque-file", t.to_str().unwrap()]);
+    assert!(e.contains("t.json") && e.contains("13"), "{e}");
+}
+
+#[test]
+fn optimize_braking_json_and_saved_torque_round_trip() {
+    let d = tmp_dir("opt");
+    let save = d.join("torque.json");
+    let v = json(&[
+        "optimize",
+        "braking",
+        "--attempts",
+        "2",
+        "--json",
+        "--save",
+        save.to_str().unwrap(),
+    ]);
+    for f in [
+        "recovered_energy_j",
+        "recovery_efficiency",
+        "braking_distance_m",
+        "braking_time_s",
+        "exact_recovered_energy_j",
+        "elapsed_s",
+    ] {
+        assert!(v[f].is_f64(), "{f}");
+    }
+    assert_eq!(v["attempts"].as_array().unwrap().len(), 2);
+    assert!(v["generations"].as_u64().unwrap() > 0 && v["evaluations"].as_u64().unwrap() > 0);
+    let sim = json(&[
+        "simulate",
+        "braking",
+        "--json",
+        "--torque-file",
+        save.to_str().unwrap(),
+    ]);
+    let (a, b) = (
+        sim["recovered_energy_j"].as_f64().unwrap(),
+        v["recovered_energy_j"].as_f64().unwrap(),
+    );
+    assert!(
+        (a - b).abs() < 1e-6,
+        "saved torque reproduces the optimum: {a} vs {b}"
+    );
+}
+
+#[test]
+fn sensitivity_json_cases() {
+    let v = json(&[
+        "sensitivity",
+        "--mass-ratios",
+        "1,2",
+        "--resistance-ratios",
+        "0.5",
+        "--attempts",
+        "1",
+        "--population",
+        "60",
+        "--json",
+    ]);
+    let cases = v["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 3);
+    let e = |i: usize| cases[i]["recovered_energy_j"].as_f64().unwrap();
+    assert_eq!(cases[1]["mass_kg"].as_f64().unwrap(), 329.0);
+    assert!(e(1) > e(0), "twice the mass carries more energy to recover");
+    assert!(e(2) > e(0), "less resistance leaves more to recover");
+    for c in cases {
+        for f in [
+            "mass_ratio",
+            "resistance_ratio",
+            "recovery_efficiency",
+            "braking_distance_m",
+        ] {
+            assert!(c[f].is_f64(), "{f}");
+        }
+        assert!(c["generations"].as_u64().is_some() && c["evaluations"].as_u64().is_some());
+    }
+}

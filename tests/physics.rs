@@ -1,0 +1,259 @@
+//! The physics held to account: energy balances, closed-form coast-downs, the
+//! tracks, the lap rules and the calibration against the paper.
+
+use ecolap::model::scenario::BrakingTorque;
+use ecolap::model::track::{Track, TrackPoint};
+use ecolap::model::{Resistance, Scenario};
+use ecolap::opt::heuristic::best_pulse_and_glide;
+
+use ecolap::sim::{BrakeMode, BrakingSetup, Course, LapEnd, simulate_braking, simulate_lap};
+use ecolap::units::kmh_to_mps;
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-12)
+}
+
+#[test]
+fn braking_energy_balance_closes() {
+    let mut s = Scenario::default_embedded();
+    for torque in [-5.0, -12.0, -20.0, -35.0] {
+        s.braking_torque = BrakingTorque::new(&[torque; 13]).unwrap();
+        let r = simulate_braking(&s, BrakingSetup::paper(&s), None);
+        assert!(r.stops);
+        let work = r.braking_work_j + r.resistance_work_j;
+        assert!(
+            rel(work, r.kinetic_energy_j) < 1e-3,
+            "{work} vs {}",
+            r.kinetic_energy_j
+        );
+        assert!(r.recovered_energy_j < r.braking_work_j);
+    }
+}
+
+#[test]
+fn braking_coast_down_under_constant_force_matches_closed_form() {
+    let mut s = Scenario::default_embedded();
+    s.vehicle.resistance = Resistance {
+        a_n: 12.0,
+        b_n_per_mps: 0.0,
+        c_n_per_mps2: 0.0,
+        cornering_stiffness_n_per_rad: 1e4,
+        ratio: 1.0,
+    };
+    s.braking_torque = BrakingTorque::new(&[0.0; 13]).unwrap();
+    let setup = BrakingSetup::paper(&s);
+    let r = simulate_braking(&s, setup, None);
+    let m = s.vehicle.mass_kg;
+    let (v0, v1) = (setup.start_speed_mps, setup.end_speed_mps);
+    assert!(rel(r.braking_distance_m, m * (v0 * v0 - v1 * v1) / (2.0 * 12.0)) < 1e-9);
+    assert!(rel(r.braking_time_s, m * (v0 - v1) / 12.0) < 1e-9);
+    assert_eq!(r.recovered_energy_j, 0.0);
+}
+
+#[test]
+fn braking_quadrature_is_converged() {
+    let s = Scenario::default_embedded();
+    let coarse = simulate_braking(&s, BrakingSetup::paper(&s), None);
+    // Split the run at a speed node and add the halves: the quadrature on each half
+    // uses STEPS intervals too, so the sum is a 2× finer integration.
+    let mid = kmh_to_mps(16.5);
+    let a = simulate_braking(
+        &s,
+        BrakingSetup {
+            start_speed_mps: kmh_to_mps(30.0),
+            end_speed_mps: mid,
+        },
+        None,
+    );
+    let b = simulate_braking(
+        &s,
+        BrakingSetup {
+            start_speed_mps: mid,
+            end_speed_mps: kmh_to_mps(3.0),
+        },
+        None,
+    );
+    let fine = a.recovered_energy_j + b.recovered_energy_j;
+    assert!(
+        rel(coarse.recovered_energy_j, fine) < 5e-4,
+        "{} vs {fine}",
+        coarse.recovered_energy_j
+    );
+    assert!(
+        rel(
+            coarse.braking_distance_m,
+            a.braking_distance_m + b.braking_distance_m
+        ) < 5e-4
+    );
+}
+
+#[test]
+fn braking_with_no_decelerating_force_never_stops() {
+    let mut s = Scenario::default_embedded();
+    s.vehicle.resistance = s.vehicle.resistance.with_ratio(0.0).unwrap();
+    s.braking_torque = BrakingTorque::new(&[0.0; 13]).unwrap();
+    assert!(!simulate_braking(&s, BrakingSetup::paper(&s), None).stops);
+}
+
+fn straight_track(length_m: usize, grade: f64) -> Track {
+    let points = (0..=length_m)
+        .map(|i| TrackPoint {
+            s_m: i as f64,
+            x_m: i as f64,
+            y_m: 0.0,
+            elevation_m: grade * i as f64,
+            heading_rad: 0.0,
+            curvature_1pm: 0.0,
+            grade,
+            width_m: 10.0,
+        })
+        .collect();
+    Track {
+        name: "straight".into(),
+        closed: false,
+        source: "test".into(),
+        points,
+    }
+}
+
+#[test]
+fn lap_acceleration_under_constant_force_matches_closed_form() {
+    // Flat straight, constant drive torque (below the envelope's fade) and constant
+    // resistance: v² = 2·(F − A)/m·s.
+    let mut s = Scenario::default_embedded();
+    s.track = straight_track(30, 0.0);
+    s.vehicle.resistance = Resistance {
+        a_n: 10.0,
+        b_n_per_mps: 0.0,
+        c_n_per_mps2: 0.0,
+        cornering_stiffness_n_per_rad: 1e4,
+        ratio: 1.0,
+    };
+    let course = Course::new(&s);
+    let z = vec![1i8; s.segment_count()];
+    let r = simulate_lap(&s, &course, &z, BrakeMode::Regenerative, None);
+    let f = 40.0 / s.vehicle.wheel_radius_m;
+    let a = (f - 10.0) / s.vehicle.mass_kg;
+    let v_expected = (2.0 * a * 30.0).sqrt();
+    assert!(
+        v_expected < kmh_to_mps(28.0),
+        "test stays below the envelope fade"
+    );
+    assert!(
+        rel(r.final_speed_mps, v_expected) < 1e-9,
+        "{} vs {v_expected}",
+        r.final_speed_mps
+    );
+    assert!(rel(r.lap_time_s, v_expected / a) < 1e-6);
+    assert_eq!(r.end, LapEnd::Finished);
+}
+
+#[test]
+fn lap_energy_balance_closes() {
+    let s = Scenario::default_embedded();
+    let course = Course::new(&s);
+    for brake in [BrakeMode::Regenerative, BrakeMode::Hydraulic] {
+        let z = best_pulse_and_glide(&s, &course, brake).z;
+        let r = simulate_lap(&s, &course, &z, brake, None);
+        let ke = 0.5 * s.vehicle.mass_kg * r.final_speed_mps * r.final_speed_mps;
+        let balance = r.traction_work_j
+            - r.resistance_work_j
+            - r.hydraulic_work_j
+            - r.potential_energy_change_j;
+        assert!(
+            (ke - balance).abs() < 1e-3 * r.traction_work_j.abs(),
+            "{brake:?}: KE {ke} vs work {balance}"
+        );
+        assert!(
+            r.drive_energy_j > r.traction_work_j.max(0.0),
+            "losses make the battery pay more than the wheel gets"
+        );
+    }
+}
+
+#[test]
+fn climb_stall_is_reported() {
+    let mut s = Scenario::default_embedded();
+    s.track = straight_track(400, 0.02);
+    let course = Course::new(&s);
+    let mut z = vec![0i8; s.segment_count()];
+    z[..4].fill(1);
+    let r = simulate_lap(&s, &course, &z, BrakeMode::Regenerative, None);
+    match r.end {
+        LapEnd::Stalled { s_m } => assert!(s_m > 40.0 && s_m < 400.0, "stalled at {s_m}"),
+        other => panic!("expected a stall, got {other:?}"),
+    }
+    assert!(!r.violations(&s).feasible());
+    assert!(r.lap_time_s.is_finite());
+}
+
+#[test]
+fn eco_lap_is_2312_m_and_closed() {
+    let t = Track::load("assen_eco").unwrap();
+    assert!((t.length_m() - 2312.0).abs() <= 1.0, "{}", t.length_m());
+    assert!(t.closed);
+    let (a, b) = (t.points[0], t.points[t.points.len() - 1]);
+    assert!((a.x_m - b.x_m).hypot(a.y_m - b.y_m) < 0.01);
+    assert!(
+        t.points
+            .windows(2)
+            .all(|w| w[1].s_m - w[0].s_m <= 1.0 + 1e-6)
+    );
+    let turn: f64 = t
+        .points
+        .windows(2)
+        .map(|w| ecolap::model::geometry::wrap_pi(w[1].heading_rad - w[0].heading_rad))
+        .sum();
+    assert!(
+        (turn.to_degrees() + 360.0).abs() < 1.0,
+        "clockwise loop, total turn {}",
+        turn.to_degrees()
+    );
+    let gp = Track::load("assen_gp").unwrap();
+    assert!((gp.length_m() - 4547.9).abs() < 1.0);
+    // The lap starts on the GP course: the first kilometre is the same road.
+    for p in t.points.iter().step_by(100).take(10) {
+        let q = gp.sample_at(p.s_m);
+        assert!((p.x_m - q.x_m).hypot(p.y_m - q.y_m) < 0.5);
+    }
+    assert_eq!(Scenario::default_embedded().segment_count(), 232);
+}
+
+#[test]
+fn default_strategy_meets_the_rules_and_regen_saves_energy() {
+    let s = Scenario::default_embedded();
+    let course = Course::new(&s);
+    let z = best_pulse_and_glide(&s, &course, BrakeMode::Regenerative).z;
+    let with = simulate_lap(&s, &course, &z, BrakeMode::Regenerative, None);
+    let without = simulate_lap(&s, &course, &z, BrakeMode::Hydraulic, None);
+    assert!(with.violations(&s).feasible(), "{with:?}");
+    assert!(with.recovered_energy_j > 0.0);
+    assert_eq!(without.recovered_energy_j, 0.0);
+    assert!(with.energy_j < without.energy_j);
+}
+
+#[test]
+fn lap_integration_is_converged() {
+    let s = Scenario::default_embedded();
+    let z = best_pulse_and_glide(&s, &Course::new(&s), BrakeMode::Regenerative).z;
+    // Doubling the step (2 m) moves the result by little: the 1 m default is converged
+    // to well under 0.5 %.
+    let fine = simulate_lap(&s, &Course::new(&s), &z, BrakeMode::Regenerative, None);
+    let coarse = simulate_lap(
+        &s,
+        &Course::with_max_step(&s, 2.0),
+        &z,
+        BrakeMode::Regenerative,
+        None,
+    );
+    assert!(Course::new(&s).ds_m.iter().all(|d| *d <= 1.0 + 1e-6));
+    assert!(Course::with_max_step(&s, 2.0).ds_m.len() < Course::new(&s).ds_m.len() * 6 / 10);
+    assert!(
+        rel(coarse.energy_j, fine.energy_j) < 5e-3,
+        "{} vs {}",
+        coarse.energy_j,
+        fine.energy_j
+    );
+    assert!(rel(coarse.lap_time_s, fine.lap_time_s) < 5e-3);
+    assert!((coarse.distance_m - fine.distance_m).abs() < 0.2);
+}
