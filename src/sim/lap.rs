@@ -205,10 +205,12 @@ impl Course {
             kappa_ds += 0.5 * (a.curvature_1pm + b.curvature_1pm) * (b.s_m - a.s_m);
             let s0 = pts[start].s_m;
             let next_len = pts.get(i + 1).map(|n| n.s_m - s0);
-            let boundary = ((s0 / seg).floor() + 1.0) * seg;
+            // Samples are not exactly on the 10 m marks: allow 5 cm of slack.
+            const SLACK_M: f64 = 0.05;
+            let boundary = (((s0 + SLACK_M) / seg).floor() + 1.0) * seg;
             let close = match next_len {
                 None => true,
-                Some(len) => len > max_step_m + 1e-9 || pts[i + 1].s_m > boundary + 1e-9,
+                Some(len) => len > max_step_m + SLACK_M || pts[i + 1].s_m > boundary + SLACK_M,
             };
             if close {
                 let ds = b.s_m - s0;
@@ -312,6 +314,10 @@ pub fn simulate_lap(
 
     let (mut t, mut e) = (0.0, 0.0f64);
     let mut v0 = 0.0f64;
+    // The previous step's midpoint acceleration (action, accel, grade force): it
+    // predicts this step's start acceleration to O(ds), which keeps the scheme second
+    // order with one force evaluation per step; a fresh one is made when the action changes.
+    let mut prev: Option<(i8, f64, f64)> = None;
     let (mut drive_j, mut rec_j, mut w_trac, mut w_res, mut w_hyd, mut pe) =
         (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     let mut brake_start: Option<(f64, f64)> = None;
@@ -351,7 +357,10 @@ pub fn simulate_lap(
         let in_zone = s0 + 0.5 * ds >= zone_start_m;
         let grade_n = m * GRAVITY_MPS2 * course.grade[i];
         let corner = res.cornering_coeff(course.curvature_1pm[i], m);
-        let a0 = accel_only(v0, action, corner, grade_n);
+        let a0 = match prev {
+            Some((act, a, g_n)) if act == action => a + (g_n - grade_n) * inv_m,
+            _ => accel_only(v0, action, corner, grade_n),
+        };
         let e_mid = e + 0.5 * ds * a0;
         let (a_mid, op, trac_n, res_n, hyd_n) =
             forces((2.0 * e_mid.max(0.0)).sqrt(), action, corner, grade_n);
@@ -417,6 +426,7 @@ pub fn simulate_lap(
         pe += grade_n * ds;
         e = e1.max(0.0);
         v0 = v1;
+        prev = Some((action, a_mid, grade_n));
         push(&mut trace, t, s0 + ds, v1, &op, drive_j - rec_j);
     }
     let (bs, bv) = brake_start.unzip();
