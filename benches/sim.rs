@@ -1,5 +1,6 @@
 //! Benchmarks: one braking run, one lap run, and the full 10-attempt braking
-//! optimisation (population 260). `cargo bench --no-default-features --bench sim`.
+//! optimisation (population 260), and the strategy GA (580 × 100 generations).
+//! `cargo bench --bench sim`.
 
 use std::hint::black_box;
 
@@ -8,6 +9,7 @@ use ecolap::model::Scenario;
 use ecolap::opt::braking::optimize_braking;
 use ecolap::opt::ga::GaSettings;
 use ecolap::opt::heuristic::best_pulse_and_glide;
+use ecolap::opt::strategy::{optimize_strategy_ga, strategy_settings};
 use ecolap::sim::{BrakeMode, BrakingSetup, Course, simulate_braking, simulate_lap};
 
 fn runs(c: &mut Criterion) {
@@ -46,6 +48,17 @@ fn optimisation(c: &mut Criterion) {
                 10,
                 None,
                 |_, _| {},
+            )
+        })
+    });
+    g.bench_function("strategy_ga_pop_580_100_generations", |b| {
+        b.iter(|| {
+            optimize_strategy_ga(
+                &s,
+                BrakeMode::Regenerative,
+                &strategy_settings(580, 100, 1, 232),
+                None,
+                |_| {},
             )
         })
     });

@@ -48,6 +48,37 @@ pub enum SimulateCommand {
 pub enum OptimizeCommand {
     /// The regenerative braking-torque function (GA, several attempts, certified against the exact optimum).
     Braking(OptBrakingArgs),
+    /// The lap driving strategy (GA over z ∈ {−1, 0, 1} per 10 m).
+    Strategy(OptStrategyArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct OptStrategyArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    #[command(flatten)]
+    pub ga: GaArgs,
+    /// Regenerative braking in the final stop (off: the hydraulic-brake reference).
+    #[arg(long, value_enum, default_value = "on")]
+    pub regen: OnOff,
+    /// Population size.
+    #[arg(long, default_value_t = 580)]
+    pub population: usize,
+    /// Lap time limit, s.
+    #[arg(long, default_value_t = 342.0)]
+    pub lap_time_s: f64,
+    /// Run regen on and off and print one comparison table.
+    #[arg(long)]
+    pub compare: bool,
+    /// Save the strategy (JSON with `z`, loadable by `simulate lap --strategy`).
+    #[arg(long)]
+    pub save: Option<PathBuf>,
+    /// Write the trace of the optimal lap to this CSV file.
+    #[arg(long)]
+    pub trace_csv: Option<PathBuf>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// GA settings shared by the optimisers.

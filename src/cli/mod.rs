@@ -24,6 +24,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         },
         Some(Command::Optimize { command }) => match command {
             OptimizeCommand::Braking(a) => optimize::braking(a),
+            OptimizeCommand::Strategy(a) => optimize::strategy(a),
         },
         Some(Command::Sensitivity(a)) => optimize::sensitivity(a),
         Some(Command::Track { command }) => match command {

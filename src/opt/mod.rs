@@ -6,3 +6,4 @@ pub mod exact;
 pub mod ga;
 pub mod heuristic;
 pub mod sensitivity;
+pub mod strategy;

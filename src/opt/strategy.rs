@@ -1,0 +1,135 @@
+//! Optimisation 2 (paper Eq. 18–25): the lap driving strategy. One decision per
+//! 10 m, z ∈ {−1, 0, 1}; z_1..4 = 1; braking only in the last 70 m (z ∈ {−1, 0}
+//! there), elsewhere z ∈ {0, 1}; start at rest; the lap rules of
+//! [`crate::sim::LapSummary::violations`].
+//!
+//! Constraint handling: a penalty. A feasible strategy costs its net energy (J); an
+//! infeasible one costs [`INFEASIBLE_COST`] plus its violations, weighted so that
+//! every infeasible strategy ranks below every feasible one and nearer-feasible ones
+//! rank higher. The answer is only ever reported as feasible when its own re-run
+//! meets the rules.
+
+use std::sync::atomic::AtomicBool;
+
+use serde::Serialize;
+
+use super::ga::{self, GaSettings, Gene, Problem, Progress};
+use super::heuristic::best_pulse_and_glide;
+use crate::model::Scenario;
+use crate::sim::{BrakeMode, Course, LapSummary, simulate_lap};
+
+/// Base cost of any infeasible strategy, J-equivalent (far above any lap energy).
+pub const INFEASIBLE_COST: f64 = 1e7;
+
+/// The strategy problem on one scenario.
+pub struct StrategyProblem<'a> {
+    pub scenario: &'a Scenario,
+    pub course: &'a Course,
+    pub brake: BrakeMode,
+    genes: Vec<Gene>,
+}
+
+impl<'a> StrategyProblem<'a> {
+    /// The paper's bounds (Eq. 25) for the scenario's track and limits.
+    pub fn new(scenario: &'a Scenario, course: &'a Course, brake: BrakeMode) -> Self {
+        let n = scenario.segment_count();
+        let zone = scenario.brake_zone_first_segment();
+        let start = scenario.limits.start_drive_segments.min(n);
+        let genes = (0..n)
+            .map(|i| {
+                if i < start {
+                    Gene::Discrete(vec![1.0])
+                } else if i >= zone {
+                    Gene::Discrete(vec![-1.0, 0.0])
+                } else {
+                    Gene::Discrete(vec![0.0, 1.0])
+                }
+            })
+            .collect();
+        Self {
+            scenario,
+            course,
+            brake,
+            genes,
+        }
+    }
+
+    /// The lap run of a genome.
+    pub fn run(&self, genome: &[f64]) -> LapSummary {
+        let z: Vec<i8> = genome.iter().map(|&x| x as i8).collect();
+        simulate_lap(self.scenario, self.course, &z, self.brake, None)
+    }
+
+    /// The penalised cost of a lap run.
+    pub fn cost_of(&self, run: &LapSummary) -> f64 {
+        let v = run.violations(self.scenario);
+        if v.feasible() {
+            return run.energy_j;
+        }
+        let short_m = self.scenario.track.length_m() - run.distance_m;
+        INFEASIBLE_COST
+            + if v.stalled { 1e6 + 1e3 * short_m } else { 0.0 }
+            + 1e4 * (v.time_over_s + v.distance_short_m + 3.6 * v.final_speed_over_mps)
+            + run.energy_j
+    }
+}
+
+impl Problem for StrategyProblem<'_> {
+    fn genes(&self) -> &[Gene] {
+        &self.genes
+    }
+    fn cost(&self, genome: &[f64]) -> f64 {
+        self.cost_of(&self.run(genome))
+    }
+}
+
+/// An optimised strategy and how it was found.
+#[derive(Debug, Clone, Serialize)]
+pub struct StrategyOutcome {
+    pub z: Vec<i8>,
+    pub summary: LapSummary,
+    pub feasible: bool,
+    pub generations: usize,
+    pub evaluations: usize,
+    pub history: Vec<f64>,
+}
+
+/// GA settings for the strategy: population 580, 100 generations, no stall stop
+/// (the paper runs at least 100 generations), about two flips per mutation child.
+pub fn strategy_settings(
+    population: usize,
+    generations: usize,
+    seed: u64,
+    genes: usize,
+) -> GaSettings {
+    let mut s = GaSettings::new(population, seed);
+    s.max_generations = generations;
+    s.stall_generations = 0;
+    s.discrete_mutation_rate = 2.0 / genes.max(1) as f64;
+    s
+}
+
+/// Runs the GA on the strategy problem, seeded with the best pulse-and-glide strategy.
+pub fn optimize_strategy_ga(
+    scenario: &Scenario,
+    brake: BrakeMode,
+    settings: &GaSettings,
+    cancel: Option<&AtomicBool>,
+    observe: impl FnMut(&Progress),
+) -> StrategyOutcome {
+    let course = Course::new(scenario);
+    let problem = StrategyProblem::new(scenario, &course, brake);
+    let seed = best_pulse_and_glide(scenario, &course, brake);
+    let seeds = vec![seed.z.iter().map(|&x| x as f64).collect::<Vec<f64>>()];
+    let r = ga::run(&problem, settings, &seeds, cancel, observe);
+    let z: Vec<i8> = r.best.iter().map(|&x| x as i8).collect();
+    let summary = simulate_lap(scenario, &course, &z, brake, None);
+    StrategyOutcome {
+        feasible: summary.violations(scenario).feasible(),
+        z,
+        summary,
+        generations: r.generations,
+        evaluations: r.evaluations,
+        history: r.history,
+    }
+}

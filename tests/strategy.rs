@@ -1,0 +1,174 @@
+//! The lap strategy optimiser: every reported strategy meets the rules and bounds,
+//! regeneration helps, the optimiser and `simulate lap` agree, and an impossible
+//! time limit is reported as infeasible.
+
+use std::process::Command;
+
+use ecolap::model::Scenario;
+use ecolap::opt::strategy::{StrategyProblem, optimize_strategy_ga, strategy_settings};
+use ecolap::sim::{BrakeMode, Course};
+
+fn check_bounds(s: &Scenario, z: &[i8]) {
+    assert_eq!(z.len(), 232);
+    assert!(z[..4].iter().all(|&v| v == 1), "z_1..4 = 1");
+    assert!(
+        z[225..].iter().all(|&v| v == -1 || v == 0),
+        "z_226..232 ∈ {{-1, 0}}"
+    );
+    assert!(
+        z[4..225].iter().all(|&v| v == 0 || v == 1),
+        "no braking mid-track"
+    );
+    assert_eq!(s.brake_zone_first_segment(), 225);
+}
+
+#[test]
+fn ga_strategies_meet_the_rules_and_regen_saves_energy() {
+    let s = Scenario::default_embedded();
+    let settings = strategy_settings(120, 25, 5, 232);
+    let with = optimize_strategy_ga(&s, BrakeMode::Regenerative, &settings, None, |_| {});
+    let without = optimize_strategy_ga(&s, BrakeMode::Hydraulic, &settings, None, |_| {});
+    for o in [&with, &without] {
+        assert!(o.feasible);
+        let v = o.summary.violations(&s);
+        assert!(v.feasible(), "{v:?}");
+        assert!(o.summary.lap_time_s <= 342.0);
+        assert!(o.summary.distance_m >= 2309.0 && o.summary.distance_m <= 2312.0);
+        assert!(o.summary.final_speed_mps <= 3.0 / 3.6 + 1e-9);
+        check_bounds(&s, &o.z);
+        assert!(
+            o.history.windows(2).all(|w| w[1] <= w[0]),
+            "elitism: the best never gets worse"
+        );
+    }
+    assert!(
+        with.summary.energy_j <= without.summary.energy_j,
+        "{} vs {}",
+        with.summary.energy_j,
+        without.summary.energy_j
+    );
+    assert!(with.summary.recovered_energy_j > 0.0 && without.summary.recovered_energy_j == 0.0);
+}
+
+#[test]
+fn hand_made_strategy_costs_the_same_in_the_optimiser_and_in_simulate_lap() {
+    let s = Scenario::default_embedded();
+    let course = Course::new(&s);
+    // Drive 300 m, then alternate 60 m coast / 40 m drive, brake in the last 30 m.
+    let mut z: Vec<i8> = (0..232)
+        .map(|i| {
+            if i < 30 {
+                1
+            } else if (i / 5) % 2 == 0 {
+                0
+            } else {
+                1
+            }
+        })
+        .collect();
+    z[225..229].fill(0);
+    z[229..].fill(-1);
+    let problem = StrategyProblem::new(&s, &course, BrakeMode::Regenerative);
+    let genome: Vec<f64> = z.iter().map(|&v| v as f64).collect();
+    let inside = problem.run(&genome);
+    let dir = std::env::temp_dir().join(format!("ecolap-strategy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("hand.json");
+    std::fs::write(&path, serde_json::json!({ "z": z }).to_string()).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_ecolap"))
+        .args([
+            "simulate",
+            "lap",
+            "--json",
+            "--strategy",
+            path.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["energy_j"].as_f64().unwrap(), inside.energy_j);
+    assert_eq!(v["lap_time_s"].as_f64().unwrap(), inside.lap_time_s);
+}
+
+#[test]
+fn impossible_time_limit_is_reported_infeasible() {
+    let out = Command::new(env!("CARGO_BIN_EXE_ecolap"))
+        .args([
+            "optimize",
+            "strategy",
+            "--lap-time-s",
+            "150",
+            "--population",
+            "40",
+            "--generations",
+            "5",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("infeasible") && err.contains("150"), "{err}");
+    assert!(
+        out.stdout.is_empty(),
+        "no number is printed for an infeasible problem"
+    );
+}
+
+#[test]
+fn saved_strategy_loads_into_simulate_lap() {
+    let dir = std::env::temp_dir().join(format!("ecolap-strategy-save-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("best.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_ecolap"))
+        .args([
+            "optimize",
+            "strategy",
+            "--population",
+            "60",
+            "--generations",
+            "5",
+            "--json",
+            "--save",
+            path.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let opt: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for f in [
+        "energy_j",
+        "drive_energy_j",
+        "recovered_energy_j",
+        "lap_time_s",
+        "distance_m",
+        "final_speed_kmh",
+        "brake_start_m",
+        "brake_start_speed_kmh",
+        "elapsed_s",
+    ] {
+        assert!(opt[f].is_f64(), "{f}");
+    }
+    assert_eq!(opt["z"].as_array().unwrap().len(), 232);
+    let out = Command::new(env!("CARGO_BIN_EXE_ecolap"))
+        .args([
+            "simulate",
+            "lap",
+            "--json",
+            "--strategy",
+            path.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let sim: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(sim["energy_j"], opt["energy_j"]);
+    assert_eq!(sim["feasible"], true);
+}
