@@ -236,18 +236,18 @@ fn default_strategy_meets_the_rules_and_regen_saves_energy() {
 fn lap_integration_is_converged() {
     let s = Scenario::default_embedded();
     let z = best_pulse_and_glide(&s, &Course::new(&s), BrakeMode::Regenerative).z;
-    // Doubling the step (2 m) moves the result by little: the 1 m default is converged
-    // to well under 0.5 %.
-    let fine = simulate_lap(&s, &Course::new(&s), &z, BrakeMode::Regenerative, None);
-    let coarse = simulate_lap(
+    // Halving the step (one 1 m track sample per step) moves the result by little:
+    // the 2 m default is converged to well under 0.5 %.
+    let coarse = simulate_lap(&s, &Course::new(&s), &z, BrakeMode::Regenerative, None);
+    let fine = simulate_lap(
         &s,
-        &Course::with_max_step(&s, 2.0),
+        &Course::with_max_step(&s, 1.0),
         &z,
         BrakeMode::Regenerative,
         None,
     );
-    assert!(Course::new(&s).ds_m.iter().all(|d| *d <= 1.0 + 1e-6));
-    assert!(Course::with_max_step(&s, 2.0).ds_m.len() < Course::new(&s).ds_m.len() * 6 / 10);
+    assert!(Course::new(&s).ds_m.iter().all(|d| *d <= 2.0 + 0.1));
+    assert!(Course::new(&s).ds_m.len() < Course::with_max_step(&s, 1.0).ds_m.len() * 6 / 10);
     assert!(
         rel(coarse.energy_j, fine.energy_j) < 5e-3,
         "{} vs {}",

@@ -2,7 +2,7 @@
 //! (1 = maximum drive torque, 0 = coast, −1 = brake), integrated along the track.
 //!
 //! Integration is over distance with the kinetic energy per unit mass e = ½v² as the
-//! state, one step per track sample (≤ 1 m, never across a strategy-segment
+//! state, in steps of up to 2 m (two track samples, never across a strategy-segment
 //! boundary), by the midpoint rule: the forces at the
 //! step's midpoint move the state and are booked as work, so the discrete energy
 //! balance ΔKE = W_trac − W_res − W_hyd − m·g·Δh closes to rounding. Time follows
@@ -163,9 +163,9 @@ impl Violations {
 }
 
 /// Longest integration step of the lap run, m (the track itself is sampled at ≤ 1 m).
-/// One track sample per step: merging two (2 m steps) runs the lap in ~60 % of the
-/// time but moves the lap energy by ~0.15 % (tests/physics.rs measures it).
-pub const MAX_STEP_M: f64 = 1.0;
+/// Two 1 m track samples per step: the lap runs in about half the time of 1 m steps,
+/// and the lap energy moves by ~0.15 % between the two (tests/physics.rs measures it).
+pub const MAX_STEP_M: f64 = 2.0;
 
 /// Per-step track data precomputed once per track (ds, Δh, mean curvature).
 #[derive(Debug, Clone, PartialEq)]
