@@ -3,6 +3,7 @@
 
 pub mod error;
 pub mod geometry;
+pub mod input;
 pub mod interp;
 pub mod powertrain;
 pub mod resistance;

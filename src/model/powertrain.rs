@@ -13,6 +13,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::error::ModelError;
+use super::input::{Table, read_text};
 use super::interp::{Axis, Curve, Grid};
 use crate::units::{radps_to_rpm, rpm_to_radps};
 
@@ -68,60 +69,21 @@ impl LossMap {
     /// Reads a map CSV (speed_rpm, torque_nm, power_loss_w[, efficiency]).
     /// `mode` says which sign the torques must have and how efficiency is defined.
     pub fn from_csv(name: &str, text: &str, mode: Mode) -> Result<Self, ModelError> {
-        let mut reader = csv::ReaderBuilder::new()
-            .comment(Some(b'#'))
-            .trim(csv::Trim::All)
-            .from_reader(text.as_bytes());
-        let headers = reader
-            .headers()
-            .map_err(|e| ModelError::invalid(name, "header", e.to_string()))?
-            .clone();
-        let column = |wanted: &str| {
-            headers.iter().position(|h| h == wanted).ok_or_else(|| {
-                ModelError::invalid(
-                    name,
-                    "header",
-                    format!(
-                        "missing column '{wanted}' (expected speed_rpm, torque_nm, power_loss_w[, efficiency])"
-                    ),
-                )
-            })
-        };
+        let table = Table::parse(name, text)?;
+        let expected = "speed_rpm, torque_nm, power_loss_w[, efficiency]";
         let (c_speed, c_torque, c_loss) = (
-            column("speed_rpm")?,
-            column("torque_nm")?,
-            column("power_loss_w")?,
+            table.column("speed_rpm", expected)?,
+            table.column("torque_nm", expected)?,
+            table.column("power_loss_w", expected)?,
         );
-        let c_eff = headers.iter().position(|h| h == "efficiency");
+        let c_eff = table.optional_column("efficiency");
         let mut rows: Vec<(f64, f64, f64)> = Vec::new();
-        for record in reader.records() {
-            let record = record.map_err(|e| {
-                let line = e.position().map_or(0, |p| p.line());
-                ModelError::invalid(name, format!("line {line}"), e.to_string())
-            })?;
-            let line = record.position().map_or(0, |p| p.line());
-            let get = |col: usize, what: &str| -> Result<f64, ModelError> {
-                let raw = record.get(col).unwrap_or("");
-                let v: f64 = raw.parse().map_err(|_| {
-                    ModelError::invalid(
-                        name,
-                        format!("line {line}, column {what}"),
-                        format!("expected a number, found '{raw}'"),
-                    )
-                })?;
-                if !v.is_finite() {
-                    return Err(ModelError::invalid(
-                        name,
-                        format!("line {line}, column {what}"),
-                        format!("expected a finite number, found {raw}"),
-                    ));
-                }
-                Ok(v)
-            };
+        for row in table.rows() {
+            let get = |col: usize, what: &str| row.number(col, what);
             let speed_rpm = get(c_speed, "speed_rpm")?;
             let torque_nm = get(c_torque, "torque_nm")?;
             let loss_w = get(c_loss, "power_loss_w")?;
-            let place = |col: &str| format!("line {line}, column {col}");
+            let place = |col: &str| row.place(col);
             if speed_rpm < 0.0 {
                 return Err(ModelError::invalid(
                     name,
@@ -153,31 +115,28 @@ impl LossMap {
                     format!("expected a loss ≥ 0 W, found {loss_w}"),
                 ));
             }
-            if let Some(c) = c_eff {
-                let raw = record.get(c).unwrap_or("");
-                if !raw.is_empty() {
-                    let eff = get(c, "efficiency")?;
-                    if !(eff > 0.0 && eff <= 1.0) {
-                        return Err(ModelError::invalid(
-                            name,
-                            place("efficiency"),
-                            format!("expected an efficiency in (0, 1], found {eff}"),
-                        ));
-                    }
-                    let mech_w = rpm_to_radps(speed_rpm) * torque_nm.abs();
-                    let implied = match mode {
-                        Mode::Generator => (mech_w - loss_w) / mech_w,
-                        _ => mech_w / (mech_w + loss_w),
-                    };
-                    if !implied.is_finite() || (implied - eff).abs() > 0.02 {
-                        return Err(ModelError::invalid(
-                            name,
-                            place("efficiency"),
-                            format!(
-                                "efficiency {eff} disagrees with power_loss_w {loss_w} at this speed and torque (implies {implied:.4}); leave it empty where undefined"
-                            ),
-                        ));
-                    }
+            if let Some(c) = c_eff.filter(|&c| !row.raw(c).is_empty()) {
+                let eff = get(c, "efficiency")?;
+                if !(eff > 0.0 && eff <= 1.0) {
+                    return Err(ModelError::invalid(
+                        name,
+                        place("efficiency"),
+                        format!("expected an efficiency in (0, 1], found {eff}"),
+                    ));
+                }
+                let mech_w = rpm_to_radps(speed_rpm) * torque_nm.abs();
+                let implied = match mode {
+                    Mode::Generator => (mech_w - loss_w) / mech_w,
+                    _ => mech_w / (mech_w + loss_w),
+                };
+                if !implied.is_finite() || (implied - eff).abs() > 0.02 {
+                    return Err(ModelError::invalid(
+                        name,
+                        place("efficiency"),
+                        format!(
+                            "efficiency {eff} disagrees with power_loss_w {loss_w} at this speed and torque (implies {implied:.4}); leave it empty where undefined"
+                        ),
+                    ));
                 }
             }
             rows.push((speed_rpm, torque_nm.abs(), loss_w));
@@ -254,53 +213,24 @@ pub struct Envelope {
 impl Envelope {
     /// Reads speed_rpm, max_drive_torque_nm, max_brake_torque_nm (≤ 0).
     pub fn from_csv(name: &str, text: &str) -> Result<Self, ModelError> {
-        let mut reader = csv::ReaderBuilder::new()
-            .comment(Some(b'#'))
-            .trim(csv::Trim::All)
-            .from_reader(text.as_bytes());
-        let headers = reader
-            .headers()
-            .map_err(|e| ModelError::invalid(name, "header", e.to_string()))?
-            .clone();
+        let table = Table::parse(name, text)?;
         let wanted = ["speed_rpm", "max_drive_torque_nm", "max_brake_torque_nm"];
         let mut cols = [0usize; 3];
         for (k, w) in wanted.iter().enumerate() {
-            cols[k] = headers.iter().position(|h| h == *w).ok_or_else(|| {
-                ModelError::invalid(
-                    name,
-                    "header",
-                    format!("missing column '{w}' (expected {})", wanted.join(", ")),
-                )
-            })?;
+            cols[k] = table.column(w, &wanted.join(", "))?;
         }
         let (mut speeds, mut drive, mut brake) = (Vec::new(), Vec::new(), Vec::new());
-        for record in reader.records() {
-            let record = record.map_err(|e| {
-                let line = e.position().map_or(0, |p| p.line());
-                ModelError::invalid(name, format!("line {line}"), e.to_string())
-            })?;
-            let line = record.position().map_or(0, |p| p.line());
+        for row in table.rows() {
             let mut v = [0.0; 3];
             for k in 0..3 {
-                let raw = record.get(cols[k]).unwrap_or("");
-                v[k] = raw
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|x| x.is_finite())
-                    .ok_or_else(|| {
-                        ModelError::invalid(
-                            name,
-                            format!("line {line}, column {}", wanted[k]),
-                            format!("expected a finite number, found '{raw}'"),
-                        )
-                    })?;
+                v[k] = row.number(cols[k], wanted[k])?;
             }
             if let Some(&last) = speeds.last()
                 && v[0] <= radps_to_rpm(last)
             {
                 return Err(ModelError::invalid(
                     name,
-                    format!("line {line}, column speed_rpm"),
+                    row.place("speed_rpm"),
                     format!(
                         "speeds must increase, found {} after {:.3}",
                         v[0],
@@ -311,14 +241,14 @@ impl Envelope {
             if v[1] < 0.0 {
                 return Err(ModelError::invalid(
                     name,
-                    format!("line {line}, column max_drive_torque_nm"),
+                    row.place("max_drive_torque_nm"),
                     format!("expected ≥ 0, found {}", v[1]),
                 ));
             }
             if v[2] > 0.0 {
                 return Err(ModelError::invalid(
                     name,
-                    format!("line {line}, column max_brake_torque_nm"),
+                    row.place("max_brake_torque_nm"),
                     format!("braking torque must be ≤ 0, found {}", v[2]),
                 ));
             }
@@ -353,9 +283,7 @@ impl Powertrain {
     pub fn from_dir(dir: &Path) -> Result<Self, ModelError> {
         let read = |file: &str| {
             let path = dir.join(file);
-            std::fs::read_to_string(&path)
-                .map(|t| (path.display().to_string(), t))
-                .map_err(|source| ModelError::Io { path, source })
+            read_text(&path).map(|t| (path.display().to_string(), t))
         };
         let (mn, mt) = read("motor_map.csv")?;
         let (gn, gt) = read("generator_map.csv")?;

@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::ModelError;
+use super::input::{parse_json, read_text};
 use super::interp::Curve;
 use super::powertrain::{Envelope, LossMap, Mode, Powertrain};
 use super::track::Track;
@@ -95,23 +96,14 @@ impl BrakingTorque {
         struct File {
             torque_nm: Vec<f64>,
         }
-        let file: File = serde_json::from_str(text).map_err(|e| {
-            ModelError::invalid(
-                source_name,
-                format!("line {}, column {}", e.line(), e.column()),
-                e.to_string(),
-            )
-        })?;
+        let file: File = parse_json(source_name, text)?;
         Self::new(&file.torque_nm)
             .map_err(|e| ModelError::invalid(source_name, "torque_nm", e.to_string()))
     }
 
     /// Reads a torque file from disk.
     pub fn load(path: &std::path::Path) -> Result<Self, ModelError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = read_text(path)?;
         Self::from_json(&path.display().to_string(), &text)
     }
 }

@@ -7,6 +7,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::error::ModelError;
+use super::input::{Table, read_text};
 
 /// The columns of a track file, in order.
 pub const TRACK_COLUMNS: [&str; 8] = [
@@ -97,10 +98,7 @@ impl Track {
         }
         let path = Path::new(name_or_path);
         if path.exists() {
-            let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
-                path: path.to_path_buf(),
-                source,
-            })?;
+            let text = read_text(path)?;
             return Self::from_csv(&path.display().to_string(), &text);
         }
         Err(ModelError::UnknownTrack {
@@ -141,61 +139,29 @@ impl Track {
                 _ => {}
             }
         }
-        let mut reader = csv::ReaderBuilder::new()
-            .comment(Some(b'#'))
-            .trim(csv::Trim::All)
-            .from_reader(text.as_bytes());
-        let headers = reader
-            .headers()
-            .map_err(|e| ModelError::invalid(source_name, "header", e.to_string()))?
-            .clone();
+        let table = Table::parse(source_name, text)?;
         let mut cols = [0usize; 8];
         for (k, wanted) in TRACK_COLUMNS.iter().enumerate() {
-            cols[k] = headers.iter().position(|h| h == *wanted).ok_or_else(|| {
-                ModelError::invalid(
-                    source_name,
-                    "header",
-                    format!(
-                        "missing column '{wanted}' (expected {})",
-                        TRACK_COLUMNS.join(", ")
-                    ),
-                )
-            })?;
+            cols[k] = table.column(wanted, &TRACK_COLUMNS.join(", "))?;
         }
         let mut points = Vec::new();
-        for record in reader.records() {
-            let record = record.map_err(|e| {
-                let line = e.position().map_or(0, |p| p.line());
-                ModelError::invalid(source_name, format!("line {line}"), e.to_string())
-            })?;
-            let line = record.position().map_or(0, |p| p.line());
+        for row in table.rows() {
             let mut v = [0.0; 8];
             for k in 0..8 {
-                let raw = record.get(cols[k]).unwrap_or("");
-                v[k] = raw
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|x| x.is_finite())
-                    .ok_or_else(|| {
-                        ModelError::invalid(
-                            source_name,
-                            format!("line {line}, column {}", TRACK_COLUMNS[k]),
-                            format!("expected a finite number, found '{raw}'"),
-                        )
-                    })?;
+                v[k] = row.number(cols[k], TRACK_COLUMNS[k])?;
             }
             if let Some(prev) = points.last().map(|p: &TrackPoint| p.s_m) {
                 if v[0] <= prev {
                     return Err(ModelError::invalid(
                         source_name,
-                        format!("line {line}, column s_m"),
+                        row.place("s_m"),
                         format!("distance must increase, found {} after {prev}", v[0]),
                     ));
                 }
                 if v[0] - prev > MAX_SPACING_M {
                     return Err(ModelError::invalid(
                         source_name,
-                        format!("line {line}, column s_m"),
+                        row.place("s_m"),
                         format!(
                             "samples must be at most 1 m apart, found a gap of {:.3} m (resample with `ecolap track import`)",
                             v[0] - prev
@@ -205,14 +171,14 @@ impl Track {
             } else if v[0] != 0.0 {
                 return Err(ModelError::invalid(
                     source_name,
-                    format!("line {line}, column s_m"),
+                    row.place("s_m"),
                     format!("the first sample must be at s_m = 0, found {}", v[0]),
                 ));
             }
             if v[7] <= 0.0 {
                 return Err(ModelError::invalid(
                     source_name,
-                    format!("line {line}, column width_m"),
+                    row.place("width_m"),
                     format!("expected a positive width, found {}", v[7]),
                 ));
             }

@@ -16,6 +16,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::trace::TracePoint;
+use crate::model::input::{parse_json, read_text};
 use crate::model::{Mode, ModelError, Scenario};
 use crate::units::{GRAVITY_MPS2, radps_to_rpm};
 
@@ -61,13 +62,7 @@ impl Strategy {
         struct File {
             z: Vec<f64>,
         }
-        let file: File = serde_json::from_str(text).map_err(|e| {
-            ModelError::invalid(
-                source_name,
-                format!("line {}, column {}", e.line(), e.column()),
-                e.to_string(),
-            )
-        })?;
+        let file: File = parse_json(source_name, text)?;
         let mut z = Vec::with_capacity(file.z.len());
         for (i, v) in file.z.iter().enumerate() {
             if *v != -1.0 && *v != 0.0 && *v != 1.0 {
@@ -84,10 +79,7 @@ impl Strategy {
 
     /// Reads a strategy file from disk.
     pub fn load(path: &std::path::Path) -> Result<Self, ModelError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = read_text(path)?;
         Self::from_json(&path.display().to_string(), &text)
     }
 }
