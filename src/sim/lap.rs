@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use super::trace::TracePoint;
 use crate::model::input::{parse_json, read_text};
-use crate::model::{Mode, ModelError, Scenario};
+use crate::model::{Mode, ModelError, OperatingPoint, Scenario};
 use crate::units::{GRAVITY_MPS2, radps_to_rpm};
 
 /// How z = −1 brakes.
@@ -169,6 +169,10 @@ pub struct Course {
     /// Mean grade Δh/ds of the step.
     pub grade: Vec<f64>,
     pub curvature_1pm: Vec<f64>,
+    /// Strategy segment of each step (by its midpoint).
+    pub segment: Vec<usize>,
+    /// First step of each segment; one more entry than segments (the end).
+    pub segment_first_step: Vec<usize>,
 }
 
 impl Course {
@@ -190,6 +194,8 @@ impl Course {
             dh_m: vec![],
             grade: vec![],
             curvature_1pm: vec![],
+            segment: vec![],
+            segment_first_step: vec![],
         };
         let (mut start, mut kappa_ds) = (0usize, 0.0);
         for i in 1..pts.len() {
@@ -216,153 +222,218 @@ impl Course {
                 kappa_ds = 0.0;
             }
         }
+        let n_seg = scenario.segment_count();
+        c.segment = c
+            .s_m
+            .iter()
+            .zip(&c.ds_m)
+            .map(|(s, ds)| (((s + 0.5 * ds) / seg) as usize).min(n_seg - 1))
+            .collect();
+        c.segment_first_step = (0..=n_seg)
+            .map(|k| c.segment.partition_point(|&g| g < k))
+            .collect();
         c
     }
 }
 
-/// Simulates one lap from rest with strategy `z` (values beyond its end repeat the last).
-pub fn simulate_lap(
-    scenario: &Scenario,
-    course: &Course,
-    z: &[i8],
-    brake: BrakeMode,
-    mut trace: Option<&mut Vec<TracePoint>>,
-) -> LapSummary {
-    let veh = &scenario.vehicle;
-    let pt = &scenario.powertrain;
-    let lim = &scenario.limits;
-    let m = veh.mass_kg;
-    let r = veh.wheel_radius_m;
-    let length = scenario.track.length_m();
-    let zone_start_m = scenario.brake_zone_start_m();
-    let v_handover = veh.brake_handover_speed_mps();
-    let e_handover = 0.5 * v_handover * v_handover;
-    let inv_seg = 1.0 / lim.segment_m;
-    let last = z.len().saturating_sub(1);
+/// The state of a lap run between integration steps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LapState {
+    pub t_s: f64,
+    pub s_m: f64,
+    pub speed_mps: f64,
+    /// ½v², m²/s² (the integrated state).
+    e: f64,
+    pub drive_j: f64,
+    pub recovered_j: f64,
+    w_trac: f64,
+    w_res: f64,
+    w_hyd: f64,
+    pe: f64,
+    /// The previous step's midpoint acceleration (action, accel, grade force): it
+    /// predicts the next step's start acceleration to O(ds), which keeps the scheme
+    /// second order with one force evaluation per step; a fresh one is made when the
+    /// action changes.
+    prev: Option<(i8, f64, f64)>,
+    brake_start: Option<(f64, f64)>,
+    /// Set when the car came to rest before the finish line.
+    pub end: Option<LapEnd>,
+}
 
-    let inv_r = 1.0 / r;
-    let inv_m = 1.0 / m;
-    let hyd_n_full = m * veh.hydraulic_decel_mps2;
-    let res = veh.resistance;
-    // Resistance at speed v with the step's cornering coefficient.
-    let resistance_n = |v: f64, corner: f64| {
+impl LapState {
+    /// At rest on the start line.
+    pub fn at_rest() -> Self {
+        Self::moving(0.0, 0.0)
+    }
+
+    /// Moving at `speed_mps` at distance `s_m`, with nothing spent yet.
+    pub fn moving(speed_mps: f64, s_m: f64) -> Self {
+        Self {
+            t_s: 0.0,
+            s_m,
+            speed_mps,
+            e: 0.5 * speed_mps * speed_mps,
+            drive_j: 0.0,
+            recovered_j: 0.0,
+            w_trac: 0.0,
+            w_res: 0.0,
+            w_hyd: 0.0,
+            pe: 0.0,
+            prev: None,
+            brake_start: None,
+            end: None,
+        }
+    }
+
+    /// Net electric energy so far, J.
+    pub fn energy_j(&self) -> f64 {
+        self.drive_j - self.recovered_j
+    }
+}
+
+/// The lap integrator for one scenario, course and brake mode: advances a
+/// [`LapState`] step by step. [`simulate_lap`] runs it over a whole lap; the DP runs
+/// it one segment at a time.
+pub struct LapStepper<'a> {
+    scenario: &'a Scenario,
+    pub course: &'a Course,
+    brake: BrakeMode,
+    m: f64,
+    inv_r: f64,
+    inv_m: f64,
+    hyd_n_full: f64,
+    e_handover: f64,
+    zone_start_m: f64,
+}
+
+impl<'a> LapStepper<'a> {
+    pub fn new(scenario: &'a Scenario, course: &'a Course, brake: BrakeMode) -> Self {
+        let veh = &scenario.vehicle;
+        let v_handover = veh.brake_handover_speed_mps();
+        Self {
+            scenario,
+            course,
+            brake,
+            m: veh.mass_kg,
+            inv_r: 1.0 / veh.wheel_radius_m,
+            inv_m: 1.0 / veh.mass_kg,
+            hyd_n_full: veh.mass_kg * veh.hydraulic_decel_mps2,
+            e_handover: 0.5 * v_handover * v_handover,
+            zone_start_m: scenario.brake_zone_start_m(),
+        }
+    }
+
+    /// Resistance at speed v with the step's cornering coefficient.
+    #[inline]
+    fn resistance_n(&self, v: f64, corner: f64) -> f64 {
         let v2 = v * v;
-        res.straight_force_n(v) + corner * v2 * v2
-    };
-    // Forces at state e for `action`: (accel, op, trac_n, res_n, hyd_n). Divisions
-    // are replaced by reciprocals: this sits on the loop's dependency chain.
-    let forces = |v: f64, action: i8, corner: f64, grade_n: f64| {
-        let omega = v * inv_r;
+        self.scenario.vehicle.resistance.straight_force_n(v) + corner * v2 * v2
+    }
+
+    /// Forces at speed v for `action`: (accel, op, trac_n, res_n, hyd_n). Divisions
+    /// are replaced by reciprocals: this sits on the loop's dependency chain.
+    #[inline]
+    fn forces(
+        &self,
+        v: f64,
+        action: i8,
+        corner: f64,
+        grade_n: f64,
+    ) -> (f64, OperatingPoint, f64, f64, f64) {
+        let pt = &self.scenario.powertrain;
+        let omega = v * self.inv_r;
         let (op, hyd_n) = match action {
             1 => (
                 pt.point(Mode::Motor, omega, pt.max_drive_torque_nm(omega)),
                 0.0,
             ),
-            -1 => match brake {
-                BrakeMode::Regenerative => {
-                    (pt.operate(omega, scenario.braking_torque.torque_nm(v)), 0.0)
-                }
+            -1 => match self.brake {
+                BrakeMode::Regenerative => (
+                    pt.operate(omega, self.scenario.braking_torque.torque_nm(v)),
+                    0.0,
+                ),
                 BrakeMode::Hydraulic => (
                     pt.point(Mode::Coast, omega, 0.0),
-                    if v > 0.0 { hyd_n_full } else { 0.0 },
+                    if v > 0.0 { self.hyd_n_full } else { 0.0 },
                 ),
             },
             _ => (pt.point(Mode::Coast, omega, 0.0), 0.0),
         };
-        let trac_n = op.torque_nm * inv_r;
+        let trac_n = op.torque_nm * self.inv_r;
         let res_n = if v > 0.0 || trac_n > 0.0 {
-            resistance_n(v, corner)
+            self.resistance_n(v, corner)
         } else {
             0.0
         };
-        let accel = (trac_n - res_n - hyd_n - grade_n) * inv_m;
+        let accel = (trac_n - res_n - hyd_n - grade_n) * self.inv_m;
         (accel, op, trac_n, res_n, hyd_n)
-    };
-    // The predictor needs only the acceleration: no loss-map lookup.
-    let accel_only = |v: f64, action: i8, corner: f64, grade_n: f64| {
-        let omega = v * inv_r;
+    }
+
+    /// The acceleration alone (the predictor): no loss-map lookup.
+    #[inline]
+    fn accel_only(&self, v: f64, action: i8, corner: f64, grade_n: f64) -> f64 {
+        let pt = &self.scenario.powertrain;
+        let omega = v * self.inv_r;
         let (trac_n, hyd_n) = match action {
-            1 => (pt.max_drive_torque_nm(omega) * inv_r, 0.0),
-            -1 => match brake {
+            1 => (pt.max_drive_torque_nm(omega) * self.inv_r, 0.0),
+            -1 => match self.brake {
                 BrakeMode::Regenerative => (
-                    scenario
+                    self.scenario
                         .braking_torque
                         .torque_nm(v)
                         .max(-pt.max_brake_torque_nm(omega))
-                        * inv_r,
+                        * self.inv_r,
                     0.0,
                 ),
-                BrakeMode::Hydraulic => (0.0, if v > 0.0 { hyd_n_full } else { 0.0 }),
+                BrakeMode::Hydraulic => (0.0, if v > 0.0 { self.hyd_n_full } else { 0.0 }),
             },
             _ => (0.0, 0.0),
         };
         let res_n = if v > 0.0 || trac_n > 0.0 {
-            resistance_n(v, corner)
+            self.resistance_n(v, corner)
         } else {
             0.0
         };
-        (trac_n - res_n - hyd_n - grade_n) * inv_m
-    };
-
-    let (mut t, mut e) = (0.0, 0.0f64);
-    let mut v0 = 0.0f64;
-    // The previous step's midpoint acceleration (action, accel, grade force): it
-    // predicts this step's start acceleration to O(ds), which keeps the scheme second
-    // order with one force evaluation per step; a fresh one is made when the action changes.
-    let mut prev: Option<(i8, f64, f64)> = None;
-    let (mut drive_j, mut rec_j, mut w_trac, mut w_res, mut w_hyd, mut pe) =
-        (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    let mut brake_start: Option<(f64, f64)> = None;
-    let mut end = LapEnd::Finished;
-    let mut s_end = length;
-    let push = |trace: &mut Option<&mut Vec<TracePoint>>,
-                t: f64,
-                s: f64,
-                v: f64,
-                op: &crate::model::OperatingPoint,
-                energy: f64| {
-        if let Some(tr) = trace.as_deref_mut() {
-            tr.push(TracePoint {
-                t_s: t,
-                s_m: s,
-                speed_mps: v,
-                torque_nm: op.torque_nm,
-                wheel_speed_rpm: radps_to_rpm(v / r),
-                mech_power_w: op.mech_power_w,
-                electric_power_w: op.electric_power_w,
-                loss_w: op.loss_w,
-                energy_j: energy,
-                mode: op.mode,
-            });
-        }
-    };
-    if trace.is_some() {
-        let a0 = z.first().copied().unwrap_or(0);
-        let (_, op, ..) = forces(0.0, a0, 0.0, 0.0);
-        push(&mut trace, 0.0, 0.0, 0.0, &op, 0.0);
+        (trac_n - res_n - hyd_n - grade_n) * self.inv_m
     }
-    for i in 0..course.s_m.len() {
-        let s0 = course.s_m[i];
-        let ds = course.ds_m[i];
-        let seg = (((s0 + 0.5 * ds) * inv_seg) as usize).min(last);
-        let action = z.get(seg).copied().unwrap_or(0);
-        let in_zone = s0 + 0.5 * ds >= zone_start_m;
-        let grade_n = m * GRAVITY_MPS2 * course.grade[i];
-        let corner = res.cornering_coeff(course.curvature_1pm[i], m);
-        let a0 = match prev {
+
+    /// Advances over course step `i` with `action`; returns true when the car came
+    /// to rest inside the step (then `st.end` says how).
+    #[inline]
+    pub fn step(
+        &self,
+        st: &mut LapState,
+        i: usize,
+        action: i8,
+        trace: &mut Option<&mut Vec<TracePoint>>,
+    ) -> bool {
+        let c = self.course;
+        let (m, inv_m) = (self.m, self.inv_m);
+        let s0 = c.s_m[i];
+        let ds = c.ds_m[i];
+        let in_zone = s0 + 0.5 * ds >= self.zone_start_m;
+        let grade_n = m * GRAVITY_MPS2 * c.grade[i];
+        let corner = self
+            .scenario
+            .vehicle
+            .resistance
+            .cornering_coeff(c.curvature_1pm[i], m);
+        let v0 = st.speed_mps;
+        let e = st.e;
+        let a0 = match st.prev {
             Some((act, a, g_n)) if act == action => a + (g_n - grade_n) * inv_m,
-            _ => accel_only(v0, action, corner, grade_n),
+            _ => self.accel_only(v0, action, corner, grade_n),
         };
         let e_mid = e + 0.5 * ds * a0;
         let (a_mid, op, trac_n, res_n, hyd_n) =
-            forces((2.0 * e_mid.max(0.0)).sqrt(), action, corner, grade_n);
+            self.forces((2.0 * e_mid.max(0.0)).sqrt(), action, corner, grade_n);
         let e1 = e + ds * a_mid;
-        if action == -1 && brake_start.is_none() {
-            brake_start = Some((s0, v0));
+        if action == -1 && st.brake_start.is_none() {
+            st.brake_start = Some((s0, v0));
         }
         // Stop inside this step? (in the zone at the hand-over speed, elsewhere at zero)
         let e_floor = if in_zone && action <= 0 {
-            e_handover
+            self.e_handover
         } else {
             0.0
         };
@@ -379,62 +450,119 @@ pub fn simulate_lap(
             } else {
                 0.0
             };
-            t += dt;
-            drive_j += op.electric_power_w.max(0.0) * dt;
-            rec_j += (-op.electric_power_w).max(0.0) * dt;
-            w_trac += trac_n * dsp;
-            w_res += res_n * dsp;
-            w_hyd += hyd_n * dsp;
-            pe += grade_n * dsp;
-            e = e_floor;
+            st.t_s += dt;
+            st.drive_j += op.electric_power_w.max(0.0) * dt;
+            st.recovered_j += (-op.electric_power_w).max(0.0) * dt;
+            st.w_trac += trac_n * dsp;
+            st.w_res += res_n * dsp;
+            st.w_hyd += hyd_n * dsp;
+            st.pe += grade_n * dsp;
             let s_stop = s0 + dsp;
             if e_floor > 0.0 {
                 // Hydraulic brake from the hand-over speed to rest.
-                let d_hyd = e_floor / veh.hydraulic_decel_mps2;
-                t += v_f / veh.hydraulic_decel_mps2;
-                w_hyd += m * e_floor;
-                e = 0.0;
-                s_end = s_stop + d_hyd;
-                end = LapEnd::Stopped;
+                let decel = self.scenario.vehicle.hydraulic_decel_mps2;
+                st.t_s += v_f / decel;
+                st.w_hyd += m * e_floor;
+                st.s_m = s_stop + e_floor / decel;
+                st.end = Some(LapEnd::Stopped);
             } else {
-                s_end = s_stop;
-                end = LapEnd::Stalled { s_m: s_stop };
+                st.s_m = s_stop;
+                st.end = Some(LapEnd::Stalled { s_m: s_stop });
             }
-            push(&mut trace, t, s_end, 0.0, &op, drive_j - rec_j);
-            break;
+            st.e = 0.0;
+            st.speed_mps = 0.0;
+            push(trace, st, &op, self.inv_r);
+            return true;
         }
         let v1 = (2.0 * e1.max(0.0)).sqrt();
         let dt = 2.0 * ds / (v0 + v1);
-        t += dt;
+        st.t_s += dt;
         // Battery energy: the midpoint operating point over the step's duration.
         if op.electric_power_w >= 0.0 {
-            drive_j += op.electric_power_w * dt;
+            st.drive_j += op.electric_power_w * dt;
         } else {
-            rec_j -= op.electric_power_w * dt;
+            st.recovered_j -= op.electric_power_w * dt;
         }
-        w_trac += trac_n * ds;
-        w_res += res_n * ds;
-        w_hyd += hyd_n * ds;
-        pe += grade_n * ds;
-        e = e1.max(0.0);
-        v0 = v1;
-        prev = Some((action, a_mid, grade_n));
-        push(&mut trace, t, s0 + ds, v1, &op, drive_j - rec_j);
+        st.w_trac += trac_n * ds;
+        st.w_res += res_n * ds;
+        st.w_hyd += hyd_n * ds;
+        st.pe += grade_n * ds;
+        st.e = e1.max(0.0);
+        st.speed_mps = v1;
+        st.s_m = s0 + ds;
+        st.prev = Some((action, a_mid, grade_n));
+        push(trace, st, &op, self.inv_r);
+        false
     }
-    let (bs, bv) = brake_start.unzip();
-    LapSummary {
-        energy_j: drive_j - rec_j,
-        drive_energy_j: drive_j,
-        recovered_energy_j: rec_j,
-        lap_time_s: t,
-        distance_m: s_end,
-        final_speed_mps: (2.0 * e).sqrt(),
-        brake_start_m: bs,
-        brake_start_speed_mps: bv,
-        end,
-        traction_work_j: w_trac,
-        resistance_work_j: w_res,
-        hydraulic_work_j: w_hyd,
-        potential_energy_change_j: pe,
+
+    /// Advances over every step of strategy segment `seg`; true when the car came to rest.
+    pub fn segment(&self, st: &mut LapState, seg: usize, action: i8) -> bool {
+        let (a, b) = (
+            self.course.segment_first_step[seg],
+            self.course.segment_first_step[seg + 1],
+        );
+        (a..b).any(|i| self.step(st, i, action, &mut None))
     }
+
+    /// The summary of a finished (or stopped) run.
+    pub fn summary(&self, st: &LapState) -> LapSummary {
+        let (bs, bv) = st.brake_start.unzip();
+        LapSummary {
+            energy_j: st.energy_j(),
+            drive_energy_j: st.drive_j,
+            recovered_energy_j: st.recovered_j,
+            lap_time_s: st.t_s,
+            distance_m: st.s_m,
+            final_speed_mps: st.speed_mps,
+            brake_start_m: bs,
+            brake_start_speed_mps: bv,
+            end: st.end.unwrap_or(LapEnd::Finished),
+            traction_work_j: st.w_trac,
+            resistance_work_j: st.w_res,
+            hydraulic_work_j: st.w_hyd,
+            potential_energy_change_j: st.pe,
+        }
+    }
+}
+
+#[inline]
+fn push(trace: &mut Option<&mut Vec<TracePoint>>, st: &LapState, op: &OperatingPoint, inv_r: f64) {
+    if let Some(tr) = trace.as_deref_mut() {
+        tr.push(TracePoint {
+            t_s: st.t_s,
+            s_m: st.s_m,
+            speed_mps: st.speed_mps,
+            torque_nm: op.torque_nm,
+            wheel_speed_rpm: radps_to_rpm(st.speed_mps * inv_r),
+            mech_power_w: op.mech_power_w,
+            electric_power_w: op.electric_power_w,
+            loss_w: op.loss_w,
+            energy_j: st.energy_j(),
+            mode: op.mode,
+        });
+    }
+}
+
+/// Simulates one lap from rest with strategy `z` (values beyond its end repeat the last).
+pub fn simulate_lap(
+    scenario: &Scenario,
+    course: &Course,
+    z: &[i8],
+    brake: BrakeMode,
+    mut trace: Option<&mut Vec<TracePoint>>,
+) -> LapSummary {
+    let stepper = LapStepper::new(scenario, course, brake);
+    let mut st = LapState::at_rest();
+    let last = z.len().saturating_sub(1);
+    if trace.is_some() {
+        let (_, op, ..) = stepper.forces(0.0, z.first().copied().unwrap_or(0), 0.0, 0.0);
+        push(&mut trace, &st, &op, stepper.inv_r);
+    }
+    for i in 0..course.s_m.len() {
+        let action = z.get(course.segment[i].min(last)).copied().unwrap_or(0);
+        if stepper.step(&mut st, i, action, &mut trace) {
+            break;
+        }
+    }
+    stepper.summary(&st)
 }
