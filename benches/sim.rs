@@ -7,6 +7,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use ecolap::model::Scenario;
 use ecolap::opt::braking::optimize_braking;
+use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
 use ecolap::opt::ga::GaSettings;
 use ecolap::opt::heuristic::best_pulse_and_glide;
 use ecolap::opt::strategy::{optimize_strategy_ga, strategy_settings};
@@ -61,6 +62,9 @@ fn optimisation(c: &mut Criterion) {
                 |_| {},
             )
         })
+    });
+    g.bench_function("strategy_dp_speed_step_0_01", |b| {
+        b.iter(|| optimize_strategy_dp(&s, BrakeMode::Regenerative, &DpSettings::default()))
     });
     g.finish();
 }

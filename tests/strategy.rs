@@ -5,6 +5,7 @@
 use std::process::Command;
 
 use ecolap::model::Scenario;
+use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
 use ecolap::opt::strategy::{StrategyProblem, optimize_strategy_ga, strategy_settings};
 use ecolap::sim::{BrakeMode, Course};
 
@@ -171,4 +172,64 @@ fn saved_strategy_loads_into_simulate_lap() {
     let sim: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(sim["energy_j"], opt["energy_j"]);
     assert_eq!(sim["feasible"], true);
+}
+
+#[test]
+fn dp_meets_the_rules_beats_the_ga_and_regen_helps() {
+    let s = Scenario::default_embedded();
+    let dp = DpSettings::default();
+    let with = optimize_strategy_dp(&s, BrakeMode::Regenerative, &dp);
+    let without = optimize_strategy_dp(&s, BrakeMode::Hydraulic, &dp);
+    for o in [&with, &without] {
+        assert!(o.feasible);
+        assert!(o.summary.violations(&s).feasible(), "{:?}", o.summary);
+        check_bounds(&s, &o.z);
+        assert!(o.lambda_j_per_s > 0.0, "the 342 s limit binds");
+    }
+    assert!(with.summary.energy_j <= without.summary.energy_j);
+    let ga = optimize_strategy_ga(
+        &s,
+        BrakeMode::Regenerative,
+        &strategy_settings(120, 25, 5, 232),
+        None,
+        |_| {},
+    );
+    assert!(
+        with.summary.energy_j <= ga.summary.energy_j,
+        "DP {} vs GA {}",
+        with.summary.energy_j,
+        ga.summary.energy_j
+    );
+    // The DP's strategy is a real lap: re-running it through the CLI's loader gives the same energy.
+    let again =
+        ecolap::sim::simulate_lap(&s, &Course::new(&s), &with.z, BrakeMode::Regenerative, None);
+    assert_eq!(again.energy_j, with.summary.energy_j);
+}
+
+#[test]
+fn dp_reports_an_impossible_time_limit_as_infeasible() {
+    let mut s = Scenario::default_embedded();
+    s.limits.lap_time_max_s = 150.0;
+    let o = optimize_strategy_dp(
+        &s,
+        BrakeMode::Regenerative,
+        &DpSettings {
+            speed_step_mps: 0.05,
+            ..DpSettings::default()
+        },
+    );
+    assert!(!o.feasible);
+    let out = Command::new(env!("CARGO_BIN_EXE_ecolap"))
+        .args([
+            "optimize",
+            "strategy",
+            "--method",
+            "dp",
+            "--lap-time-s",
+            "150",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("infeasible"));
 }

@@ -58,16 +58,22 @@ pub struct OptStrategyArgs {
     pub scenario: ScenarioArgs,
     #[command(flatten)]
     pub ga: GaArgs,
+    /// Optimiser: the genetic algorithm, or the dynamic-programming global optimum.
+    #[arg(long, value_enum, default_value = "ga")]
+    pub method: Method,
     /// Regenerative braking in the final stop (off: the hydraulic-brake reference).
     #[arg(long, value_enum, default_value = "on")]
     pub regen: OnOff,
+    /// DP speed-grid step, m/s.
+    #[arg(long, default_value_t = 0.01)]
+    pub dp_speed_step_mps: f64,
     /// Population size.
     #[arg(long, default_value_t = 580)]
     pub population: usize,
     /// Lap time limit, s.
     #[arg(long, default_value_t = 342.0)]
     pub lap_time_s: f64,
-    /// Run regen on and off and print one comparison table.
+    /// Run GA and DP, each with regen on and off, and print one comparison table.
     #[arg(long)]
     pub compare: bool,
     /// Save the strategy (JSON with `z`, loadable by `simulate lap --strategy`).
@@ -185,6 +191,12 @@ pub struct BrakingArgs {
     /// Write the trace (t, s, v, torque, rpm, powers, energy, mode) to this CSV file.
     #[arg(long)]
     pub trace_csv: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Method {
+    Ga,
+    Dp,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]

@@ -4,15 +4,16 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::args::{GaArgs, OnOff, OptBrakingArgs, OptStrategyArgs, SensitivityArgs};
+use super::args::{GaArgs, Method, OnOff, OptBrakingArgs, OptStrategyArgs, SensitivityArgs};
 use super::progress::bar;
 use super::simulate::scenario_from;
 use super::{print_json, write_atomic};
 use ecolap::model::scenario::brake_node_speeds_kmh;
 use ecolap::opt::braking::{Attempt, optimize_braking};
+use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
 use ecolap::opt::ga::GaSettings;
 use ecolap::opt::sensitivity::{cases, sensitivity as run_sensitivity};
-use ecolap::opt::strategy::{StrategyOutcome, optimize_strategy_ga, strategy_settings};
+use ecolap::opt::strategy::{optimize_strategy_ga, strategy_settings};
 use ecolap::sim::{BrakeMode, BrakingSetup, Course, simulate_lap};
 use ecolap::units::{j_to_kwh, mps_to_kmh};
 
@@ -216,7 +217,7 @@ pub fn sensitivity(args: SensitivityArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, Clone)]
 struct StrategyReport {
     method: &'static str,
     regen: bool,
@@ -234,33 +235,109 @@ struct StrategyReport {
     generations: usize,
     evaluations: usize,
     elapsed_s: f64,
+    /// DP only: the lap-time multiplier, J/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lambda_j_per_s: Option<f64>,
+    /// DP only: energy change when the speed grid step is halved, J.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    dp_resolution_j: Option<f64>,
 }
 
-fn strategy_report(
-    o: &StrategyOutcome,
+fn infeasible(s: &ecolap::model::Scenario, sum: &ecolap::sim::LapSummary) -> anyhow::Error {
+    anyhow::anyhow!(
+        "infeasible: no strategy found that finishes the {:.0} m lap within {:.0} s and stops within {} m of the line at ≤ 3 km/h (best attempt: {:.1} s, {:.1} m); raise --lap-time-s",
+        s.track.length_m(),
+        s.limits.lap_time_max_s,
+        s.limits.distance_tolerance_m,
+        sum.lap_time_s,
+        sum.distance_m
+    )
+}
+
+/// Runs one optimiser on one brake mode.
+fn strategy_case(
+    s: &ecolap::model::Scenario,
+    method: Method,
     regen: bool,
-    limit_s: f64,
-    elapsed_s: f64,
-) -> StrategyReport {
-    let s = &o.summary;
-    StrategyReport {
-        method: "ga",
+    settings: &GaSettings,
+    dp_step_mps: f64,
+) -> anyhow::Result<StrategyReport> {
+    let brake = if regen {
+        BrakeMode::Regenerative
+    } else {
+        BrakeMode::Hydraulic
+    };
+    let t0 = Instant::now();
+    let (z, sum, generations, evaluations, lambda, resolution) = match method {
+        Method::Ga => {
+            let pb = bar(
+                settings.max_generations as u64,
+                if regen {
+                    "strategy GA (regen)"
+                } else {
+                    "strategy GA (no regen)"
+                },
+            );
+            let o = optimize_strategy_ga(s, brake, settings, None, |p| {
+                pb.set_position(p.generation as u64);
+                pb.set_message(format!("best {:.0} J", p.best_cost));
+            });
+            pb.finish_and_clear();
+            if !o.feasible {
+                return Err(infeasible(s, &o.summary));
+            }
+            (o.z, o.summary, o.generations, o.evaluations, None, None)
+        }
+        Method::Dp => {
+            let dp = DpSettings {
+                speed_step_mps: dp_step_mps,
+                ..DpSettings::default()
+            };
+            let o = optimize_strategy_dp(s, brake, &dp);
+            if !o.feasible {
+                return Err(infeasible(s, &o.summary));
+            }
+            let fine = optimize_strategy_dp(
+                s,
+                brake,
+                &DpSettings {
+                    speed_step_mps: 0.5 * dp_step_mps,
+                    ..dp
+                },
+            );
+            let resolution = fine
+                .feasible
+                .then_some(o.summary.energy_j - fine.summary.energy_j);
+            (
+                o.z,
+                o.summary,
+                0,
+                o.evaluations + fine.evaluations,
+                Some(o.lambda_j_per_s),
+                resolution,
+            )
+        }
+    };
+    Ok(StrategyReport {
+        method: if method == Method::Ga { "ga" } else { "dp" },
         regen,
-        energy_j: s.energy_j,
-        drive_energy_j: s.drive_energy_j,
-        recovered_energy_j: s.recovered_energy_j,
-        lap_time_s: s.lap_time_s,
-        lap_time_limit_s: limit_s,
-        distance_m: s.distance_m,
-        final_speed_kmh: mps_to_kmh(s.final_speed_mps),
-        km_per_kwh: s.distance_m / 1000.0 / j_to_kwh(s.energy_j),
-        brake_start_m: s.brake_start_m,
-        brake_start_speed_kmh: s.brake_start_speed_mps.map(mps_to_kmh),
-        z: o.z.clone(),
-        generations: o.generations,
-        evaluations: o.evaluations,
-        elapsed_s,
-    }
+        energy_j: sum.energy_j,
+        drive_energy_j: sum.drive_energy_j,
+        recovered_energy_j: sum.recovered_energy_j,
+        lap_time_s: sum.lap_time_s,
+        lap_time_limit_s: s.limits.lap_time_max_s,
+        distance_m: sum.distance_m,
+        final_speed_kmh: mps_to_kmh(sum.final_speed_mps),
+        km_per_kwh: sum.distance_m / 1000.0 / j_to_kwh(sum.energy_j),
+        brake_start_m: sum.brake_start_m,
+        brake_start_speed_kmh: sum.brake_start_speed_mps.map(mps_to_kmh),
+        z,
+        generations,
+        evaluations,
+        elapsed_s: t0.elapsed().as_secs_f64(),
+        lambda_j_per_s: lambda,
+        dp_resolution_j: resolution,
+    })
 }
 
 pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
@@ -271,57 +348,44 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
             args.lap_time_s
         );
     }
+    if !(args.dp_speed_step_mps.is_finite()
+        && args.dp_speed_step_mps > 0.0
+        && args.dp_speed_step_mps <= 1.0)
+    {
+        anyhow::bail!(
+            "--dp-speed-step-mps: expected a step in (0, 1] m/s, found {}",
+            args.dp_speed_step_mps
+        );
+    }
     s.limits.lap_time_max_s = args.lap_time_s;
-    let n = s.segment_count();
     let mut settings = strategy_settings(
         args.population,
         args.ga.generations.unwrap_or(100),
         args.ga.seed,
-        n,
+        s.segment_count(),
     );
     settings.population = ga_settings(&args.ga, args.population)?.population;
-    let modes: Vec<bool> = if args.compare {
-        vec![true, false]
+    let cases: Vec<(Method, bool)> = if args.compare {
+        vec![
+            (Method::Ga, true),
+            (Method::Ga, false),
+            (Method::Dp, true),
+            (Method::Dp, false),
+        ]
     } else {
-        vec![args.regen == OnOff::On]
+        vec![(args.method, args.regen == OnOff::On)]
     };
     let mut reports = Vec::new();
-    for regen in modes {
-        let brake = if regen {
-            BrakeMode::Regenerative
-        } else {
-            BrakeMode::Hydraulic
-        };
-        let pb = bar(
-            settings.max_generations as u64,
-            if regen {
-                "strategy GA (regen)"
-            } else {
-                "strategy GA (no regen)"
-            },
-        );
-        let t0 = Instant::now();
-        let o = optimize_strategy_ga(&s, brake, &settings, None, |p| {
-            pb.set_position(p.generation as u64);
-            pb.set_message(format!("best {:.0} J", p.best_cost));
-        });
-        pb.finish_and_clear();
-        if !o.feasible {
-            anyhow::bail!(
-                "infeasible: no strategy found that finishes the {:.0} m lap within {:.0} s and stops within {} m of the line at ≤ 3 km/h (best attempt: {:.1} s, {:.1} m); raise --lap-time-s",
-                s.track.length_m(),
-                s.limits.lap_time_max_s,
-                s.limits.distance_tolerance_m,
-                o.summary.lap_time_s,
-                o.summary.distance_m
-            );
-        }
-        reports.push((
-            strategy_report(&o, regen, args.lap_time_s, t0.elapsed().as_secs_f64()),
-            o,
-        ));
+    for (method, regen) in cases {
+        reports.push(strategy_case(
+            &s,
+            method,
+            regen,
+            &settings,
+            args.dp_speed_step_mps,
+        )?);
     }
-    let (first, best) = &reports[0];
+    let first = &reports[0];
     if let Some(p) = &args.save {
         write_atomic(p, serde_json::to_string_pretty(first)?.as_bytes())?;
     }
@@ -332,23 +396,25 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
         } else {
             BrakeMode::Hydraulic
         };
-        simulate_lap(&s, &Course::new(&s), &best.z, brake, Some(&mut tr));
+        simulate_lap(&s, &Course::new(&s), &first.z, brake, Some(&mut tr));
         let mut buf = Vec::new();
         ecolap::sim::trace::write_csv(&tr, &mut buf)?;
         write_atomic(p, &buf)?;
     }
+    let pct = |worse: f64, better: f64| 100.0 * (worse - better) / worse;
     if args.json {
         if args.compare {
-            let improvement =
-                100.0 * (reports[1].0.energy_j - reports[0].0.energy_j) / reports[1].0.energy_j;
+            let e = |i: usize| reports[i].energy_j;
             return print_json(&serde_json::json!({
-                "regen": reports[0].0, "no_regen": reports[1].0, "improvement_percent": improvement
+                "cases": reports,
+                "regen_improvement_percent": { "ga": pct(e(1), e(0)), "dp": pct(e(3), e(2)) },
+                "ga_gap_to_dp_percent": { "regen": 100.0 * (e(0) - e(2)) / e(2), "no_regen": 100.0 * (e(1) - e(3)) / e(3) },
             }));
         }
         return print_json(first);
     }
     println!(
-        "{:<14} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9} {:>13} {:>6}",
+        "{:<14} {:>10} {:>10} {:>10} {:>8} {:>8} {:>8} {:>13} {:>8}",
         "case",
         "energy J",
         "drive J",
@@ -357,16 +423,21 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
         "time s",
         "dist. m",
         "brake at",
-        "gens"
+        "time, s"
     );
-    for (r, _) in &reports {
+    for r in &reports {
         let brake = match (r.brake_start_m, r.brake_start_speed_kmh) {
             (Some(m), Some(v)) => format!("{m:.0} m/{v:.1}"),
             _ => "-".into(),
         };
+        let name = format!(
+            "{}, {}",
+            r.method.to_uppercase(),
+            if r.regen { "regen" } else { "no regen" }
+        );
         println!(
-            "{:<14} {:>10.1} {:>10.1} {:>10.1} {:>9.0} {:>9.1} {:>9.1} {:>13} {:>6}",
-            if r.regen { "GA, regen" } else { "GA, no regen" },
+            "{:<14} {:>10.1} {:>10.1} {:>10.1} {:>8.0} {:>8.1} {:>8.1} {:>13} {:>8.2}",
+            name,
             r.energy_j,
             r.drive_energy_j,
             r.recovered_energy_j,
@@ -374,21 +445,29 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
             r.lap_time_s,
             r.distance_m,
             brake,
-            r.generations
+            r.elapsed_s
         );
     }
-    if reports.len() == 2 {
-        let (a, b) = (&reports[0].0, &reports[1].0);
+    for r in reports.iter().filter(|r| r.method == "dp") {
+        if let (Some(l), Some(d)) = (r.lambda_j_per_s, r.dp_resolution_j) {
+            println!(
+                "DP ({}): λ = {l:.2} J/s; halving the speed grid moves the energy by {d:+.2} J",
+                if r.regen { "regen" } else { "no regen" }
+            );
+        }
+    }
+    if reports.len() == 4 {
+        let e = |i: usize| reports[i].energy_j;
         println!(
-            "regenerative braking saves {:.1} J per lap ({:.2} %)",
-            b.energy_j - a.energy_j,
-            100.0 * (b.energy_j - a.energy_j) / b.energy_j
+            "regenerative braking saves {:.2} % (GA) and {:.2} % (DP) per lap",
+            pct(e(1), e(0)),
+            pct(e(3), e(2))
+        );
+        println!(
+            "GA above the DP optimum by {:.2} % (regen) and {:.2} % (no regen)",
+            100.0 * (e(0) - e(2)) / e(2),
+            100.0 * (e(1) - e(3)) / e(3)
         );
     }
-    println!(
-        "({} evaluations in {:.2} s)",
-        reports.iter().map(|r| r.0.evaluations).sum::<usize>(),
-        reports.iter().map(|r| r.0.elapsed_s).sum::<f64>()
-    );
     Ok(())
 }

@@ -2,6 +2,7 @@
 //! exact / dynamic-programming references, and sweeps. No GPU or UI code here.
 
 pub mod braking;
+pub mod dp;
 pub mod exact;
 pub mod ga;
 pub mod heuristic;

@@ -21,6 +21,18 @@ use crate::sim::{BrakeMode, Course, LapSummary, simulate_lap};
 /// Base cost of any infeasible strategy, J-equivalent (far above any lap energy).
 pub const INFEASIBLE_COST: f64 = 1e7;
 
+/// The actions allowed in segment `i` (paper Eq. 25): drive in the first segments,
+/// brake or coast in the braking zone, coast or drive elsewhere.
+pub fn allowed_actions(scenario: &Scenario, i: usize) -> &'static [i8] {
+    if i < scenario.limits.start_drive_segments {
+        &[1]
+    } else if i >= scenario.brake_zone_first_segment() {
+        &[-1, 0]
+    } else {
+        &[0, 1]
+    }
+}
+
 /// The strategy problem on one scenario.
 pub struct StrategyProblem<'a> {
     pub scenario: &'a Scenario,
@@ -32,18 +44,14 @@ pub struct StrategyProblem<'a> {
 impl<'a> StrategyProblem<'a> {
     /// The paper's bounds (Eq. 25) for the scenario's track and limits.
     pub fn new(scenario: &'a Scenario, course: &'a Course, brake: BrakeMode) -> Self {
-        let n = scenario.segment_count();
-        let zone = scenario.brake_zone_first_segment();
-        let start = scenario.limits.start_drive_segments.min(n);
-        let genes = (0..n)
+        let genes = (0..scenario.segment_count())
             .map(|i| {
-                if i < start {
-                    Gene::Discrete(vec![1.0])
-                } else if i >= zone {
-                    Gene::Discrete(vec![-1.0, 0.0])
-                } else {
-                    Gene::Discrete(vec![0.0, 1.0])
-                }
+                Gene::Discrete(
+                    allowed_actions(scenario, i)
+                        .iter()
+                        .map(|&a| a as f64)
+                        .collect(),
+                )
             })
             .collect();
         Self {

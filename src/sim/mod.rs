@@ -7,5 +7,7 @@ pub mod trace;
 pub use braking::{
     BrakingSetup, BrakingSummary, integrate_braking, simulate_braking, simulate_braking_with,
 };
-pub use lap::{BrakeMode, Course, LapEnd, LapSummary, Strategy, simulate_lap};
+pub use lap::{
+    BrakeMode, Course, LapEnd, LapState, LapStepper, LapSummary, Strategy, simulate_lap,
+};
 pub use trace::TracePoint;

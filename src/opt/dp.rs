@@ -1,0 +1,326 @@
+//! The dynamic-programming optimum of the lap strategy over the same control set as
+//! the GA: stages are the 10 m strategy segments, the state is the speed at a
+//! segment's start on a uniform grid, and the lap-time limit enters through a
+//! Lagrange multiplier λ (minimise E + λ·T), found by bisection as the smallest λ
+//! whose strategy meets the limit.
+//!
+//! Transitions are integrated with the lap simulator itself ([`LapStepper`]), one
+//! segment at a time, from each grid speed; they do not depend on λ, so they are
+//! computed once (in parallel, deterministically). The value function is linear
+//! in speed between grid nodes. The strategy is then rolled out from rest on the
+//! *true* state: at each segment every allowed action is simulated from the
+//! current state and scored with the value function of the next stage, so the
+//! reported lap is a real simulation, not a grid estimate. The grid's resolution
+//! error is measured by halving the speed step.
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::strategy::allowed_actions;
+use crate::model::Scenario;
+use crate::sim::{BrakeMode, Course, LapEnd, LapState, LapStepper, LapSummary, simulate_lap};
+
+/// DP settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DpSettings {
+    /// Speed grid step, m/s.
+    pub speed_step_mps: f64,
+    /// Top of the speed grid, m/s (above the car's top speed).
+    pub speed_max_mps: f64,
+    /// Bisection iterations on λ.
+    pub bisection_iterations: usize,
+}
+
+impl Default for DpSettings {
+    fn default() -> Self {
+        Self {
+            speed_step_mps: 0.01,
+            speed_max_mps: 9.0,
+            bisection_iterations: 30,
+        }
+    }
+}
+
+/// The DP's answer.
+#[derive(Debug, Clone, Serialize)]
+pub struct DpOutcome {
+    pub z: Vec<i8>,
+    pub summary: LapSummary,
+    pub feasible: bool,
+    /// The multiplier of the lap-time limit (the smallest λ whose policy meets it), J/s.
+    pub lambda_j_per_s: f64,
+    pub speed_nodes: usize,
+    /// Segment simulations run (transitions plus roll-outs).
+    pub evaluations: usize,
+}
+
+#[derive(Clone, Copy)]
+enum Next {
+    /// Continues at this speed into the next stage.
+    Speed(f64),
+    /// The lap ended here within the rules.
+    Done,
+    /// The lap ended here against the rules (stall, short stop, too fast at the line),
+    /// with a penalty that grows with the violation (J-equivalent).
+    Fail(f64),
+}
+
+/// The DP's solution for one λ.
+struct Policy {
+    lambda: f64,
+    /// values[k][j]: least E + λ·T to go from grid speed j at the start of segment k.
+    values: Vec<Vec<f64>>,
+    /// time_to_go[k][j]: the lap time that policy still spends, s.
+    time_to_go: Vec<Vec<f64>>,
+}
+
+/// Linear interpolation of a row at speed v (index v/dv), clamped.
+fn lerp_row(row: &[f64], x: f64) -> f64 {
+    let i = (x.floor().max(0.0) as usize).min(row.len() - 2);
+    let f = (x - i as f64).clamp(0.0, 1.0);
+    row[i] + (row[i + 1] - row[i]) * f
+}
+
+#[derive(Clone, Copy)]
+struct Transition {
+    energy_j: f64,
+    time_s: f64,
+    next: Next,
+}
+
+/// Multipliers (as shares of the feasible λ) whose policies are rolled out under
+/// the time guard.
+const GUARDED_LAMBDA_SHARES: [f64; 8] = [0.0, 0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.98];
+
+/// Penalty of any rule violation, J-equivalent (above any lap energy difference).
+const FAIL_BASE_J: f64 = 2e4;
+/// Penalty per metre of distance violation (or per km/h over the final speed), J.
+const FAIL_PER_UNIT_J: f64 = 1e4;
+
+/// How a segment run from `st` ended, judged by the lap rules. Violations are
+/// penalised in proportion to their size rather than made infinite, so the value
+/// function stays finite and interpolates across the narrow bands of speeds that
+/// stop exactly in the 3 m window; only strategies whose re-run meets the rules
+/// are ever reported.
+fn judge(scenario: &Scenario, st: &LapState, ended: bool, last_segment: bool) -> Next {
+    let length = scenario.track.length_m();
+    let fail = |amount: f64| Next::Fail(FAIL_BASE_J + FAIL_PER_UNIT_J * amount);
+    if ended {
+        let short_m = (length - scenario.limits.distance_tolerance_m) - st.s_m;
+        return match st.end {
+            Some(LapEnd::Stopped) if short_m <= 0.0 && st.s_m <= length => Next::Done,
+            Some(LapEnd::Stopped) => fail(short_m.max(st.s_m - length)),
+            _ => fail(10.0 + length - st.s_m),
+        };
+    }
+    if last_segment {
+        let over_kmh = 3.6 * (st.speed_mps - scenario.vehicle.brake_handover_speed_mps());
+        return if over_kmh <= 1e-9 {
+            Next::Done
+        } else {
+            fail(over_kmh)
+        };
+    }
+    Next::Speed(st.speed_mps)
+}
+
+/// The DP optimum for the scenario's limits.
+pub fn optimize_strategy_dp(
+    scenario: &Scenario,
+    brake: BrakeMode,
+    settings: &DpSettings,
+) -> DpOutcome {
+    let course = Course::new(scenario);
+    let stepper = LapStepper::new(scenario, &course, brake);
+    let n = scenario.segment_count();
+    let dv = settings.speed_step_mps;
+    let nodes = (settings.speed_max_mps / dv).ceil() as usize + 1;
+    let seg_start = |k: usize| course.s_m[course.segment_first_step[k]];
+
+    // Transitions from every grid speed of every stage (λ-independent).
+    let table: Vec<Vec<Vec<Transition>>> = (0..n)
+        .into_par_iter()
+        .map(|k| {
+            (0..nodes)
+                .map(|j| {
+                    allowed_actions(scenario, k)
+                        .iter()
+                        .map(|&a| {
+                            let mut st = LapState::moving(j as f64 * dv, seg_start(k));
+                            let ended = stepper.segment(&mut st, k, a);
+                            Transition {
+                                energy_j: st.energy_j(),
+                                time_s: st.t_s,
+                                next: judge(scenario, &st, ended, k + 1 == n),
+                            }
+                        })
+                        .collect()
+                })
+                .collect()
+        })
+        .collect();
+    let mut evaluations = table.iter().flatten().map(|t| t.len()).sum::<usize>();
+
+    let interp = |row: &[f64], v: f64| -> f64 {
+        let x = v / dv;
+        let i = x.floor() as usize;
+        if i + 1 >= row.len() {
+            return f64::INFINITY;
+        }
+        let f = x - i as f64;
+        if f <= 1e-12 {
+            return row[i];
+        }
+        let (a, b) = (row[i], row[i + 1]);
+        if a.is_finite() && b.is_finite() {
+            a + (b - a) * f
+        } else {
+            f64::INFINITY
+        }
+    };
+    let time_after = |ttg: &[Vec<f64>], k: usize, next: Next| match next {
+        Next::Speed(v) => lerp_row(&ttg[k + 1], v / dv),
+        Next::Done | Next::Fail(_) => 0.0,
+    };
+    let continuation = |values: &[Vec<f64>], k: usize, next: Next| match next {
+        Next::Speed(v) => interp(&values[k + 1], v),
+        Next::Done => 0.0,
+        Next::Fail(penalty) => penalty,
+    };
+
+    // Backward pass for one λ: the value of E + λ·T to go, and the time to go of
+    // the policy that achieves it, at every grid speed of every stage.
+    let backward = |lambda: f64| -> Policy {
+        let mut values = vec![vec![f64::INFINITY; nodes]; n + 1];
+        let mut time_to_go = vec![vec![0.0; nodes]; n + 1];
+        for k in (0..n).rev() {
+            for j in 0..nodes {
+                let (mut best_q, mut best_t) = (f64::INFINITY, 0.0);
+                for t in &table[k][j] {
+                    let q = t.energy_j + lambda * t.time_s + continuation(&values, k, t.next);
+                    if q < best_q {
+                        best_q = q;
+                        best_t = t.time_s + time_after(&time_to_go, k, t.next);
+                    }
+                }
+                values[k][j] = best_q;
+                time_to_go[k][j] = best_t;
+            }
+        }
+        Policy {
+            lambda,
+            values,
+            time_to_go,
+        }
+    };
+
+    // Roll-out from rest on the true state. Each stage ranks the allowed actions by
+    // the main policy's E + λ·T; with a guard policy, it takes the best-ranked action
+    // whose projected lap time (time so far + the guard policy's time to go) meets
+    // the limit, so a slow, frugal policy can spend exactly the time there is.
+    let t_max = scenario.limits.lap_time_max_s;
+    let mut rollout = |main: &Policy, guard: Option<&Policy>| -> (Vec<i8>, LapSummary) {
+        let mut st = LapState::at_rest();
+        let mut z = Vec::with_capacity(n);
+        for k in 0..n {
+            let mut options: Vec<(f64, f64, i8, LapState, bool)> = allowed_actions(scenario, k)
+                .iter()
+                .map(|&a| {
+                    let mut trial = st;
+                    let (e0, t0) = (trial.energy_j(), trial.t_s);
+                    let ended = stepper.segment(&mut trial, k, a);
+                    let next = judge(scenario, &trial, ended, k + 1 == n);
+                    let q = (trial.energy_j() - e0)
+                        + main.lambda * (trial.t_s - t0)
+                        + continuation(&main.values, k, next);
+                    let projected =
+                        guard.map_or(0.0, |g| trial.t_s + time_after(&g.time_to_go, k, next));
+                    (q, projected, a, trial, ended)
+                })
+                .collect();
+            evaluations += options.len();
+            options.sort_by(|x, y| x.0.total_cmp(&y.0));
+            let pick = match guard {
+                None => 0,
+                Some(_) => options
+                    .iter()
+                    .position(|o| o.1 <= t_max)
+                    .unwrap_or_else(|| {
+                        (0..options.len())
+                            .min_by(|&i, &j| options[i].1.total_cmp(&options[j].1))
+                            .unwrap_or(0)
+                    }),
+            };
+            let (_, _, a, next_state, ended) = options.swap_remove(pick);
+            z.push(a);
+            st = next_state;
+            if ended {
+                // The car is at rest: the remaining decisions do nothing; keep the action.
+                z.resize(n, a);
+                break;
+            }
+        }
+        let summary = simulate_lap(scenario, &course, &z, brake, None);
+        (z, summary)
+    };
+    let mut solve = |lambda: f64| rollout(&backward(lambda), None);
+
+    let feasible = |s: &LapSummary| s.violations(scenario).feasible();
+    let mut best: Option<(f64, Vec<i8>, LapSummary)> = None;
+    let consider =
+        |lambda: f64, z: Vec<i8>, s: LapSummary, best: &mut Option<(f64, Vec<i8>, LapSummary)>| {
+            if feasible(&s) && best.as_ref().is_none_or(|b| s.energy_j < b.2.energy_j) {
+                *best = Some((lambda, z, s));
+            }
+        };
+    let (z0, s0) = solve(0.0);
+    let mut fallback = (0.0, z0.clone(), s0);
+    if s0.lap_time_s <= t_max {
+        consider(0.0, z0, s0, &mut best);
+    } else {
+        // Bracket: raise λ until the lap meets the time limit.
+        let (mut lo, mut hi) = (0.0, 10.0);
+        let mut bracketed = false;
+        while hi <= 1e6 {
+            let (z, s) = solve(hi);
+            fallback = (hi, z.clone(), s);
+            if s.lap_time_s <= t_max {
+                consider(hi, z, s, &mut best);
+                bracketed = true;
+                break;
+            }
+            lo = hi;
+            hi *= 4.0;
+        }
+        if bracketed {
+            for _ in 0..settings.bisection_iterations {
+                let mid = 0.5 * (lo + hi);
+                let (z, s) = solve(mid);
+                if s.lap_time_s <= t_max {
+                    consider(mid, z, s, &mut best);
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            // The multiplier's jump leaves time unused (the discrete problem has a
+            // duality gap). Spend it: roll out more frugal policies (smaller λ),
+            // guarded by the time to go of the feasible λ_hi policy.
+            let hi_policy = backward(hi);
+            for share in GUARDED_LAMBDA_SHARES {
+                let main = backward(share * hi);
+                let (z, s) = rollout(&main, Some(&hi_policy));
+                consider(hi, z, s, &mut best);
+            }
+        }
+    }
+    let (lambda, z, summary) = best.clone().unwrap_or(fallback);
+    DpOutcome {
+        feasible: best.is_some() && feasible(&summary),
+        z,
+        summary,
+        lambda_j_per_s: lambda,
+        speed_nodes: nodes,
+        evaluations,
+    }
+}
