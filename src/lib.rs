@@ -10,8 +10,14 @@
 //! - [`model`]: vehicle, powertrain maps, resistance, tracks, scenario (no GPU/UI);
 //! - [`sim`]: the braking and lap integrators (no GPU/UI);
 //! - [`opt`]: the GA engine, the braking and strategy problems, exact optima (no GPU/UI);
+//! - `render` (feature `render`): the wgpu 3D view, offscreen and on screen;
+//! - `headless` (feature `render`): frames rendered offscreen to PNG.
 
+#[cfg(feature = "render")]
+pub mod headless;
 pub mod model;
 pub mod opt;
+#[cfg(feature = "render")]
+pub mod render;
 pub mod sim;
 pub mod units;

@@ -29,6 +29,9 @@ pub enum Command {
     },
     /// The braking optimisation repeated with scaled mass and resistance (paper's sensitivity analysis).
     Sensitivity(SensitivityArgs),
+    /// Render the 3D view offscreen to PNG (no window or display needed).
+    #[cfg(feature = "render")]
+    Render(RenderArgs),
     /// Inspect tracks.
     Track {
         #[command(subcommand)]
@@ -232,4 +235,65 @@ pub struct TrackInfoArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+#[cfg(feature = "render")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CameraArg {
+    Orbit,
+    Top,
+    Chase,
+}
+
+#[cfg(feature = "render")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ColorBy {
+    Mode,
+    Speed,
+}
+
+#[cfg(feature = "render")]
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Output PNG (one frame).
+    #[arg(long, required_unless_present = "out_dir")]
+    pub out: Option<PathBuf>,
+    /// Write a fly-along sequence of --frames frames (frame_0000.png …) here.
+    #[arg(long, requires = "frames", conflicts_with = "out")]
+    pub out_dir: Option<PathBuf>,
+    /// Number of frames of the sequence, evenly spaced around the lap.
+    #[arg(long)]
+    pub frames: Option<usize>,
+    #[arg(long, default_value_t = 1280)]
+    pub width: u32,
+    #[arg(long, default_value_t = 720)]
+    pub height: u32,
+    #[arg(long, value_enum, default_value = "orbit")]
+    pub camera: CameraArg,
+    /// Where the car is along the lap, m.
+    #[arg(long, default_value_t = 150.0)]
+    pub at_distance: f64,
+    /// Vertical exaggeration of heights (Assen is nearly flat).
+    #[arg(long, default_value_t = 20.0)]
+    pub exaggeration: f32,
+    /// Strategy JSON (`z` array); default: the best pulse-and-glide strategy.
+    #[arg(long)]
+    pub strategy: Option<PathBuf>,
+    /// Colour the lap by strategy mode or by speed.
+    #[arg(long, value_enum, default_value = "mode")]
+    pub color_by: ColorBy,
+    /// Orbit camera: heading of the eye, degrees (0 = from the east).
+    #[arg(long, allow_negative_numbers = true)]
+    pub yaw_deg: Option<f32>,
+    /// Orbit camera: elevation of the eye, degrees.
+    #[arg(long, allow_negative_numbers = true)]
+    pub pitch_deg: Option<f32>,
+    /// Orbit camera: distance from the target, m.
+    #[arg(long)]
+    pub distance_m: Option<f32>,
+    /// Turn multisampling off (tests compare single-sampled frames).
+    #[arg(long)]
+    pub no_msaa: bool,
 }

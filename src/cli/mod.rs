@@ -4,6 +4,8 @@
 mod args;
 mod optimize;
 mod progress;
+#[cfg(feature = "render")]
+mod render;
 mod simulate;
 mod track;
 
@@ -27,6 +29,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             OptimizeCommand::Strategy(a) => optimize::strategy(a),
         },
         Some(Command::Sensitivity(a)) => optimize::sensitivity(a),
+        #[cfg(feature = "render")]
+        Some(Command::Render(a)) => render::render(a),
         Some(Command::Track { command }) => match command {
             TrackCommand::Info(a) => track::info(a),
         },

@@ -179,20 +179,7 @@ pub fn lap(args: LapArgs) -> anyhow::Result<()> {
     } else {
         BrakeMode::Hydraulic
     };
-    let strategy = match &args.strategy {
-        Some(p) => Strategy::load(p)?,
-        None => best_pulse_and_glide(&s, &course, brake),
-    };
-    let n = s.segment_count();
-    if strategy.z.len() != n {
-        anyhow::bail!(
-            "strategy has {} values but the track '{}' ({:.0} m) needs {n} (one per {} m)",
-            strategy.z.len(),
-            s.track.name,
-            s.track.length_m(),
-            s.limits.segment_m
-        );
-    }
+    let strategy = strategy_for(&s, &course, args.strategy.as_deref(), brake)?;
     let mut tr = Vec::new();
     let sum = simulate_lap(&s, &course, &strategy.z, brake, Some(&mut tr));
     if let Some(p) = &args.trace_csv {
@@ -204,6 +191,30 @@ pub fn lap(args: LapArgs) -> anyhow::Result<()> {
     }
     print_lap(&report, &s);
     Ok(())
+}
+
+/// The strategy from a file (checked against the track), or the default one.
+pub fn strategy_for(
+    s: &Scenario,
+    course: &Course,
+    path: Option<&std::path::Path>,
+    brake: BrakeMode,
+) -> anyhow::Result<Strategy> {
+    let strategy = match path {
+        Some(p) => Strategy::load(p)?,
+        None => return Ok(best_pulse_and_glide(s, course, brake)),
+    };
+    let n = s.segment_count();
+    if strategy.z.len() != n {
+        anyhow::bail!(
+            "strategy has {} values but the track '{}' ({:.0} m) needs {n} (one per {} m)",
+            strategy.z.len(),
+            s.track.name,
+            s.track.length_m(),
+            s.limits.segment_m
+        );
+    }
+    Ok(strategy)
 }
 
 pub fn print_lap(r: &LapReport, s: &Scenario) {

@@ -1,0 +1,94 @@
+//! Headless frames: the default 3D view of a scenario and a strategy, rendered
+//! offscreen to images (PNG), for the CLI, CI tests and users' own CI.
+
+use crate::model::Scenario;
+use crate::render::offscreen::{FORMAT, Target};
+use crate::render::{
+    Camera, CameraMode, Gpu, LapColoring, RenderError, Renderer, Scene, World, WorldInput,
+};
+use crate::sim::{BrakeMode, Course, TracePoint, simulate_lap};
+
+/// Everything a frame depends on besides the camera.
+pub struct FrameSetup {
+    pub width: u32,
+    pub height: u32,
+    pub exaggeration: f32,
+    pub coloring: LapColoring,
+    /// MSAA where the adapter supports it.
+    pub msaa: bool,
+}
+
+/// A headless renderer for one scenario and strategy.
+pub struct Headless {
+    pub gpu: Gpu,
+    pub renderer: Renderer,
+    target: Target,
+    /// The lap's trace (for the car's speed and mode at a distance).
+    pub trace: Vec<TracePoint>,
+}
+
+impl Headless {
+    /// Simulates the strategy and builds the world and the GPU renderer.
+    pub fn new(
+        scenario: &Scenario,
+        z: &[i8],
+        brake: BrakeMode,
+        setup: &FrameSetup,
+    ) -> Result<Self, RenderError> {
+        let gpu = Gpu::headless()?;
+        let target = Target::new(&gpu.device, (setup.width, setup.height))?;
+        let mut trace = Vec::new();
+        simulate_lap(scenario, &Course::new(scenario), z, brake, Some(&mut trace));
+        let course = crate::model::Track::builtin("assen_gp")
+            .and_then(Result::ok)
+            .unwrap_or_else(|| scenario.track.clone());
+        let world = World::new(
+            &WorldInput {
+                course: &course,
+                lap: &scenario.track,
+                trace: &trace,
+                coloring: setup.coloring,
+            },
+            setup.exaggeration,
+        );
+        let samples = if setup.msaa {
+            gpu.msaa_samples(FORMAT)
+        } else {
+            1
+        };
+        let renderer = Renderer::new(
+            &gpu.device,
+            &gpu.queue,
+            FORMAT,
+            (setup.width, setup.height),
+            samples,
+            world,
+        );
+        Ok(Self {
+            gpu,
+            renderer,
+            target,
+            trace,
+        })
+    }
+
+    /// Renders one frame.
+    pub fn frame(&mut self, scene: &Scene) -> Result<image::RgbaImage, RenderError> {
+        self.target
+            .render(&mut self.renderer, &self.gpu.device, &self.gpu.queue, scene)
+    }
+}
+
+/// The default scene for a camera at a distance along the lap.
+pub fn scene(mode: CameraMode, at_distance_m: f64, exaggeration: f32) -> Scene {
+    Scene {
+        camera: Camera::new(mode),
+        car_s_m: at_distance_m,
+        exaggeration,
+        car_scale: match mode {
+            CameraMode::Chase => 1.0,
+            CameraMode::Orbit => 22.0,
+            CameraMode::Top => 18.0,
+        },
+    }
+}

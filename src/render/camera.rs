@@ -1,0 +1,106 @@
+//! Cameras: orbit (yaw / pitch / distance about a target), top-down map, and chase
+//! behind the car. `world_from_view` conventions: right-handed, z up.
+
+use glam::{Mat4, Vec3};
+
+/// Which camera.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum CameraMode {
+    Orbit,
+    Top,
+    Chase,
+}
+
+/// Camera parameters; what each mode uses is noted per field.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Camera {
+    pub mode: CameraMode,
+    /// Orbit: heading of the eye around the target, rad (0 = looking from the east).
+    pub yaw_rad: f32,
+    /// Orbit: elevation angle of the eye, rad.
+    pub pitch_rad: f32,
+    /// Orbit: eye distance from the target, m.
+    pub distance_m: f32,
+    /// Orbit: look-at point offset from the scene centre, m (pan).
+    pub pan_m: Vec3,
+    /// Orbit and chase: vertical field of view, rad.
+    pub fov_y_rad: f32,
+}
+
+impl Camera {
+    /// Sensible defaults for each mode.
+    pub fn new(mode: CameraMode) -> Self {
+        Self {
+            mode,
+            yaw_rad: (-120f32).to_radians(),
+            pitch_rad: 34f32.to_radians(),
+            distance_m: 1150.0,
+            pan_m: Vec3::ZERO,
+            fov_y_rad: 40f32.to_radians(),
+        }
+    }
+
+    /// The view-projection matrix for a frame. `centre` and `half_extent` bound the
+    /// lap (top view), `car` is the car's position and heading.
+    pub fn view_proj(
+        &self,
+        aspect: f32,
+        centre: Vec3,
+        half_extent: (f32, f32),
+        car: (Vec3, f32),
+    ) -> (Mat4, Vec3) {
+        match self.mode {
+            CameraMode::Orbit => {
+                let target = centre + self.pan_m;
+                let dir = Vec3::new(
+                    self.pitch_rad.cos() * self.yaw_rad.cos(),
+                    self.pitch_rad.cos() * self.yaw_rad.sin(),
+                    self.pitch_rad.sin(),
+                );
+                let eye = target + dir * self.distance_m;
+                let view = Mat4::look_at_rh(eye, target, Vec3::Z);
+                let proj = Mat4::perspective_rh(self.fov_y_rad, aspect, 2.0, 20_000.0);
+                (proj * view, eye)
+            }
+            CameraMode::Top => {
+                // Fit the lap's bounding box with an 8 % margin at any aspect ratio.
+                let (hx, hy) = (half_extent.0 * 1.08, half_extent.1 * 1.08);
+                let (w, h) = if hx / hy > aspect {
+                    (hx, hx / aspect)
+                } else {
+                    (hy * aspect, hy)
+                };
+                let eye = centre + Vec3::new(0.0, 0.0, 3000.0);
+                let view = Mat4::look_at_rh(eye, centre, Vec3::Y);
+                let proj = Mat4::orthographic_rh(-w, w, -h, h, 1.0, 10_000.0);
+                (proj * view, eye)
+            }
+            CameraMode::Chase => {
+                let (pos, heading) = car;
+                let fwd = Vec3::new(heading.cos(), heading.sin(), 0.0);
+                let eye = pos - fwd * 7.5 + Vec3::Z * 2.6;
+                let target = pos + fwd * 10.0 + Vec3::Z * 0.3;
+                let view = Mat4::look_at_rh(eye, target, Vec3::Z);
+                let proj = Mat4::perspective_rh(55f32.to_radians(), aspect, 0.3, 8000.0);
+                (proj * view, eye)
+            }
+        }
+    }
+}
+
+/// Projects a world point to pixel coordinates (origin top-left); None if behind
+/// the camera or outside the depth range.
+pub fn project(view_proj: Mat4, world: Vec3, width: u32, height: u32) -> Option<(f32, f32)> {
+    let clip = view_proj * world.extend(1.0);
+    if clip.w <= 0.0 {
+        return None;
+    }
+    let ndc = clip.truncate() / clip.w;
+    if !(0.0..=1.0).contains(&ndc.z) {
+        return None;
+    }
+    Some((
+        (ndc.x * 0.5 + 0.5) * width as f32,
+        (0.5 - ndc.y * 0.5) * height as f32,
+    ))
+}

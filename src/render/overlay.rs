@@ -1,0 +1,134 @@
+//! Screen-space overlay drawn with the renderer itself (no UI toolkit): flat
+//! rectangles and a built-in 5×7 pixel font, for legends and labels on frames.
+
+use bytemuck::{Pod, Zeroable};
+
+/// A 2D vertex in pixels.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct OverlayVertex {
+    pub position_px: [f32; 2],
+    pub color: [f32; 4],
+}
+
+/// Triangles in pixel space.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Overlay {
+    pub vertices: Vec<OverlayVertex>,
+}
+
+/// 5×7 glyphs: each row is 5 bits, most significant on the left.
+fn glyph(c: char) -> Option<[u8; 7]> {
+    Some(match c {
+        '0' => [0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E],
+        '1' => [0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E],
+        '2' => [0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F],
+        '3' => [0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E],
+        '4' => [0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02],
+        '5' => [0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E],
+        '6' => [0x06, 0x08, 0x10, 0x1E, 0x11, 0x11, 0x0E],
+        '7' => [0x1F, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08],
+        '8' => [0x0E, 0x11, 0x11, 0x0E, 0x11, 0x11, 0x0E],
+        '9' => [0x0E, 0x11, 0x11, 0x0F, 0x01, 0x02, 0x0C],
+        '.' => [0, 0, 0, 0, 0, 0x0C, 0x0C],
+        '-' => [0, 0, 0, 0x1F, 0, 0, 0],
+        '/' => [0x01, 0x01, 0x02, 0x04, 0x08, 0x10, 0x10],
+        '(' => [0x02, 0x04, 0x08, 0x08, 0x08, 0x04, 0x02],
+        ')' => [0x08, 0x04, 0x02, 0x02, 0x02, 0x04, 0x08],
+        'x' => [0, 0, 0x11, 0x0A, 0x04, 0x0A, 0x11],
+        'k' => [0x10, 0x10, 0x12, 0x14, 0x18, 0x14, 0x12],
+        'm' => [0, 0, 0x1A, 0x15, 0x15, 0x11, 0x11],
+        'h' => [0x10, 0x10, 0x16, 0x19, 0x11, 0x11, 0x11],
+        'A' => [0x0E, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11],
+        'B' => [0x1E, 0x11, 0x11, 0x1E, 0x11, 0x11, 0x1E],
+        'C' => [0x0E, 0x11, 0x10, 0x10, 0x10, 0x11, 0x0E],
+        'D' => [0x1C, 0x12, 0x11, 0x11, 0x11, 0x12, 0x1C],
+        'E' => [0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x1F],
+        'G' => [0x0E, 0x11, 0x10, 0x17, 0x11, 0x11, 0x0F],
+        'H' => [0x11, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11],
+        'I' => [0x0E, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0E],
+        'K' => [0x11, 0x12, 0x14, 0x18, 0x14, 0x12, 0x11],
+        'L' => [0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1F],
+        'M' => [0x11, 0x1B, 0x15, 0x15, 0x11, 0x11, 0x11],
+        'N' => [0x11, 0x11, 0x19, 0x15, 0x13, 0x11, 0x11],
+        'O' => [0x0E, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E],
+        'P' => [0x1E, 0x11, 0x11, 0x1E, 0x10, 0x10, 0x10],
+        'R' => [0x1E, 0x11, 0x11, 0x1E, 0x14, 0x12, 0x11],
+        'S' => [0x0F, 0x10, 0x10, 0x0E, 0x01, 0x01, 0x1E],
+        'T' => [0x1F, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04],
+        'V' => [0x11, 0x11, 0x11, 0x11, 0x11, 0x0A, 0x04],
+        'X' => [0x11, 0x11, 0x0A, 0x04, 0x0A, 0x11, 0x11],
+        ' ' => [0; 7],
+        _ => return None,
+    })
+}
+
+impl Overlay {
+    /// A filled rectangle.
+    pub fn rect(&mut self, x: f32, y: f32, w: f32, h: f32, color: [f32; 4]) {
+        self.quad([x, y], [x + w, y], [x + w, y + h], [x, y + h], [color; 4]);
+    }
+
+    /// A quad with a colour per corner (for gradients).
+    pub fn quad(
+        &mut self,
+        a: [f32; 2],
+        b: [f32; 2],
+        c: [f32; 2],
+        d: [f32; 2],
+        colors: [[f32; 4]; 4],
+    ) {
+        let v = |p: [f32; 2], c: [f32; 4]| OverlayVertex {
+            position_px: p,
+            color: c,
+        };
+        self.vertices.extend_from_slice(&[
+            v(a, colors[0]),
+            v(b, colors[1]),
+            v(c, colors[2]),
+            v(a, colors[0]),
+            v(c, colors[2]),
+            v(d, colors[3]),
+        ]);
+    }
+
+    /// Text at (x, y) (top-left), `px` screen pixels per font pixel. Characters
+    /// without a glyph are skipped. Returns the width drawn.
+    pub fn text(&mut self, x: f32, y: f32, px: f32, color: [f32; 4], text: &str) -> f32 {
+        let mut cx = x;
+        for ch in text.chars() {
+            if let Some(rows) = glyph(ch) {
+                for (r, bits) in rows.iter().enumerate() {
+                    for col in 0..5 {
+                        if bits & (0x10 >> col) != 0 {
+                            self.rect(cx + col as f32 * px, y + r as f32 * px, px, px, color);
+                        }
+                    }
+                }
+            }
+            cx += 6.0 * px;
+        }
+        cx - x
+    }
+
+    /// Width of `text` at `px`.
+    pub fn text_width(text: &str, px: f32) -> f32 {
+        text.chars().count() as f32 * 6.0 * px
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_legend_character_has_a_glyph() {
+        for c in "ELEVATION (m) SPEED (km/h) DRIVE COAST BRAKE GP x0123456789.-".chars() {
+            assert!(glyph(c).is_some(), "no glyph for {c:?}");
+        }
+        let mut o = Overlay::default();
+        o.text(0.0, 0.0, 2.0, [1.0; 4], "1");
+        // '1' has 10 lit pixels → 10 quads of 6 vertices.
+        assert_eq!(o.vertices.len(), 60);
+    }
+}
