@@ -13,6 +13,8 @@
 //! - `render` (feature `render`): the wgpu 3D view, offscreen and on screen;
 //! - `headless` (feature `render`): frames rendered offscreen to PNG.
 
+#[cfg(feature = "gui")]
+pub mod app;
 #[cfg(feature = "render")]
 pub mod headless;
 pub mod model;

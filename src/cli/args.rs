@@ -32,6 +32,9 @@ pub enum Command {
     /// Render the 3D view offscreen to PNG (no window or display needed).
     #[cfg(feature = "render")]
     Render(RenderArgs),
+    /// Render the whole app offscreen to PNG (egui + the 3D view; no display needed).
+    #[cfg(feature = "gui")]
+    Screenshot(ScreenshotArgs),
     /// Inspect tracks.
     Track {
         #[command(subcommand)]
@@ -296,4 +299,29 @@ pub struct RenderArgs {
     /// Turn multisampling off (tests compare single-sampled frames).
     #[arg(long)]
     pub no_msaa: bool,
+}
+
+#[cfg(feature = "gui")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum TabArg {
+    Braking,
+    Efficiency,
+    Strategy,
+    Optimizer,
+    Sensitivity,
+}
+
+#[cfg(feature = "gui")]
+#[derive(Args, Debug)]
+pub struct ScreenshotArgs {
+    /// Output PNG.
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long, default_value_t = 1600)]
+    pub width: u32,
+    #[arg(long, default_value_t = 900)]
+    pub height: u32,
+    /// The tab to show.
+    #[arg(long, value_enum, default_value = "braking")]
+    pub tab: TabArg,
 }

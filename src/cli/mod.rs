@@ -6,6 +6,8 @@ mod optimize;
 mod progress;
 #[cfg(feature = "render")]
 mod render;
+#[cfg(feature = "gui")]
+mod screenshot;
 mod simulate;
 mod track;
 
@@ -15,11 +17,14 @@ use args::{Command, OptimizeCommand, SimulateCommand, TrackCommand};
 /// Runs one parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        None => {
-            anyhow::bail!(
-                "the desktop app is not built yet; try `ecolap --help` for the command-line tools"
-            )
-        }
+        #[cfg(feature = "gui")]
+        None => ecolap::app::run(),
+        #[cfg(not(feature = "gui"))]
+        None => anyhow::bail!(
+            "this build has no desktop app (feature `gui`); try `ecolap --help` for the command-line tools"
+        ),
+        #[cfg(feature = "gui")]
+        Some(Command::Screenshot(a)) => screenshot::screenshot(a),
         Some(Command::Simulate { command }) => match command {
             SimulateCommand::Braking(a) => simulate::braking(a),
             SimulateCommand::Lap(a) => simulate::lap(a),

@@ -239,6 +239,12 @@ impl Renderer {
         }
     }
 
+    /// Recolours the lap from a new run (strategy or scenario edits).
+    pub fn set_lap_trace(&mut self, trace: &[crate::sim::TracePoint], coloring: LapColoring) {
+        self.world.set_lap_trace(trace, coloring);
+        self.roads = GpuMesh::new(&self.device, &self.world.roads, "roads");
+    }
+
     /// Adapts to a new target size.
     pub fn resize(&mut self, size: (u32, u32)) {
         if size != self.size && size.0 > 0 && size.1 > 0 {

@@ -131,6 +131,26 @@ impl World {
         w
     }
 
+    /// Recolours the lap from another run (a new strategy or scenario) and rebuilds
+    /// the roads; the terrain stays.
+    pub fn set_lap_trace(&mut self, trace: &[TracePoint], coloring: LapColoring) {
+        self.coloring = coloring;
+        self.colors = lap_colors(trace, coloring);
+        self.rebuild_roads();
+    }
+
+    fn rebuild_roads(&mut self) {
+        let f = self.frame;
+        let lift = 0.35 + 0.03 * f.exaggeration;
+        let mut roads = ribbon(&self.course, &f, lift, 1.0, |_| ASPHALT_COLOR);
+        let colors = &self.colors;
+        roads.append(&ribbon(&self.lap, &f, lift + 0.1, 0.8, |s| {
+            color_at(colors, s)
+        }));
+        roads.append(&start_line(&self.lap, &f, lift + 0.2, 3.0));
+        self.roads = roads;
+    }
+
     /// Rebuilds the geometry for another exaggeration.
     pub fn rebuild(&mut self, exaggeration: f32) {
         self.frame.exaggeration = exaggeration.max(0.0);

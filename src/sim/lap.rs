@@ -160,7 +160,7 @@ impl Violations {
 pub const MAX_STEP_M: f64 = 2.0;
 
 /// Per-step track data precomputed once per track (ds, Δh, mean curvature).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Course {
     /// Start distance of each step, m.
     pub s_m: Vec<f64>,

@@ -1,0 +1,37 @@
+//! Benchmarks of the app: one full re-simulation after an edit (lap + braking), and
+//! (the bench also copies the precomputed course, which the app does not), and
+//! one frame of the whole UI at 1600×900 (egui + the 3D view, rendered and read
+//! back) on whatever adapter wgpu picks. `cargo bench --bench app`.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use ecolap::app::harness;
+use ecolap::app::state::{Results, Settings};
+use ecolap::model::Scenario;
+use ecolap::sim::Course;
+
+fn app(c: &mut Criterion) {
+    let base = Scenario::default_embedded();
+    let mut settings = Settings::default();
+    let course = Course::new(&base);
+    c.bench_function("resimulate_lap_and_braking", |b| {
+        b.iter(|| {
+            settings.mass_kg += 0.001;
+            Results::compute(&settings, &base, Some(course.clone()))
+        })
+    });
+    let mut h = harness(1600, 900, Settings::default());
+    h.run_steps(3);
+    let mut g = c.benchmark_group("ui");
+    g.sample_size(10);
+    g.bench_function("frame_1600x900", |b| {
+        b.iter(|| {
+            h.state_mut().settings.yaw_deg += 1.0; // a change, so the frame is really redrawn
+            h.step();
+            h.render().expect("render")
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, app);
+criterion_main!(benches);

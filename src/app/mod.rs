@@ -1,0 +1,413 @@
+//! The desktop app (eframe with the wgpu backend): the 3D view, the panels, live
+//! re-simulation on every edit, optimisers on a background thread, persistence.
+
+pub mod panels;
+pub mod state;
+pub mod view3d;
+pub mod worker;
+
+use std::sync::Arc;
+
+use egui::{Color32, RichText};
+
+use crate::model::{Scenario, Track};
+use crate::opt::sensitivity::Case;
+use crate::render::{Camera, CameraMode, LapColoring, Scene};
+use crate::units::mps_to_kmh;
+use state::{Results, Settings, Tab};
+use view3d::{View3d, View3dCallback};
+use worker::{Job, JobKind, Message, Outcome};
+
+const STORAGE_KEY: &str = "ecolap-settings";
+
+/// The app.
+pub struct EcolapApp {
+    pub settings: Settings,
+    base: Scenario,
+    pub results: Results,
+    pub job: Option<Job>,
+    pub message: String,
+    pub sensitivity: Vec<Case>,
+    dragging: Option<usize>,
+    /// The braking plot's last transform (plot ↔ screen), e.g. to aim a drag in tests.
+    pub braking_plot: Option<panels::PlotTransform>,
+    /// Playback position along the lap, m, and whether it runs.
+    pub playback_s_m: f64,
+    pub playing: bool,
+    recolor: bool,
+    has_3d: bool,
+}
+
+impl EcolapApp {
+    /// Creates the app; restores saved settings and installs the 3D view if the
+    /// wgpu render state is available.
+    pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
+        let settings: Settings = cc
+            .storage
+            .and_then(|s| eframe::get_value(s, STORAGE_KEY))
+            .unwrap_or_default();
+        Self::with_settings(settings, cc.wgpu_render_state.as_ref())
+    }
+
+    /// The app with given settings (tests and screenshots use the defaults).
+    pub fn with_settings(mut settings: Settings, rs: Option<&egui_wgpu::RenderState>) -> Self {
+        let base = Scenario::default_embedded();
+        if settings.strategy.len() != base.segment_count() || settings.torque_nm.len() != 13 {
+            settings = Settings::default();
+        }
+        let results = Results::compute(&settings, &base, None);
+        let coloring = if settings.color_by_speed {
+            LapColoring::Speed
+        } else {
+            LapColoring::Mode
+        };
+        if let Some(rs) = rs {
+            let course = Track::builtin("assen_gp")
+                .and_then(Result::ok)
+                .unwrap_or_else(|| base.track.clone());
+            View3d::install(
+                rs,
+                &course,
+                &base.track,
+                &results.lap_trace,
+                coloring,
+                settings.exaggeration,
+            );
+        }
+        Self {
+            settings,
+            base,
+            results,
+            job: None,
+            message: String::new(),
+            sensitivity: Vec::new(),
+            dragging: None,
+            braking_plot: None,
+            playback_s_m: 300.0,
+            playing: false,
+            recolor: false,
+            has_3d: rs.is_some(),
+        }
+    }
+
+    fn resimulate(&mut self) {
+        let course = std::mem::replace(
+            &mut self.results.course,
+            crate::sim::Course::new(&self.base),
+        );
+        self.results = Results::compute(&self.settings, &self.base, Some(course));
+        self.recolor = true;
+    }
+
+    fn start_job(&mut self, kind: JobKind, ctx: &egui::Context) {
+        let ctx = ctx.clone();
+        let wake: Arc<dyn Fn() + Send + Sync> = Arc::new(move || ctx.request_repaint());
+        self.job = Some(Job::start(
+            kind,
+            self.results.scenario.clone(),
+            self.settings.brake_mode(),
+            1,
+            wake,
+        ));
+        self.message.clear();
+    }
+
+    fn poll_job(&mut self) {
+        let Some(job) = self.job.as_mut() else { return };
+        match job.poll() {
+            Some(Message::Done(Outcome::Torque {
+                torque_nm,
+                recovered_energy_j,
+            })) => {
+                self.settings.torque_nm = torque_nm;
+                self.message = format!(
+                    "Applied the optimal braking torque: {recovered_energy_j:.1} J recovered."
+                );
+                self.resimulate();
+            }
+            Some(Message::Done(Outcome::Strategy {
+                z,
+                energy_j,
+                feasible,
+            })) => {
+                if feasible {
+                    self.settings.strategy = z;
+                    self.message =
+                        format!("Applied the optimal strategy: {energy_j:.0} J per lap.");
+                    self.resimulate();
+                } else {
+                    self.message = "No strategy meets the lap rules with these settings (raise the lap time limit).".into();
+                }
+            }
+            Some(Message::Done(Outcome::Sensitivity(cases))) => {
+                self.message = format!("Sensitivity: {} cases.", cases.len());
+                self.sensitivity = cases;
+            }
+            Some(Message::Cancelled) => self.message = "Cancelled.".into(),
+            Some(Message::Failed(e)) => self.message = format!("The optimiser failed: {e}"),
+            Some(Message::Progress { .. }) | None => {}
+        }
+    }
+
+    fn scene(&self) -> Scene {
+        let s = &self.settings;
+        let mut camera = Camera::new(CameraMode::Orbit);
+        camera.yaw_rad = s.yaw_deg.to_radians();
+        camera.pitch_rad = s.pitch_deg.to_radians();
+        camera.distance_m = s.distance_m;
+        Scene {
+            camera,
+            car_s_m: self.playback_s_m,
+            exaggeration: s.exaggeration,
+            car_scale: if s.follow_car { 4.0 } else { 20.0 },
+        }
+    }
+
+    fn view3d_ui(&mut self, ui: &mut egui::Ui) {
+        let size = ui.available_size();
+        let (rect, resp) = ui.allocate_exact_size(size, egui::Sense::drag());
+        if resp.dragged() {
+            let d = resp.drag_delta();
+            self.settings.yaw_deg -= 0.3 * d.x;
+            self.settings.pitch_deg = (self.settings.pitch_deg + 0.3 * d.y).clamp(5.0, 89.0);
+        }
+        if resp.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                self.settings.distance_m =
+                    (self.settings.distance_m * (1.0 - 0.0015 * scroll)).clamp(30.0, 5000.0);
+            }
+        }
+        if !self.has_3d {
+            ui.painter().rect_filled(rect, 0.0, Color32::from_gray(40));
+            ui.painter().text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                "3D view needs the wgpu renderer",
+                egui::FontId::proportional(16.0),
+                Color32::WHITE,
+            );
+            return;
+        }
+        let mut scene = self.scene();
+        if self.settings.follow_car {
+            let (pos, _) = car_world(&self.results, self.playback_s_m);
+            scene.camera.pan_m = pos;
+        }
+        let ppp = ui.ctx().pixels_per_point();
+        let coloring = if self.settings.color_by_speed {
+            LapColoring::Speed
+        } else {
+            LapColoring::Mode
+        };
+        let recolor =
+            std::mem::take(&mut self.recolor).then(|| (self.results.lap_trace.clone(), coloring));
+        let cb = View3dCallback {
+            scene,
+            size_px: ((rect.width() * ppp) as u32, (rect.height() * ppp) as u32),
+            recolor,
+        };
+        ui.painter()
+            .add(egui_wgpu::Callback::new_paint_callback(rect, cb));
+        // HUD.
+        let p = sample_trace(&self.results, self.playback_s_m);
+        let hud = format!(
+            "{:.0} m · {:.1} km/h · {} · {:.1} Nm · {:.0} J so far",
+            self.playback_s_m,
+            mps_to_kmh(p.speed_mps),
+            match p.mode {
+                crate::model::Mode::Motor => "DRIVE",
+                crate::model::Mode::Coast => "COAST",
+                crate::model::Mode::Generator => "BRAKE",
+            },
+            p.torque_nm,
+            p.energy_j
+        );
+        let pos = rect.left_top() + egui::vec2(10.0, 10.0);
+        let galley =
+            ui.painter()
+                .layout_no_wrap(hud, egui::FontId::monospace(14.0), Color32::WHITE);
+        ui.painter().rect_filled(
+            egui::Rect::from_min_size(
+                pos - egui::vec2(6.0, 4.0),
+                galley.size() + egui::vec2(12.0, 8.0),
+            ),
+            4.0,
+            Color32::from_black_alpha(170),
+        );
+        ui.painter().galley(pos, galley, Color32::WHITE);
+    }
+
+    fn playback_ui(&mut self, ui: &mut egui::Ui) {
+        let length = self.results.scenario.track.length_m();
+        ui.horizontal(|ui| {
+            if ui
+                .button(if self.playing { "Pause" } else { "Play" })
+                .clicked()
+            {
+                self.playing = !self.playing;
+            }
+            ui.add(
+                egui::Slider::new(&mut self.settings.playback_speed, 1.0..=60.0)
+                    .text("× real time"),
+            );
+            ui.add(
+                egui::Slider::new(&mut self.playback_s_m, 0.0..=length)
+                    .text("m")
+                    .fixed_decimals(0),
+            );
+        });
+        if self.playing {
+            let dt = ui.input(|i| i.stable_dt).min(0.1) as f64;
+            let v = sample_trace(&self.results, self.playback_s_m)
+                .speed_mps
+                .max(1.0);
+            self.playback_s_m =
+                (self.playback_s_m + v * dt * self.settings.playback_speed as f64) % length;
+            ui.ctx().request_repaint();
+        }
+    }
+}
+
+fn sample_trace(r: &Results, s_m: f64) -> crate::sim::TracePoint {
+    let i = r
+        .lap_trace
+        .partition_point(|p| p.s_m < s_m)
+        .min(r.lap_trace.len().saturating_sub(1));
+    r.lap_trace[i]
+}
+
+fn car_world(r: &Results, s_m: f64) -> (glam::Vec3, f32) {
+    // The orbit pan is relative to the lap centre: the renderer's frame is not at
+    // hand here, so use the map offset of the car from the lap's bounding-box centre.
+    let pts = &r.scenario.track.points;
+    let (lo, hi) = pts.iter().fold(
+        ((f64::MAX, f64::MAX), (f64::MIN, f64::MIN)),
+        |(lo, hi), p| {
+            (
+                (lo.0.min(p.x_m), lo.1.min(p.y_m)),
+                (hi.0.max(p.x_m), hi.1.max(p.y_m)),
+            )
+        },
+    );
+    let c = ((lo.0 + hi.0) / 2.0, (lo.1 + hi.1) / 2.0);
+    let p = r.scenario.track.sample_at(s_m);
+    (
+        glam::Vec3::new((p.x_m - c.0) as f32, (p.y_m - c.1) as f32, 0.0),
+        p.heading_rad as f32,
+    )
+}
+
+impl eframe::App for EcolapApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.poll_job();
+        let mut changed = false;
+        egui::Panel::top("top").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.label(RichText::new("ecolap").strong().size(18.0));
+                ui.label("· SZEmission at TT Circuit Assen ·");
+                for tab in Tab::ALL {
+                    ui.selectable_value(&mut self.settings.tab, tab, tab.label());
+                }
+            });
+        });
+        egui::Panel::left("scenario")
+            .default_size(300.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    let before = (self.settings.color_by_speed, self.settings.exaggeration);
+                    changed |= panels::scenario_ui(ui, &mut self.settings, &self.results);
+                    if before.0 != self.settings.color_by_speed {
+                        self.recolor = true;
+                    }
+                });
+            });
+        egui::Panel::bottom("playback").show(ui, |ui| self.playback_ui(ui));
+        egui::CentralPanel::default().show(ui, |ui| {
+            let h = ui.available_height();
+            let w = ui.available_width();
+            ui.allocate_ui(egui::vec2(w, h * 0.5), |ui| self.view3d_ui(ui));
+            ui.separator();
+            ui.allocate_ui(egui::vec2(w, ui.available_height()), |ui| {
+                match self.settings.tab {
+                    Tab::Braking => {
+                        changed |= panels::braking_ui(
+                            ui,
+                            &mut self.settings,
+                            &self.results,
+                            &mut self.dragging,
+                            &mut self.braking_plot,
+                        )
+                    }
+                    Tab::Efficiency => panels::efficiency_ui(ui, &self.results),
+                    Tab::Strategy => panels::strategy_ui(ui, &self.results),
+                    Tab::Optimizer => {
+                        if let Some(kind) = panels::optimizer_ui(ui, &mut self.job, &self.message) {
+                            self.start_job(kind, ui.ctx());
+                        }
+                    }
+                    Tab::Sensitivity => {
+                        if panels::sensitivity_ui(ui, &self.sensitivity, &self.job) {
+                            self.start_job(JobKind::Sensitivity, ui.ctx());
+                        }
+                    }
+                }
+            });
+        });
+        if changed {
+            self.resimulate();
+        }
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, STORAGE_KEY, &self.settings);
+    }
+}
+
+/// Opens the app in a window.
+pub fn run() -> anyhow::Result<()> {
+    let options = eframe::NativeOptions {
+        renderer: eframe::Renderer::Wgpu,
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1600.0, 900.0])
+            .with_title("ecolap"),
+        ..Default::default()
+    };
+    eframe::run_native(
+        "ecolap",
+        options,
+        Box::new(|cc| Ok(Box::new(EcolapApp::new(cc)))),
+    )
+    .map_err(|e| {
+        anyhow::anyhow!(
+            "the app could not start: {e} (no display? try `ecolap screenshot` for headless use)"
+        )
+    })
+}
+
+/// A kittest harness around the real app at `width`×`height` logical pixels with
+/// the wgpu renderer (software or real adapter).
+pub fn harness(
+    width: u32,
+    height: u32,
+    settings: Settings,
+) -> egui_kittest::Harness<'static, EcolapApp> {
+    egui_kittest::Harness::builder()
+        .with_size(egui::vec2(width as f32, height as f32))
+        .wgpu()
+        .build_eframe(move |cc| EcolapApp::with_settings(settings, cc.wgpu_render_state.as_ref()))
+}
+
+/// The whole app on the default scenario, showing `tab`, as an image.
+pub fn screenshot(width: u32, height: u32, tab: Tab) -> Result<image::RgbaImage, String> {
+    // Say what to install rather than fail inside the harness.
+    crate::render::Gpu::headless().map_err(|e| e.to_string())?;
+    let settings = Settings {
+        tab,
+        ..Settings::default()
+    };
+    let mut h = harness(width, height, settings);
+    // A new window is invisible on its first frame; let the layout settle.
+    h.run_steps(4);
+    h.render()
+}

@@ -1,0 +1,153 @@
+//! The app's editable settings (persisted between runs) and the results derived
+//! from them (recomputed on every edit: a lap and a braking run take ~40 µs).
+
+use serde::{Deserialize, Serialize};
+
+use crate::model::Scenario;
+use crate::model::scenario::BrakingTorque;
+use crate::opt::heuristic::best_pulse_and_glide;
+use crate::sim::{
+    BrakeMode, BrakingSetup, BrakingSummary, Course, LapSummary, TracePoint, simulate_braking,
+    simulate_lap,
+};
+
+/// Which tab the central area shows beside the 3D view.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Tab {
+    Braking,
+    Efficiency,
+    Strategy,
+    Optimizer,
+    Sensitivity,
+}
+
+impl Tab {
+    pub const ALL: [Tab; 5] = [
+        Tab::Braking,
+        Tab::Efficiency,
+        Tab::Strategy,
+        Tab::Optimizer,
+        Tab::Sensitivity,
+    ];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Tab::Braking => "Braking torque",
+            Tab::Efficiency => "Efficiency map",
+            Tab::Strategy => "Strategy",
+            Tab::Optimizer => "Optimizer",
+            Tab::Sensitivity => "Sensitivity",
+        }
+    }
+}
+
+/// What the user edits; saved with eframe's storage.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    pub mass_kg: f64,
+    pub resistance_ratio: f64,
+    pub lap_time_limit_s: f64,
+    pub regen: bool,
+    pub track: String,
+    pub torque_nm: Vec<f64>,
+    pub strategy: Vec<i8>,
+    pub tab: Tab,
+    pub exaggeration: f32,
+    pub color_by_speed: bool,
+    pub follow_car: bool,
+    pub yaw_deg: f32,
+    pub pitch_deg: f32,
+    pub distance_m: f32,
+    pub playback_speed: f32,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        let s = Scenario::default_embedded();
+        let strategy = best_pulse_and_glide(&s, &Course::new(&s), BrakeMode::Regenerative).z;
+        Self {
+            mass_kg: s.vehicle.mass_kg,
+            resistance_ratio: s.vehicle.resistance.ratio,
+            lap_time_limit_s: s.limits.lap_time_max_s,
+            regen: true,
+            track: s.track.name.clone(),
+            torque_nm: s.braking_torque.values_nm().to_vec(),
+            strategy,
+            tab: Tab::Braking,
+            exaggeration: 20.0,
+            color_by_speed: false,
+            follow_car: false,
+            yaw_deg: -120.0,
+            pitch_deg: 34.0,
+            distance_m: 1150.0,
+            playback_speed: 10.0,
+        }
+    }
+}
+
+/// The scenario and runs for the current settings.
+pub struct Results {
+    pub scenario: Scenario,
+    pub course: Course,
+    pub braking: BrakingSummary,
+    pub braking_trace: Vec<TracePoint>,
+    pub lap: LapSummary,
+    pub lap_trace: Vec<TracePoint>,
+    /// Wall time of the last re-simulation (lap + braking), s.
+    pub resim_s: f64,
+}
+
+impl Settings {
+    /// The scenario these settings describe (invalid edits are clamped by the widgets).
+    pub fn scenario(&self, base: &Scenario) -> Scenario {
+        let mut s = base.clone();
+        s.vehicle.mass_kg = self.mass_kg.max(1.0);
+        s.vehicle.resistance.ratio = self.resistance_ratio.max(0.0);
+        s.limits.lap_time_max_s = self.lap_time_limit_s.max(1.0);
+        if let Ok(t) = BrakingTorque::new(&self.torque_nm) {
+            s.braking_torque = t;
+        }
+        s
+    }
+
+    pub fn brake_mode(&self) -> BrakeMode {
+        if self.regen {
+            BrakeMode::Regenerative
+        } else {
+            BrakeMode::Hydraulic
+        }
+    }
+}
+
+impl Results {
+    /// Runs the braking manoeuvre and the lap for the settings.
+    pub fn compute(settings: &Settings, base: &Scenario, course: Option<Course>) -> Self {
+        let t0 = std::time::Instant::now();
+        let scenario = settings.scenario(base);
+        let course = course.unwrap_or_else(|| Course::new(&scenario));
+        let mut braking_trace = Vec::new();
+        let braking = simulate_braking(
+            &scenario,
+            BrakingSetup::paper(&scenario),
+            Some(&mut braking_trace),
+        );
+        let mut lap_trace = Vec::new();
+        let lap = simulate_lap(
+            &scenario,
+            &course,
+            &settings.strategy,
+            settings.brake_mode(),
+            Some(&mut lap_trace),
+        );
+        Self {
+            scenario,
+            course,
+            braking,
+            braking_trace,
+            lap,
+            lap_trace,
+            resim_s: t0.elapsed().as_secs_f64(),
+        }
+    }
+}

@@ -1,0 +1,206 @@
+//! The adapter between egui and the wgpu renderer: the 3D view is drawn into an
+//! offscreen texture in the paint callback's `prepare` and put on screen in `paint`
+//! by a full-viewport blit. The renderer itself knows nothing of egui.
+
+use crate::render::offscreen::FORMAT;
+use crate::render::{LapColoring, Renderer, Scene, World, WorldInput};
+use crate::sim::TracePoint;
+
+/// GPU state kept in egui-wgpu's callback resources.
+pub struct View3d {
+    pub renderer: Renderer,
+    texture: Option<(wgpu::Texture, wgpu::BindGroup, (u32, u32))>,
+    layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
+    pipeline: wgpu::RenderPipeline,
+    device: wgpu::Device,
+}
+
+impl View3d {
+    /// Builds the renderer for the egui render state's device and target format.
+    pub fn install(
+        rs: &egui_wgpu::RenderState,
+        course: &crate::model::Track,
+        lap: &crate::model::Track,
+        trace: &[TracePoint],
+        coloring: LapColoring,
+        exaggeration: f32,
+    ) {
+        let device = &rs.device;
+        let world = World::new(
+            &WorldInput {
+                course,
+                lap,
+                trace,
+                coloring,
+            },
+            exaggeration,
+        );
+        let samples = if rs
+            .adapter
+            .get_texture_format_features(FORMAT)
+            .flags
+            .sample_count_supported(4)
+        {
+            4
+        } else {
+            1
+        };
+        let renderer = Renderer::new(device, &rs.queue, FORMAT, (64, 64), samples, world);
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("view3d"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("blit.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/blit.wgsl").into()),
+        });
+        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("view3d"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("view3d blit"),
+            layout: Some(&pl),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some(if rs.target_format.is_srgb() {
+                    "fs_main"
+                } else {
+                    "fs_encode"
+                }),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: rs.target_format,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("view3d"),
+            ..Default::default()
+        });
+        rs.renderer.write().callback_resources.insert(Self {
+            renderer,
+            texture: None,
+            layout,
+            sampler,
+            pipeline,
+            device: device.clone(),
+        });
+    }
+
+    fn target(&mut self, size: (u32, u32)) -> &wgpu::Texture {
+        if self.texture.as_ref().is_none_or(|t| t.2 != size) {
+            let texture = self.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("view3d"),
+                size: wgpu::Extent3d {
+                    width: size.0,
+                    height: size.1,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            });
+            let view = texture.create_view(&Default::default());
+            let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("view3d"),
+                layout: &self.layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: wgpu::BindingResource::TextureView(&view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::Sampler(&self.sampler),
+                    },
+                ],
+            });
+            self.texture = Some((texture, bind, size));
+        }
+        &self.texture.as_ref().expect("just created").0
+    }
+}
+
+/// One frame's request: the scene, the pixel size, and a new lap trace to colour by.
+pub struct View3dCallback {
+    pub scene: Scene,
+    pub size_px: (u32, u32),
+    pub recolor: Option<(Vec<TracePoint>, LapColoring)>,
+}
+
+impl egui_wgpu::CallbackTrait for View3dCallback {
+    fn prepare(
+        &self,
+        _device: &wgpu::Device,
+        _queue: &wgpu::Queue,
+        _screen: &egui_wgpu::ScreenDescriptor,
+        _encoder: &mut wgpu::CommandEncoder,
+        resources: &mut egui_wgpu::CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let Some(view) = resources.get_mut::<View3d>() else {
+            return Vec::new();
+        };
+        if let Some((trace, coloring)) = &self.recolor {
+            view.renderer.set_lap_trace(trace, *coloring);
+        }
+        let size = (self.size_px.0.max(16), self.size_px.1.max(16));
+        let target = view.target(size).create_view(&Default::default());
+        view.renderer.resize(size);
+        view.renderer.render(&target, &self.scene);
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        pass: &mut wgpu::RenderPass<'static>,
+        resources: &egui_wgpu::CallbackResources,
+    ) {
+        let Some(view) = resources.get::<View3d>() else {
+            return;
+        };
+        let Some((_, bind, _)) = &view.texture else {
+            return;
+        };
+        pass.set_pipeline(&view.pipeline);
+        pass.set_bind_group(0, bind, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}

@@ -1,0 +1,261 @@
+//! Optimisations on a background thread: owned progress messages over a bounded
+//! channel, a waker to repaint the UI, a cancellation flag. The UI never waits on
+//! the worker; a failure (even a panic) arrives as a message.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
+
+use crate::model::Scenario;
+use crate::opt::braking::optimize_braking;
+use crate::opt::dp::{DpSettings, optimize_strategy_dp};
+use crate::opt::ga::GaSettings;
+use crate::opt::sensitivity::{Case, cases, sensitivity};
+use crate::opt::strategy::{optimize_strategy_ga, strategy_settings};
+use crate::sim::{BrakeMode, BrakingSetup};
+
+/// What to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JobKind {
+    BrakingGa,
+    StrategyGa,
+    StrategyDp,
+    Sensitivity,
+}
+
+impl JobKind {
+    pub fn label(self) -> &'static str {
+        match self {
+            JobKind::BrakingGa => "Braking GA",
+            JobKind::StrategyGa => "Strategy GA",
+            JobKind::StrategyDp => "Strategy DP",
+            JobKind::Sensitivity => "Sensitivity",
+        }
+    }
+}
+
+/// A finished job's result.
+#[derive(Debug, Clone)]
+pub enum Outcome {
+    Torque {
+        torque_nm: Vec<f64>,
+        recovered_energy_j: f64,
+    },
+    Strategy {
+        z: Vec<i8>,
+        energy_j: f64,
+        feasible: bool,
+    },
+    Sensitivity(Vec<Case>),
+}
+
+/// Messages from the worker (owned snapshots).
+#[derive(Debug, Clone)]
+pub enum Message {
+    Progress {
+        generation: usize,
+        best: f64,
+        evaluations: usize,
+    },
+    Done(Outcome),
+    Cancelled,
+    Failed(String),
+}
+
+/// A running job.
+pub struct Job {
+    pub kind: JobKind,
+    pub rx: Receiver<Message>,
+    pub cancel: Arc<AtomicBool>,
+    /// (generation, best cost) so far, for the convergence plot.
+    pub history: Vec<(usize, f64)>,
+    pub evaluations: usize,
+    pub finished: bool,
+}
+
+fn send(tx: &SyncSender<Message>, msg: Message, wake: &(dyn Fn() + Send + Sync)) {
+    // Progress may be dropped when the UI lags behind (the channel is bounded);
+    // the final message is always delivered.
+    match msg {
+        Message::Progress { .. } => {
+            if let Err(TrySendError::Disconnected(_)) = tx.try_send(msg) {
+                return;
+            }
+        }
+        _ => {
+            let _ = tx.send(msg);
+        }
+    }
+    wake();
+}
+
+impl Job {
+    /// Starts a job on its own thread.
+    pub fn start(
+        kind: JobKind,
+        scenario: Scenario,
+        brake: BrakeMode,
+        seed: u64,
+        wake: Arc<dyn Fn() + Send + Sync>,
+    ) -> Self {
+        let (tx, rx) = sync_channel(256);
+        let cancel = Arc::new(AtomicBool::new(false));
+        let flag = cancel.clone();
+        std::thread::Builder::new()
+            .name(format!("ecolap {}", kind.label()))
+            .spawn(move || {
+                let tx2 = tx.clone();
+                let wake2 = wake.clone();
+                let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    run(kind, &scenario, brake, seed, &flag, &tx2, &*wake2)
+                }));
+                let msg = match run {
+                    Ok(Some(outcome)) => Message::Done(outcome),
+                    Ok(None) => Message::Cancelled,
+                    Err(panic) => Message::Failed(
+                        panic
+                            .downcast_ref::<String>()
+                            .cloned()
+                            .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                            .unwrap_or_else(|| "the optimiser stopped unexpectedly".into()),
+                    ),
+                };
+                send(&tx, msg, &*wake);
+            })
+            .expect("spawn worker thread");
+        Self {
+            kind,
+            rx,
+            cancel,
+            history: Vec::new(),
+            evaluations: 0,
+            finished: false,
+        }
+    }
+
+    /// Asks the job to stop (within one generation).
+    pub fn cancel(&self) {
+        self.cancel.store(true, Ordering::Relaxed);
+    }
+
+    /// Takes the messages that arrived; returns the final one if the job ended.
+    pub fn poll(&mut self) -> Option<Message> {
+        let mut last = None;
+        while let Ok(m) = self.rx.try_recv() {
+            match m {
+                Message::Progress {
+                    generation,
+                    best,
+                    evaluations,
+                } => {
+                    self.history.push((generation, best));
+                    self.evaluations = evaluations;
+                }
+                other => {
+                    self.finished = true;
+                    last = Some(other);
+                }
+            }
+        }
+        last
+    }
+}
+
+fn run(
+    kind: JobKind,
+    s: &Scenario,
+    brake: BrakeMode,
+    seed: u64,
+    cancel: &AtomicBool,
+    tx: &SyncSender<Message>,
+    wake: &(dyn Fn() + Send + Sync),
+) -> Option<Outcome> {
+    let progress = |generation: usize, best: f64, evaluations: usize| {
+        send(
+            tx,
+            Message::Progress {
+                generation,
+                best,
+                evaluations,
+            },
+            wake,
+        )
+    };
+    match kind {
+        JobKind::BrakingGa => {
+            let settings = GaSettings::new(260, seed);
+            // Generations counted across the 10 attempts, for one convergence plot.
+            let (mut step, mut done_evals, mut last) = (0usize, 0usize, (0usize, 0usize));
+            let best = optimize_braking(
+                &s.vehicle,
+                &s.powertrain,
+                BrakingSetup::paper(s),
+                &settings,
+                10,
+                Some(cancel),
+                |k, p| {
+                    if k != last.0 {
+                        done_evals += last.1;
+                    }
+                    last = (k, p.evaluations);
+                    step += 1;
+                    progress(step, -p.best_cost, done_evals + p.evaluations);
+                },
+            );
+            (!best.cancelled).then(|| Outcome::Torque {
+                torque_nm: best.torque_nm.clone(),
+                recovered_energy_j: best.summary.recovered_energy_j,
+            })
+        }
+        JobKind::StrategyGa => {
+            let settings = strategy_settings(580, 100, seed, s.segment_count());
+            let o = optimize_strategy_ga(s, brake, &settings, Some(cancel), |p| {
+                progress(p.generation, p.best_cost, p.evaluations)
+            });
+            if cancel.load(Ordering::Relaxed) {
+                return None;
+            }
+            Some(Outcome::Strategy {
+                energy_j: o.summary.energy_j,
+                feasible: o.feasible,
+                z: o.z,
+            })
+        }
+        JobKind::StrategyDp => {
+            progress(0, f64::NAN, 0);
+            let o = optimize_strategy_dp(s, brake, &DpSettings::default());
+            progress(1, o.summary.energy_j, o.evaluations);
+            Some(Outcome::Strategy {
+                energy_j: o.summary.energy_j,
+                feasible: o.feasible,
+                z: o.z,
+            })
+        }
+        JobKind::Sensitivity => {
+            let pairs = cases(
+                &[1.0, 0.95, 0.9, 1.05, 2.0],
+                &[1.0, 0.9, 0.8, 0.5, 0.0, 2.0],
+            );
+            let mut out = Vec::new();
+            for (k, pair) in pairs.iter().enumerate() {
+                if cancel.load(Ordering::Relaxed) {
+                    return None;
+                }
+                progress(k, f64::NAN, k);
+                match sensitivity(
+                    &s.vehicle,
+                    &s.powertrain,
+                    BrakingSetup::paper(s),
+                    &GaSettings::new(260, seed),
+                    3,
+                    std::slice::from_ref(pair),
+                    |_, _| {},
+                ) {
+                    Ok(mut c) => out.append(&mut c),
+                    Err(e) => panic!("{e}"),
+                }
+            }
+            Some(Outcome::Sensitivity(out))
+        }
+    }
+}

@@ -1,0 +1,133 @@
+//! The desktop app driven like a person, through egui_kittest on the software
+//! adapter: drag a torque point, change the mass, run and cancel a GA, switch tabs,
+//! and compare the main tabs with reference images.
+#![cfg(feature = "gui")]
+
+use std::time::{Duration, Instant};
+
+use ecolap::app::state::{Settings, Tab};
+use ecolap::app::{EcolapApp, harness};
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+
+fn app() -> Harness<'static, EcolapApp> {
+    let mut h = harness(1400, 860, Settings::default());
+    h.run_steps(3);
+    h
+}
+
+#[test]
+fn dragging_a_torque_point_changes_the_recovered_energy() {
+    let mut h = app();
+    let before_e = h.state().results.braking.recovered_energy_j;
+    let before_t = h.state().settings.torque_nm[6];
+    let t = h.state().braking_plot.expect("the braking plot was drawn");
+    let start = t.position_from_point(&egui_plot::PlotPoint::new(15.0, before_t));
+    h.hover_at(start);
+    h.run();
+    h.drag_at(start);
+    h.run();
+    for k in 1..=6 {
+        h.hover_at(start + egui::vec2(0.0, 12.0 * k as f32));
+        h.run();
+    }
+    h.drop_at(start + egui::vec2(0.0, 72.0));
+    h.run();
+    let after_t = h.state().settings.torque_nm[6];
+    let after_e = h.state().results.braking.recovered_energy_j;
+    assert!(
+        after_t < before_t - 2.0,
+        "the 15 km/h node moved down: {before_t} → {after_t}"
+    );
+    assert!(
+        (after_e - before_e).abs() > 1.0,
+        "recovered energy {before_e} → {after_e}"
+    );
+    // The readout shows the new number.
+    assert!(
+        h.query_by_label_contains(&format!("Recovered {:.0} J", after_e))
+            .is_some()
+    );
+}
+
+#[test]
+fn changing_the_mass_changes_the_lap_energy() {
+    let mut h = app();
+    let before = h.state().results.lap.energy_j;
+    let slider = h
+        .get_all_by_role(Role::Slider)
+        .next()
+        .expect("the mass slider");
+    slider.focus();
+    h.run();
+    for _ in 0..10 {
+        h.key_press(egui::Key::ArrowRight);
+        h.run();
+    }
+    let mass = h.state().settings.mass_kg;
+    let after = h.state().results.lap.energy_j;
+    assert!(mass > 164.5, "mass {mass}");
+    assert!(
+        after > before,
+        "a heavier car needs more energy: {before} → {after}"
+    );
+}
+
+#[test]
+fn a_ga_runs_in_the_background_shows_progress_and_cancels() {
+    let mut h = app();
+    h.get_by_label("Optimizer").click();
+    h.run();
+    assert_eq!(h.state().settings.tab, Tab::Optimizer);
+    let strategy_before = h.state().settings.strategy.clone();
+    h.get_by_label("Run Strategy GA").click();
+    h.run();
+    let t0 = Instant::now();
+    while h.state().job.as_ref().is_none_or(|j| j.history.len() < 3) {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "no progress from the worker"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+        h.step();
+    }
+    assert!(
+        h.query_by_label_contains("running").is_some(),
+        "progress is shown"
+    );
+    h.get_by_label("Cancel").click();
+    h.run();
+    let t0 = Instant::now();
+    while !h.state().job.as_ref().is_some_and(|j| j.finished) {
+        assert!(
+            t0.elapsed() < Duration::from_secs(30),
+            "the GA did not stop"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+        h.step();
+    }
+    h.run();
+    assert_eq!(h.state().message, "Cancelled.");
+    assert_eq!(
+        h.state().settings.strategy,
+        strategy_before,
+        "a cancelled run applies nothing"
+    );
+}
+
+#[test]
+fn tabs_switch_and_match_their_reference_images() {
+    let mut h = app();
+    for (label, tab, name) in [
+        ("Braking torque", Tab::Braking, "app_braking"),
+        ("Efficiency map", Tab::Efficiency, "app_efficiency"),
+        ("Strategy", Tab::Strategy, "app_strategy"),
+        ("Optimizer", Tab::Optimizer, "app_optimizer"),
+    ] {
+        h.get_by_label(label).click();
+        h.run();
+        assert_eq!(h.state().settings.tab, tab);
+        h.snapshot(name);
+    }
+}
