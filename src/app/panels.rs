@@ -53,7 +53,10 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) -> bool {
         r.scenario.track.length_m()
     ));
     ui.separator();
-    ui.heading("Lap").on_hover_text(format!("last re-simulation (lap + braking): {:.3} ms", 1e3 * r.resim_s));
+    ui.heading("Lap").on_hover_text(format!(
+        "last re-simulation (lap + braking): {:.3} ms",
+        1e3 * r.resim_s
+    ));
     let lap = &r.lap;
     let feasible = lap.violations(&r.scenario).feasible();
     egui::Grid::new("lap").num_columns(2).show(ui, |ui| {
