@@ -35,6 +35,16 @@ pub enum Command {
     /// Render the whole app offscreen to PNG (egui + the 3D view; no display needed).
     #[cfg(feature = "gui")]
     Screenshot(ScreenshotArgs),
+    /// Scenario files.
+    Scenario {
+        #[command(subcommand)]
+        command: ScenarioCommand,
+    },
+    /// Fit model parameters to measurements.
+    Fit {
+        #[command(subcommand)]
+        command: FitCommand,
+    },
     /// Inspect tracks.
     Track {
         #[command(subcommand)]
@@ -148,14 +158,101 @@ pub struct SensitivityArgs {
 }
 
 #[derive(Subcommand, Debug)]
+pub enum ScenarioCommand {
+    /// Write the scenario (the default, or --scenario with the other options applied)
+    /// as a self-contained scenario file.
+    Save(ScenarioSaveArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct ScenarioSaveArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Strategy JSON to include.
+    #[arg(long)]
+    pub strategy: Option<PathBuf>,
+    /// The file to write.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// A name for the scenario.
+    #[arg(long, default_value = "ecolap scenario")]
+    pub name: String,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum FitCommand {
+    /// Least-squares A, B, C of F = A + B·v + C·v² from a coast-down log
+    /// (columns time_s and speed_mps or speed_kmh; optionally distance_m and elevation_m).
+    Coastdown(FitCoastdownArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct FitCoastdownArgs {
+    /// The log (CSV).
+    pub log: PathBuf,
+    /// Vehicle mass during the run, kg [default: the scenario's, 164.5].
+    #[arg(long, allow_negative_numbers = true)]
+    pub mass_kg: Option<f64>,
+    /// Width of the window for the deceleration (local linear regression), s.
+    #[arg(long, default_value_t = 2.0)]
+    pub window_s: f64,
+    /// Write time, speed, measured and fitted force and residual to this CSV.
+    #[arg(long)]
+    pub residuals_csv: Option<PathBuf>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Subcommand, Debug)]
 pub enum TrackCommand {
     /// Length, elevation range and sample count of a track.
     Info(TrackInfoArgs),
+    /// Import a GPX walk, the competition's track-coordinate CSV, or a centreline CSV
+    /// (x_m, y_m[, w_tr_right_m, w_tr_left_m]) into the track format.
+    Import(TrackImportArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct TrackImportArgs {
+    /// The input file (.gpx or .csv; the format is detected).
+    pub input: PathBuf,
+    /// The track file to write (e.g. tracks/NAME.csv).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The track is a loop: join its ends (they must be within --closure-tolerance-m).
+    #[arg(long)]
+    pub closed: bool,
+    /// Track name [default: the output file's stem].
+    #[arg(long)]
+    pub name: Option<String>,
+    /// Road width where the source gives none, m.
+    #[arg(long, default_value_t = 8.0)]
+    pub width_m: f64,
+    /// Elevation smoothing: centred moving average over ± this distance, m.
+    #[arg(long, default_value_t = 15.0)]
+    pub elevation_smoothing_m: f64,
+    /// Curvature smoothing: ± this distance, m.
+    #[arg(long, default_value_t = 4.0)]
+    pub curvature_smoothing_m: f64,
+    /// Largest allowed gap between input points, m.
+    #[arg(long, default_value_t = 50.0)]
+    pub max_gap_m: f64,
+    /// Largest allowed distance between the ends of a closed track, m.
+    #[arg(long, default_value_t = 25.0)]
+    pub closure_tolerance_m: f64,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Changes to the embedded default scenario shared by several commands.
 #[derive(Args, Debug, Clone)]
 pub struct ScenarioArgs {
+    /// Scenario TOML (schema version 1): vehicle, powertrain, track, torque function,
+    /// strategy, limits. The other options below override its values.
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
     /// Vehicle TOML file [default: the embedded SZEmission].
     #[arg(long)]
     pub vehicle: Option<PathBuf>,

@@ -2,6 +2,7 @@
 //! `--json`, readable text otherwise; errors go to stderr with a non-zero exit.
 
 mod args;
+mod fit;
 mod optimize;
 mod progress;
 #[cfg(feature = "render")]
@@ -12,7 +13,7 @@ mod simulate;
 mod track;
 
 pub use args::Cli;
-use args::{Command, OptimizeCommand, SimulateCommand, TrackCommand};
+use args::{Command, FitCommand, OptimizeCommand, ScenarioCommand, SimulateCommand, TrackCommand};
 
 /// Runs one parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
@@ -36,8 +37,15 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Sensitivity(a)) => optimize::sensitivity(a),
         #[cfg(feature = "render")]
         Some(Command::Render(a)) => render::render(a),
+        Some(Command::Scenario { command }) => match command {
+            ScenarioCommand::Save(a) => simulate::save_scenario(a),
+        },
+        Some(Command::Fit { command }) => match command {
+            FitCommand::Coastdown(a) => fit::coastdown(a),
+        },
         Some(Command::Track { command }) => match command {
             TrackCommand::Info(a) => track::info(a),
+            TrackCommand::Import(a) => track::import(a),
         },
     }
 }

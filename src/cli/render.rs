@@ -5,7 +5,7 @@ use std::time::Instant;
 use anyhow::Context;
 
 use super::args::{CameraArg, ColorBy, RenderArgs};
-use super::simulate::{scenario_from, strategy_for};
+use super::simulate::{scenario_from, scenario_strategy, strategy_for};
 use super::write_atomic;
 use ecolap::headless::{FrameSetup, Headless, scene};
 use ecolap::render::{CameraMode, LapColoring};
@@ -34,6 +34,7 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
         &s,
         &course,
         args.strategy.as_deref(),
+        scenario_strategy(&args.scenario)?,
         BrakeMode::Regenerative,
     )?;
     let setup = FrameSetup {

@@ -3,7 +3,7 @@
 use anyhow::Context;
 use serde::Serialize;
 
-use super::args::{BrakingArgs, LapArgs, OnOff, ScenarioArgs};
+use super::args::{BrakingArgs, LapArgs, OnOff, ScenarioArgs, ScenarioSaveArgs};
 use super::{print_json, write_atomic};
 use ecolap::model::scenario::{BrakingTorque, brake_node_speeds_kmh};
 use ecolap::model::{Powertrain, Scenario, Track, Vehicle};
@@ -16,7 +16,10 @@ use ecolap::units::{j_to_kwh, mps_to_kmh};
 
 /// The default scenario with the command line's changes applied.
 pub fn scenario_from(args: &ScenarioArgs) -> anyhow::Result<Scenario> {
-    let mut s = Scenario::default_embedded();
+    let mut s = match &args.scenario {
+        Some(p) => ecolap::model::scenario_file::load(p)?.scenario,
+        None => Scenario::default_embedded(),
+    };
     if let Some(path) = &args.vehicle {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("{}: cannot read file", path.display()))?;
@@ -179,7 +182,13 @@ pub fn lap(args: LapArgs) -> anyhow::Result<()> {
     } else {
         BrakeMode::Hydraulic
     };
-    let strategy = strategy_for(&s, &course, args.strategy.as_deref(), brake)?;
+    let strategy = strategy_for(
+        &s,
+        &course,
+        args.strategy.as_deref(),
+        scenario_strategy(&args.scenario)?,
+        brake,
+    )?;
     let mut tr = Vec::new();
     let sum = simulate_lap(&s, &course, &strategy.z, brake, Some(&mut tr));
     if let Some(p) = &args.trace_csv {
@@ -193,16 +202,27 @@ pub fn lap(args: LapArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The strategy from a file (checked against the track), or the default one.
+/// The strategy a scenario file carries, if any.
+pub fn scenario_strategy(args: &ScenarioArgs) -> anyhow::Result<Option<Vec<i8>>> {
+    Ok(match &args.scenario {
+        Some(p) => ecolap::model::scenario_file::load(p)?.strategy,
+        None => None,
+    })
+}
+
+/// The strategy from a file (checked against the track), else the scenario file's,
+/// else the default one.
 pub fn strategy_for(
     s: &Scenario,
     course: &Course,
     path: Option<&std::path::Path>,
+    from_scenario: Option<Vec<i8>>,
     brake: BrakeMode,
 ) -> anyhow::Result<Strategy> {
-    let strategy = match path {
-        Some(p) => Strategy::load(p)?,
-        None => return Ok(best_pulse_and_glide(s, course, brake)),
+    let strategy = match (path, from_scenario) {
+        (Some(p), _) => Strategy::load(p)?,
+        (None, Some(z)) => Strategy::new(z)?,
+        (None, None) => return Ok(best_pulse_and_glide(s, course, brake)),
     };
     let n = s.segment_count();
     if strategy.z.len() != n {
@@ -252,4 +272,37 @@ pub fn print_lap(r: &LapReport, s: &Scenario) {
             }
         ),
     }
+}
+
+pub fn save_scenario(args: ScenarioSaveArgs) -> anyhow::Result<()> {
+    let s = scenario_from(&args.scenario)?;
+    if args.scenario.powertrain_dir.is_some() {
+        anyhow::bail!(
+            "--powertrain-dir: scenario files made by `scenario save` carry the embedded powertrain; write `powertrain_dir = \"…\"` into the file by hand"
+        );
+    }
+    let course = Course::new(&s);
+    let z = match (&args.strategy, scenario_strategy(&args.scenario)?) {
+        (None, None) => None,
+        (p, from) => {
+            Some(strategy_for(&s, &course, p.as_deref(), from, BrakeMode::Regenerative)?.z)
+        }
+    };
+    // Built-in names as they are; a track file by its absolute path (the loader
+    // resolves relative paths against the scenario file's folder).
+    let track = match &args.scenario.track {
+        Some(t) if Track::builtin(t).is_none() => std::fs::canonicalize(t)
+            .with_context(|| format!("--track {t}"))?
+            .display()
+            .to_string(),
+        Some(t) => t.clone(),
+        None if Track::builtin(&s.track.name).is_some() => s.track.name.clone(),
+        None => anyhow::bail!(
+            "the scenario's track '{}' is not built in: give its file with --track",
+            s.track.name
+        ),
+    };
+    ecolap::model::scenario_file::save(&args.out, &args.name, &s, &track, z.as_deref())?;
+    eprintln!("wrote {}", args.out.display());
+    Ok(())
 }

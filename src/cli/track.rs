@@ -2,9 +2,10 @@
 
 use serde::Serialize;
 
-use super::args::TrackInfoArgs;
-use super::print_json;
+use super::args::{TrackImportArgs, TrackInfoArgs};
+use super::{print_json, write_atomic};
 use ecolap::model::Track;
+use ecolap::model::import::{ImportOptions, import as import_track};
 
 #[derive(Serialize)]
 struct TrackInfo {
@@ -44,5 +45,78 @@ pub fn info(args: TrackInfoArgs) -> anyhow::Result<()> {
         info.elevation_min_m, info.elevation_max_m
     );
     println!("source     {}", info.source);
+    Ok(())
+}
+
+pub fn import(args: TrackImportArgs) -> anyhow::Result<()> {
+    for (flag, v) in [
+        ("--width-m", args.width_m),
+        ("--elevation-smoothing-m", args.elevation_smoothing_m),
+        ("--curvature-smoothing-m", args.curvature_smoothing_m),
+        ("--max-gap-m", args.max_gap_m),
+        ("--closure-tolerance-m", args.closure_tolerance_m),
+    ] {
+        if !(v.is_finite() && v >= 0.0) || (flag == "--width-m" && v == 0.0) {
+            anyhow::bail!(
+                "{flag}: expected a finite distance ≥ 0 m{}, found {v}",
+                if flag == "--width-m" { " (> 0)" } else { "" }
+            );
+        }
+    }
+    let name = args
+        .name
+        .clone()
+        .or_else(|| {
+            args.out
+                .file_stem()
+                .map(|s| s.to_string_lossy().to_string())
+        })
+        .unwrap_or_else(|| "imported".into());
+    let opt = ImportOptions {
+        closed: args.closed,
+        default_width_m: args.width_m,
+        elevation_smoothing_m: args.elevation_smoothing_m,
+        curvature_smoothing_m: args.curvature_smoothing_m,
+        max_gap_m: args.max_gap_m,
+        closure_tolerance_m: args.closure_tolerance_m,
+    };
+    let (track, format) = import_track(&args.input, &name, &opt)?;
+    write_atomic(&args.out, track.to_csv().as_bytes())?;
+    let (lo, hi) = track.elevation_range_m();
+    #[derive(Serialize)]
+    struct Report<'a> {
+        name: &'a str,
+        format: ecolap::model::import::SourceFormat,
+        out: String,
+        length_m: f64,
+        points: usize,
+        closed: bool,
+        elevation_min_m: f64,
+        elevation_max_m: f64,
+    }
+    let r = Report {
+        name: &track.name,
+        format,
+        out: args.out.display().to_string(),
+        length_m: track.length_m(),
+        points: track.points.len(),
+        closed: track.closed,
+        elevation_min_m: lo,
+        elevation_max_m: hi,
+    };
+    if args.json {
+        return print_json(&r);
+    }
+    println!(
+        "imported {} ({:?}) → {}: {:.1} m, {} samples, {}, elevation {:.2} … {:.2} m",
+        args.input.display(),
+        r.format,
+        r.out,
+        r.length_m,
+        r.points,
+        if r.closed { "closed" } else { "open" },
+        lo,
+        hi
+    );
     Ok(())
 }

@@ -67,6 +67,11 @@ impl<'a> Table<'a> {
         })
     }
 
+    /// The name the table was read under (for messages).
+    pub fn source_name(&self) -> &'a str {
+        self.source_name
+    }
+
     /// The index of a required column; `expected` lists the format's columns.
     pub fn column(&self, wanted: &str, expected: &str) -> Result<usize, ModelError> {
         self.optional_column(wanted).ok_or_else(|| {

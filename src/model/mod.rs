@@ -2,12 +2,15 @@
 //! scenario that bundles them. No GPU or UI code here.
 
 pub mod error;
+pub mod fit;
 pub mod geometry;
+pub mod import;
 pub mod input;
 pub mod interp;
 pub mod powertrain;
 pub mod resistance;
 pub mod scenario;
+pub mod scenario_file;
 pub mod track;
 pub mod vehicle;
 

@@ -1,0 +1,46 @@
+//! `ecolap fit coastdown`.
+
+use super::args::FitCoastdownArgs;
+use super::{print_json, write_atomic};
+use ecolap::model::Scenario;
+use ecolap::model::fit::{fit_coastdown, read_coastdown};
+use ecolap::model::input::read_text;
+
+pub fn coastdown(args: FitCoastdownArgs) -> anyhow::Result<()> {
+    let name = args.log.display().to_string();
+    let samples = read_coastdown(&name, &read_text(&args.log)?)?;
+    let mass_kg = args
+        .mass_kg
+        .unwrap_or_else(|| Scenario::default_embedded().vehicle.mass_kg);
+    let fit = fit_coastdown(&samples, mass_kg, args.window_s)
+        .map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+    if let Some(p) = &args.residuals_csv {
+        let mut out = String::from("time_s,speed_mps,force_n,fitted_force_n,residual_n\n");
+        for r in &fit.residuals {
+            out.push_str(&format!(
+                "{:.3},{:.4},{:.4},{:.4},{:.4}\n",
+                r[0], r[1], r[2], r[3], r[4]
+            ));
+        }
+        write_atomic(p, out.as_bytes())?;
+    }
+    if args.json {
+        return print_json(&fit);
+    }
+    println!(
+        "coast-down fit of {name} ({} points, mass {:.1} kg, {:.1} s window)",
+        fit.points, fit.mass_kg, fit.window_s
+    );
+    println!("  A = {:>8.3} ± {:.3} N", fit.a_n, fit.a_stderr_n);
+    println!(
+        "  B = {:>8.4} ± {:.4} N/(m/s)",
+        fit.b_n_per_mps, fit.b_stderr_n_per_mps
+    );
+    println!(
+        "  C = {:>8.5} ± {:.5} N/(m/s)²",
+        fit.c_n_per_mps2, fit.c_stderr_n_per_mps2
+    );
+    println!("  R² = {:.4}", fit.r_squared);
+    println!("  (vehicle file: a_n, b_n_per_mps, c_n_per_mps2 in [resistance])");
+    Ok(())
+}

@@ -1,0 +1,455 @@
+//! Track import: GPX track walks, the competition's track-coordinate CSV, and
+//! centreline CSVs of public racetrack databases, into the one validated track
+//! format (projection to local metres, resampling to 1 m, smoothing, checks).
+//!
+//! Choices (documented in tracks/README.md):
+//! - GPX latitude/longitude are projected onto the local tangent plane at the
+//!   track's mean position (equirectangular on the WGS84 radii of curvature; under
+//!   1 cm error per km at circuit scale). The competition CSV's UTM metres are used
+//!   as they are, relative to the first point.
+//! - Elevation is smoothed by a centred moving average over ±`elevation_smoothing_m`
+//!   (default 15 m: GPS heights are noisy); curvature over ±`curvature_smoothing_m`
+//!   (default 4 m).
+//! - Checks: no gap between raw points over `max_gap_m` (default 50 m); a closed
+//!   track's ends within `closure_tolerance_m` (default 25 m), then joined; no
+//!   self-intersection; at least 10 m long.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use super::error::ModelError;
+use super::geometry::{Vertex, resample, self_intersection, smooth, track_points};
+use super::input::{Table, read_text};
+use super::track::Track;
+
+/// Import parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ImportOptions {
+    pub closed: bool,
+    /// Road width where the source has none, m.
+    pub default_width_m: f64,
+    pub elevation_smoothing_m: f64,
+    pub curvature_smoothing_m: f64,
+    pub max_gap_m: f64,
+    pub closure_tolerance_m: f64,
+}
+
+impl Default for ImportOptions {
+    fn default() -> Self {
+        Self {
+            closed: false,
+            default_width_m: 8.0,
+            elevation_smoothing_m: 15.0,
+            curvature_smoothing_m: 4.0,
+            max_gap_m: 50.0,
+            closure_tolerance_m: 25.0,
+        }
+    }
+}
+
+/// Which format a file is in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SourceFormat {
+    Gpx,
+    CompetitionCsv,
+    CentrelineCsv,
+}
+
+const COMPETITION_COLUMNS: [&str; 4] = [
+    "Distance from Lap Line (m)",
+    "Elevation (m)",
+    "UTMX",
+    "UTMY",
+];
+
+/// Reads a GPX file's track points (all segments, in order) as local metres.
+fn from_gpx(name: &str, text: &str, opt: &ImportOptions) -> Result<Vec<Vertex>, ModelError> {
+    let g =
+        gpx::read(text.as_bytes()).map_err(|e| ModelError::invalid(name, "GPX", e.to_string()))?;
+    let pts: Vec<(f64, f64, Option<f64>)> = g
+        .tracks
+        .iter()
+        .flat_map(|t| t.segments.iter())
+        .flat_map(|s| s.points.iter())
+        .map(|w| (w.point().y(), w.point().x(), w.elevation))
+        .collect();
+    if pts.is_empty() {
+        return Err(ModelError::invalid(
+            name,
+            "GPX",
+            "no track points (<trkpt>) found",
+        ));
+    }
+    if let Some(i) = pts.iter().position(|p| {
+        !(p.0.abs() <= 90.0 && p.1.abs() <= 180.0 && p.0.is_finite() && p.1.is_finite())
+    }) {
+        return Err(ModelError::invalid(
+            name,
+            format!("track point {}", i + 1),
+            "latitude or longitude out of range",
+        ));
+    }
+    let lat0 = pts.iter().map(|p| p.0).sum::<f64>() / pts.len() as f64;
+    let lon0 = pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64;
+    // WGS84 radii of curvature at lat0.
+    let (a, e2) = (6_378_137.0f64, 6.694_379_990_14e-3f64);
+    let phi = lat0.to_radians();
+    let w = (1.0 - e2 * phi.sin().powi(2)).sqrt();
+    let (r_north, r_east) = (a * (1.0 - e2) / w.powi(3), a / w * phi.cos());
+    Ok(pts
+        .iter()
+        .map(|&(lat, lon, ele)| Vertex {
+            x_m: (lon - lon0).to_radians() * r_east,
+            y_m: (lat - lat0).to_radians() * r_north,
+            elevation_m: ele.unwrap_or(0.0),
+            width_m: opt.default_width_m,
+        })
+        .collect())
+}
+
+fn from_competition_csv(table: &Table, opt: &ImportOptions) -> Result<Vec<Vertex>, ModelError> {
+    let expected = COMPETITION_COLUMNS.join(", ");
+    let cols: Vec<usize> = COMPETITION_COLUMNS
+        .iter()
+        .map(|c| table.column(c, &expected))
+        .collect::<Result<_, _>>()?;
+    let mut out = Vec::new();
+    let mut origin = None;
+    for row in table.rows() {
+        let (e, x, y) = (
+            row.number(cols[1], COMPETITION_COLUMNS[1])?,
+            row.number(cols[2], "UTMX")?,
+            row.number(cols[3], "UTMY")?,
+        );
+        let (x0, y0) = *origin.get_or_insert((x, y));
+        out.push(Vertex {
+            x_m: x - x0,
+            y_m: y - y0,
+            elevation_m: e,
+            width_m: opt.default_width_m,
+        });
+    }
+    Ok(out)
+}
+
+fn from_centreline_csv(table: &Table, opt: &ImportOptions) -> Result<Vec<Vertex>, ModelError> {
+    let expected = "x_m, y_m[, w_tr_right_m, w_tr_left_m][, elevation_m]";
+    let (cx, cy) = (
+        table.column("x_m", expected)?,
+        table.column("y_m", expected)?,
+    );
+    let (cr, cl) = (
+        table.optional_column("w_tr_right_m"),
+        table.optional_column("w_tr_left_m"),
+    );
+    let ce = table.optional_column("elevation_m");
+    let mut out = Vec::new();
+    for row in table.rows() {
+        let width_m = match (cr, cl) {
+            (Some(r), Some(l)) => {
+                let w = row.number(r, "w_tr_right_m")? + row.number(l, "w_tr_left_m")?;
+                if w <= 0.0 {
+                    return Err(ModelError::invalid(
+                        table_name(table),
+                        row.place("w_tr_right_m"),
+                        format!("expected a positive total width, found {w}"),
+                    ));
+                }
+                w
+            }
+            _ => opt.default_width_m,
+        };
+        out.push(Vertex {
+            x_m: row.number(cx, "x_m")?,
+            y_m: row.number(cy, "y_m")?,
+            elevation_m: ce
+                .map(|c| row.number(c, "elevation_m"))
+                .transpose()?
+                .unwrap_or(0.0),
+            width_m,
+        });
+    }
+    Ok(out)
+}
+
+fn table_name<'a>(t: &'a Table) -> &'a str {
+    t.source_name()
+}
+
+/// Detects the format: `.gpx`, or the CSV's header.
+pub fn detect(path: &Path, text: &str) -> SourceFormat {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("gpx"))
+        || text.trim_start().starts_with("<?xml")
+        || text.contains("<gpx")
+    {
+        SourceFormat::Gpx
+    } else if text
+        .lines()
+        .find(|l| !l.starts_with('#'))
+        .is_some_and(|h| h.contains("UTMX"))
+    {
+        SourceFormat::CompetitionCsv
+    } else {
+        SourceFormat::CentrelineCsv
+    }
+}
+
+/// Imports a file into a validated track named `name`.
+pub fn import(
+    path: &Path,
+    name: &str,
+    opt: &ImportOptions,
+) -> Result<(Track, SourceFormat), ModelError> {
+    let text = read_text(path)?;
+    let source = path.display().to_string();
+    let format = detect(path, &text);
+    let raw = match format {
+        SourceFormat::Gpx => from_gpx(&source, &text, opt)?,
+        SourceFormat::CompetitionCsv => from_competition_csv(&Table::parse(&source, &text)?, opt)?,
+        SourceFormat::CentrelineCsv => from_centreline_csv(&Table::parse(&source, &text)?, opt)?,
+    };
+    Ok((build(&source, name, raw, opt)?, format))
+}
+
+/// Checks, resamples and smooths raw vertices into a track.
+pub fn build(
+    source: &str,
+    name: &str,
+    mut raw: Vec<Vertex>,
+    opt: &ImportOptions,
+) -> Result<Track, ModelError> {
+    // Drop repeated points (GPS loggers repeat positions while standing).
+    raw.dedup_by(|b, a| (a.x_m - b.x_m).hypot(a.y_m - b.y_m) < 1e-3);
+    if raw.len() < 3 {
+        return Err(ModelError::invalid(
+            source,
+            "points",
+            format!("expected at least 3 distinct points, found {}", raw.len()),
+        ));
+    }
+    for (i, w) in raw.windows(2).enumerate() {
+        let d = (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m);
+        if d > opt.max_gap_m {
+            return Err(ModelError::invalid(
+                source,
+                format!("points {} to {}", i + 1, i + 2),
+                format!(
+                    "a gap of {d:.1} m (more than {} m): missing data?",
+                    opt.max_gap_m
+                ),
+            ));
+        }
+    }
+    if opt.closed {
+        let (a, b) = (raw[0], raw[raw.len() - 1]);
+        let gap = (a.x_m - b.x_m).hypot(a.y_m - b.y_m);
+        if gap > opt.closure_tolerance_m {
+            return Err(ModelError::invalid(
+                source,
+                "ends",
+                format!(
+                    "--closed, but the last point is {gap:.1} m from the first (tolerance {} m)",
+                    opt.closure_tolerance_m
+                ),
+            ));
+        }
+        if gap > 1e-3 {
+            raw.push(a);
+        } else {
+            let last = raw.len() - 1;
+            raw[last] = a;
+        }
+    }
+    let mut v = resample(&raw, 1.0);
+    let length: f64 = v
+        .windows(2)
+        .map(|w| (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m))
+        .sum();
+    if length < 10.0 {
+        return Err(ModelError::invalid(
+            source,
+            "length",
+            format!("the track is only {length:.1} m long"),
+        ));
+    }
+    let spacing = length / (v.len() - 1) as f64;
+    let elev: Vec<f64> = v.iter().map(|p| p.elevation_m).collect();
+    let elev = smooth(
+        &elev,
+        (opt.elevation_smoothing_m / spacing).round() as usize,
+        opt.closed,
+    );
+    for (p, e) in v.iter_mut().zip(elev) {
+        p.elevation_m = e;
+    }
+    let points = track_points(
+        &v,
+        opt.closed,
+        (opt.curvature_smoothing_m / spacing).round() as usize,
+    );
+    let xy: Vec<(f64, f64)> = points.iter().map(|p| (p.x_m, p.y_m)).collect();
+    if let Some((i, j)) = self_intersection(&xy, opt.closed) {
+        return Err(ModelError::invalid(
+            source,
+            "geometry",
+            format!(
+                "the centreline crosses itself near {:.0} m and {:.0} m",
+                points[i].s_m, points[j].s_m
+            ),
+        ));
+    }
+    let track = Track {
+        name: name.to_string(),
+        closed: opt.closed,
+        source: format!("imported from {source}"),
+        points,
+    };
+    // Round trip through the validated format.
+    Track::from_csv(name, &track.to_csv())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn circle_csv(r: f64, n: usize, widths: bool) -> String {
+        let mut s = String::from(if widths {
+            "x_m,y_m,w_tr_right_m,w_tr_left_m\n"
+        } else {
+            "x_m,y_m\n"
+        });
+        for k in 0..n {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            s.push_str(&format!(
+                "{},{}{}\n",
+                r * a.cos(),
+                r * a.sin(),
+                if widths { ",4,5" } else { "" }
+            ));
+        }
+        s
+    }
+
+    fn write(name: &str, text: &str) -> std::path::PathBuf {
+        let p = std::env::temp_dir().join(format!("ecolap-import-{}-{name}", std::process::id()));
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    #[test]
+    fn centreline_circle_imports_closed() {
+        let p = write("circle.csv", &circle_csv(100.0, 200, true));
+        let (t, f) = import(
+            &p,
+            "ring",
+            &ImportOptions {
+                closed: true,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(f, SourceFormat::CentrelineCsv);
+        assert!(
+            (t.length_m() - std::f64::consts::TAU * 100.0).abs() < 1.0,
+            "{}",
+            t.length_m()
+        );
+        assert!(t.points.iter().all(|p| (p.width_m - 9.0).abs() < 1e-9));
+        assert!(
+            t.points[10..t.points.len() - 10]
+                .iter()
+                .all(|p| (p.curvature_1pm - 0.01).abs() < 5e-4)
+        );
+    }
+
+    #[test]
+    fn competition_csv_and_gpx_are_read() {
+        let mut csv = format!(
+            "{}\n",
+            [
+                "Distance from Lap Line (m)",
+                "Elevation (m)",
+                "UTMX",
+                "UTMY",
+                "LongX",
+                "LatY"
+            ]
+            .join(",")
+        );
+        for k in 0..=100 {
+            csv.push_str(&format!(
+                "{},{},{},{},0,0\n",
+                k * 5,
+                12.0 + 0.01 * k as f64,
+                231_000.0 + 5.0 * k as f64,
+                553_000.0
+            ));
+        }
+        let (t, f) = import(
+            &write("comp.csv", &csv),
+            "straight",
+            &ImportOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(f, SourceFormat::CompetitionCsv);
+        assert!((t.length_m() - 500.0).abs() < 0.01);
+        assert!((t.points[250].grade - 0.002).abs() < 1e-4);
+        // A GPX walk north along a meridian: 0.001° of latitude ≈ 111.2 m at 53°N.
+        let mut gpx = String::from(
+            r#"<?xml version="1.0"?><gpx version="1.1" creator="test" xmlns="http://www.topografix.com/GPX/1/1"><trk><trkseg>"#,
+        );
+        for k in 0..=50 {
+            gpx.push_str(&format!(
+                r#"<trkpt lat="{}" lon="6.52"><ele>13.0</ele></trkpt>"#,
+                52.96 + 0.0001 * k as f64
+            ));
+        }
+        gpx.push_str("</trkseg></trk></gpx>");
+        let (t, f) = import(&write("walk.gpx", &gpx), "walk", &ImportOptions::default()).unwrap();
+        assert_eq!(f, SourceFormat::Gpx);
+        assert!((t.length_m() - 556.2).abs() < 1.0, "{}", t.length_m());
+    }
+
+    #[test]
+    fn bad_tracks_are_refused_with_reasons() {
+        let open = write("open.csv", "x_m,y_m\n0,0\n40,0\n80,0\n80,40\n80,80\n");
+        let e = import(
+            &open,
+            "x",
+            &ImportOptions {
+                closed: true,
+                ..Default::default()
+            },
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("from the first"), "{e}");
+        let gap = write("gap.csv", "x_m,y_m\n0,0\n10,0\n200,0\n");
+        assert!(
+            import(&gap, "x", &ImportOptions::default())
+                .unwrap_err()
+                .to_string()
+                .contains("gap of 190.0 m")
+        );
+        let cross = write("cross.csv", "x_m,y_m\n0,0\n30,30\n30,0\n0,30\n");
+        assert!(
+            import(&cross, "x", &ImportOptions::default())
+                .unwrap_err()
+                .to_string()
+                .contains("crosses itself")
+        );
+        let nan = write("nan.csv", "x_m,y_m\n0,0\nNaN,3\n");
+        assert!(
+            import(&nan, "x", &ImportOptions::default())
+                .unwrap_err()
+                .to_string()
+                .contains("line 3")
+        );
+        let bad_gpx = write("bad.gpx", "<gpx><trk>");
+        assert!(import(&bad_gpx, "x", &ImportOptions::default()).is_err());
+    }
+}
