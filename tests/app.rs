@@ -131,3 +131,46 @@ fn tabs_switch_and_match_their_reference_images() {
         h.snapshot(name);
     }
 }
+
+#[test]
+fn the_briefing_sheet_is_a_full_page_with_every_change_of_action() {
+    use ecolap::app::briefing::{briefing, changes};
+    use ecolap::model::Scenario;
+    use ecolap::sim::{BrakeMode, Course, simulate_lap};
+    let s = Scenario::default_embedded();
+    let z = Settings::default().strategy;
+    let mut trace = Vec::new();
+    simulate_lap(
+        &s,
+        &Course::new(&s),
+        &z,
+        BrakeMode::Regenerative,
+        Some(&mut trace),
+    );
+    let ch = changes(&z, &trace, s.limits.segment_m);
+    let transitions = 1 + z.windows(2).filter(|w| w[0] != w[1]).count();
+    assert_eq!(ch.len(), transitions);
+    assert_eq!(ch[0].s_m, 0.0);
+    assert!(
+        ch.windows(2)
+            .all(|w| w[0].action != w[1].action && w[1].s_m > w[0].s_m)
+    );
+    let img = briefing(&s, &z, BrakeMode::Regenerative, 2400, 1700).unwrap();
+    assert_eq!(img.dimensions(), (2400, 1700));
+    // The sheet is mostly paper-white, with the map's ribbon colours on it.
+    let white = img
+        .pixels()
+        .filter(|p| p.0[0] > 240 && p.0[1] > 240 && p.0[2] > 240)
+        .count();
+    assert!(
+        white > (2400 * 1700) / 4,
+        "white share {}",
+        white as f64 / (2400.0 * 1700.0)
+    );
+    let coast_blue = img
+        .pixels()
+        .filter(|p| p.0[2] > 180 && p.0[0] < 120 && p.0[1] > 100)
+        .count();
+    assert!(coast_blue > 5000);
+    assert!(briefing(&s, &z, BrakeMode::Regenerative, 600, 400).is_err());
+}

@@ -1,6 +1,7 @@
 //! The desktop app (eframe with the wgpu backend): the 3D view, the panels, live
 //! re-simulation on every edit, optimisers on a background thread, persistence.
 
+pub mod briefing;
 pub mod panels;
 pub mod state;
 pub mod view3d;
@@ -149,6 +150,30 @@ impl EcolapApp {
         }
     }
 
+    /// Writes the driver briefing for the current scenario and strategy.
+    pub fn export_briefing(&mut self, path: &std::path::Path) {
+        let r = briefing::briefing(
+            &self.results.scenario,
+            &self.settings.strategy,
+            self.settings.brake_mode(),
+            2400,
+            1700,
+        )
+        .and_then(|img| {
+            let mut png = std::io::Cursor::new(Vec::new());
+            img.write_to(&mut png, image::ImageFormat::Png)
+                .map_err(|e| e.to_string())?;
+            let tmp = path.with_extension("png.tmp");
+            std::fs::write(&tmp, png.into_inner())
+                .and_then(|_| std::fs::rename(&tmp, path))
+                .map_err(|e| format!("{}: {e}", path.display()))
+        });
+        self.message = match r {
+            Ok(()) => format!("Briefing written to {}", path.display()),
+            Err(e) => format!("The briefing could not be written: {e}"),
+        };
+    }
+
     fn scene(&self) -> Scene {
         let s = &self.settings;
         let mut camera = Camera::new(CameraMode::Orbit);
@@ -160,6 +185,7 @@ impl EcolapApp {
             car_s_m: self.playback_s_m,
             exaggeration: s.exaggeration,
             car_scale: if s.follow_car { 4.0 } else { 20.0 },
+            legend: true,
         }
     }
 
@@ -340,7 +366,11 @@ impl eframe::App for EcolapApp {
                         )
                     }
                     Tab::Efficiency => panels::efficiency_ui(ui, &self.results),
-                    Tab::Strategy => panels::strategy_ui(ui, &self.results),
+                    Tab::Strategy => {
+                        if panels::strategy_ui(ui, &self.results) {
+                            self.export_briefing(std::path::Path::new("ecolap-briefing.png"));
+                        }
+                    }
                     Tab::Optimizer => {
                         if let Some(kind) = panels::optimizer_ui(ui, &mut self.job, &self.message) {
                             self.start_job(kind, ui.ctx());

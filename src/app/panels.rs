@@ -412,7 +412,10 @@ pub fn efficiency_ui(ui: &mut Ui, r: &Results) {
 
 /// Speed and cumulative energy along the lap with the drive/coast/brake band
 /// (the paper's Figures 13–14).
-pub fn strategy_ui(ui: &mut Ui, r: &Results) {
+pub fn strategy_ui(ui: &mut Ui, r: &Results) -> bool {
+    let export = ui
+        .button("Export driver briefing (ecolap-briefing.png)")
+        .clicked();
     let h = ((ui.available_height() - 20.0) / 2.0).max(120.0);
     let band = |m: Mode| -> Vec<[f64; 2]> {
         r.lap_trace
@@ -465,6 +468,7 @@ pub fn strategy_ui(ui: &mut Ui, r: &Results) {
                     .width(2.0),
             );
         });
+    export
 }
 
 /// The optimiser: start, progress, cancel, apply.

@@ -45,6 +45,10 @@ pub enum Command {
         #[command(subcommand)]
         command: FitCommand,
     },
+    /// Render a one-page driver briefing sheet (map with numbered action changes,
+    /// the list of changes, speed profile, summary) to PNG.
+    #[cfg(feature = "gui")]
+    Briefing(BriefingArgs),
     /// Inspect tracks.
     Track {
         #[command(subcommand)]
@@ -421,4 +425,24 @@ pub struct ScreenshotArgs {
     /// The tab to show.
     #[arg(long, value_enum, default_value = "braking")]
     pub tab: TabArg,
+}
+
+#[cfg(feature = "gui")]
+#[derive(Args, Debug)]
+pub struct BriefingArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Strategy JSON (`z`); default: the scenario file's, else the best pulse-and-glide.
+    #[arg(long)]
+    pub strategy: Option<PathBuf>,
+    /// Output PNG.
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long, default_value_t = 2400)]
+    pub width: u32,
+    #[arg(long, default_value_t = 1700)]
+    pub height: u32,
+    /// Regenerative braking for z = −1.
+    #[arg(long, value_enum, default_value = "on")]
+    pub regen: OnOff,
 }

@@ -26,6 +26,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         ),
         #[cfg(feature = "gui")]
         Some(Command::Screenshot(a)) => screenshot::screenshot(a),
+        #[cfg(feature = "gui")]
+        Some(Command::Briefing(a)) => screenshot::briefing(a),
         Some(Command::Simulate { command }) => match command {
             SimulateCommand::Braking(a) => simulate::braking(a),
             SimulateCommand::Lap(a) => simulate::lap(a),

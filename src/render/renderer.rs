@@ -305,7 +305,11 @@ impl Renderer {
             bytemuck::cast_slice(&[w as f32, h as f32, 0.0, 0.0]),
         );
         let car = GpuMesh::new(&self.device, &self.world.car_mesh(scene), "car");
-        let overlay = legend(&self.world, scene, w, h);
+        let overlay = if scene.legend {
+            legend(&self.world, scene, w, h)
+        } else {
+            Overlay::default()
+        };
         let overlay_buf = (!overlay.vertices.is_empty()).then(|| {
             self.device
                 .create_buffer_init(&wgpu::util::BufferInitDescriptor {

@@ -39,6 +39,8 @@ pub struct Scene {
     pub exaggeration: f32,
     /// Car drawn this many times real size (it is 2.6 m long: a dot at map scale).
     pub car_scale: f32,
+    /// Draw the elevation and colour legend.
+    pub legend: bool,
 }
 
 /// Static inputs of the world: the tracks and the lap run to colour by.

@@ -1,0 +1,221 @@
+//! The driver briefing: a one-page landscape sheet with the top-down map (drawn by
+//! the wgpu renderer), numbered markers at every change of action, the list of
+//! those changes, the speed profile and a summary, laid out and lettered with egui
+//! and rendered offscreen through egui_kittest's wgpu harness.
+
+use egui::{Align2, Color32, FontId, RichText, Stroke};
+use egui_plot::{Line, Plot, PlotPoints};
+
+use crate::headless::{FrameSetup, Headless, scene};
+use crate::model::Scenario;
+use crate::render::camera::project;
+use crate::render::{CameraMode, LapColoring};
+use crate::sim::{BrakeMode, Course, LapSummary, TracePoint, simulate_lap};
+use crate::units::{j_to_kwh, mps_to_kmh};
+
+/// One change of action along the lap.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Change {
+    pub s_m: f64,
+    pub action: i8,
+    /// Speed when the action starts, km/h.
+    pub speed_kmh: f64,
+}
+
+/// The changes of action of a strategy, from its lap run (the first one at 0 m).
+pub fn changes(z: &[i8], trace: &[TracePoint], segment_m: f64) -> Vec<Change> {
+    let mut out: Vec<Change> = Vec::new();
+    for (i, &a) in z.iter().enumerate() {
+        if out.last().is_some_and(|c| c.action == a) {
+            continue;
+        }
+        let s = i as f64 * segment_m;
+        if trace.last().is_some_and(|p| s > p.s_m) {
+            break; // the car already stopped
+        }
+        let v = trace
+            .iter()
+            .take_while(|p| p.s_m <= s + 1e-9)
+            .last()
+            .map_or(0.0, |p| p.speed_mps);
+        out.push(Change {
+            s_m: s,
+            action: a,
+            speed_kmh: mps_to_kmh(v),
+        });
+    }
+    out
+}
+
+fn action_name(a: i8) -> &'static str {
+    match a {
+        1 => "DRIVE",
+        -1 => "BRAKE",
+        _ => "COAST",
+    }
+}
+
+fn action_color(a: i8) -> Color32 {
+    match a {
+        1 => Color32::from_rgb(41, 199, 77),
+        -1 => Color32::from_rgb(235, 31, 36),
+        _ => Color32::from_rgb(56, 140, 250),
+    }
+}
+
+struct Sheet {
+    map: egui::ColorImage,
+    texture: Option<egui::TextureHandle>,
+    markers: Vec<(egui::Pos2, usize)>,
+    changes: Vec<Change>,
+    trace: Vec<TracePoint>,
+    summary: LapSummary,
+    limit_s: f64,
+    title: String,
+}
+
+/// Renders the briefing sheet for a strategy at `width`×`height` pixels.
+pub fn briefing(
+    scenario: &Scenario,
+    z: &[i8],
+    brake: BrakeMode,
+    width: u32,
+    height: u32,
+) -> Result<image::RgbaImage, String> {
+    if width < 1200 || height < 800 {
+        return Err(format!(
+            "a briefing sheet needs at least 1200×800 pixels, found {width}×{height}"
+        ));
+    }
+    let map_px = (height as f32 * 0.68) as u32;
+    let mut h = Headless::new(
+        scenario,
+        z,
+        brake,
+        &FrameSetup {
+            width: map_px,
+            height: map_px,
+            exaggeration: 1.0,
+            coloring: LapColoring::Mode,
+            msaa: true,
+        },
+    )
+    .map_err(|e| e.to_string())?;
+    let mut sc = scene(CameraMode::Top, 0.0, 1.0);
+    sc.car_scale = 0.0;
+    sc.legend = false;
+    let img = h.frame(&sc).map_err(|e| e.to_string())?;
+    let vp = h.renderer.view_proj(&sc).0;
+    let mut trace = Vec::new();
+    let summary = simulate_lap(scenario, &Course::new(scenario), z, brake, Some(&mut trace));
+    let changes = changes(z, &trace, scenario.limits.segment_m);
+    let markers = changes
+        .iter()
+        .enumerate()
+        .filter_map(|(k, c)| {
+            let (p, _) = h.renderer.world.car_pose(c.s_m);
+            project(vp, p, map_px, map_px).map(|(x, y)| (egui::pos2(x, y), k + 1))
+        })
+        .collect();
+    let map = egui::ColorImage::from_rgba_unmultiplied(
+        [img.width() as usize, img.height() as usize],
+        img.as_raw(),
+    );
+    let state = Sheet {
+        map,
+        texture: None,
+        markers,
+        changes,
+        trace,
+        summary,
+        limit_s: scenario.limits.lap_time_max_s,
+        title: format!(
+            "{} · {} · {:.0} m lap",
+            scenario.vehicle.name,
+            scenario.track.name,
+            scenario.track.length_m()
+        ),
+    };
+    let mut harness = egui_kittest::Harness::builder()
+        .with_size(egui::vec2(width as f32, height as f32))
+        .wgpu()
+        .build_ui_state(sheet_ui, state);
+    harness.run_steps(3);
+    harness.render()
+}
+
+fn sheet_ui(ui: &mut egui::Ui, st: &mut Sheet) {
+    let tex = st
+        .texture
+        .get_or_insert_with(|| {
+            ui.ctx()
+                .load_texture("briefing-map", st.map.clone(), egui::TextureOptions::LINEAR)
+        })
+        .clone();
+    ui.ctx().set_visuals(egui::Visuals::light());
+    egui::Frame::new().fill(Color32::WHITE).inner_margin(24.0).show(ui, |ui| {
+        let full = ui.available_size();
+        ui.horizontal(|ui| {
+            ui.label(RichText::new("DRIVER BRIEFING").size(40.0).strong().color(Color32::BLACK));
+            ui.add_space(24.0);
+            ui.label(RichText::new(&st.title).size(28.0));
+        });
+        ui.add_space(8.0);
+        let map_side = st.map.size[1] as f32;
+        ui.horizontal_top(|ui| {
+            let (rect, _) = ui.allocate_exact_size(egui::vec2(map_side, map_side), egui::Sense::hover());
+            ui.painter().image(tex.id(), rect, egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)), Color32::WHITE);
+            for (p, k) in &st.markers {
+                let c = rect.min + p.to_vec2();
+                let a = st.changes[*k - 1].action;
+                ui.painter().circle(c, 17.0, Color32::WHITE, Stroke::new(4.0, action_color(a)));
+                ui.painter().text(c, Align2::CENTER_CENTER, k.to_string(), FontId::proportional(18.0), Color32::BLACK);
+            }
+            ui.add_space(24.0);
+            ui.vertical(|ui| {
+                let s = &st.summary;
+                let big = |t: String| RichText::new(t).size(30.0).strong().color(Color32::BLACK);
+                ui.label(big(format!("Lap energy {:.0} J", s.energy_j)));
+                ui.label(big(format!("{:.0} km/kWh", s.distance_m / 1000.0 / j_to_kwh(s.energy_j.max(1e-9)))));
+                ui.label(RichText::new(format!("Lap time {:.1} s (limit {:.0} s, margin {:.1} s)", s.lap_time_s, st.limit_s, st.limit_s - s.lap_time_s)).size(24.0));
+                ui.label(RichText::new(format!("Recovered {:.0} J by regenerative braking", s.recovered_energy_j)).size(24.0));
+                ui.add_space(12.0);
+                ui.label(RichText::new(" #   from (m)  action   speed (km/h)").size(20.0).monospace().strong().color(Color32::BLACK));
+                ui.label(RichText::new("Colours on the map: green drive, blue coast, red brake; markers at each change of action.").size(18.0));
+                let rows = ((ui.available_height() - 10.0) / 27.0).floor().max(1.0) as usize;
+                let per_col = rows;
+                ui.horizontal_top(|ui| {
+                    for chunk in st.changes.chunks(per_col).enumerate().take(3) {
+                        ui.vertical(|ui| {
+                            for (i, c) in chunk.1.iter().enumerate() {
+                                let k = chunk.0 * per_col + i + 1;
+                                ui.label(RichText::new(format!("{k:>2}  {:>7.0}   {:<6}  {:>6.1}", c.s_m, action_name(c.action), c.speed_kmh)).size(20.0).monospace().color(action_color(c.action).gamma_multiply(0.8)));
+                            }
+                        });
+                        ui.add_space(16.0);
+                    }
+                });
+            });
+        });
+        ui.add_space(8.0);
+        let speed: Vec<[f64; 2]> = st.trace.iter().map(|p| [p.s_m, mps_to_kmh(p.speed_mps)]).collect();
+        let marks: Vec<(f64, i8)> = st.changes.iter().map(|c| (c.s_m, c.action)).collect();
+        Plot::new("briefing-speed")
+            .height((full.y - map_side - 110.0).max(120.0))
+            .x_axis_label(RichText::new("distance from the start line (m)").size(20.0))
+            .y_axis_label(RichText::new("speed (km/h)").size(20.0))
+            .include_y(0.0)
+            .include_y(32.0)
+            .show_grid(true)
+            .allow_drag(false)
+            .allow_zoom(false)
+            .allow_scroll(false)
+            .show(ui, |p| {
+                for w in marks.windows(2).chain(std::iter::once(&[*marks.last().unwrap_or(&(0.0, 0)), (st.trace.last().map_or(0.0, |t| t.s_m), 0)][..])) {
+                    let (a, b) = (w[0], w[1]);
+                    p.line(Line::new(action_name(a.1), PlotPoints::from(vec![[a.0, 0.5], [b.0, 0.5]])).color(action_color(a.1)).width(10.0));
+                }
+                p.line(Line::new("speed", PlotPoints::from(speed)).color(Color32::BLACK).width(3.0));
+            });
+    });
+}
