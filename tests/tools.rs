@@ -198,3 +198,51 @@ fn coastdown_fit_recovers_a_synthetic_run() {
         "{e}"
     );
 }
+
+#[test]
+fn powertrain_fit_writes_maps_that_load() {
+    let d = dir("bench");
+    let mut csv = String::from("speed_rpm,torque_nm,electric_power_w\n");
+    for i in 1..=30 {
+        for j in -9..=9 {
+            if j == 0 {
+                continue;
+            }
+            let (rpm, m) = (i as f64 * 10.0 + 3.0, j as f64 * 4.7);
+            let omega = rpm * std::f64::consts::PI / 30.0;
+            let loss = 8.0 + 0.1 * m.abs() * m.abs() + 0.01 * omega * omega;
+            csv.push_str(&format!("{rpm},{m},{}\n", m * omega + loss));
+        }
+    }
+    let bench = d.join("bench.csv");
+    std::fs::write(&bench, csv).unwrap();
+    let out = d.join("maps");
+    let r = ok_json(&[
+        "fit",
+        "powertrain",
+        bench.to_str().unwrap(),
+        "--out-dir",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(r["motor"]["rms_error_w"].as_f64().unwrap() < 0.5, "{r}");
+    assert!(r["generator"]["empty_cells"].as_u64().unwrap() > 0);
+    let sim = ok_json(&[
+        "simulate",
+        "braking",
+        "--json",
+        "--powertrain-dir",
+        out.to_str().unwrap(),
+    ]);
+    assert!(sim["recovered_energy_j"].as_f64().unwrap() > 0.0);
+    std::fs::write(&bench, "speed_rpm,torque_nm,efficiency\n100,5,0\n").unwrap();
+    let o = ecolap(&[
+        "fit",
+        "powertrain",
+        bench.to_str().unwrap(),
+        "--out-dir",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("(0, 1]"));
+}

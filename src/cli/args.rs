@@ -188,6 +188,22 @@ pub enum FitCommand {
     /// Least-squares A, B, C of F = A + B·v + C·v² from a coast-down log
     /// (columns time_s and speed_mps or speed_kmh; optionally distance_m and elevation_m).
     Coastdown(FitCoastdownArgs),
+    /// Gridded motor and generator loss maps from scattered test-bench points
+    /// (speed_rpm, torque_nm signed, electric_power_w or efficiency).
+    Powertrain(FitPowertrainArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct FitPowertrainArgs {
+    /// The bench data (CSV).
+    pub bench: PathBuf,
+    /// Folder to write motor_map.csv, generator_map.csv and envelope.csv into
+    /// (the envelope is copied from the current one: scattered points do not define it).
+    #[arg(long)]
+    pub out_dir: PathBuf,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Args, Debug)]

@@ -1,9 +1,9 @@
 //! `ecolap fit coastdown`.
 
-use super::args::FitCoastdownArgs;
+use super::args::{FitCoastdownArgs, FitPowertrainArgs};
 use super::{print_json, write_atomic};
 use ecolap::model::Scenario;
-use ecolap::model::fit::{fit_coastdown, read_coastdown};
+use ecolap::model::fit::{fit_coastdown, fit_loss_map, loss_map_csv, read_bench, read_coastdown};
 use ecolap::model::input::read_text;
 
 pub fn coastdown(args: FitCoastdownArgs) -> anyhow::Result<()> {
@@ -42,5 +42,55 @@ pub fn coastdown(args: FitCoastdownArgs) -> anyhow::Result<()> {
     );
     println!("  R² = {:.4}", fit.r_squared);
     println!("  (vehicle file: a_n, b_n_per_mps, c_n_per_mps2 in [resistance])");
+    Ok(())
+}
+
+pub fn powertrain(args: FitPowertrainArgs) -> anyhow::Result<()> {
+    let name = args.bench.display().to_string();
+    let pts = read_bench(&name, &read_text(&args.bench)?)?;
+    let speeds: Vec<f64> = (0..=33).map(|i| i as f64 * 10.0).collect();
+    let torques: Vec<f64> = (0..=18).map(|i| i as f64 * 2.5).collect();
+    let motor =
+        fit_loss_map(&pts, false, &speeds, &torques).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+    let generator =
+        fit_loss_map(&pts, true, &speeds, &torques).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+    std::fs::create_dir_all(&args.out_dir)?;
+    write_atomic(
+        &args.out_dir.join("motor_map.csv"),
+        loss_map_csv(&motor, false, &name).as_bytes(),
+    )?;
+    write_atomic(
+        &args.out_dir.join("generator_map.csv"),
+        loss_map_csv(&generator, true, &name).as_bytes(),
+    )?;
+    write_atomic(
+        &args.out_dir.join("envelope.csv"),
+        include_str!("../../assets/powertrain/envelope.csv").as_bytes(),
+    )?;
+    // The written folder must load as a powertrain.
+    ecolap::model::Powertrain::from_dir(&args.out_dir)?;
+    #[derive(serde::Serialize)]
+    struct Report<'a> {
+        motor: &'a ecolap::model::fit::LossFit,
+        generator: &'a ecolap::model::fit::LossFit,
+        out_dir: String,
+    }
+    if args.json {
+        return print_json(&Report {
+            motor: &motor,
+            generator: &generator,
+            out_dir: args.out_dir.display().to_string(),
+        });
+    }
+    for (mode, f) in [("motor", &motor), ("generator", &generator)] {
+        println!(
+            "{mode:>9}: {} points, rms error {:.2} W (max {:.2} W), {} of {} grid cells had no data",
+            f.points, f.rms_error_w, f.max_error_w, f.empty_cells, f.cells
+        );
+    }
+    println!(
+        "wrote {}/{{motor_map,generator_map,envelope}}.csv (use with --powertrain-dir)",
+        args.out_dir.display()
+    );
     Ok(())
 }
