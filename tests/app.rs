@@ -174,3 +174,21 @@ fn the_briefing_sheet_is_a_full_page_with_every_change_of_action() {
     assert!(coast_blue > 5000);
     assert!(briefing(&s, &z, BrakeMode::Regenerative, 600, 400).is_err());
 }
+
+#[test]
+fn a_scenario_saved_from_the_app_opens_again() {
+    let mut h = app();
+    let path = std::env::temp_dir().join(format!("ecolap-app-{}.toml", std::process::id()));
+    h.state_mut().settings.scenario_path = path.display().to_string();
+    h.state_mut().settings.mass_kg = 190.0;
+    h.run();
+    h.get_by_label("Save scenario").click();
+    h.run();
+    assert!(path.exists(), "{}", h.state().message);
+    h.state_mut().settings.mass_kg = 150.0;
+    h.run();
+    h.get_by_label("Open scenario").click();
+    h.run();
+    assert_eq!(h.state().settings.mass_kg, 190.0, "{}", h.state().message);
+    assert_eq!(h.state().results.scenario.vehicle.mass_kg, 190.0);
+}

@@ -150,6 +150,54 @@ impl EcolapApp {
         }
     }
 
+    /// Saves the scenario (vehicle, torque function, strategy, limits) to the path in
+    /// the settings.
+    pub fn save_scenario(&mut self) {
+        let path = std::path::PathBuf::from(&self.settings.scenario_path);
+        let scenario = self.settings.scenario(&self.base);
+        let r = crate::model::scenario_file::save(
+            &path,
+            "saved from the ecolap app",
+            &scenario,
+            &scenario.track.name,
+            Some(&self.settings.strategy),
+        );
+        self.message = match r {
+            Ok(()) => format!("Scenario saved to {}", path.display()),
+            Err(e) => format!("Not saved: {e}"),
+        };
+    }
+
+    /// Opens a scenario file: mass, resistance ratio, lap-time limit, torque function
+    /// and strategy are taken over (the app runs on the built-in Assen lap).
+    pub fn open_scenario(&mut self) {
+        let path = std::path::PathBuf::from(&self.settings.scenario_path);
+        match crate::model::scenario_file::load(&path) {
+            Ok(l) => {
+                let s = &l.scenario;
+                if s.track.name != self.base.track.name {
+                    self.message = format!(
+                        "{}: the app runs on '{}', the file is for '{}'; use the command line for other tracks",
+                        path.display(),
+                        self.base.track.name,
+                        s.track.name
+                    );
+                    return;
+                }
+                self.settings.mass_kg = s.vehicle.mass_kg;
+                self.settings.resistance_ratio = s.vehicle.resistance.ratio;
+                self.settings.lap_time_limit_s = s.limits.lap_time_max_s;
+                self.settings.torque_nm = s.braking_torque.values_nm().to_vec();
+                if let Some(z) = l.strategy {
+                    self.settings.strategy = z;
+                }
+                self.message = format!("Opened {} ({})", path.display(), l.name);
+                self.resimulate();
+            }
+            Err(e) => self.message = format!("Not opened: {e}"),
+        }
+    }
+
     /// Writes the driver briefing for the current scenario and strategy.
     pub fn export_briefing(&mut self, path: &std::path::Path) {
         let r = briefing::briefing(
@@ -216,10 +264,7 @@ impl EcolapApp {
             return;
         }
         let mut scene = self.scene();
-        if self.settings.follow_car {
-            let (pos, _) = car_world(&self.results, self.playback_s_m);
-            scene.camera.pan_m = pos;
-        }
+        scene.camera.follow_car = self.settings.follow_car;
         let ppp = ui.ctx().pixels_per_point();
         let coloring = if self.settings.color_by_speed {
             LapColoring::Speed
@@ -303,27 +348,6 @@ fn sample_trace(r: &Results, s_m: f64) -> crate::sim::TracePoint {
     r.lap_trace[i]
 }
 
-fn car_world(r: &Results, s_m: f64) -> (glam::Vec3, f32) {
-    // The orbit pan is relative to the lap centre: the renderer's frame is not at
-    // hand here, so use the map offset of the car from the lap's bounding-box centre.
-    let pts = &r.scenario.track.points;
-    let (lo, hi) = pts.iter().fold(
-        ((f64::MAX, f64::MAX), (f64::MIN, f64::MIN)),
-        |(lo, hi), p| {
-            (
-                (lo.0.min(p.x_m), lo.1.min(p.y_m)),
-                (hi.0.max(p.x_m), hi.1.max(p.y_m)),
-            )
-        },
-    );
-    let c = ((lo.0 + hi.0) / 2.0, (lo.1 + hi.1) / 2.0);
-    let p = r.scenario.track.sample_at(s_m);
-    (
-        glam::Vec3::new((p.x_m - c.0) as f32, (p.y_m - c.1) as f32, 0.0),
-        p.heading_rad as f32,
-    )
-}
-
 impl eframe::App for EcolapApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.poll_job();
@@ -348,7 +372,26 @@ impl eframe::App for EcolapApp {
                     }
                 });
             });
-        egui::Panel::bottom("playback").show(ui, |ui| self.playback_ui(ui));
+        egui::Panel::bottom("playback").show(ui, |ui| {
+            self.playback_ui(ui);
+            ui.horizontal(|ui| {
+                let label = ui.label("scenario file");
+                ui.add(
+                    egui::TextEdit::singleline(&mut self.settings.scenario_path)
+                        .desired_width(260.0),
+                )
+                .labelled_by(label.id);
+                if ui.button("Save scenario").clicked() {
+                    self.save_scenario();
+                }
+                if ui.button("Open scenario").clicked() {
+                    self.open_scenario();
+                }
+                if !self.message.is_empty() {
+                    ui.label(&self.message);
+                }
+            });
+        });
         egui::CentralPanel::default().show(ui, |ui| {
             let h = ui.available_height();
             let w = ui.available_width();

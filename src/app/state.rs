@@ -60,6 +60,8 @@ pub struct Settings {
     pub pitch_deg: f32,
     pub distance_m: f32,
     pub playback_speed: f32,
+    /// Scenario file for Save/Open.
+    pub scenario_path: String,
 }
 
 impl Default for Settings {
@@ -82,6 +84,7 @@ impl Default for Settings {
             pitch_deg: 34.0,
             distance_m: 1150.0,
             playback_speed: 10.0,
+            scenario_path: "ecolap-scenario.toml".into(),
         }
     }
 }

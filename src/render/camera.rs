@@ -23,6 +23,8 @@ pub struct Camera {
     pub distance_m: f32,
     /// Orbit: look-at point offset from the scene centre, m (pan).
     pub pan_m: Vec3,
+    /// Orbit: look at the car instead of the lap's centre (plus the pan).
+    pub follow_car: bool,
     /// Orbit and chase: vertical field of view, rad.
     pub fov_y_rad: f32,
 }
@@ -36,6 +38,7 @@ impl Camera {
             pitch_rad: 34f32.to_radians(),
             distance_m: 1150.0,
             pan_m: Vec3::ZERO,
+            follow_car: false,
             fov_y_rad: 40f32.to_radians(),
         }
     }
@@ -51,7 +54,7 @@ impl Camera {
     ) -> (Mat4, Vec3) {
         match self.mode {
             CameraMode::Orbit => {
-                let target = centre + self.pan_m;
+                let target = if self.follow_car { car.0 } else { centre } + self.pan_m;
                 let dir = Vec3::new(
                     self.pitch_rad.cos() * self.yaw_rad.cos(),
                     self.pitch_rad.cos() * self.yaw_rad.sin(),
