@@ -192,3 +192,20 @@ fn a_scenario_saved_from_the_app_opens_again() {
     assert_eq!(h.state().settings.mass_kg, 190.0, "{}", h.state().message);
     assert_eq!(h.state().results.scenario.vehicle.mass_kg, 190.0);
 }
+
+#[test]
+fn choosing_the_gp_course_reruns_the_lap_on_it() {
+    let mut h = app();
+    h.get_by_label_contains("track (2312 m)").click();
+    h.run();
+    h.get_by_label("assen_gp").click();
+    h.run();
+    let s = &h.state().results.scenario;
+    assert_eq!(s.track.name, "assen_gp");
+    assert_eq!(h.state().settings.strategy.len(), s.segment_count());
+    assert!(
+        h.state().results.lap.distance_m > 4000.0
+            || !h.state().results.lap.violations(s).feasible()
+    );
+    h.run();
+}

@@ -12,6 +12,7 @@ use std::sync::Arc;
 use egui::{Color32, RichText};
 
 use crate::model::{Scenario, Track};
+use crate::opt::heuristic::best_pulse_and_glide;
 use crate::opt::sensitivity::Case;
 use crate::render::{Camera, CameraMode, LapColoring, Scene};
 use crate::units::mps_to_kmh;
@@ -52,9 +53,20 @@ impl EcolapApp {
 
     /// The app with given settings (tests and screenshots use the defaults).
     pub fn with_settings(mut settings: Settings, rs: Option<&egui_wgpu::RenderState>) -> Self {
-        let base = Scenario::default_embedded();
-        if settings.strategy.len() != base.segment_count() || settings.torque_nm.len() != 13 {
+        let mut base = Scenario::default_embedded();
+        if settings.torque_nm.len() != 13 {
             settings = Settings::default();
+        }
+        if let Some(Ok(t)) = Track::builtin(&settings.track) {
+            base.track = t;
+        }
+        if settings.strategy.len() != base.segment_count() {
+            settings.strategy = best_pulse_and_glide(
+                &base,
+                &crate::sim::Course::new(&base),
+                settings.brake_mode(),
+            )
+            .z;
         }
         let results = Results::compute(&settings, &base, None);
         let coloring = if settings.color_by_speed {
@@ -88,6 +100,30 @@ impl EcolapApp {
             playing: false,
             recolor: false,
             has_3d: rs.is_some(),
+        }
+    }
+
+    /// Switches to another built-in track: a new default strategy for its length.
+    pub fn set_track(&mut self, name: &str) {
+        match Track::builtin(name) {
+            Some(Ok(t)) => {
+                self.base.track = t;
+                self.settings.track = name.to_string();
+                self.settings.strategy = best_pulse_and_glide(
+                    &self.base,
+                    &crate::sim::Course::new(&self.base),
+                    self.settings.brake_mode(),
+                )
+                .z;
+                self.results = Results::compute(&self.settings, &self.base, None);
+                self.playback_s_m = self.playback_s_m.min(self.base.track.length_m());
+                self.recolor = true;
+                self.message = format!(
+                    "Track {name}: a pulse-and-glide strategy for its {:.0} m; run the optimizer for a better one.",
+                    self.base.track.length_m()
+                );
+            }
+            _ => self.message = format!("unknown track {name}"),
         }
     }
 
@@ -228,6 +264,7 @@ impl EcolapApp {
         camera.yaw_rad = s.yaw_deg.to_radians();
         camera.pitch_rad = s.pitch_deg.to_radians();
         camera.distance_m = s.distance_m;
+        camera.pan_m = glam::Vec3::new(s.pan_east_m, s.pan_north_m, 0.0);
         Scene {
             camera,
             car_s_m: self.playback_s_m,
@@ -240,7 +277,17 @@ impl EcolapApp {
     fn view3d_ui(&mut self, ui: &mut egui::Ui) {
         let size = ui.available_size();
         let (rect, resp) = ui.allocate_exact_size(size, egui::Sense::drag());
-        if resp.dragged() {
+        let pan = resp.dragged_by(egui::PointerButton::Secondary)
+            || (resp.dragged() && ui.input(|i| i.modifiers.shift));
+        if pan {
+            // Move the look-at point in the ground plane, scaled with the zoom.
+            let d = resp.drag_delta();
+            let yaw = self.settings.yaw_deg.to_radians();
+            let (right, forward) = ((-yaw.sin(), yaw.cos()), (-yaw.cos(), -yaw.sin()));
+            let k = self.settings.distance_m / 900.0;
+            self.settings.pan_east_m -= k * (d.x * right.0 - d.y * forward.0);
+            self.settings.pan_north_m -= k * (d.x * right.1 - d.y * forward.1);
+        } else if resp.dragged() {
             let d = resp.drag_delta();
             self.settings.yaw_deg -= 0.3 * d.x;
             self.settings.pitch_deg = (self.settings.pitch_deg + 0.3 * d.y).clamp(5.0, 89.0);
@@ -271,8 +318,13 @@ impl EcolapApp {
         } else {
             LapColoring::Mode
         };
-        let recolor =
-            std::mem::take(&mut self.recolor).then(|| (self.results.lap_trace.clone(), coloring));
+        let recolor = std::mem::take(&mut self.recolor).then(|| {
+            (
+                self.results.scenario.track.clone(),
+                self.results.lap_trace.clone(),
+                coloring,
+            )
+        });
         let cb = View3dCallback {
             scene,
             size_px: ((rect.width() * ppp) as u32, (rect.height() * ppp) as u32),
@@ -366,7 +418,13 @@ impl eframe::App for EcolapApp {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     let before = (self.settings.color_by_speed, self.settings.exaggeration);
+                    let track_before = self.settings.track.clone();
                     changed |= panels::scenario_ui(ui, &mut self.settings, &self.results);
+                    if self.settings.track != track_before {
+                        let name = self.settings.track.clone();
+                        self.set_track(&name);
+                        changed = false;
+                    }
                     if before.0 != self.settings.color_by_speed {
                         self.recolor = true;
                     }

@@ -47,11 +47,13 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) -> bool {
             .text("lap time limit"),
     );
     ui.checkbox(&mut s.regen, "regenerative braking");
-    ui.label(format!(
-        "track: {} ({:.0} m)",
-        r.scenario.track.name,
-        r.scenario.track.length_m()
-    ));
+    egui::ComboBox::from_label(format!("track ({:.0} m)", r.scenario.track.length_m()))
+        .selected_text(s.track.clone())
+        .show_ui(ui, |ui| {
+            for name in crate::model::Track::builtin_names() {
+                ui.selectable_value(&mut s.track, name.to_string(), name);
+            }
+        });
     ui.separator();
     ui.heading("Lap").on_hover_text(format!(
         "last re-simulation (lap + braking): {:.3} ms",
@@ -103,7 +105,7 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) -> bool {
     ui.add(egui::Slider::new(&mut s.exaggeration, 1.0..=60.0).text("height ×"));
     ui.checkbox(&mut s.color_by_speed, "colour lap by speed");
     ui.checkbox(&mut s.follow_car, "follow car");
-    ui.small("drag: orbit · scroll: zoom");
+    ui.small("drag: orbit · right-drag or shift-drag: pan · scroll: zoom");
     ui.separator();
     if ui.button("Reset to defaults").clicked() {
         *s = Settings::default();

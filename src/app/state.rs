@@ -59,6 +59,9 @@ pub struct Settings {
     pub yaw_deg: f32,
     pub pitch_deg: f32,
     pub distance_m: f32,
+    /// Orbit pan of the look-at point, m east and north.
+    pub pan_east_m: f32,
+    pub pan_north_m: f32,
     pub playback_speed: f32,
     /// Scenario file for Save/Open.
     pub scenario_path: String,
@@ -83,6 +86,8 @@ impl Default for Settings {
             yaw_deg: -120.0,
             pitch_deg: 34.0,
             distance_m: 1150.0,
+            pan_east_m: 0.0,
+            pan_north_m: 0.0,
             playback_speed: 10.0,
             scenario_path: "ecolap-scenario.toml".into(),
         }

@@ -162,7 +162,7 @@ impl View3d {
 pub struct View3dCallback {
     pub scene: Scene,
     pub size_px: (u32, u32),
-    pub recolor: Option<(Vec<TracePoint>, LapColoring)>,
+    pub recolor: Option<(crate::model::Track, Vec<TracePoint>, LapColoring)>,
 }
 
 impl egui_wgpu::CallbackTrait for View3dCallback {
@@ -177,8 +177,8 @@ impl egui_wgpu::CallbackTrait for View3dCallback {
         let Some(view) = resources.get_mut::<View3d>() else {
             return Vec::new();
         };
-        if let Some((trace, coloring)) = &self.recolor {
-            view.renderer.set_lap_trace(trace, *coloring);
+        if let Some((lap, trace, coloring)) = &self.recolor {
+            view.renderer.set_lap_trace(lap, trace, *coloring);
         }
         let size = (self.size_px.0.max(16), self.size_px.1.max(16));
         let target = view.target(size).create_view(&Default::default());

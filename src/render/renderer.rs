@@ -240,8 +240,13 @@ impl Renderer {
     }
 
     /// Recolours the lap from a new run (strategy or scenario edits).
-    pub fn set_lap_trace(&mut self, trace: &[crate::sim::TracePoint], coloring: LapColoring) {
-        self.world.set_lap_trace(trace, coloring);
+    pub fn set_lap_trace(
+        &mut self,
+        lap: &crate::model::Track,
+        trace: &[crate::sim::TracePoint],
+        coloring: LapColoring,
+    ) {
+        self.world.set_lap_trace(lap, trace, coloring);
         self.roads = GpuMesh::new(&self.device, &self.world.roads, "roads");
     }
 

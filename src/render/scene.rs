@@ -133,12 +133,26 @@ impl World {
         w
     }
 
-    /// Recolours the lap from another run (a new strategy or scenario) and rebuilds
-    /// the roads; the terrain stays.
-    pub fn set_lap_trace(&mut self, trace: &[TracePoint], coloring: LapColoring) {
+    /// Recolours the lap from another run (a new strategy or scenario), taking a new
+    /// lap track if it changed, and rebuilds the roads; the terrain stays.
+    pub fn set_lap_trace(&mut self, lap: &Track, trace: &[TracePoint], coloring: LapColoring) {
+        if lap.name != self.lap.name || lap.points.len() != self.lap.points.len() {
+            self.lap = lap.clone();
+            self.frame_lap();
+        }
         self.coloring = coloring;
         self.colors = lap_colors(trace, coloring);
         self.rebuild_roads();
+    }
+
+    /// The lap's bounding box in world space (for the cameras).
+    fn frame_lap(&mut self) {
+        let f = self.frame;
+        let (lo, hi) = bounds(&self.lap);
+        let c = 0.5 * (lo + hi);
+        let mid_z = 0.5 * (self.elevation_range_m.0 + self.elevation_range_m.1);
+        self.lap_centre = f.world(c.x as f64, c.y as f64, mid_z as f64);
+        self.lap_half_extent = (0.5 * (hi.x - lo.x), 0.5 * (hi.y - lo.y));
     }
 
     fn rebuild_roads(&mut self) {
