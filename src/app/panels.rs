@@ -11,7 +11,7 @@ use super::worker::{Job, JobKind};
 use crate::model::scenario::{BRAKE_NODE_STEP_KMH, BRAKE_NODES, brake_node_speeds_kmh};
 use crate::model::{Mode, Powertrain, Scenario};
 use crate::opt::sensitivity::Case;
-use crate::units::{j_to_kwh, kmh_to_mps, mps_to_kmh, radps_to_rpm, rpm_to_radps};
+use crate::units::{j_to_kwh, kmh_to_mps, mps_to_kmh, radps_to_rpm};
 
 const DRIVE: Color32 = Color32::from_rgb(41, 199, 77);
 const COAST: Color32 = Color32::from_rgb(56, 140, 250);
@@ -409,7 +409,6 @@ pub fn efficiency_ui(ui: &mut Ui, r: &Results) {
         map_plot(&mut c[0], "motor_map", &r.scenario, r, false, h);
         map_plot(&mut c[1], "generator_map", &r.scenario, r, true, h);
     });
-    let _ = rpm_to_radps;
 }
 
 /// Speed and cumulative energy along the lap with the drive/coast/brake band
