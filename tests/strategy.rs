@@ -34,7 +34,15 @@ fn ga_strategies_meet_the_rules_and_regen_saves_energy() {
         let v = o.summary.violations(&s);
         assert!(v.feasible(), "{v:?}");
         assert!(o.summary.lap_time_s <= 342.0);
-        assert!(o.summary.distance_m >= 2309.0 && o.summary.distance_m <= 2312.0);
+        // A stop that starts at the hand-over speed (3 km/h) at the line rolls on for
+        // v²/2a behind it: the car crossed the line slowly enough.
+        let v_h = s.vehicle.brake_handover_speed_mps();
+        let roll_m = v_h * v_h / (2.0 * s.vehicle.hydraulic_decel_mps2);
+        assert!(
+            o.summary.distance_m >= 2309.0 && o.summary.distance_m <= 2312.0 + roll_m,
+            "{}",
+            o.summary.distance_m
+        );
         assert!(o.summary.final_speed_mps <= 3.0 / 3.6 + 1e-9);
         check_bounds(&s, &o.z);
         assert!(

@@ -68,7 +68,7 @@ pub enum SimulateCommand {
 pub enum OptimizeCommand {
     /// The regenerative braking-torque function (GA, several attempts, certified against the exact optimum).
     Braking(OptBrakingArgs),
-    /// The lap driving strategy (GA over z ∈ {−1, 0, 1} per 10 m).
+    /// The lap (or race) driving strategy: GA over z ∈ {−1, 0, 1} per 10 m, or DP.
     Strategy(OptStrategyArgs),
 }
 
@@ -90,9 +90,10 @@ pub struct OptStrategyArgs {
     /// Population size.
     #[arg(long, default_value_t = 580)]
     pub population: usize,
-    /// Lap time limit, s.
-    #[arg(long, default_value_t = 342.0)]
-    pub lap_time_s: f64,
+    /// Lap time limit, s [default: 342, or the scenario file's]; a race of several
+    /// laps must finish within laps × this unless --race-time-s says otherwise.
+    #[arg(long, allow_negative_numbers = true)]
+    pub lap_time_s: Option<f64>,
     /// Run GA and DP, each with regen on and off, and print one comparison table.
     #[arg(long)]
     pub compare: bool,
@@ -302,6 +303,26 @@ pub struct ScenarioArgs {
     /// Track: a built-in name (assen_eco, assen_gp) or a track CSV file.
     #[arg(long)]
     pub track: Option<String>,
+    /// Laps of the race; the speed at each lap line carries into the next lap
+    /// [default: 1, or the scenario file's].
+    #[arg(long)]
+    pub laps: Option<usize>,
+    /// Mandatory stop lines in every lap, m from the lap line, on the 10 m strategy
+    /// grid (comma-separated, e.g. 1200 or 800,1600). The car must come to rest in
+    /// the stop box before each line.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        num_args = 1,
+        allow_negative_numbers = true
+    )]
+    pub stops_m: Option<Vec<f64>>,
+    /// Time standing still at each mandatory stop, s [default: 0].
+    #[arg(long, allow_negative_numbers = true)]
+    pub stop_dwell_s: Option<f64>,
+    /// Race-time limit, s [default: laps × the lap-time limit].
+    #[arg(long, allow_negative_numbers = true)]
+    pub race_time_s: Option<f64>,
 }
 
 #[derive(Args, Debug)]

@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use super::args::{GaArgs, Method, OnOff, OptBrakingArgs, OptStrategyArgs, SensitivityArgs};
 use super::progress::bar;
-use super::simulate::scenario_from;
+use super::simulate::{LapReport, print_lap, run_report, scenario_from};
 use super::{print_json, write_atomic};
 use ecolap::model::scenario::brake_node_speeds_kmh;
 use ecolap::opt::braking::{Attempt, optimize_braking};
@@ -14,8 +14,7 @@ use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
 use ecolap::opt::ga::GaSettings;
 use ecolap::opt::sensitivity::{cases, sensitivity as run_sensitivity};
 use ecolap::opt::strategy::{optimize_strategy_ga, strategy_settings};
-use ecolap::sim::{BrakeMode, BrakingSetup, Course, simulate_lap};
-use ecolap::units::{j_to_kwh, mps_to_kmh};
+use ecolap::sim::{BrakeMode, BrakingSetup, Course};
 
 fn ga_settings(ga: &GaArgs, population: usize) -> anyhow::Result<GaSettings> {
     if population < 4 {
@@ -221,16 +220,8 @@ pub fn sensitivity(args: SensitivityArgs) -> anyhow::Result<()> {
 struct StrategyReport {
     method: &'static str,
     regen: bool,
-    energy_j: f64,
-    drive_energy_j: f64,
-    recovered_energy_j: f64,
-    lap_time_s: f64,
-    lap_time_limit_s: f64,
-    distance_m: f64,
-    final_speed_kmh: f64,
-    km_per_kwh: f64,
-    brake_start_m: Option<f64>,
-    brake_start_speed_kmh: Option<f64>,
+    #[serde(flatten)]
+    run: LapReport,
     z: Vec<i8>,
     generations: usize,
     evaluations: usize,
@@ -244,13 +235,32 @@ struct StrategyReport {
 }
 
 fn infeasible(s: &ecolap::model::Scenario, sum: &ecolap::sim::LapSummary) -> anyhow::Error {
+    let stops = if s.race.stops_m.is_empty() {
+        String::new()
+    } else {
+        format!(
+            ", comes to rest before each stop line at {} m",
+            s.race
+                .stops_m
+                .iter()
+                .map(|d| format!("{d:.0}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    };
     anyhow::anyhow!(
-        "infeasible: no strategy found that finishes the {:.0} m lap within {:.0} s and stops within {} m of the line at ≤ 3 km/h (best attempt: {:.1} s, {:.1} m); raise --lap-time-s",
-        s.track.length_m(),
-        s.limits.lap_time_max_s,
+        "infeasible: no strategy found that finishes {} within {:.0} s{stops} and stops within {} m of the line at ≤ 3 km/h (best attempt: {:.1} s, {:.1} m, {} of {} stops made); raise --lap-time-s or --race-time-s",
+        if s.race.laps > 1 {
+            format!("{} laps of {:.0} m", s.race.laps, s.track.length_m())
+        } else {
+            format!("the {:.0} m lap", s.track.length_m())
+        },
+        s.race_time_max_s(),
         s.limits.distance_tolerance_m,
         sum.lap_time_s,
-        sum.distance_m
+        sum.distance_m,
+        sum.stops_made,
+        s.race.laps * s.race.stops_m.len()
     )
 }
 
@@ -268,7 +278,7 @@ fn strategy_case(
         BrakeMode::Hydraulic
     };
     let t0 = Instant::now();
-    let (z, sum, generations, evaluations, lambda, resolution) = match method {
+    let (z, generations, evaluations, lambda, resolution) = match method {
         Method::Ga => {
             let pb = bar(
                 settings.max_generations as u64,
@@ -286,7 +296,7 @@ fn strategy_case(
             if !o.feasible {
                 return Err(infeasible(s, &o.summary));
             }
-            (o.z, o.summary, o.generations, o.evaluations, None, None)
+            (o.z, o.generations, o.evaluations, None, None)
         }
         Method::Dp => {
             let dp = DpSettings {
@@ -310,7 +320,6 @@ fn strategy_case(
                 .then_some(o.summary.energy_j - fine.summary.energy_j);
             (
                 o.z,
-                o.summary,
                 0,
                 o.evaluations + fine.evaluations,
                 Some(o.lambda_j_per_s),
@@ -318,23 +327,16 @@ fn strategy_case(
             )
         }
     };
+    let elapsed_s = t0.elapsed().as_secs_f64();
+    let (run, _) = run_report(s, &Course::new(s), &z, brake);
     Ok(StrategyReport {
         method: if method == Method::Ga { "ga" } else { "dp" },
         regen,
-        energy_j: sum.energy_j,
-        drive_energy_j: sum.drive_energy_j,
-        recovered_energy_j: sum.recovered_energy_j,
-        lap_time_s: sum.lap_time_s,
-        lap_time_limit_s: s.limits.lap_time_max_s,
-        distance_m: sum.distance_m,
-        final_speed_kmh: mps_to_kmh(sum.final_speed_mps),
-        km_per_kwh: sum.distance_m / 1000.0 / j_to_kwh(sum.energy_j),
-        brake_start_m: sum.brake_start_m,
-        brake_start_speed_kmh: sum.brake_start_speed_mps.map(mps_to_kmh),
+        run,
         z,
         generations,
         evaluations,
-        elapsed_s: t0.elapsed().as_secs_f64(),
+        elapsed_s,
         lambda_j_per_s: lambda,
         dp_resolution_j: resolution,
     })
@@ -342,11 +344,11 @@ fn strategy_case(
 
 pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
     let mut s = scenario_from(&args.scenario)?;
-    if !(args.lap_time_s.is_finite() && args.lap_time_s > 0.0) {
-        anyhow::bail!(
-            "--lap-time-s: expected a positive time in s, found {}",
-            args.lap_time_s
-        );
+    if let Some(t) = args.lap_time_s {
+        if !(t.is_finite() && t > 0.0) {
+            anyhow::bail!("--lap-time-s: expected a positive time in s, found {t}");
+        }
+        s.limits.lap_time_max_s = t;
     }
     if !(args.dp_speed_step_mps.is_finite()
         && args.dp_speed_step_mps > 0.0
@@ -357,7 +359,6 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
             args.dp_speed_step_mps
         );
     }
-    s.limits.lap_time_max_s = args.lap_time_s;
     let mut settings = strategy_settings(
         args.population,
         args.ga.generations.unwrap_or(100),
@@ -390,13 +391,12 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
         write_atomic(p, serde_json::to_string_pretty(first)?.as_bytes())?;
     }
     if let Some(p) = &args.trace_csv {
-        let mut tr = Vec::new();
         let brake = if first.regen {
             BrakeMode::Regenerative
         } else {
             BrakeMode::Hydraulic
         };
-        simulate_lap(&s, &Course::new(&s), &first.z, brake, Some(&mut tr));
+        let (_, tr) = run_report(&s, &Course::new(&s), &first.z, brake);
         let mut buf = Vec::new();
         ecolap::sim::trace::write_csv(&tr, &mut buf)?;
         write_atomic(p, &buf)?;
@@ -404,7 +404,7 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
     let pct = |worse: f64, better: f64| 100.0 * (worse - better) / worse;
     if args.json {
         if args.compare {
-            let e = |i: usize| reports[i].energy_j;
+            let e = |i: usize| reports[i].run.energy_j;
             return print_json(&serde_json::json!({
                 "cases": reports,
                 "regen_improvement_percent": { "ga": pct(e(1), e(0)), "dp": pct(e(3), e(2)) },
@@ -425,8 +425,8 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
         "brake at",
         "time, s"
     );
-    for r in &reports {
-        let brake = match (r.brake_start_m, r.brake_start_speed_kmh) {
+    for (r, run) in reports.iter().map(|r| (r, &r.run)) {
+        let brake = match (run.brake_start_m, run.brake_start_speed_kmh) {
             (Some(m), Some(v)) => format!("{m:.0} m/{v:.1}"),
             _ => "-".into(),
         };
@@ -438,15 +438,18 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
         println!(
             "{:<14} {:>10.1} {:>10.1} {:>10.1} {:>8.0} {:>8.1} {:>8.1} {:>13} {:>8.2}",
             name,
-            r.energy_j,
-            r.drive_energy_j,
-            r.recovered_energy_j,
-            r.km_per_kwh,
-            r.lap_time_s,
-            r.distance_m,
+            run.energy_j,
+            run.drive_energy_j,
+            run.recovered_energy_j,
+            run.km_per_kwh,
+            run.lap_time_s,
+            run.distance_m,
             brake,
             r.elapsed_s
         );
+    }
+    if !args.compare && (s.race.laps > 1 || !s.race.stops_m.is_empty()) {
+        print_lap(&first.run, &s);
     }
     for r in reports.iter().filter(|r| r.method == "dp") {
         if let (Some(l), Some(d)) = (r.lambda_j_per_s, r.dp_resolution_j) {
@@ -457,7 +460,7 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
         }
     }
     if reports.len() == 4 {
-        let e = |i: usize| reports[i].energy_j;
+        let e = |i: usize| reports[i].run.energy_j;
         println!(
             "regenerative braking saves {:.2} % (GA) and {:.2} % (DP) per lap",
             pct(e(1), e(0)),

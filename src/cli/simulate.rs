@@ -9,8 +9,8 @@ use ecolap::model::scenario::{BrakingTorque, brake_node_speeds_kmh};
 use ecolap::model::{Powertrain, Scenario, Track, Vehicle};
 use ecolap::opt::heuristic::best_pulse_and_glide;
 use ecolap::sim::{
-    BrakeMode, BrakingSetup, Course, LapEnd, Strategy, TracePoint, simulate_braking, simulate_lap,
-    trace,
+    BrakeMode, BrakingSetup, Course, LapEnd, LapSplit, LapSummary, Strategy, TracePoint,
+    lap_splits, simulate_braking, simulate_lap, trace,
 };
 use ecolap::units::{j_to_kwh, mps_to_kmh};
 
@@ -47,6 +47,25 @@ pub fn scenario_from(args: &ScenarioArgs) -> anyhow::Result<Scenario> {
     if let Some(name) = &args.track {
         s.track = Track::load(name)?;
     }
+    if let Some(n) = args.laps {
+        s.race.laps = n;
+    }
+    if let Some(stops) = &args.stops_m {
+        s.race.stops_m = stops.clone();
+    }
+    if let Some(t) = args.stop_dwell_s {
+        s.race.stop_dwell_s = t;
+    }
+    if let Some(t) = args.race_time_s {
+        s.race.time_max_s = Some(t);
+    }
+    s.race
+        .validate(s.track.length_m(), &s.limits)
+        .map_err(|msg| {
+            anyhow::anyhow!(
+                "race rules (--laps, --stops-m, --stop-dwell-s, --race-time-s or the scenario's [race]): {msg}"
+            )
+        })?;
     Ok(s)
 }
 
@@ -137,12 +156,17 @@ pub fn braking(args: BrakingArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-#[derive(Serialize)]
+/// What a lap or race run produced, as the CLI prints it (text or JSON); shared by
+/// `simulate lap` and `optimize strategy`.
+#[derive(Serialize, Clone)]
 pub struct LapReport {
     pub energy_j: f64,
     pub drive_energy_j: f64,
     pub recovered_energy_j: f64,
+    /// Time of the whole run (the race, if several laps), s.
     pub lap_time_s: f64,
+    /// Its limit, s.
+    pub lap_time_limit_s: f64,
     pub distance_m: f64,
     pub final_speed_kmh: f64,
     pub km_per_kwh: f64,
@@ -151,14 +175,23 @@ pub struct LapReport {
     pub end: LapEnd,
     pub feasible: bool,
     pub track: String,
+    pub laps: usize,
+    pub stops_required: usize,
+    pub stops_made: u32,
+    pub stops_missed: u32,
+    pub stop_position_error_m: f64,
+    /// One entry per lap (time, energy, speeds at the lap lines).
+    pub splits: Vec<LapSplit>,
 }
 
-pub fn lap_report(s: &Scenario, sum: &ecolap::sim::LapSummary) -> LapReport {
+/// The report of a run: its summary and the splits read off its trace.
+pub fn lap_report(s: &Scenario, sum: &LapSummary, trace: &[TracePoint]) -> LapReport {
     LapReport {
         energy_j: sum.energy_j,
         drive_energy_j: sum.drive_energy_j,
         recovered_energy_j: sum.recovered_energy_j,
         lap_time_s: sum.lap_time_s,
+        lap_time_limit_s: s.race_time_max_s(),
         distance_m: sum.distance_m,
         final_speed_kmh: mps_to_kmh(sum.final_speed_mps),
         km_per_kwh: if sum.energy_j > 0.0 {
@@ -171,7 +204,25 @@ pub fn lap_report(s: &Scenario, sum: &ecolap::sim::LapSummary) -> LapReport {
         end: sum.end,
         feasible: sum.violations(s).feasible(),
         track: s.track.name.clone(),
+        laps: s.race.laps,
+        stops_required: s.race.laps * s.race.stops_m.len(),
+        stops_made: sum.stops_made,
+        stops_missed: sum.stops_missed,
+        stop_position_error_m: sum.stop_position_error_m,
+        splits: lap_splits(trace, s.track.length_m(), s.race.laps),
     }
+}
+
+/// Runs strategy `z` with a trace and reports it.
+pub fn run_report(
+    s: &Scenario,
+    course: &Course,
+    z: &[i8],
+    brake: BrakeMode,
+) -> (LapReport, Vec<TracePoint>) {
+    let mut tr = Vec::new();
+    let sum = simulate_lap(s, course, z, brake, Some(&mut tr));
+    (lap_report(s, &sum, &tr), tr)
 }
 
 pub fn lap(args: LapArgs) -> anyhow::Result<()> {
@@ -189,12 +240,10 @@ pub fn lap(args: LapArgs) -> anyhow::Result<()> {
         scenario_strategy(&args.scenario)?,
         brake,
     )?;
-    let mut tr = Vec::new();
-    let sum = simulate_lap(&s, &course, &strategy.z, brake, Some(&mut tr));
+    let (report, tr) = run_report(&s, &course, &strategy.z, brake);
     if let Some(p) = &args.trace_csv {
         write_trace(p, &tr)?;
     }
-    let report = lap_report(&s, &sum);
     if args.json {
         return print_json(&report);
     }
@@ -227,8 +276,9 @@ pub fn strategy_for(
     let n = s.segment_count();
     if strategy.z.len() != n {
         anyhow::bail!(
-            "strategy has {} values but the track '{}' ({:.0} m) needs {n} (one per {} m)",
+            "strategy has {} values but {} lap(s) of the track '{}' ({:.0} m) need {n} (one per {} m of every lap)",
             strategy.z.len(),
+            s.race.laps,
             s.track.name,
             s.track.length_m(),
             s.limits.segment_m
@@ -237,13 +287,24 @@ pub fn strategy_for(
     Ok(strategy)
 }
 
+/// Prints a run report as text.
 pub fn print_lap(r: &LapReport, s: &Scenario) {
-    println!(
-        "lap of {} ({:.0} m), {:.1} kg",
-        r.track,
-        s.track.length_m(),
-        s.vehicle.mass_kg
-    );
+    if r.laps > 1 {
+        println!(
+            "race of {} laps of {} ({:.0} m), {:.1} kg",
+            r.laps,
+            r.track,
+            s.race_length_m(),
+            s.vehicle.mass_kg
+        );
+    } else {
+        println!(
+            "lap of {} ({:.0} m), {:.1} kg",
+            r.track,
+            s.track.length_m(),
+            s.vehicle.mass_kg
+        );
+    }
     println!(
         "  net energy        {:>9.1} J  ({:.0} km/kWh)",
         r.energy_j, r.km_per_kwh
@@ -251,13 +312,47 @@ pub fn print_lap(r: &LapReport, s: &Scenario) {
     println!("  drive energy      {:>9.1} J", r.drive_energy_j);
     println!("  recovered energy  {:>9.1} J", r.recovered_energy_j);
     println!(
-        "  lap time          {:>9.1} s  (limit {:.0} s)",
-        r.lap_time_s, s.limits.lap_time_max_s
+        "  {}          {:>9.1} s  (limit {:.0} s)",
+        if r.laps > 1 { "race time" } else { "lap time " },
+        r.lap_time_s,
+        r.lap_time_limit_s
     );
     println!("  distance          {:>9.1} m", r.distance_m);
     println!("  final speed       {:>9.2} km/h", r.final_speed_kmh);
     if let (Some(bs), Some(bv)) = (r.brake_start_m, r.brake_start_speed_kmh) {
         println!("  braking from      {bs:>9.0} m at {bv:.1} km/h");
+    }
+    if r.stops_required > 0 {
+        println!(
+            "  mandatory stops   {:>9} of {} made at {} m{}{}",
+            r.stops_made,
+            r.stops_required,
+            s.race
+                .stops_m
+                .iter()
+                .map(|d| format!("{d:.0}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            if r.stops_missed > 0 {
+                format!(", {} MISSED", r.stops_missed)
+            } else {
+                String::new()
+            },
+            if r.stop_position_error_m > 0.0 {
+                format!(", {:.2} m outside the stop boxes", r.stop_position_error_m)
+            } else {
+                String::new()
+            }
+        );
+    }
+    if r.laps > 1 {
+        println!("  lap   time s   energy J   start km/h   end km/h");
+        for l in &r.splits {
+            println!(
+                "  {:>3} {:>8.1} {:>10.1} {:>12.1} {:>10.1}",
+                l.lap, l.time_s, l.energy_j, l.start_speed_kmh, l.end_speed_kmh
+            );
+        }
     }
     match r.end {
         LapEnd::Stalled { s_m } => {
@@ -266,9 +361,13 @@ pub fn print_lap(r: &LapReport, s: &Scenario) {
         _ => println!(
             "  {}",
             if r.feasible {
-                "meets the lap rules"
+                if r.laps > 1 || r.stops_required > 0 {
+                    "meets the race rules"
+                } else {
+                    "meets the lap rules"
+                }
             } else {
-                "VIOLATES the lap rules (time, distance or final speed)"
+                "VIOLATES the rules (time, distance, final speed or a mandatory stop)"
             }
         ),
     }

@@ -8,6 +8,7 @@ pub mod import;
 pub mod input;
 pub mod interp;
 pub mod powertrain;
+pub mod race;
 pub mod resistance;
 pub mod scenario;
 pub mod scenario_file;
@@ -16,6 +17,7 @@ pub mod vehicle;
 
 pub use error::ModelError;
 pub use powertrain::{Mode, OperatingPoint, Powertrain};
+pub use race::{Race, RestLine, SegmentRule};
 pub use resistance::Resistance;
 pub use scenario::Scenario;
 pub use track::Track;

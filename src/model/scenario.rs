@@ -8,6 +8,7 @@ use super::error::ModelError;
 use super::input::{parse_json, read_text};
 use super::interp::Curve;
 use super::powertrain::{Envelope, LossMap, Mode, Powertrain};
+use super::race::{Race, RestLine, SegmentRule};
 use super::track::Track;
 use super::vehicle::Vehicle;
 use crate::units::kmh_to_mps;
@@ -143,6 +144,8 @@ pub struct Scenario {
     pub track: Track,
     pub braking_torque: BrakingTorque,
     pub limits: Limits,
+    /// Laps, mandatory stops and the race-time limit (default: one lap, no stops).
+    pub race: Race,
 }
 
 impl Scenario {
@@ -155,21 +158,108 @@ impl Scenario {
         }
     }
 
-    /// Number of strategy decisions for the track, n = ⌊length / segment⌋ + 1
-    /// (paper Eq. 21–22: 232 for 2312 m).
-    pub fn segment_count(&self) -> usize {
+    /// Strategy decisions per lap, n = ⌊length / segment⌋ + 1 (paper Eq. 21–22:
+    /// 232 for 2312 m).
+    pub fn segments_per_lap(&self) -> usize {
         (self.track.length_m() / self.limits.segment_m).floor() as usize + 1
     }
 
-    /// Index of the first segment of the braking zone (paper: z_226, index 225).
-    pub fn brake_zone_first_segment(&self) -> usize {
-        let zone = (self.limits.brake_zone_m / self.limits.segment_m).round() as usize;
-        self.segment_count().saturating_sub(zone)
+    /// Strategy decisions of the whole race: laps × [`Scenario::segments_per_lap`].
+    pub fn segment_count(&self) -> usize {
+        self.race.laps * self.segments_per_lap()
     }
 
-    /// Where the braking zone starts, m.
+    /// Race distance, m.
+    pub fn race_length_m(&self) -> f64 {
+        self.race.laps as f64 * self.track.length_m()
+    }
+
+    /// Race-time limit, s: the race's own, else laps × the lap-time limit.
+    pub fn race_time_max_s(&self) -> f64 {
+        self.race
+            .time_max_s
+            .unwrap_or(self.race.laps as f64 * self.limits.lap_time_max_s)
+    }
+
+    /// Race distance where race segment `k` starts, m.
+    pub fn segment_start_m(&self, k: usize) -> f64 {
+        let n = self.segments_per_lap();
+        (k / n) as f64 * self.track.length_m() + (k % n) as f64 * self.limits.segment_m
+    }
+
+    /// The lines where the car must come to rest, in race order: each lap's
+    /// mandatory stops, then the finish of the last lap.
+    pub fn rest_lines(&self) -> Vec<RestLine> {
+        let n = self.segments_per_lap();
+        let seg = self.limits.segment_m;
+        let length = self.track.length_m();
+        let mut lines = Vec::new();
+        for lap in 0..self.race.laps {
+            for &d in &self.race.stops_m {
+                lines.push(RestLine {
+                    s_m: lap as f64 * length + d,
+                    segment: lap * n + ((d / seg).round() as usize).saturating_sub(1),
+                    finish: false,
+                });
+            }
+        }
+        lines.push(RestLine {
+            s_m: self.race_length_m(),
+            segment: self.segment_count() - 1,
+            finish: true,
+        });
+        lines
+    }
+
+    /// What each race segment allows (paper Eq. 25 at the start and before every
+    /// rest line; see [`crate::model::race`]).
+    pub fn segment_rules(&self) -> Vec<SegmentRule> {
+        let n = self.segment_count();
+        let drive = self.limits.start_drive_segments;
+        let zone = self.brake_zone_segments();
+        let mut rules = vec![SegmentRule::Free; n];
+        for r in rules.iter_mut().take(drive) {
+            *r = SegmentRule::Drive;
+        }
+        for line in self.rest_lines() {
+            let first = (line.segment + 1).saturating_sub(zone);
+            for r in &mut rules[first..=line.segment] {
+                *r = SegmentRule::BrakeZone;
+            }
+            if !line.finish {
+                let end = (line.segment + 1 + drive).min(n);
+                for r in &mut rules[line.segment + 1..end] {
+                    *r = SegmentRule::Drive;
+                }
+            }
+        }
+        rules
+    }
+
+    /// Segments in the braking zone before each rest line (paper: 7, z_226..z_232).
+    pub fn brake_zone_segments(&self) -> usize {
+        (self.limits.brake_zone_m / self.limits.segment_m).round() as usize
+    }
+
+    /// Index of the first segment of the final braking zone (paper: z_226, index 225).
+    pub fn brake_zone_first_segment(&self) -> usize {
+        self.segment_count()
+            .saturating_sub(self.brake_zone_segments())
+    }
+
+    /// Where the final braking zone starts, race distance, m.
     pub fn brake_zone_start_m(&self) -> f64 {
-        self.brake_zone_first_segment() as f64 * self.limits.segment_m
+        self.segment_start_m(self.brake_zone_first_segment())
+    }
+
+    /// Checks the race rules against the track and limits.
+    pub fn validate_race(&self, source: &str) -> Result<(), ModelError> {
+        self.race
+            .validate(self.track.length_m(), &self.limits)
+            .map_err(|msg| {
+                let (field, what) = msg.split_once(": ").unwrap_or(("race", msg.as_str()));
+                ModelError::invalid(source, format!("race.{field}"), what.to_string())
+            })
     }
 
     fn try_default() -> Result<Self, ModelError> {
@@ -182,6 +272,7 @@ impl Scenario {
                 BRAKING_TORQUE_JSON,
             )?,
             limits: Limits::default(),
+            race: Race::default(),
         })
     }
 }

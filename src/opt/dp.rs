@@ -16,8 +16,7 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::strategy::allowed_actions;
-use crate::model::Scenario;
+use crate::model::{Scenario, SegmentRule};
 use crate::sim::{BrakeMode, Course, LapEnd, LapState, LapStepper, LapSummary, simulate_lap};
 
 /// DP settings.
@@ -63,6 +62,9 @@ enum Next {
     /// The lap ended here against the rules (stall, short stop, too fast at the line),
     /// with a penalty that grows with the violation (J-equivalent).
     Fail(f64),
+    /// Continues at this speed after breaking a stop rule (stopped outside the
+    /// stop box, or crossed the line), with a penalty on top of the cost to go.
+    Penalized(f64, f64),
 }
 
 /// The DP's solution for one λ.
@@ -92,6 +94,10 @@ struct Transition {
 /// the time guard.
 const GUARDED_LAMBDA_SHARES: [f64; 8] = [0.0, 0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.98];
 
+/// Braking zones up to this many segments are enumerated whole in the roll-out
+/// (2^7 = 128 sequences for the paper's 70 m zone).
+const MAX_ZONE_ENUMERATION: usize = 10;
+
 /// Penalty of any rule violation, J-equivalent (above any lap energy difference).
 const FAIL_BASE_J: f64 = 2e4;
 /// Penalty per metre of distance violation (or per km/h over the final speed), J.
@@ -102,14 +108,33 @@ const FAIL_PER_UNIT_J: f64 = 1e4;
 /// function stays finite and interpolates across the narrow bands of speeds that
 /// stop exactly in the 3 m window; only strategies whose re-run meets the rules
 /// are ever reported.
-fn judge(scenario: &Scenario, st: &LapState, ended: bool, last_segment: bool) -> Next {
-    let length = scenario.track.length_m();
-    let fail = |amount: f64| Next::Fail(FAIL_BASE_J + FAIL_PER_UNIT_J * amount);
+///
+/// `stop_error` is what the segment added to the mandatory-stop violations (metres
+/// outside the stop box, km/h at a missed line, 100 per missed stop).
+fn judge(
+    scenario: &Scenario,
+    st: &LapState,
+    ended: bool,
+    last_segment: bool,
+    stop_error: f64,
+) -> Next {
+    let length = scenario.race_length_m();
+    let penalty = |amount: f64| FAIL_BASE_J + FAIL_PER_UNIT_J * amount;
+    let fail = |amount: f64| Next::Fail(penalty(amount));
+    if stop_error > 0.0 {
+        return if ended || last_segment {
+            fail(stop_error)
+        } else {
+            Next::Penalized(st.speed_mps, penalty(stop_error))
+        };
+    }
     if ended {
         let short_m = (length - scenario.limits.distance_tolerance_m) - st.s_m;
         return match st.end {
-            Some(LapEnd::Stopped) if short_m <= 0.0 && st.s_m <= length => Next::Done,
-            Some(LapEnd::Stopped) => fail(short_m.max(st.s_m - length)),
+            // Past the line is fine: a stop begins at the hand-over speed, so the
+            // car crossed the line no faster than that (the lap rule).
+            Some(LapEnd::Stopped) if short_m <= 0.0 => Next::Done,
+            Some(LapEnd::Stopped) => fail(short_m),
             _ => fail(10.0 + length - st.s_m),
         };
     }
@@ -124,7 +149,13 @@ fn judge(scenario: &Scenario, st: &LapState, ended: bool, last_segment: bool) ->
     Next::Speed(st.speed_mps)
 }
 
-/// The DP optimum for the scenario's limits.
+/// What a segment run from `before` to `after` added to the stop violations.
+fn stop_error_added(before: &LapState, after: &LapState) -> f64 {
+    (after.stop_error() - before.stop_error())
+        + 100.0 * (after.stops_missed - before.stops_missed) as f64
+}
+
+/// The DP optimum for the scenario's limits (the whole race: every lap, every stop).
 pub fn optimize_strategy_dp(
     scenario: &Scenario,
     brake: BrakeMode,
@@ -136,6 +167,7 @@ pub fn optimize_strategy_dp(
     let dv = settings.speed_step_mps;
     let nodes = (settings.speed_max_mps / dv).ceil() as usize + 1;
     let seg_start = |k: usize| course.s_m[course.segment_first_step[k]];
+    let rules = scenario.segment_rules();
 
     // Transitions from every grid speed of every stage (λ-independent).
     let table: Vec<Vec<Vec<Transition>>> = (0..n)
@@ -143,15 +175,23 @@ pub fn optimize_strategy_dp(
         .map(|k| {
             (0..nodes)
                 .map(|j| {
-                    allowed_actions(scenario, k)
+                    rules[k]
+                        .actions()
                         .iter()
                         .map(|&a| {
-                            let mut st = LapState::moving(j as f64 * dv, seg_start(k));
+                            let start = stepper.state_at(j as f64 * dv, seg_start(k));
+                            let mut st = start;
                             let ended = stepper.segment(&mut st, k, a);
                             Transition {
                                 energy_j: st.energy_j(),
                                 time_s: st.t_s,
-                                next: judge(scenario, &st, ended, k + 1 == n),
+                                next: judge(
+                                    scenario,
+                                    &st,
+                                    ended,
+                                    k + 1 == n,
+                                    stop_error_added(&start, &st),
+                                ),
                             }
                         })
                         .collect()
@@ -179,11 +219,12 @@ pub fn optimize_strategy_dp(
         }
     };
     let time_after = |ttg: &[Vec<f64>], k: usize, next: Next| match next {
-        Next::Speed(v) => lerp_row(&ttg[k + 1], v / dv),
+        Next::Speed(v) | Next::Penalized(v, _) => lerp_row(&ttg[k + 1], v / dv),
         Next::Done | Next::Fail(_) => 0.0,
     };
     let continuation = |values: &[Vec<f64>], k: usize, next: Next| match next {
         Next::Speed(v) => interp(&values[k + 1], v),
+        Next::Penalized(v, penalty) => interp(&values[k + 1], v) + penalty,
         Next::Done => 0.0,
         Next::Fail(penalty) => penalty,
     };
@@ -218,27 +259,52 @@ pub fn optimize_strategy_dp(
     // the main policy's E + λ·T; with a guard policy, it takes the best-ranked action
     // whose projected lap time (time so far + the guard policy's time to go) meets
     // the limit, so a slow, frugal policy can spend exactly the time there is.
-    let t_max = scenario.limits.lap_time_max_s;
+    let t_max = scenario.race_time_max_s();
+    let lines = scenario.rest_lines();
     let mut rollout = |main: &Policy, guard: Option<&Policy>| -> (Vec<i8>, LapSummary) {
         let mut st = LapState::at_rest();
         let mut z = Vec::with_capacity(n);
-        for k in 0..n {
-            let mut options: Vec<(f64, f64, i8, LapState, bool)> = allowed_actions(scenario, k)
-                .iter()
-                .map(|&a| {
+        let mut k = 0;
+        while k < n {
+            // A stage is one segment, or a whole braking zone: on entering one, every
+            // coast/brake sequence through it is simulated from the true state, so
+            // the stop at its line is exact rather than read off the speed grid.
+            let zone_line = (rules[k] == SegmentRule::BrakeZone)
+                .then(|| lines.iter().find(|l| l.segment >= k).copied())
+                .flatten();
+            let last = zone_line.map_or(k, |l| l.segment);
+            let len = last + 1 - k;
+            let sequences: Vec<Vec<i8>> = match zone_line {
+                Some(_) if len <= MAX_ZONE_ENUMERATION => (0..1u32 << len)
+                    .map(|mask| (0..len).map(|j| -(((mask >> j) & 1) as i8)).collect())
+                    .collect(),
+                _ => rules[k].actions().iter().map(|&a| vec![a]).collect(),
+            };
+            let last = k + sequences[0].len() - 1;
+            let mut options: Vec<(f64, f64, Vec<i8>, LapState, bool)> = sequences
+                .into_iter()
+                .map(|seq| {
                     let mut trial = st;
                     let (e0, t0) = (trial.energy_j(), trial.t_s);
-                    let ended = stepper.segment(&mut trial, k, a);
-                    let next = judge(scenario, &trial, ended, k + 1 == n);
+                    let ended = (k..)
+                        .zip(&seq)
+                        .any(|(j, &a)| stepper.segment(&mut trial, j, a));
+                    let next = judge(
+                        scenario,
+                        &trial,
+                        ended,
+                        last + 1 == n,
+                        stop_error_added(&st, &trial),
+                    );
                     let q = (trial.energy_j() - e0)
                         + main.lambda * (trial.t_s - t0)
-                        + continuation(&main.values, k, next);
+                        + continuation(&main.values, last, next);
                     let projected =
-                        guard.map_or(0.0, |g| trial.t_s + time_after(&g.time_to_go, k, next));
-                    (q, projected, a, trial, ended)
+                        guard.map_or(0.0, |g| trial.t_s + time_after(&g.time_to_go, last, next));
+                    (q, projected, seq, trial, ended)
                 })
                 .collect();
-            evaluations += options.len();
+            evaluations += options.iter().map(|o| o.2.len()).sum::<usize>();
             options.sort_by(|x, y| x.0.total_cmp(&y.0));
             let pick = match guard {
                 None => 0,
@@ -251,14 +317,16 @@ pub fn optimize_strategy_dp(
                             .unwrap_or(0)
                     }),
             };
-            let (_, _, a, next_state, ended) = options.swap_remove(pick);
-            z.push(a);
+            let (_, _, seq, next_state, ended) = options.swap_remove(pick);
+            let a = seq[seq.len() - 1];
+            z.extend(seq);
             st = next_state;
             if ended {
                 // The car is at rest: the remaining decisions do nothing; keep the action.
                 z.resize(n, a);
                 break;
             }
+            k = last + 1;
         }
         let summary = simulate_lap(scenario, &course, &z, brake, None);
         (z, summary)

@@ -1,12 +1,16 @@
 //! A simple pulse-and-glide strategy: drive up to an upper speed, coast down to a
-//! lower one, and brake in the braking zone so the car stops at the line. The
+//! lower one, and brake in each braking zone so the car stops at the line (the
+//! finish and every mandatory stop of the race). The
 //! default strategy when none is given, and a seed for the optimisers.
 
-use crate::model::Scenario;
-use crate::sim::{BrakeMode, Course, Strategy, TracePoint, simulate_lap};
+use crate::model::{RestLine, Scenario, SegmentRule};
+use crate::sim::{BrakeMode, Course, LapEnd, LapState, LapStepper, Strategy, simulate_lap};
 use crate::units::kmh_to_mps;
 
-/// Builds a pulse-and-glide strategy between `low_kmh` and `high_kmh`.
+/// Builds a pulse-and-glide strategy between `low_kmh` and `high_kmh` for the
+/// whole race: drive where the rules say drive, pulse and glide where the car may
+/// choose, and in each braking zone coast, then brake from the segment that brings
+/// the car to rest at the line for the least energy.
 pub fn pulse_and_glide(
     scenario: &Scenario,
     course: &Course,
@@ -14,88 +18,147 @@ pub fn pulse_and_glide(
     high_kmh: f64,
     brake: BrakeMode,
 ) -> Strategy {
-    let lim = &scenario.limits;
-    let n = scenario.segment_count();
-    let zone_first = scenario.brake_zone_first_segment();
+    let rules = scenario.segment_rules();
+    let lines = scenario.rest_lines();
+    let stepper = LapStepper::new(scenario, course, brake);
     let (lo, hi) = (kmh_to_mps(low_kmh), kmh_to_mps(high_kmh));
+    let n = rules.len();
     let mut z = vec![1i8; n];
-    let mut trace: Vec<TracePoint> = Vec::new();
+    let mut st = LapState::at_rest();
+    // The state at the start of each segment so far (for backing off before a zone).
+    let mut states: Vec<LapState> = Vec::with_capacity(n);
     let mut driving = true;
-    for i in lim.start_drive_segments..n {
-        // Speed at the start of segment i with the decisions so far (coasting after).
-        for zz in z.iter_mut().skip(i) {
-            *zz = 0;
+    let mut k = 0;
+    while k < n {
+        states.push(st);
+        match rules[k] {
+            SegmentRule::Drive | SegmentRule::Free => {
+                let a = if rules[k] == SegmentRule::Drive {
+                    driving = true;
+                    1
+                } else {
+                    let v = st.speed_mps;
+                    driving = if driving { v < hi } else { v < lo };
+                    i8::from(driving)
+                };
+                z[k] = a;
+                if stepper.segment(&mut st, k, a) {
+                    z[k..].fill(a);
+                    break;
+                }
+                k += 1;
+            }
+            SegmentRule::BrakeZone => {
+                let Some(line) = lines.iter().find(|l| l.segment >= k).copied() else {
+                    break;
+                };
+                // Too fast to stop at the line from here? Coast earlier: back off the
+                // free segments before the zone one by one until the stop works.
+                let mut chosen = None;
+                for back in 0..=MAX_BACK_OFF_SEGMENTS.min(k) {
+                    let from = k - back;
+                    if back > 0 && rules[from] != SegmentRule::Free {
+                        break;
+                    }
+                    let mut trial = states[from];
+                    if (from..k).any(|j| stepper.segment(&mut trial, j, 0)) {
+                        break;
+                    }
+                    let (zone, ended, valid) =
+                        best_brake_start(scenario, &stepper, &trial, k, line);
+                    if valid || chosen.is_none() {
+                        chosen = Some((from, zone, ended));
+                    }
+                    if valid {
+                        break;
+                    }
+                }
+                let Some((from, zone, ended)) = chosen else {
+                    break;
+                };
+                z[from..k].fill(0);
+                z[k..=line.segment].copy_from_slice(&zone.0);
+                // (Zone segments are never a back-off start; keep the indices aligned.)
+                states.resize(line.segment + 1, st);
+                st = zone.1;
+                if ended {
+                    break;
+                }
+                k = line.segment + 1;
+            }
         }
-        trace.clear();
-        simulate_lap(scenario, course, &z[..i.max(1)], brake, Some(&mut trace));
-        let s_i = i as f64 * lim.segment_m;
-        let v = trace
-            .iter()
-            .take_while(|p| p.s_m <= s_i)
-            .last()
-            .map_or(0.0, |p| p.speed_mps);
-        if i >= zone_first {
-            return Strategy {
-                z: best_stop(scenario, course, z, zone_first, brake),
-            };
-        }
-        driving = if driving { v < hi } else { v < lo };
-        z[i] = if driving { 1 } else { 0 };
     }
     Strategy { z }
 }
 
-/// Coast from the zone start to segment k, brake from k on: the feasible k with the
-/// lowest lap energy (or, if none is feasible, the one that stops nearest the line).
-fn best_stop(
+/// How many free segments before a braking zone the heuristic may turn to coasting
+/// so that the car can stop at the line.
+const MAX_BACK_OFF_SEGMENTS: usize = 30;
+
+/// In the braking zone from segment `first` to `line`: coast, then brake from
+/// segment b on, for the b that comes to rest at the line with the least energy (or,
+/// if none does, the nearest miss). Returns the zone's actions, the state after it,
+/// whether the run ended there (the finish), and whether the car came to rest in
+/// the stop box.
+fn best_brake_start(
     scenario: &Scenario,
-    course: &Course,
-    mut z: Vec<i8>,
-    zone_first: usize,
-    brake: BrakeMode,
-) -> Vec<i8> {
-    let n = z.len();
-    let mut best: Option<(bool, f64, usize)> = None;
-    for k in zone_first..=n {
-        for (j, zz) in z.iter_mut().enumerate().skip(zone_first) {
-            *zz = if j < k { 0 } else { -1 };
+    stepper: &LapStepper,
+    start: &LapState,
+    first: usize,
+    line: RestLine,
+) -> ((Vec<i8>, LapState), bool, bool) {
+    let tol = scenario.limits.distance_tolerance_m;
+    let v_max = scenario.vehicle.brake_handover_speed_mps();
+    let mut best: Option<(f64, Vec<i8>, LapState, bool)> = None;
+    for b in first..=line.segment + 1 {
+        let zone: Vec<i8> = (first..=line.segment)
+            .map(|j| if j < b { 0 } else { -1 })
+            .collect();
+        let mut st = *start;
+        let mut ended = false;
+        for (j, &a) in (first..).zip(&zone) {
+            if stepper.segment(&mut st, j, a) {
+                ended = true;
+                break;
+            }
         }
-        let run = simulate_lap(scenario, course, &z, brake, None);
-        let feasible = run.violations(scenario).feasible();
-        let score = if feasible {
-            run.energy_j
+        let error = if line.finish {
+            if ended {
+                let stopped = matches!(st.end, Some(LapEnd::Stopped));
+                ((line.s_m - tol) - st.s_m).max(0.0)
+                    + (st.s_m - line.s_m).max(0.0)
+                    + if stopped { 0.0 } else { 1e3 }
+            } else {
+                3.6 * (st.speed_mps - v_max).max(0.0)
+            }
         } else {
-            (scenario.track.length_m() - run.distance_m).abs() + 1e9
+            (st.stop_error() - start.stop_error())
+                + 100.0 * (st.stops_missed - start.stops_missed) as f64
+                + if ended { 1e3 } else { 0.0 }
         };
-        if best.is_none_or(|(_, b, _)| score < b) {
-            best = Some((feasible, score, k));
+        let energy = st.energy_j() - start.energy_j();
+        let score = if error > 1e-12 { 1e9 + error } else { energy };
+        if best.as_ref().is_none_or(|x| score < x.0) {
+            best = Some((score, zone, st, ended));
         }
     }
-    let k = best.map_or(n, |(_, _, k)| k);
-    for (j, zz) in z.iter_mut().enumerate().skip(zone_first) {
-        *zz = if j < k { 0 } else { -1 };
-    }
-    z
+    let (score, zone, st, ended) = best.expect("the zone has at least one candidate");
+    ((zone, st), ended, score < 1e9)
 }
 
-/// The best pulse-and-glide strategy over a small grid of speed bands: the feasible
+/// The best pulse-and-glide strategy over a grid of speed bands (1 km/h steps, 16–30 km/h): the feasible
 /// one with the lowest energy, or the least short of the rules if none is.
 pub fn best_pulse_and_glide(scenario: &Scenario, course: &Course, brake: BrakeMode) -> Strategy {
     let mut best: Option<(f64, Strategy)> = None;
-    for low in [16.0, 18.0, 20.0, 22.0, 24.0] {
-        for high in [24.0, 26.0, 27.0, 28.0, 29.0] {
+    for low in (16..=26).map(f64::from) {
+        for high in (17..=30).map(f64::from) {
             if high <= low {
                 continue;
             }
             let s = pulse_and_glide(scenario, course, low, high, brake);
             let run = simulate_lap(scenario, course, &s.z, brake, None);
             let v = run.violations(scenario);
-            let score = run.energy_j
-                + if v.feasible() {
-                    0.0
-                } else {
-                    1e7 + 1e4 * (v.time_over_s + v.distance_short_m + v.final_speed_over_mps)
-                };
+            let score = run.energy_j + if v.feasible() { 0.0 } else { 1e7 + v.penalty() };
             if best.as_ref().is_none_or(|(b, _)| score < *b) {
                 best = Some((score, s));
             }

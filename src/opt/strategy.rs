@@ -1,7 +1,9 @@
 //! Optimisation 2 (paper Eq. 18–25): the lap driving strategy. One decision per
 //! 10 m, z ∈ {−1, 0, 1}; z_1..4 = 1; braking only in the last 70 m (z ∈ {−1, 0}
 //! there), elsewhere z ∈ {0, 1}; start at rest; the lap rules of
-//! [`crate::sim::LapSummary::violations`].
+//! [`crate::sim::LapSummary::violations`]. A multi-lap race with mandatory stops is
+//! the same problem over every segment of the race, with the rules of
+//! [`crate::model::race`] (braking zone and drive-off at each stop).
 //!
 //! Constraint handling: a penalty. A feasible strategy costs its net energy (J); an
 //! infeasible one costs [`INFEASIBLE_COST`] plus its violations, weighted so that
@@ -21,18 +23,6 @@ use crate::sim::{BrakeMode, Course, LapSummary, simulate_lap};
 /// Base cost of any infeasible strategy, J-equivalent (far above any lap energy).
 pub const INFEASIBLE_COST: f64 = 1e7;
 
-/// The actions allowed in segment `i` (paper Eq. 25): drive in the first segments,
-/// brake or coast in the braking zone, coast or drive elsewhere.
-pub fn allowed_actions(scenario: &Scenario, i: usize) -> &'static [i8] {
-    if i < scenario.limits.start_drive_segments {
-        &[1]
-    } else if i >= scenario.brake_zone_first_segment() {
-        &[-1, 0]
-    } else {
-        &[0, 1]
-    }
-}
-
 /// The strategy problem on one scenario.
 pub struct StrategyProblem<'a> {
     pub scenario: &'a Scenario,
@@ -44,15 +34,10 @@ pub struct StrategyProblem<'a> {
 impl<'a> StrategyProblem<'a> {
     /// The paper's bounds (Eq. 25) for the scenario's track and limits.
     pub fn new(scenario: &'a Scenario, course: &'a Course, brake: BrakeMode) -> Self {
-        let genes = (0..scenario.segment_count())
-            .map(|i| {
-                Gene::Discrete(
-                    allowed_actions(scenario, i)
-                        .iter()
-                        .map(|&a| a as f64)
-                        .collect(),
-                )
-            })
+        let genes = scenario
+            .segment_rules()
+            .iter()
+            .map(|r| Gene::Discrete(r.actions().iter().map(|&a| a as f64).collect()))
             .collect();
         Self {
             scenario,
@@ -74,10 +59,10 @@ impl<'a> StrategyProblem<'a> {
         if v.feasible() {
             return run.energy_j;
         }
-        let short_m = self.scenario.track.length_m() - run.distance_m;
+        let short_m = self.scenario.race_length_m() - run.distance_m;
         INFEASIBLE_COST
             + if v.stalled { 1e6 + 1e3 * short_m } else { 0.0 }
-            + 1e4 * (v.time_over_s + v.distance_short_m + 3.6 * v.final_speed_over_mps)
+            + v.penalty()
             + run.energy_j
     }
 }

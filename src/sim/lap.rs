@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use super::trace::TracePoint;
 use crate::model::input::{parse_json, read_text};
-use crate::model::{Mode, ModelError, OperatingPoint, Scenario};
+use crate::model::{Mode, ModelError, OperatingPoint, RestLine, Scenario, SegmentRule};
 use crate::units::{GRAVITY_MPS2, radps_to_rpm};
 
 /// How z = −1 brakes.
@@ -113,6 +113,14 @@ pub struct LapSummary {
     /// Speed there, m/s.
     pub brake_start_speed_mps: Option<f64>,
     pub end: LapEnd,
+    /// Mandatory stops where the car came to rest (wherever it stopped).
+    pub stops_made: u32,
+    /// Mandatory stop lines the car crossed without stopping.
+    pub stops_missed: u32,
+    /// Sum over the stops made of the distance outside the stop box, m.
+    pub stop_position_error_m: f64,
+    /// Sum over the missed stops of the speed at the line, km/h.
+    pub stop_missed_speed_kmh: f64,
     /// Work terms for the energy balance, J.
     pub traction_work_j: f64,
     pub resistance_work_j: f64,
@@ -121,17 +129,21 @@ pub struct LapSummary {
 }
 
 impl LapSummary {
-    /// Whether the run satisfies the lap rules (Eq. 20): finished within the time
-    /// limit, within the distance tolerance, slow enough at the end, and no stall.
+    /// Whether the run satisfies the race rules (Eq. 20, over the whole race):
+    /// finished within the time limit, within the distance tolerance, slow enough
+    /// at the end, no stall, and at rest in the stop box of every mandatory stop.
     pub fn violations(&self, scenario: &Scenario) -> Violations {
         let lim = &scenario.limits;
-        let length = scenario.track.length_m();
+        let length = scenario.race_length_m();
         let v_max = scenario.vehicle.brake_handover_speed_mps();
+        let required = (scenario.race.laps * scenario.race.stops_m.len()) as u32;
         Violations {
             stalled: matches!(self.end, LapEnd::Stalled { .. }),
-            time_over_s: (self.lap_time_s - lim.lap_time_max_s).max(0.0),
+            time_over_s: (self.lap_time_s - scenario.race_time_max_s()).max(0.0),
             distance_short_m: ((length - lim.distance_tolerance_m) - self.distance_m).max(0.0),
             final_speed_over_mps: (self.final_speed_mps - v_max - 1e-9).max(0.0),
+            stops_missing: required.saturating_sub(self.stops_made),
+            stop_error: self.stop_position_error_m + self.stop_missed_speed_kmh,
         }
     }
 }
@@ -143,6 +155,10 @@ pub struct Violations {
     pub time_over_s: f64,
     pub distance_short_m: f64,
     pub final_speed_over_mps: f64,
+    /// Mandatory stops not made (missed, or not reached).
+    pub stops_missing: u32,
+    /// Metres outside the stop boxes plus km/h at missed stop lines.
+    pub stop_error: f64,
 }
 
 impl Violations {
@@ -151,6 +167,18 @@ impl Violations {
             && self.time_over_s == 0.0
             && self.distance_short_m == 0.0
             && self.final_speed_over_mps == 0.0
+            && self.stops_missing == 0
+            && self.stop_error == 0.0
+    }
+
+    /// One number for "how infeasible", J-equivalent, 0 when feasible: what the
+    /// optimisers add to the energy of a strategy that breaks the rules.
+    pub fn penalty(&self) -> f64 {
+        1e4 * (self.time_over_s
+            + self.distance_short_m
+            + 3.6 * self.final_speed_over_mps
+            + self.stop_error
+            + 100.0 * self.stops_missing as f64)
     }
 }
 
@@ -173,6 +201,9 @@ pub struct Course {
     pub segment: Vec<usize>,
     /// First step of each segment; one more entry than segments (the end).
     pub segment_first_step: Vec<usize>,
+    /// Whether the step lies in a braking zone (where z ≤ 0 stops the car at the
+    /// hand-over speed with the hydraulic brake).
+    pub in_zone: Vec<bool>,
 }
 
 impl Course {
@@ -186,17 +217,38 @@ impl Course {
 
     /// As [`Course::new`] with another step limit (for convergence checks).
     pub fn with_max_step(scenario: &Scenario, max_step_m: f64) -> Self {
+        let lap = Self::lap_steps(scenario, max_step_m);
+        let n_lap = scenario.segments_per_lap();
+        let length = scenario.track.length_m();
+        let laps = scenario.race.laps.max(1);
+        let mut c = Course::default();
+        for l in 0..laps {
+            let offset_m = l as f64 * length;
+            c.s_m.extend(lap.s_m.iter().map(|s| s + offset_m));
+            c.ds_m.extend_from_slice(&lap.ds_m);
+            c.dh_m.extend_from_slice(&lap.dh_m);
+            c.grade.extend_from_slice(&lap.grade);
+            c.curvature_1pm.extend_from_slice(&lap.curvature_1pm);
+            c.segment.extend(lap.segment.iter().map(|k| k + l * n_lap));
+        }
+        let n_seg = laps * n_lap;
+        c.segment_first_step = (0..=n_seg)
+            .map(|k| c.segment.partition_point(|&g| g < k))
+            .collect();
+        let rules = scenario.segment_rules();
+        c.in_zone = c
+            .segment
+            .iter()
+            .map(|&k| rules[k] == SegmentRule::BrakeZone)
+            .collect();
+        c
+    }
+
+    /// The steps of one lap, with their segment within the lap.
+    fn lap_steps(scenario: &Scenario, max_step_m: f64) -> Self {
         let pts = &scenario.track.points;
         let seg = scenario.limits.segment_m;
-        let mut c = Course {
-            s_m: vec![],
-            ds_m: vec![],
-            dh_m: vec![],
-            grade: vec![],
-            curvature_1pm: vec![],
-            segment: vec![],
-            segment_first_step: vec![],
-        };
+        let mut c = Course::default();
         let (mut start, mut kappa_ds) = (0usize, 0.0);
         for i in 1..pts.len() {
             let (a, b) = (pts[i - 1], pts[i]);
@@ -222,17 +274,20 @@ impl Course {
                 kappa_ds = 0.0;
             }
         }
-        let n_seg = scenario.segment_count();
+        let n_seg = scenario.segments_per_lap();
         c.segment = c
             .s_m
             .iter()
             .zip(&c.ds_m)
             .map(|(s, ds)| (((s + 0.5 * ds) / seg) as usize).min(n_seg - 1))
             .collect();
-        c.segment_first_step = (0..=n_seg)
-            .map(|k| c.segment.partition_point(|&g| g < k))
-            .collect();
         c
+    }
+
+    /// Race distance at the end of step `i`, m.
+    #[inline]
+    pub fn step_end_m(&self, i: usize) -> f64 {
+        self.s_m[i] + self.ds_m[i]
     }
 }
 
@@ -258,6 +313,14 @@ pub struct LapState {
     brake_start: Option<(f64, f64)>,
     /// Set when the car came to rest before the finish line.
     pub end: Option<LapEnd>,
+    /// The next mandatory stop (index into the race's stops).
+    pub next_stop: usize,
+    pub stops_made: u32,
+    pub stops_missed: u32,
+    pub stop_position_error_m: f64,
+    pub stop_missed_speed_kmh: f64,
+    /// After a stop the car drives (z = 1) up to here, m.
+    drive_until_m: f64,
 }
 
 impl LapState {
@@ -282,7 +345,18 @@ impl LapState {
             prev: None,
             brake_start: None,
             end: None,
+            next_stop: 0,
+            stops_made: 0,
+            stops_missed: 0,
+            stop_position_error_m: 0.0,
+            stop_missed_speed_kmh: 0.0,
+            drive_until_m: 0.0,
         }
+    }
+
+    /// Violation measure of the mandatory stops so far (see [`Violations::stop_error`]).
+    pub fn stop_error(&self) -> f64 {
+        self.stop_position_error_m + self.stop_missed_speed_kmh
     }
 
     /// Net electric energy so far, J.
@@ -303,7 +377,11 @@ pub struct LapStepper<'a> {
     inv_m: f64,
     hyd_n_full: f64,
     e_handover: f64,
-    zone_start_m: f64,
+    /// The mandatory stops of the race, in order, each with where its drive-off
+    /// ends (the end of the last step of the line's segment), m.
+    stops: Vec<(RestLine, f64)>,
+    stop_box_m: f64,
+    dwell_s: f64,
 }
 
 impl<'a> LapStepper<'a> {
@@ -319,8 +397,26 @@ impl<'a> LapStepper<'a> {
             inv_m: 1.0 / veh.mass_kg,
             hyd_n_full: veh.mass_kg * veh.hydraulic_decel_mps2,
             e_handover: 0.5 * v_handover * v_handover,
-            zone_start_m: scenario.brake_zone_start_m(),
+            stops: scenario
+                .rest_lines()
+                .into_iter()
+                .filter(|l| !l.finish)
+                .map(|l| {
+                    let last_step = course.segment_first_step[l.segment + 1].saturating_sub(1);
+                    (l, course.step_end_m(last_step).max(l.s_m))
+                })
+                .collect(),
+            stop_box_m: scenario.limits.distance_tolerance_m,
+            dwell_s: scenario.race.stop_dwell_s,
         }
+    }
+
+    /// A state moving at `speed_mps` at race distance `s_m`, nothing spent yet, with
+    /// the mandatory stops before `s_m` taken as made (for runs that start mid-race).
+    pub fn state_at(&self, speed_mps: f64, s_m: f64) -> LapState {
+        let mut st = LapState::moving(speed_mps, s_m);
+        st.next_stop = self.stops.partition_point(|(l, _)| l.s_m <= s_m + 1e-9);
+        st
     }
 
     /// Resistance at speed v with the step's cornering coefficient.
@@ -409,9 +505,14 @@ impl<'a> LapStepper<'a> {
     ) -> bool {
         let c = self.course;
         let (m, inv_m) = (self.m, self.inv_m);
-        let s0 = c.s_m[i];
-        let ds = c.ds_m[i];
-        let in_zone = s0 + 0.5 * ds >= self.zone_start_m;
+        // A run resumed after a stop starts inside the step.
+        let s0 = if st.s_m > c.s_m[i] + 1e-9 {
+            st.s_m
+        } else {
+            c.s_m[i]
+        };
+        let ds = c.step_end_m(i) - s0;
+        let in_zone = c.in_zone[i];
         let grade_n = m * GRAVITY_MPS2 * c.grade[i];
         let corner = self
             .scenario
@@ -495,13 +596,69 @@ impl<'a> LapStepper<'a> {
         false
     }
 
-    /// Advances over every step of strategy segment `seg`; true when the car came to rest.
+    /// Advances over course step `i` with `action` under the race rules: a stop in
+    /// a mandatory stop's braking zone is booked (where it is against the stop box),
+    /// the car stands for the dwell time and drives off (z = 1 up to the line); a
+    /// stop line crossed without stopping is booked as missed. True when the run
+    /// ended inside the step (at rest at the finish, or stalled).
+    pub fn advance(
+        &self,
+        st: &mut LapState,
+        i: usize,
+        action: i8,
+        trace: &mut Option<&mut Vec<TracePoint>>,
+    ) -> bool {
+        loop {
+            // A stop's hydraulic roll-out may have carried the car past this step.
+            if st.s_m >= self.course.step_end_m(i) - 1e-9 {
+                return false;
+            }
+            let a = if st.s_m < st.drive_until_m - 1e-9 {
+                1
+            } else {
+                action
+            };
+            if !self.step(st, i, a, trace) {
+                while let Some((line, _)) = self.stops.get(st.next_stop)
+                    && st.s_m >= line.s_m - 1e-9
+                {
+                    st.stops_missed += 1;
+                    st.stop_missed_speed_kmh += 3.6 * st.speed_mps;
+                    st.next_stop += 1;
+                }
+                return false;
+            }
+            let (line, drive_until_m) = match (st.end, self.stops.get(st.next_stop)) {
+                (Some(LapEnd::Stopped), Some(&(line, until)))
+                    if self.course.segment[i] <= line.segment =>
+                {
+                    (line, until)
+                }
+                _ => return true,
+            };
+            let box_start_m = line.s_m - self.stop_box_m;
+            st.stop_position_error_m +=
+                (box_start_m - st.s_m).max(0.0) + (st.s_m - line.s_m).max(0.0);
+            st.stops_made += 1;
+            st.next_stop += 1;
+            st.t_s += self.dwell_s;
+            st.end = None;
+            st.prev = None;
+            st.drive_until_m = drive_until_m;
+            if self.dwell_s > 0.0 {
+                let op = self.scenario.powertrain.point(Mode::Coast, 0.0, 0.0);
+                push(trace, st, &op, self.inv_r);
+            }
+        }
+    }
+
+    /// Advances over every step of strategy segment `seg`; true when the run ended.
     pub fn segment(&self, st: &mut LapState, seg: usize, action: i8) -> bool {
         let (a, b) = (
             self.course.segment_first_step[seg],
             self.course.segment_first_step[seg + 1],
         );
-        (a..b).any(|i| self.step(st, i, action, &mut None))
+        (a..b).any(|i| self.advance(st, i, action, &mut None))
     }
 
     /// The summary of a finished (or stopped) run.
@@ -517,6 +674,10 @@ impl<'a> LapStepper<'a> {
             brake_start_m: bs,
             brake_start_speed_mps: bv,
             end: st.end.unwrap_or(LapEnd::Finished),
+            stops_made: st.stops_made,
+            stops_missed: st.stops_missed,
+            stop_position_error_m: st.stop_position_error_m,
+            stop_missed_speed_kmh: st.stop_missed_speed_kmh,
             traction_work_j: st.w_trac,
             resistance_work_j: st.w_res,
             hydraulic_work_j: st.w_hyd,
@@ -543,7 +704,8 @@ fn push(trace: &mut Option<&mut Vec<TracePoint>>, st: &LapState, op: &OperatingP
     }
 }
 
-/// Simulates one lap from rest with strategy `z` (values beyond its end repeat the last).
+/// Simulates the race (one lap unless the scenario's race says more) from rest with
+/// strategy `z`, one value per race segment (values beyond its end repeat the last).
 pub fn simulate_lap(
     scenario: &Scenario,
     course: &Course,
@@ -560,7 +722,7 @@ pub fn simulate_lap(
     }
     for i in 0..course.s_m.len() {
         let action = z.get(course.segment[i].min(last)).copied().unwrap_or(0);
-        if stepper.step(&mut st, i, action, &mut trace) {
+        if stepper.advance(&mut st, i, action, &mut trace) {
             break;
         }
     }

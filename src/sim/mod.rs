@@ -1,7 +1,9 @@
-//! Integrators: the braking run and the lap run, with their traces and summaries.
+//! Integrators: the braking run and the lap (or race) run, with their traces,
+//! summaries and lap splits.
 
 pub mod braking;
 pub mod lap;
+pub mod splits;
 pub mod trace;
 
 pub use braking::{
@@ -10,4 +12,5 @@ pub use braking::{
 pub use lap::{
     BrakeMode, Course, LapEnd, LapState, LapStepper, LapSummary, Strategy, simulate_lap,
 };
+pub use splits::{LapSplit, lap_splits};
 pub use trace::TracePoint;
