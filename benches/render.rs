@@ -17,6 +17,7 @@ fn frame(c: &mut Criterion) {
         exaggeration: 20.0,
         coloring: LapColoring::Mode,
         msaa: true,
+        lap: 0,
     };
     let mut h = Headless::new(&s, &z, BrakeMode::Regenerative, &setup).expect("graphics adapter");
     eprintln!("adapter: {}", h.gpu.describe());

@@ -6,7 +6,7 @@ use crate::render::offscreen::{FORMAT, Target};
 use crate::render::{
     Camera, CameraMode, Gpu, LapColoring, RenderError, Renderer, Scene, World, WorldInput,
 };
-use crate::sim::{BrakeMode, Course, TracePoint, simulate_lap};
+use crate::sim::{BrakeMode, Course, TracePoint, lap_trace, simulate_lap};
 
 /// Everything a frame depends on besides the camera.
 pub struct FrameSetup {
@@ -16,6 +16,8 @@ pub struct FrameSetup {
     pub coloring: LapColoring,
     /// MSAA where the adapter supports it.
     pub msaa: bool,
+    /// Which lap of a race (0-based) colours the ribbon.
+    pub lap: usize,
 }
 
 /// A headless renderer for one scenario and strategy.
@@ -23,7 +25,7 @@ pub struct Headless {
     pub gpu: Gpu,
     pub renderer: Renderer,
     target: Target,
-    /// The lap's trace (for the car's speed and mode at a distance).
+    /// The trace of the whole run (for the car's speed and mode at a distance).
     pub trace: Vec<TracePoint>,
 }
 
@@ -46,7 +48,7 @@ impl Headless {
             &WorldInput {
                 course: &course,
                 lap: &scenario.track,
-                trace: &trace,
+                trace: &lap_trace(&trace, setup.lap, scenario.track.length_m()),
                 coloring: setup.coloring,
             },
             setup.exaggeration,

@@ -155,7 +155,7 @@ fn the_briefing_sheet_is_a_full_page_with_every_change_of_action() {
         ch.windows(2)
             .all(|w| w[0].action != w[1].action && w[1].s_m > w[0].s_m)
     );
-    let img = briefing(&s, &z, BrakeMode::Regenerative, 2400, 1700).unwrap();
+    let img = briefing(&s, &z, BrakeMode::Regenerative, 0, 2400, 1700).unwrap();
     assert_eq!(img.dimensions(), (2400, 1700));
     // The sheet is mostly paper-white, with the map's ribbon colours on it.
     let white = img
@@ -172,7 +172,11 @@ fn the_briefing_sheet_is_a_full_page_with_every_change_of_action() {
         .filter(|p| p.0[2] > 180 && p.0[0] < 120 && p.0[1] > 100)
         .count();
     assert!(coast_blue > 5000);
-    assert!(briefing(&s, &z, BrakeMode::Regenerative, 600, 400).is_err());
+    assert!(briefing(&s, &z, BrakeMode::Regenerative, 0, 600, 400).is_err());
+    assert!(
+        briefing(&s, &z, BrakeMode::Regenerative, 1, 2400, 1700).is_err(),
+        "a one-lap race has no lap 2"
+    );
 }
 
 #[test]
@@ -208,4 +212,61 @@ fn choosing_the_gp_course_reruns_the_lap_on_it() {
             || !h.state().results.lap.violations(s).feasible()
     );
     h.run();
+}
+
+#[test]
+fn a_race_with_a_stop_is_set_up_in_the_panel() {
+    let mut h = app();
+    // Two laps, with the keyboard on the laps slider.
+    let laps = h.get_by_role_and_label(Role::Slider, "laps");
+    laps.focus();
+    h.run();
+    h.key_press(egui::Key::ArrowRight);
+    h.run();
+    assert_eq!(h.state().settings.laps, 2);
+    // A stop at 1200 m, typed into the stops field.
+    h.get_by_label("stops (m)").click();
+    h.run();
+    h.get_by_label("stops (m)").type_text("1200");
+    h.run();
+    assert!(
+        h.state().results.scenario.race.stops_m.is_empty(),
+        "not yet: Enter applies"
+    );
+    h.key_press(egui::Key::Enter);
+    h.run();
+    h.run();
+    let app = h.state();
+    let s = &app.results.scenario;
+    assert_eq!(s.race.laps, 2, "{}", app.message);
+    assert_eq!(s.race.stops_m, vec![1200.0], "{}", app.message);
+    assert_eq!(app.settings.strategy.len(), 2 * 232);
+    let lap = &app.results.lap;
+    assert_eq!(lap.stops_made, 2);
+    assert!(lap.violations(s).feasible(), "{:?}", lap.violations(s));
+    assert!(lap.distance_m > 2.0 * 2312.0 - 3.0);
+    assert!(h.query_by_label_contains("Stops made").is_some());
+    // A stop off the 10 m grid is refused with the reason, and the race stays.
+    h.get_by_label("stops (m)").click();
+    h.run();
+    for _ in 0..4 {
+        h.key_press(egui::Key::Backspace);
+        h.run();
+    }
+    h.get_by_label("stops (m)").type_text("1205");
+    h.run();
+    assert_eq!(h.state().results.scenario.race.stops_m, vec![1200.0]);
+    h.key_press(egui::Key::Enter);
+    h.run();
+    assert!(
+        h.state().message.contains("10 m strategy grid"),
+        "{}",
+        h.state().message
+    );
+    assert_eq!(h.state().results.scenario.race.stops_m, vec![1200.0]);
+    assert_eq!(
+        h.state().settings.stops_text,
+        "1200",
+        "the field shows the race that holds"
+    );
 }

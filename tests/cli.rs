@@ -305,7 +305,7 @@ fn bad_strategy_and_torque_files_are_refused() {
     assert!(e.contains("z.json") && e.contains("element 2"), "{e}");
     std::fs::write(&p, r#"{"z": [1, 1, 0]}"#).unwrap();
     let e = fails(&["simulate", "lap", "--strategy", p.to_str().unwrap()]);
-    assert!(e.contains("needs 232"), "{e}");
+    assert!(e.contains("need 232"), "{e}");
     std::fs::write(&p, "{ not json").unwrap();
     let e = fails(&["simulate", "lap", "--strategy", p.to_str().unwrap()]);
     assert!(e.contains("z.json") && e.contains("line 1"), "{e}");
@@ -388,4 +388,89 @@ fn sensitivity_json_cases() {
         }
         assert!(c["generations"].as_u64().is_some() && c["evaluations"].as_u64().is_some());
     }
+}
+
+#[test]
+fn race_options_run_a_race_and_report_its_laps_and_stops() {
+    let v = json(&[
+        "simulate",
+        "lap",
+        "--laps",
+        "2",
+        "--stops-m",
+        "1200",
+        "--stop-dwell-s",
+        "5",
+        "--json",
+    ]);
+    assert_eq!(v["laps"], 2);
+    assert_eq!(v["stops_required"], 2);
+    assert_eq!(v["stops_made"], 2);
+    assert_eq!(v["feasible"], true, "{v}");
+    assert_eq!(v["lap_time_limit_s"], 684.0);
+    let splits = v["splits"].as_array().unwrap();
+    assert_eq!(splits.len(), 2);
+    let t: f64 = splits.iter().map(|l| l["time_s"].as_f64().unwrap()).sum();
+    assert!((t - v["lap_time_s"].as_f64().unwrap()).abs() < 1e-6);
+    assert!(splits[1]["start_speed_kmh"].as_f64().unwrap() > 10.0);
+
+    let o = json(&[
+        "optimize",
+        "strategy",
+        "--method",
+        "dp",
+        "--laps",
+        "2",
+        "--stops-m",
+        "1200",
+        "--dp-speed-step-mps",
+        "0.05",
+        "--json",
+    ]);
+    assert_eq!(o["feasible"], true);
+    assert_eq!(o["stops_made"], 2);
+    assert_eq!(o["z"].as_array().unwrap().len(), 464);
+    assert!(o["lap_time_s"].as_f64().unwrap() <= 684.0);
+}
+
+#[test]
+fn bad_race_options_are_refused() {
+    let e = fails(&["simulate", "lap", "--laps", "0"]);
+    assert!(e.contains("--laps") && e.contains("1 to 100"), "{e}");
+    let e = fails(&["simulate", "lap", "--stops-m", "1205"]);
+    assert!(
+        e.contains("stops_m[0]") && e.contains("1200 or 1210"),
+        "{e}"
+    );
+    let e = fails(&["simulate", "lap", "--stops-m", "1200,1220"]);
+    assert!(e.contains("stops_m[1]") && e.contains("at least"), "{e}");
+    let e = fails(&["simulate", "lap", "--stops-m", "-10"]);
+    assert!(e.contains("inside the lap"), "{e}");
+    let e = fails(&["simulate", "lap", "--stop-dwell-s", "-1"]);
+    assert!(e.contains("stop_dwell_s"), "{e}");
+    let e = fails(&[
+        "optimize",
+        "strategy",
+        "--method",
+        "dp",
+        "--laps",
+        "2",
+        "--race-time-s",
+        "400",
+    ]);
+    assert!(e.contains("infeasible") && e.contains("2 laps"), "{e}");
+    // A one-lap strategy does not fit a race of two.
+    let d = tmp_dir("race");
+    let p = d.join("z.json");
+    let z = vec!["1"; 232].join(",");
+    std::fs::write(&p, format!(r#"{{"z": [{z}]}}"#)).unwrap();
+    let e = fails(&[
+        "simulate",
+        "lap",
+        "--laps",
+        "2",
+        "--strategy",
+        p.to_str().unwrap(),
+    ]);
+    assert!(e.contains("2 lap(s)") && e.contains("need 464"), "{e}");
 }

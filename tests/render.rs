@@ -26,6 +26,7 @@ fn headless(coloring: LapColoring) -> Headless {
         exaggeration: 20.0,
         coloring,
         msaa: false,
+        lap: 0,
     };
     Headless::new(&s, &z, BrakeMode::Regenerative, &setup)
         .expect("a graphics adapter (install mesa-vulkan-drivers for the software one)")

@@ -10,13 +10,19 @@ use crate::headless::{FrameSetup, Headless, scene};
 use crate::model::Scenario;
 use crate::render::camera::project;
 use crate::render::{CameraMode, LapColoring};
-use crate::sim::{BrakeMode, Course, LapSummary, TracePoint, simulate_lap};
+use crate::sim::{
+    BrakeMode, Course, LapSplit, LapSummary, TracePoint, lap_splits, lap_trace, simulate_lap,
+};
 use crate::units::{j_to_kwh, mps_to_kmh};
+
+/// The `action` of a [`Change`] that marks a mandatory stop (at rest at the line).
+pub const STOP: i8 = 2;
 
 /// One change of action along the lap.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Change {
     pub s_m: f64,
+    /// −1 brake, 0 coast, 1 drive, [`STOP`] a mandatory stop.
     pub action: i8,
     /// Speed when the action starts, km/h.
     pub speed_kmh: f64,
@@ -47,10 +53,27 @@ pub fn changes(z: &[i8], trace: &[TracePoint], segment_m: f64) -> Vec<Change> {
     out
 }
 
+/// The changes of action with a STOP row at each mandatory stop line, in order.
+pub fn with_stops(mut changes: Vec<Change>, stops_m: &[f64]) -> Vec<Change> {
+    for &d in stops_m {
+        let i = changes.partition_point(|c| c.s_m < d);
+        changes.insert(
+            i,
+            Change {
+                s_m: d,
+                action: STOP,
+                speed_kmh: 0.0,
+            },
+        );
+    }
+    changes
+}
+
 fn action_name(a: i8) -> &'static str {
     match a {
         1 => "DRIVE",
         -1 => "BRAKE",
+        STOP => "STOP",
         _ => "COAST",
     }
 }
@@ -59,6 +82,7 @@ fn action_color(a: i8) -> Color32 {
     match a {
         1 => Color32::from_rgb(41, 199, 77),
         -1 => Color32::from_rgb(235, 31, 36),
+        STOP => Color32::from_rgb(230, 140, 0),
         _ => Color32::from_rgb(56, 140, 250),
     }
 }
@@ -72,16 +96,33 @@ struct Sheet {
     summary: LapSummary,
     limit_s: f64,
     title: String,
+    /// For a race: (lap shown, 1-based; laps; that lap's split).
+    race: Option<(usize, usize, LapSplit)>,
 }
 
-/// Renders the briefing sheet for a strategy at `width`×`height` pixels.
+/// Renders the briefing sheet for a strategy at `width`×`height` pixels: the map,
+/// markers and speed profile of lap `lap` (0-based) of the race, and a summary of
+/// the whole race.
 pub fn briefing(
     scenario: &Scenario,
     z: &[i8],
     brake: BrakeMode,
+    lap: usize,
     width: u32,
     height: u32,
 ) -> Result<image::RgbaImage, String> {
+    let laps = scenario.race.laps;
+    if lap >= laps {
+        return Err(format!("lap {} of a race of {laps}", lap + 1));
+    }
+    let n = scenario.segments_per_lap();
+    if z.len() != scenario.segment_count() {
+        return Err(format!(
+            "the strategy has {} values, the race needs {}",
+            z.len(),
+            scenario.segment_count()
+        ));
+    }
     if width < 1200 || height < 800 {
         return Err(format!(
             "a briefing sheet needs at least 1200×800 pixels, found {width}×{height}"
@@ -98,6 +139,7 @@ pub fn briefing(
             exaggeration: 1.0,
             coloring: LapColoring::Mode,
             msaa: true,
+            lap,
         },
     )
     .map_err(|e| e.to_string())?;
@@ -106,9 +148,25 @@ pub fn briefing(
     sc.legend = false;
     let img = h.frame(&sc).map_err(|e| e.to_string())?;
     let vp = h.renderer.view_proj(&sc).0;
-    let mut trace = Vec::new();
-    let summary = simulate_lap(scenario, &Course::new(scenario), z, brake, Some(&mut trace));
-    let changes = changes(z, &trace, scenario.limits.segment_m);
+    let mut race_trace = Vec::new();
+    let summary = simulate_lap(
+        scenario,
+        &Course::new(scenario),
+        z,
+        brake,
+        Some(&mut race_trace),
+    );
+    let length = scenario.track.length_m();
+    let trace = lap_trace(&race_trace, lap, length);
+    let changes = with_stops(
+        changes(
+            &z[lap * n..(lap + 1) * n],
+            &trace,
+            scenario.limits.segment_m,
+        ),
+        &scenario.race.stops_m,
+    );
+    let race = (laps > 1).then(|| (lap + 1, laps, lap_splits(&race_trace, length, laps)[lap]));
     let markers = changes
         .iter()
         .enumerate()
@@ -128,13 +186,23 @@ pub fn briefing(
         changes,
         trace,
         summary,
-        limit_s: scenario.limits.lap_time_max_s,
-        title: format!(
-            "{} · {} · {:.0} m lap",
-            scenario.vehicle.name,
-            scenario.track.name,
-            scenario.track.length_m()
-        ),
+        limit_s: scenario.race_time_max_s(),
+        title: if laps > 1 {
+            format!(
+                "{} · {} · lap {} of {} ({:.0} m each)",
+                scenario.vehicle.name,
+                scenario.track.name,
+                lap + 1,
+                laps,
+                length
+            )
+        } else {
+            format!(
+                "{} · {} · {:.0} m lap",
+                scenario.vehicle.name, scenario.track.name, length
+            )
+        },
+        race,
     };
     let mut harness = egui_kittest::Harness::builder()
         .with_size(egui::vec2(width as f32, height as f32))
@@ -175,26 +243,35 @@ fn sheet_ui(ui: &mut egui::Ui, st: &mut Sheet) {
             ui.vertical(|ui| {
                 let s = &st.summary;
                 let big = |t: String| RichText::new(t).size(30.0).strong().color(Color32::BLACK);
-                ui.label(big(format!("Lap energy {:.0} J", s.energy_j)));
+                let what = if st.race.is_some() { "Race" } else { "Lap" };
+                ui.label(big(format!("{what} energy {:.0} J", s.energy_j)));
                 ui.label(big(format!("{:.0} km/kWh", s.distance_m / 1000.0 / j_to_kwh(s.energy_j.max(1e-9)))));
-                ui.label(RichText::new(format!("Lap time {:.1} s (limit {:.0} s, margin {:.1} s)", s.lap_time_s, st.limit_s, st.limit_s - s.lap_time_s)).size(24.0));
+                ui.label(RichText::new(format!("{what} time {:.1} s (limit {:.0} s, margin {:.1} s)", s.lap_time_s, st.limit_s, st.limit_s - s.lap_time_s)).size(24.0));
+                if let Some((k, laps, split)) = &st.race {
+                    ui.label(RichText::new(format!("This sheet: lap {k} of {laps}: {:.0} J, {:.1} s, from {:.1} km/h at the line", split.energy_j, split.time_s, split.start_speed_kmh)).size(24.0).strong());
+                }
                 ui.label(RichText::new(format!("Recovered {:.0} J by regenerative braking", s.recovered_energy_j)).size(24.0));
                 ui.add_space(12.0);
                 ui.label(RichText::new(" #   from (m)  action   speed (km/h)").size(20.0).monospace().strong().color(Color32::BLACK));
-                ui.label(RichText::new("Colours on the map: green drive, blue coast, red brake; markers at each change of action.").size(18.0));
-                let rows = ((ui.available_height() - 10.0) / 27.0).floor().max(1.0) as usize;
-                let per_col = rows;
+                ui.label(RichText::new("Colours on the map: green drive, blue coast, red brake; markers at each change of action; STOP: come to rest before the line.").size(18.0));
+                // The list fills the height beside the map, in up to four columns.
+                let rows = ((rect.bottom() - ui.cursor().top() - 34.0) / 27.0).floor().max(1.0) as usize;
+                let columns = st.changes.len().div_ceil(rows).clamp(1, 4);
                 ui.horizontal_top(|ui| {
-                    for chunk in st.changes.chunks(per_col).enumerate().take(3) {
+                    for chunk in st.changes.chunks(rows).enumerate().take(columns) {
                         ui.vertical(|ui| {
                             for (i, c) in chunk.1.iter().enumerate() {
-                                let k = chunk.0 * per_col + i + 1;
+                                let k = chunk.0 * rows + i + 1;
                                 ui.label(RichText::new(format!("{k:>2}  {:>7.0}   {:<6}  {:>6.1}", c.s_m, action_name(c.action), c.speed_kmh)).size(20.0).monospace().color(action_color(c.action).gamma_multiply(0.8)));
                             }
                         });
                         ui.add_space(16.0);
                     }
                 });
+                let shown = rows * columns;
+                if st.changes.len() > shown {
+                    ui.label(RichText::new(format!("… and {} more changes: see `simulate lap --trace-csv` for the full list", st.changes.len() - shown)).size(20.0).strong());
+                }
             });
         });
         ui.add_space(8.0);

@@ -37,6 +37,8 @@ pub struct EcolapApp {
     pub playback_s_m: f64,
     pub playing: bool,
     recolor: bool,
+    /// The lap of the race the 3D view colours (0-based): the one the car is on.
+    shown_lap: usize,
     has_3d: bool,
 }
 
@@ -60,6 +62,14 @@ impl EcolapApp {
         if let Some(Ok(t)) = Track::builtin(&settings.track) {
             base.track = t;
         }
+        match settings.race(&base) {
+            Ok(race) => base.race = race,
+            Err(_) => {
+                settings.laps = 1;
+                settings.stops_text.clear();
+                settings.stop_dwell_s = 0.0;
+            }
+        }
         if settings.strategy.len() != base.segment_count() {
             settings.strategy = best_pulse_and_glide(
                 &base,
@@ -82,7 +92,7 @@ impl EcolapApp {
                 rs,
                 &course,
                 &base.track,
-                &results.lap_trace,
+                &crate::sim::lap_trace(&results.lap_trace, 0, base.track.length_m()),
                 coloring,
                 settings.exaggeration,
             );
@@ -99,6 +109,7 @@ impl EcolapApp {
             playback_s_m: 300.0,
             playing: false,
             recolor: false,
+            shown_lap: 0,
             has_3d: rs.is_some(),
         }
     }
@@ -109,6 +120,12 @@ impl EcolapApp {
             Some(Ok(t)) => {
                 self.base.track = t;
                 self.settings.track = name.to_string();
+                if let Err(e) = self.settings.race(&self.base) {
+                    // Stops that fit one track may not fit another: drop them.
+                    self.message = format!("Stops dropped for this track: {e}");
+                    self.settings.stops_text.clear();
+                    self.base.race.stops_m.clear();
+                }
                 self.settings.strategy = best_pulse_and_glide(
                     &self.base,
                     &crate::sim::Course::new(&self.base),
@@ -116,7 +133,7 @@ impl EcolapApp {
                 )
                 .z;
                 self.results = Results::compute(&self.settings, &self.base, None);
-                self.playback_s_m = self.playback_s_m.min(self.base.track.length_m());
+                self.playback_s_m = self.playback_s_m.min(self.base.race_length_m());
                 self.recolor = true;
                 self.message = format!(
                     "Track {name}: a pulse-and-glide strategy for its {:.0} m; run the optimizer for a better one.",
@@ -124,6 +141,39 @@ impl EcolapApp {
                 );
             }
             _ => self.message = format!("unknown track {name}"),
+        }
+    }
+
+    /// Applies the race fields of the settings (laps, stops, dwell): a new default
+    /// strategy for the race; an invalid race is reported and the old one kept.
+    pub fn apply_race(&mut self) {
+        match self.settings.race(&self.base) {
+            Ok(race) if race == self.base.race => {}
+            Ok(race) => {
+                self.base.race = race;
+                self.settings.strategy = best_pulse_and_glide(
+                    &self.base,
+                    &crate::sim::Course::new(&self.base),
+                    self.settings.brake_mode(),
+                )
+                .z;
+                self.results = Results::compute(&self.settings, &self.base, None);
+                self.playback_s_m = self.playback_s_m.min(self.base.race_length_m());
+                self.recolor = true;
+                self.message = format!(
+                    "Race: {} lap(s), {} stop(s) per lap; a pulse-and-glide strategy for it, run the optimizer for a better one.",
+                    self.base.race.laps,
+                    self.base.race.stops_m.len()
+                );
+            }
+            Err(e) => {
+                self.message = format!("Race not changed: {e}");
+                // Show the race that holds.
+                let r = &self.base.race;
+                self.settings.laps = r.laps;
+                self.settings.stops_text = stops_text(&r.stops_m);
+                self.settings.stop_dwell_s = r.stop_dwell_s;
+            }
         }
     }
 
@@ -169,8 +219,11 @@ impl EcolapApp {
             })) => {
                 if feasible {
                     self.settings.strategy = z;
-                    self.message =
-                        format!("Applied the optimal strategy: {energy_j:.0} J per lap.");
+                    self.message = if self.base.race.laps > 1 {
+                        format!("Applied the optimal strategy: {energy_j:.0} J for the race.")
+                    } else {
+                        format!("Applied the optimal strategy: {energy_j:.0} J per lap.")
+                    };
                     self.resimulate();
                 } else {
                     self.message = "No strategy meets the lap rules with these settings (raise the lap time limit).".into();
@@ -224,9 +277,23 @@ impl EcolapApp {
                 self.settings.resistance_ratio = s.vehicle.resistance.ratio;
                 self.settings.lap_time_limit_s = s.limits.lap_time_max_s;
                 self.settings.torque_nm = s.braking_torque.values_nm().to_vec();
-                if let Some(z) = l.strategy {
-                    self.settings.strategy = z;
-                }
+                self.settings.laps = s.race.laps;
+                self.settings.stops_text = stops_text(&s.race.stops_m);
+                self.settings.stop_dwell_s = s.race.stop_dwell_s;
+                self.base.race = s.race.clone();
+                self.settings.strategy = match l.strategy {
+                    Some(z) => z,
+                    None => {
+                        best_pulse_and_glide(
+                            &self.base,
+                            &crate::sim::Course::new(&self.base),
+                            self.settings.brake_mode(),
+                        )
+                        .z
+                    }
+                };
+                self.results = Results::compute(&self.settings, &self.base, None);
+                self.playback_s_m = self.playback_s_m.min(self.base.race_length_m());
                 self.message = format!("Opened {} ({})", path.display(), l.name);
                 self.resimulate();
             }
@@ -240,6 +307,7 @@ impl EcolapApp {
             &self.results.scenario,
             &self.settings.strategy,
             self.settings.brake_mode(),
+            self.shown_lap,
             2400,
             1700,
         )
@@ -318,10 +386,17 @@ impl EcolapApp {
         } else {
             LapColoring::Mode
         };
+        let length = self.results.scenario.track.length_m();
+        let lap = ((self.playback_s_m / length).floor().max(0.0) as usize)
+            .min(self.results.scenario.race.laps - 1);
+        if lap != self.shown_lap {
+            self.shown_lap = lap;
+            self.recolor = true;
+        }
         let recolor = std::mem::take(&mut self.recolor).then(|| {
             (
                 self.results.scenario.track.clone(),
-                self.results.lap_trace.clone(),
+                crate::sim::lap_trace(&self.results.lap_trace, lap, length),
                 coloring,
             )
         });
@@ -334,9 +409,15 @@ impl EcolapApp {
             .add(egui_wgpu::Callback::new_paint_callback(rect, cb));
         // HUD.
         let p = sample_trace(&self.results, self.playback_s_m);
+        let laps = self.results.scenario.race.laps;
         let hud = format!(
-            "{:.0} m · {:.1} km/h · {} · {:.1} Nm · {:.0} J so far",
-            self.playback_s_m,
+            "{}{:.0} m · {:.1} km/h · {} · {:.1} Nm · {:.0} J so far",
+            if laps > 1 {
+                format!("lap {} of {laps} · ", self.shown_lap + 1)
+            } else {
+                String::new()
+            },
+            self.playback_s_m - self.shown_lap as f64 * self.results.scenario.track.length_m(),
             mps_to_kmh(p.speed_mps),
             match p.mode {
                 crate::model::Mode::Motor => "DRIVE",
@@ -362,7 +443,7 @@ impl EcolapApp {
     }
 
     fn playback_ui(&mut self, ui: &mut egui::Ui) {
-        let length = self.results.scenario.track.length_m();
+        let length = self.results.scenario.race_length_m();
         ui.horizontal(|ui| {
             if ui
                 .button(if self.playing { "Pause" } else { "Play" })
@@ -392,6 +473,15 @@ impl EcolapApp {
     }
 }
 
+/// Stop distances as the stops field shows them.
+fn stops_text(stops_m: &[f64]) -> String {
+    stops_m
+        .iter()
+        .map(|d| format!("{d}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 fn sample_trace(r: &Results, s_m: f64) -> crate::sim::TracePoint {
     let i = r
         .lap_trace
@@ -419,7 +509,21 @@ impl eframe::App for EcolapApp {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     let before = (self.settings.color_by_speed, self.settings.exaggeration);
                     let track_before = self.settings.track.clone();
+                    let race_before = (
+                        self.settings.laps,
+                        self.settings.stops_text.clone(),
+                        self.settings.stop_dwell_s,
+                    );
                     changed |= panels::scenario_ui(ui, &mut self.settings, &self.results);
+                    if (
+                        self.settings.laps,
+                        self.settings.stops_text.clone(),
+                        self.settings.stop_dwell_s,
+                    ) != race_before
+                    {
+                        self.apply_race();
+                        changed = false;
+                    }
                     if self.settings.track != track_before {
                         let name = self.settings.track.clone();
                         self.set_track(&name);

@@ -55,7 +55,48 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) -> bool {
             }
         });
     ui.separator();
-    ui.heading("Lap").on_hover_text(format!(
+    ui.heading("Race");
+    ui.add(
+        egui::Slider::new(&mut s.laps, 1..=10)
+            .text("laps")
+            .clamping(egui::SliderClamping::Always),
+    );
+    ui.horizontal(|ui| {
+        // Edited in a buffer and taken over on Enter or when the field loses focus,
+        // so half-typed distances are not applied.
+        let id = ui.make_persistent_id("stops_buffer");
+        let mut buf = ui
+            .data_mut(|d| d.get_temp::<String>(id))
+            .unwrap_or_else(|| s.stops_text.clone());
+        let label = ui.label("stops (m)");
+        let resp = ui
+            .add(
+                egui::TextEdit::singleline(&mut buf)
+                    .desired_width(120.0)
+                    .hint_text("e.g. 1200"),
+            )
+            .labelled_by(label.id)
+            .on_hover_text("Mandatory stop lines in every lap, m from the lap line, on the 10 m grid, comma-separated; Enter applies");
+        if resp.lost_focus() {
+            s.stops_text = buf.clone();
+        } else if !resp.has_focus() {
+            buf = s.stops_text.clone();
+        }
+        ui.data_mut(|d| d.insert_temp(id, buf));
+    });
+    ui.add(
+        egui::Slider::new(&mut s.stop_dwell_s, 0.0..=60.0)
+            .suffix(" s")
+            .fixed_decimals(0)
+            .text("stop dwell"),
+    );
+    ui.separator();
+    ui.heading(if r.scenario.race.laps > 1 {
+        "Race result"
+    } else {
+        "Lap"
+    })
+    .on_hover_text(format!(
         "last re-simulation (lap + braking): {:.3} ms",
         1e3 * r.resim_s
     ));
@@ -77,12 +118,26 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) -> bool {
             lap.drive_energy_j, lap.recovered_energy_j
         ));
         ui.end_row();
-        ui.label("Lap time");
+        ui.label(if r.scenario.race.laps > 1 {
+            "Race time"
+        } else {
+            "Lap time"
+        });
         ui.label(format!(
             "{:.1} s (limit {:.0} s)",
-            lap.lap_time_s, r.scenario.limits.lap_time_max_s
+            lap.lap_time_s,
+            r.scenario.race_time_max_s()
         ));
         ui.end_row();
+        if !r.scenario.race.stops_m.is_empty() {
+            ui.label("Stops made");
+            ui.label(format!(
+                "{} of {}",
+                lap.stops_made,
+                r.scenario.race.laps * r.scenario.race.stops_m.len()
+            ));
+            ui.end_row();
+        }
         ui.label("Distance");
         ui.label(format!("{:.1} m", lap.distance_m));
         ui.end_row();
@@ -97,7 +152,7 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) -> bool {
     } else {
         ui.colored_label(
             BRAKE,
-            "violates the lap rules (time, distance, final speed or stall)",
+            "violates the lap rules (time, distance, final speed, a stop or stall)",
         );
     }
     ui.separator();

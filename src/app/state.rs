@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::model::Race;
 use crate::model::Scenario;
 use crate::model::scenario::BrakingTorque;
 use crate::opt::heuristic::best_pulse_and_glide;
@@ -65,6 +66,10 @@ pub struct Settings {
     pub playback_speed: f32,
     /// Scenario file for Save/Open.
     pub scenario_path: String,
+    /// Race: laps, mandatory stop lines (m, comma-separated as typed), dwell time.
+    pub laps: usize,
+    pub stops_text: String,
+    pub stop_dwell_s: f64,
 }
 
 impl Default for Settings {
@@ -90,6 +95,9 @@ impl Default for Settings {
             pan_north_m: 0.0,
             playback_speed: 10.0,
             scenario_path: "ecolap-scenario.toml".into(),
+            laps: 1,
+            stops_text: String::new(),
+            stop_dwell_s: 0.0,
         }
     }
 }
@@ -117,6 +125,32 @@ impl Settings {
             s.braking_torque = t;
         }
         s
+    }
+
+    /// The race the race fields describe, checked against the track and limits.
+    pub fn race(&self, base: &Scenario) -> Result<Race, String> {
+        let mut stops_m = Vec::new();
+        for (i, t) in self
+            .stops_text
+            .split([',', ' ', ';'])
+            .filter(|t| !t.trim().is_empty())
+            .enumerate()
+        {
+            stops_m.push(
+                t.trim().parse::<f64>().map_err(|_| {
+                    format!("stop {}: expected a distance in m, found '{t}'", i + 1)
+                })?,
+            );
+        }
+        let race = Race {
+            laps: self.laps,
+            stops_m,
+            stop_dwell_s: self.stop_dwell_s,
+            // A race-time limit comes only from a scenario file; edits keep it.
+            time_max_s: base.race.time_max_s,
+        };
+        race.validate(base.track.length_m(), &base.limits)?;
+        Ok(race)
     }
 
     pub fn brake_mode(&self) -> BrakeMode {

@@ -416,6 +416,9 @@ pub struct RenderArgs {
     /// Where the car is along the lap, m.
     #[arg(long, default_value_t = 150.0)]
     pub at_distance: f64,
+    /// Which lap of a race the frame shows (colours and car), 1-based.
+    #[arg(long, default_value_t = 1)]
+    pub lap: usize,
     /// Vertical exaggeration of heights (Assen is nearly flat).
     #[arg(long, default_value_t = 20.0)]
     pub exaggeration: f32,
@@ -475,6 +478,9 @@ pub struct BriefingArgs {
     /// Output PNG.
     #[arg(long)]
     pub out: PathBuf,
+    /// Which lap of a race the sheet is for, 1-based (the summary covers the race).
+    #[arg(long, default_value_t = 1)]
+    pub lap: usize,
     #[arg(long, default_value_t = 2400)]
     pub width: u32,
     #[arg(long, default_value_t = 1700)]

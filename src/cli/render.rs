@@ -29,6 +29,13 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
         anyhow::bail!("--at-distance: expected a finite distance in m");
     }
     let s = scenario_from(&args.scenario)?;
+    if args.lap == 0 || args.lap > s.race.laps {
+        anyhow::bail!(
+            "--lap: expected a lap from 1 to {} (the race's laps), found {}",
+            s.race.laps,
+            args.lap
+        );
+    }
     let course = Course::new(&s);
     let strategy = strategy_for(
         &s,
@@ -47,6 +54,7 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
             LapColoring::Speed
         },
         msaa: !args.no_msaa,
+        lap: args.lap - 1,
     };
     let t0 = Instant::now();
     let mut h = Headless::new(&s, &strategy.z, BrakeMode::Regenerative, &setup)?;
@@ -60,7 +68,8 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
         CameraArg::Top => CameraMode::Top,
         CameraArg::Chase => CameraMode::Chase,
     };
-    let mut sc = scene(mode, args.at_distance, args.exaggeration);
+    let lap_start_m = (args.lap - 1) as f64 * s.track.length_m();
+    let mut sc = scene(mode, lap_start_m + args.at_distance, args.exaggeration);
     if let Some(y) = args.yaw_deg {
         sc.camera.yaw_rad = y.to_radians();
     }
@@ -100,7 +109,7 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
             std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
             let length = s.track.length_m();
             for k in 0..n {
-                sc.car_s_m = length * k as f64 / n as f64;
+                sc.car_s_m = lap_start_m + length * k as f64 / n as f64;
                 write_frame(&sc, &dir.join(format!("frame_{k:04}.png")))?;
             }
             Ok(())

@@ -43,6 +43,13 @@ pub fn screenshot(args: ScreenshotArgs) -> anyhow::Result<()> {
 
 pub fn briefing(args: BriefingArgs) -> anyhow::Result<()> {
     let s = scenario_from(&args.scenario)?;
+    if args.lap == 0 || args.lap > s.race.laps {
+        anyhow::bail!(
+            "--lap: expected a lap from 1 to {} (the race's laps), found {}",
+            s.race.laps,
+            args.lap
+        );
+    }
     let brake = if args.regen == OnOff::On {
         BrakeMode::Regenerative
     } else {
@@ -57,7 +64,7 @@ pub fn briefing(args: BriefingArgs) -> anyhow::Result<()> {
     )?
     .z;
     let t0 = std::time::Instant::now();
-    let img = ecolap::app::briefing::briefing(&s, &z, brake, args.width, args.height)
+    let img = ecolap::app::briefing::briefing(&s, &z, brake, args.lap - 1, args.width, args.height)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut png = std::io::Cursor::new(Vec::new());
     img.write_to(&mut png, image::ImageFormat::Png)

@@ -12,6 +12,11 @@
 //! strategy = [1, 1, 1, 1, 0, …]        # optional, one per 10 m
 //! [limits]                             # optional, each field optional
 //! lap_time_max_s = 342.0
+//! [race]                               # optional, each field optional
+//! laps = 7                             # the end speed of a lap starts the next
+//! stops_m = [1200.0]                   # mandatory stops in every lap, on the 10 m grid
+//! stop_dwell_s = 0.0                   # standing time at each stop
+//! time_max_s = 2394.0                  # default: laps × lap_time_max_s
 //! ```
 //! Unknown fields and unknown schema versions are refused with the field's name.
 
@@ -22,6 +27,7 @@ use serde::{Deserialize, Serialize};
 use super::error::ModelError;
 use super::input::read_text;
 use super::powertrain::Powertrain;
+use super::race::Race;
 use super::scenario::{BrakingTorque, Limits, Scenario};
 use super::track::Track;
 use super::vehicle::Vehicle;
@@ -37,6 +43,15 @@ struct LimitsFile {
     segment_m: Option<f64>,
     brake_zone_m: Option<f64>,
     start_drive_segments: Option<usize>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RaceFile {
+    laps: Option<usize>,
+    stops_m: Option<Vec<f64>>,
+    stop_dwell_s: Option<f64>,
+    time_max_s: Option<f64>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -59,6 +74,8 @@ struct ScenarioFile {
     strategy: Option<Vec<i8>>,
     #[serde(default)]
     limits: Option<LimitsFile>,
+    #[serde(default)]
+    race: Option<RaceFile>,
 }
 
 /// A loaded scenario file: the scenario and the strategy it carries, if any.
@@ -167,6 +184,16 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
         }
         s.limits = lim;
     }
+    if let Some(r) = &f.race {
+        let d = Race::default();
+        s.race = Race {
+            laps: r.laps.unwrap_or(d.laps),
+            stops_m: r.stops_m.clone().unwrap_or(d.stops_m),
+            stop_dwell_s: r.stop_dwell_s.unwrap_or(d.stop_dwell_s),
+            time_max_s: r.time_max_s.or(d.time_max_s),
+        };
+        s.validate_race(&source)?;
+    }
     if let Some(z) = &f.strategy {
         if let Some((i, v)) = z.iter().enumerate().find(|(_, v)| !(-1..=1).contains(*v)) {
             return Err(ModelError::invalid(
@@ -180,9 +207,11 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
                 &source,
                 "strategy",
                 format!(
-                    "has {} values, the track needs {}",
+                    "has {} values, {} lap(s) of the track need {} (one per {} m of every lap)",
                     z.len(),
-                    s.segment_count()
+                    s.race.laps,
+                    s.segment_count(),
+                    s.limits.segment_m
                 ),
             ));
         }
@@ -219,6 +248,12 @@ pub fn save(
             segment_m: Some(l.segment_m),
             brake_zone_m: Some(l.brake_zone_m),
             start_drive_segments: Some(l.start_drive_segments),
+        }),
+        race: Some(RaceFile {
+            laps: Some(scenario.race.laps),
+            stops_m: Some(scenario.race.stops_m.clone()),
+            stop_dwell_s: Some(scenario.race.stop_dwell_s),
+            time_max_s: scenario.race.time_max_s,
         }),
     };
     let text = toml::to_string_pretty(&f)
@@ -284,5 +319,60 @@ mod tests {
         assert!(load(&p).unwrap_err().to_string().contains("element 1"));
         std::fs::write(&p, "schema_version = 1\ntrack = \"nowhere.csv\"\n").unwrap();
         assert!(load(&p).is_err());
+    }
+
+    #[test]
+    fn race_table_round_trips_and_is_checked() {
+        let mut s = Scenario::default_embedded();
+        s.race = Race {
+            laps: 3,
+            stops_m: vec![800.0, 1600.0],
+            stop_dwell_s: 4.0,
+            time_max_s: Some(1000.0),
+        };
+        let p = tmp("race.toml");
+        save(&p, "race", &s, "assen_eco", None).unwrap();
+        let l = load(&p).unwrap();
+        assert_eq!(l.scenario.race, s.race);
+        assert_eq!(l.scenario.segment_count(), 3 * 232);
+        assert_eq!(l.scenario.race_time_max_s(), 1000.0);
+
+        let bad = |race: &str| {
+            std::fs::write(&p, format!("schema_version = 1\n[race]\n{race}\n")).unwrap();
+            load(&p).unwrap_err().to_string()
+        };
+        let e = bad("laps = 0");
+        assert!(e.contains("race.laps") && e.contains("1 to 100"), "{e}");
+        let e = bad("stops_m = [1205.0]");
+        assert!(
+            e.contains("race.stops_m[0]") && e.contains("1200 or 1210"),
+            "{e}"
+        );
+        let e = bad("stops_m = [3000.0]");
+        assert!(e.contains("inside the lap"), "{e}");
+        let e = bad("stops_m = [1200.0, 1250.0]");
+        assert!(
+            e.contains("race.stops_m[1]") && e.contains("at least"),
+            "{e}"
+        );
+        let e = bad("stops_m = [2250.0]");
+        assert!(e.contains("before the lap line"), "{e}");
+        let e = bad("stop_dwell_s = -1.0");
+        assert!(e.contains("race.stop_dwell_s"), "{e}");
+        let e = bad("time_max_s = 0.0");
+        assert!(e.contains("race.time_max_s"), "{e}");
+        let e = bad("pit_stops = 2");
+        assert!(e.contains("unknown field `pit_stops`"), "{e}");
+        // A strategy for one lap does not fit a race of two.
+        std::fs::write(
+            &p,
+            format!(
+                "schema_version = 1\nstrategy = [{}]\n[race]\nlaps = 2\n",
+                vec!["1"; 232].join(", ")
+            ),
+        )
+        .unwrap();
+        let e = load(&p).unwrap_err().to_string();
+        assert!(e.contains("2 lap(s)") && e.contains("464"), "{e}");
     }
 }

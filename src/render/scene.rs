@@ -187,8 +187,15 @@ impl World {
         self.lap_half_extent = (0.5 * (hi.x - lo.x), 0.5 * (hi.y - lo.y));
     }
 
-    /// The car's world position (on the road) and heading at lap distance `s_m`.
+    /// The car's world position (on the road) and heading at distance `s_m`; on a
+    /// closed lap, a race distance past the line wraps into the lap.
     pub fn car_pose(&self, s_m: f64) -> (Vec3, f32) {
+        let length = self.lap.length_m();
+        let s_m = if self.lap.closed && length > 0.0 && s_m > length {
+            s_m.rem_euclid(length)
+        } else {
+            s_m
+        };
         let p = self.lap.sample_at(s_m);
         let lift = 0.35 + 0.03 * self.frame.exaggeration + 0.1;
         (

@@ -12,5 +12,5 @@ pub use braking::{
 pub use lap::{
     BrakeMode, Course, LapEnd, LapState, LapStepper, LapSummary, Strategy, simulate_lap,
 };
-pub use splits::{LapSplit, lap_splits};
+pub use splits::{LapSplit, lap_splits, lap_trace};
 pub use trace::TracePoint;

@@ -64,3 +64,28 @@ pub fn lap_splits(trace: &[TracePoint], lap_length_m: f64, laps: usize) -> Vec<L
     }
     out
 }
+
+/// The part of a race trace on lap `lap` (0-based), with distance, time and energy
+/// counted from that lap's line: what a one-lap view (the 3D ribbon, a briefing)
+/// shows. It runs from the last sample before the line to the first one at or past
+/// the next line, so the whole lap is covered.
+pub fn lap_trace(trace: &[TracePoint], lap: usize, lap_length_m: f64) -> Vec<TracePoint> {
+    let (s0, s1) = (lap as f64 * lap_length_m, (lap + 1) as f64 * lap_length_m);
+    let first = trace.partition_point(|p| p.s_m < s0).saturating_sub(1);
+    let last = trace
+        .partition_point(|p| p.s_m < s1)
+        .min(trace.len().saturating_sub(1));
+    if trace.is_empty() || first > last {
+        return Vec::new();
+    }
+    let (t0, e0, _) = at(trace, s0);
+    trace[first..=last]
+        .iter()
+        .map(|p| TracePoint {
+            s_m: p.s_m - s0,
+            t_s: p.t_s - t0,
+            energy_j: p.energy_j - e0,
+            ..*p
+        })
+        .collect()
+}
