@@ -1,11 +1,12 @@
-//! Benchmarks: one braking run, one lap run, and the full 10-attempt braking
-//! optimisation (population 260), and the strategy GA (580 × 100 generations).
+//! Benchmarks: one braking run, one lap run, one 7-lap race with a stop per lap,
+//! the full 10-attempt braking optimisation (population 260), the strategy GA
+//! (580 × 100 generations) and DP on one lap, and the DP on the 7-lap race.
 //! `cargo bench --bench sim`.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ecolap::model::Scenario;
+use ecolap::model::{Race, Scenario};
 use ecolap::opt::braking::optimize_braking;
 use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
 use ecolap::opt::ga::GaSettings;
@@ -32,6 +33,31 @@ fn runs(c: &mut Criterion) {
             )
         })
     });
+    let r = race_7_laps();
+    let course = Course::new(&r);
+    let z = best_pulse_and_glide(&r, &course, BrakeMode::Regenerative).z;
+    c.bench_function("race_run_7_laps_1_stop", |b| {
+        b.iter(|| {
+            simulate_lap(
+                black_box(&r),
+                &course,
+                black_box(&z),
+                BrakeMode::Regenerative,
+                None,
+            )
+        })
+    });
+}
+
+/// 7 laps of Assen within 7 × 342 s, with a mandatory stop at 1200 m in every lap.
+fn race_7_laps() -> Scenario {
+    let mut s = Scenario::default_embedded();
+    s.race = Race {
+        laps: 7,
+        stops_m: vec![1200.0],
+        ..Race::default()
+    };
+    s
 }
 
 fn optimisation(c: &mut Criterion) {
@@ -65,6 +91,10 @@ fn optimisation(c: &mut Criterion) {
     });
     g.bench_function("strategy_dp_speed_step_0_01", |b| {
         b.iter(|| optimize_strategy_dp(&s, BrakeMode::Regenerative, &DpSettings::default()))
+    });
+    let r = race_7_laps();
+    g.bench_function("race_dp_7_laps_1_stop", |b| {
+        b.iter(|| optimize_strategy_dp(&r, BrakeMode::Regenerative, &DpSettings::default()))
     });
     g.finish();
 }

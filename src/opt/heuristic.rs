@@ -3,6 +3,8 @@
 //! finish and every mandatory stop of the race). The
 //! default strategy when none is given, and a seed for the optimisers.
 
+use rayon::prelude::*;
+
 use crate::model::{RestLine, Scenario, SegmentRule};
 use crate::sim::{BrakeMode, Course, LapEnd, LapState, LapStepper, Strategy, simulate_lap};
 use crate::units::kmh_to_mps;
@@ -146,25 +148,42 @@ fn best_brake_start(
     ((zone, st), ended, score < 1e9)
 }
 
-/// The best pulse-and-glide strategy over a grid of speed bands (1 km/h steps, 16–30 km/h): the feasible
-/// one with the lowest energy, or the least short of the rules if none is.
-pub fn best_pulse_and_glide(scenario: &Scenario, course: &Course, brake: BrakeMode) -> Strategy {
-    let mut best: Option<(f64, Strategy)> = None;
-    for low in (16..=26).map(f64::from) {
-        for high in (17..=30).map(f64::from) {
-            if high <= low {
-                continue;
-            }
+/// Pulse-and-glide strategies over a grid of speed bands (1 km/h steps, 16–30
+/// km/h), best first: feasible ones by energy, then the others by how far they
+/// are from the rules; without duplicates. Bands run in parallel; the order does
+/// not depend on the thread count.
+pub fn pulse_and_glide_candidates(
+    scenario: &Scenario,
+    course: &Course,
+    brake: BrakeMode,
+) -> Vec<(f64, Strategy)> {
+    let bands: Vec<(f64, f64)> = (16..=26)
+        .flat_map(|low| ((low + 1)..=30).map(move |high| (f64::from(low), f64::from(high))))
+        .collect();
+    let mut out: Vec<(f64, Strategy)> = bands
+        .par_iter()
+        .map(|&(low, high)| {
             let s = pulse_and_glide(scenario, course, low, high, brake);
             let run = simulate_lap(scenario, course, &s.z, brake, None);
             let v = run.violations(scenario);
             let score = run.energy_j + if v.feasible() { 0.0 } else { 1e7 + v.penalty() };
-            if best.as_ref().is_none_or(|(b, _)| score < *b) {
-                best = Some((score, s));
-            }
-        }
-    }
-    best.map(|(_, s)| s).unwrap_or_else(|| Strategy {
-        z: vec![1; scenario.segment_count()],
-    })
+            (score, s)
+        })
+        .collect();
+    // Stable: equal scores keep the band order.
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out.dedup_by(|a, b| a.1 == b.1);
+    out
+}
+
+/// The best pulse-and-glide strategy over the grid of speed bands: the feasible one
+/// with the lowest energy, or the least short of the rules if none is.
+pub fn best_pulse_and_glide(scenario: &Scenario, course: &Course, brake: BrakeMode) -> Strategy {
+    pulse_and_glide_candidates(scenario, course, brake)
+        .into_iter()
+        .next()
+        .map(|(_, s)| s)
+        .unwrap_or_else(|| Strategy {
+            z: vec![1; scenario.segment_count()],
+        })
 }
