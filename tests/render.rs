@@ -327,3 +327,43 @@ fn bad_render_arguments_are_refused() {
     assert!(!st.status.success());
     assert!(String::from_utf8_lossy(&st.stderr).contains("16…8192"));
 }
+
+#[test]
+fn a_race_frame_shows_the_lap_it_is_asked_for() {
+    let mut s = Scenario::default_embedded();
+    s.race.laps = 2;
+    let z = best_pulse_and_glide(&s, &Course::new(&s), BrakeMode::Regenerative).z;
+    let lap = |k: usize| {
+        let setup = FrameSetup {
+            width: W,
+            height: H,
+            exaggeration: 20.0,
+            coloring: LapColoring::Mode,
+            msaa: false,
+            lap: k,
+        };
+        Headless::new(&s, &z, BrakeMode::Regenerative, &setup).expect("a graphics adapter")
+    };
+    let (mut first, mut last) = (lap(0), lap(1));
+    // The car at a race distance in the second lap stands where that lap distance is.
+    let (p, _) = first.renderer.world.car_pose(150.0);
+    let (q, _) = first.renderer.world.car_pose(2312.0 + 150.0);
+    assert!((p - q).length() < 1e-3, "{p} vs {q}");
+    // The first lap crosses its line flying and never brakes; the last one brakes
+    // for the finish: red ribbon only in the last lap's frame.
+    let mut sc = scene(CameraMode::Top, 0.0, 20.0);
+    sc.car_scale = 0.0;
+    sc.legend = false;
+    let red = |img: &RgbaImage| {
+        img.pixels()
+            .filter(|p| p.0[0] > 170 && p.0[1] < 70 && p.0[2] < 70)
+            .count()
+    };
+    let (a, b) = (first.frame(&sc).unwrap(), last.frame(&sc).unwrap());
+    assert!(
+        z[..232].iter().all(|&v| v >= 0) && z[232..].contains(&-1),
+        "the strategy brakes only in the last lap"
+    );
+    assert_eq!(red(&a), 0, "no braking shown in lap 1");
+    assert!(red(&b) > 5, "braking shown in lap 2: {}", red(&b));
+}

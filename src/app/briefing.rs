@@ -98,6 +98,7 @@ struct Sheet {
     title: String,
     /// For a race: (lap shown, 1-based; laps; that lap's split).
     race: Option<(usize, usize, LapSplit)>,
+    has_stops: bool,
 }
 
 /// Renders the briefing sheet for a strategy at `width`×`height` pixels: the map,
@@ -203,6 +204,7 @@ pub fn briefing(
             )
         },
         race,
+        has_stops: !scenario.race.stops_m.is_empty(),
     };
     let mut harness = egui_kittest::Harness::builder()
         .with_size(egui::vec2(width as f32, height as f32))
@@ -253,7 +255,11 @@ fn sheet_ui(ui: &mut egui::Ui, st: &mut Sheet) {
                 ui.label(RichText::new(format!("Recovered {:.0} J by regenerative braking", s.recovered_energy_j)).size(24.0));
                 ui.add_space(12.0);
                 ui.label(RichText::new(" #   from (m)  action   speed (km/h)").size(20.0).monospace().strong().color(Color32::BLACK));
-                ui.label(RichText::new("Colours on the map: green drive, blue coast, red brake; markers at each change of action; STOP: come to rest before the line.").size(18.0));
+                ui.label(RichText::new(if st.has_stops {
+                    "Colours on the map: green drive, blue coast, red brake; markers at each change of action; STOP: come to rest before the line."
+                } else {
+                    "Colours on the map: green drive, blue coast, red brake; markers at each change of action."
+                }).size(18.0));
                 // The list fills the height beside the map, in up to four columns.
                 let rows = ((rect.bottom() - ui.cursor().top() - 34.0) / 27.0).floor().max(1.0) as usize;
                 let columns = st.changes.len().div_ceil(rows).clamp(1, 4);
