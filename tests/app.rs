@@ -270,3 +270,46 @@ fn a_race_with_a_stop_is_set_up_in_the_panel() {
         "the field shows the race that holds"
     );
 }
+
+#[test]
+fn the_sensitivity_sweep_runs_in_the_background_and_fills_the_table() {
+    let mut h = app();
+    h.get_by_label("Sensitivity").click();
+    h.run();
+    assert_eq!(h.state().settings.tab, Tab::Sensitivity);
+    assert!(h.query_by_label("No results yet.").is_some());
+    h.get_by_label_contains("Run sensitivity").click();
+    h.run();
+    let t0 = Instant::now();
+    while !h.state().job.as_ref().is_some_and(|j| j.finished) {
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "the sweep did not finish"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+        h.step();
+    }
+    h.run();
+    h.run();
+    let cases = &h.state().sensitivity;
+    assert_eq!(cases.len(), 11, "{}", h.state().message);
+    // Heavier cars carry more kinetic energy into the braking run, so more is recovered;
+    // more resistance leaves less to recover.
+    let at = |m: f64, r: f64| {
+        cases
+            .iter()
+            .find(|c| c.mass_ratio == m && c.resistance_ratio == r)
+            .map(|c| c.recovered_energy_j)
+            .unwrap_or_else(|| panic!("case {m}/{r}"))
+    };
+    assert!(at(2.0, 1.0) > at(1.0, 1.0) && at(1.0, 1.0) > at(0.9, 1.0));
+    assert!(at(1.0, 0.0) > at(1.0, 1.0) && at(1.0, 1.0) > at(1.0, 2.0));
+    assert!(h.query_by_label("No results yet.").is_none());
+    let row = format!("{:.1}", at(1.0, 1.0));
+    // (The reference case appears in both sweeps.)
+    assert_eq!(
+        h.query_all_by_label(&row).count(),
+        2,
+        "the table shows {row} J twice"
+    );
+}

@@ -126,15 +126,7 @@ impl EcolapApp {
                     self.settings.stops_text.clear();
                     self.base.race.stops_m.clear();
                 }
-                self.settings.strategy = best_pulse_and_glide(
-                    &self.base,
-                    &crate::sim::Course::new(&self.base),
-                    self.settings.brake_mode(),
-                )
-                .z;
-                self.results = Results::compute(&self.settings, &self.base, None);
-                self.playback_s_m = self.playback_s_m.min(self.base.race_length_m());
-                self.recolor = true;
+                self.default_strategy();
                 self.message = format!(
                     "Track {name}: a pulse-and-glide strategy for its {:.0} m; run the optimizer for a better one.",
                     self.base.track.length_m()
@@ -144,6 +136,19 @@ impl EcolapApp {
         }
     }
 
+    /// A pulse-and-glide strategy for the current track and race, and its runs.
+    fn default_strategy(&mut self) {
+        self.settings.strategy = best_pulse_and_glide(
+            &self.base,
+            &crate::sim::Course::new(&self.base),
+            self.settings.brake_mode(),
+        )
+        .z;
+        self.results = Results::compute(&self.settings, &self.base, None);
+        self.playback_s_m = self.playback_s_m.min(self.base.race_length_m());
+        self.recolor = true;
+    }
+
     /// Applies the race fields of the settings (laps, stops, dwell): a new default
     /// strategy for the race; an invalid race is reported and the old one kept.
     pub fn apply_race(&mut self) {
@@ -151,15 +156,7 @@ impl EcolapApp {
             Ok(race) if race == self.base.race => {}
             Ok(race) => {
                 self.base.race = race;
-                self.settings.strategy = best_pulse_and_glide(
-                    &self.base,
-                    &crate::sim::Course::new(&self.base),
-                    self.settings.brake_mode(),
-                )
-                .z;
-                self.results = Results::compute(&self.settings, &self.base, None);
-                self.playback_s_m = self.playback_s_m.min(self.base.race_length_m());
-                self.recolor = true;
+                self.default_strategy();
                 self.message = format!(
                     "Race: {} lap(s), {} stop(s) per lap; a pulse-and-glide strategy for it, run the optimizer for a better one.",
                     self.base.race.laps,
@@ -281,21 +278,17 @@ impl EcolapApp {
                 self.settings.stops_text = stops_text(&s.race.stops_m);
                 self.settings.stop_dwell_s = s.race.stop_dwell_s;
                 self.base.race = s.race.clone();
-                self.settings.strategy = match l.strategy {
-                    Some(z) => z,
-                    None => {
-                        best_pulse_and_glide(
-                            &self.base,
-                            &crate::sim::Course::new(&self.base),
-                            self.settings.brake_mode(),
-                        )
-                        .z
+                match l.strategy {
+                    Some(z) => {
+                        self.settings.strategy = z;
+                        // The race may have changed: a new course, not the old one.
+                        self.results = Results::compute(&self.settings, &self.base, None);
+                        self.playback_s_m = self.playback_s_m.min(self.base.race_length_m());
+                        self.recolor = true;
                     }
-                };
-                self.results = Results::compute(&self.settings, &self.base, None);
-                self.playback_s_m = self.playback_s_m.min(self.base.race_length_m());
+                    None => self.default_strategy(),
+                }
                 self.message = format!("Opened {} ({})", path.display(), l.name);
-                self.resimulate();
             }
             Err(e) => self.message = format!("Not opened: {e}"),
         }
