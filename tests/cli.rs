@@ -410,9 +410,38 @@ fn race_options_run_a_race_and_report_its_laps_and_stops() {
     assert_eq!(v["lap_time_limit_s"], 684.0);
     let splits = v["splits"].as_array().unwrap();
     assert_eq!(splits.len(), 2);
-    let t: f64 = splits.iter().map(|l| l["time_s"].as_f64().unwrap()).sum();
-    assert!((t - v["lap_time_s"].as_f64().unwrap()).abs() < 1e-6);
+    for l in splits {
+        let t = l["time_s"].as_f64().unwrap();
+        assert!(
+            (250.0..400.0).contains(&t),
+            "a lap of Assen with a stop: {t} s"
+        );
+    }
     assert!(splits[1]["start_speed_kmh"].as_f64().unwrap() > 10.0);
+    assert_eq!(v["segment_rule_breaks"], 0);
+
+    // A strategy that brakes mid-lap breaks a segment rule, and the report says so.
+    let d = tmp_dir("rules");
+    let p = d.join("z.json");
+    let mut z = vec!["1"; 232];
+    z[225..].fill("0");
+    z[5] = "-1";
+    std::fs::write(&p, format!(r#"{{"z": [{}]}}"#, z.join(","))).unwrap();
+    let r = json(&[
+        "simulate",
+        "lap",
+        "--strategy",
+        p.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(r["segment_rule_breaks"], 1);
+    assert_eq!(r["feasible"], false);
+    assert!(
+        r["first_rule_break"]
+            .as_str()
+            .unwrap()
+            .contains("z[5] = -1 at 50 m")
+    );
 
     let o = json(&[
         "optimize",
@@ -436,7 +465,7 @@ fn race_options_run_a_race_and_report_its_laps_and_stops() {
 #[test]
 fn bad_race_options_are_refused() {
     let e = fails(&["simulate", "lap", "--laps", "0"]);
-    assert!(e.contains("--laps") && e.contains("1 to 100"), "{e}");
+    assert!(e.contains("--laps") && e.contains("1 to 30"), "{e}");
     let e = fails(&["simulate", "lap", "--stops-m", "1205"]);
     assert!(
         e.contains("stops_m[0]") && e.contains("1200 or 1210"),

@@ -17,7 +17,7 @@ fn race(laps: usize, stops_m: &[f64]) -> Scenario {
         ..Race::default()
     };
     s.race
-        .validate(s.track.length_m(), &s.limits)
+        .validate(s.track.length_m(), s.track.closed, &s.limits)
         .expect("valid race");
     s
 }
@@ -89,21 +89,25 @@ fn speed_carries_across_the_lap_line() {
         assert_eq!(a.s_m, b.s_m);
         assert!((a.speed_mps - b.speed_mps).abs() < 1e-12);
     }
-    // The car crosses the first lap line moving, and the second lap starts from that speed.
+    // The car crosses the first lap line moving: the samples either side of it.
+    let i = t2
+        .iter()
+        .position(|p| p.s_m >= 2312.0)
+        .expect("past the line");
+    let (a, b) = (t2[i - 1], t2[i]);
+    assert!(a.speed_mps > 2.0 && b.speed_mps > 2.0, "{a:?} {b:?}");
+    assert!(b.s_m - a.s_m <= 2.0 + 1e-9, "no gap at the line");
+    // The splits read the same line off the trace.
+    let f = (2312.0 - a.s_m) / (b.s_m - a.s_m);
+    let v_line_kmh = 3.6 * (a.speed_mps + f * (b.speed_mps - a.speed_mps));
+    let t_line_s = a.t_s + f * (b.t_s - a.t_s);
     let splits = lap_splits(&t2, two.track.length_m(), 2);
     assert_eq!(splits.len(), 2);
-    assert!(splits[0].end_speed_kmh > 10.0, "{splits:?}");
-    assert_eq!(splits[1].start_speed_kmh, splits[0].end_speed_kmh);
-    let near_line: Vec<f64> = t2
-        .iter()
-        .filter(|p| (p.s_m - 2312.0).abs() < 2.5)
-        .map(|p| p.speed_mps)
-        .collect();
-    assert!(near_line.len() >= 2 && near_line.iter().all(|&v| v > 2.0));
-    let sum_t: f64 = splits.iter().map(|l| l.time_s).sum();
-    let sum_e: f64 = splits.iter().map(|l| l.energy_j).sum();
-    assert!((sum_t - r2.lap_time_s).abs() < 1e-6);
-    assert!((sum_e - r2.energy_j).abs() < 1e-6);
+    assert!((splits[0].end_speed_kmh - v_line_kmh).abs() < 1e-9);
+    assert!((splits[1].start_speed_kmh - v_line_kmh).abs() < 1e-9);
+    assert!((splits[0].time_s - t_line_s).abs() < 1e-9);
+    assert!((splits[1].time_s - (r2.lap_time_s - t_line_s)).abs() < 1e-9);
+    assert!(v_line_kmh > 10.0);
     assert!(r2.distance_m > 2.0 * 2312.0 - 3.0);
     balance_closes(&two, &r2);
 }
@@ -237,4 +241,35 @@ fn an_impossible_race_time_is_infeasible() {
     );
     assert!(!ga.feasible);
     assert!(ga.summary.violations(&s).time_over_s > 0.0);
+}
+
+#[test]
+fn stops_between_track_samples_are_step_boundaries_and_are_made() {
+    for d in [800.0, 1200.0, 1730.0] {
+        let s = race(1, &[d]);
+        let course = Course::new(&s);
+        // The line ends the last step of its segment exactly.
+        let k = (d / 10.0) as usize - 1;
+        let last_step = course.segment_first_step[k + 1] - 1;
+        assert_eq!(course.step_end_m(last_step), d);
+        assert_eq!(course.s_m[last_step + 1], d);
+        let dh: f64 = course.dh_m.iter().sum();
+        let track_dh = s.track.points.last().unwrap().elevation_m - s.track.points[0].elevation_m;
+        assert!((dh - track_dh).abs() < 1e-9, "the cut keeps Δh exact");
+        for brake in [BrakeMode::Regenerative, BrakeMode::Hydraulic] {
+            let z = best_pulse_and_glide(&s, &course, brake).z;
+            obeys_rules(&s, &z);
+            let r = simulate_lap(&s, &course, &z, brake, None);
+            assert_eq!((r.stops_made, r.stops_missed), (1, 0), "{d} m, {brake:?}");
+            assert!(
+                r.violations(&s).feasible(),
+                "{d} m, {brake:?}: {:?}",
+                r.violations(&s)
+            );
+        }
+    }
+    let s = race(1, &[800.0]);
+    let dp = optimize_strategy_dp(&s, BrakeMode::Hydraulic, &DpSettings::default());
+    assert!(dp.feasible);
+    assert_eq!(dp.summary.stops_made, 1);
 }

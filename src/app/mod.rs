@@ -120,16 +120,17 @@ impl EcolapApp {
             Some(Ok(t)) => {
                 self.base.track = t;
                 self.settings.track = name.to_string();
-                if let Err(e) = self.settings.race(&self.base) {
-                    // Stops that fit one track may not fit another: drop them.
-                    self.message = format!("Stops dropped for this track: {e}");
+                // Stops that fit one track may not fit another: drop them.
+                let dropped = self.settings.race(&self.base).err();
+                if dropped.is_some() {
                     self.settings.stops_text.clear();
                     self.base.race.stops_m.clear();
                 }
                 self.default_strategy();
                 self.message = format!(
-                    "Track {name}: a pulse-and-glide strategy for its {:.0} m; run the optimizer for a better one.",
-                    self.base.track.length_m()
+                    "Track {name}: a pulse-and-glide strategy for its {:.0} m; run the optimizer for a better one.{}",
+                    self.base.track.length_m(),
+                    dropped.map_or(String::new(), |e| format!(" Stops dropped ({e})."))
                 );
             }
             _ => self.message = format!("unknown track {name}"),
@@ -154,6 +155,13 @@ impl EcolapApp {
     pub fn apply_race(&mut self) {
         match self.settings.race(&self.base) {
             Ok(race) if race == self.base.race => {}
+            Ok(race)
+                if race.laps == self.base.race.laps && race.stops_m == self.base.race.stops_m =>
+            {
+                // Only the dwell time changed: the strategy still fits.
+                self.base.race = race;
+                self.resimulate();
+            }
             Ok(race) => {
                 self.base.race = race;
                 self.default_strategy();
@@ -214,7 +222,10 @@ impl EcolapApp {
                 energy_j,
                 feasible,
             })) => {
-                if feasible {
+                if z.len() != self.base.segment_count() {
+                    // The track or the race changed while the optimiser ran.
+                    self.message = "The track or race changed while the optimiser ran: its strategy no longer fits and was not applied.".into();
+                } else if feasible {
                     self.settings.strategy = z;
                     self.message = if self.base.race.laps > 1 {
                         format!("Applied the optimal strategy: {energy_j:.0} J for the race.")
@@ -278,7 +289,7 @@ impl EcolapApp {
                 self.settings.stops_text = stops_text(&s.race.stops_m);
                 self.settings.stop_dwell_s = s.race.stop_dwell_s;
                 self.base.race = s.race.clone();
-                match l.strategy {
+                match l.strategy.filter(|z| z.len() == self.base.segment_count()) {
                     Some(z) => {
                         self.settings.strategy = z;
                         // The race may have changed: a new course, not the old one.
@@ -515,7 +526,6 @@ impl eframe::App for EcolapApp {
                     ) != race_before
                     {
                         self.apply_race();
-                        changed = false;
                     }
                     if self.settings.track != track_before {
                         let name = self.settings.track.clone();

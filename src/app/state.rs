@@ -146,10 +146,11 @@ impl Settings {
             laps: self.laps,
             stops_m,
             stop_dwell_s: self.stop_dwell_s,
-            // A race-time limit comes only from a scenario file; edits keep it.
-            time_max_s: base.race.time_max_s,
+            // A race-time limit comes only from a scenario file; it holds while the
+            // laps stay as they were, then the limit is laps × the lap-time limit.
+            time_max_s: base.race.time_max_s.filter(|_| self.laps == base.race.laps),
         };
-        race.validate(base.track.length_m(), &base.limits)?;
+        race.validate(base.track.length_m(), base.track.closed, &base.limits)?;
         Ok(race)
     }
 

@@ -60,7 +60,7 @@ pub fn scenario_from(args: &ScenarioArgs) -> anyhow::Result<Scenario> {
         s.race.time_max_s = Some(t);
     }
     s.race
-        .validate(s.track.length_m(), &s.limits)
+        .validate(s.track.length_m(), s.track.closed, &s.limits)
         .map_err(|msg| {
             anyhow::anyhow!(
                 "race rules (--laps, --stops-m, --stop-dwell-s, --race-time-s or the scenario's [race]): {msg}"
@@ -180,12 +180,33 @@ pub struct LapReport {
     pub stops_made: u32,
     pub stops_missed: u32,
     pub stop_position_error_m: f64,
-    /// One entry per lap (time, energy, speeds at the lap lines).
+    /// Strategy values the segment rules do not allow (e.g. coasting in a drive-off,
+    /// braking mid-lap), and the first of them.
+    pub segment_rule_breaks: usize,
+    pub first_rule_break: Option<String>,
+    /// One entry per lap reached (time, energy, speeds at the lap lines).
     pub splits: Vec<LapSplit>,
 }
 
-/// The report of a run: its summary and the splits read off its trace.
-pub fn lap_report(s: &Scenario, sum: &LapSummary, trace: &[TracePoint]) -> LapReport {
+/// The report of a run of strategy `z`: its summary, the splits read off its
+/// trace, and the values of `z` that the segment rules do not allow.
+pub fn lap_report(s: &Scenario, sum: &LapSummary, trace: &[TracePoint], z: &[i8]) -> LapReport {
+    let rules = s.segment_rules();
+    let breaks: Vec<usize> = z
+        .iter()
+        .zip(&rules)
+        .enumerate()
+        .filter(|(_, (a, r))| !r.actions().contains(a))
+        .map(|(k, _)| k)
+        .collect();
+    let first_rule_break = breaks.first().map(|&k| {
+        format!(
+            "z[{k}] = {} at {:.0} m, where the rules allow {:?}",
+            z[k],
+            s.segment_start_m(k),
+            rules[k].actions()
+        )
+    });
     LapReport {
         energy_j: sum.energy_j,
         drive_energy_j: sum.drive_energy_j,
@@ -202,13 +223,15 @@ pub fn lap_report(s: &Scenario, sum: &LapSummary, trace: &[TracePoint]) -> LapRe
         brake_start_m: sum.brake_start_m,
         brake_start_speed_kmh: sum.brake_start_speed_mps.map(mps_to_kmh),
         end: sum.end,
-        feasible: sum.violations(s).feasible(),
+        feasible: sum.violations(s).feasible() && breaks.is_empty(),
         track: s.track.name.clone(),
         laps: s.race.laps,
         stops_required: s.race.laps * s.race.stops_m.len(),
         stops_made: sum.stops_made,
         stops_missed: sum.stops_missed,
         stop_position_error_m: sum.stop_position_error_m,
+        segment_rule_breaks: breaks.len(),
+        first_rule_break,
         splits: lap_splits(trace, s.track.length_m(), s.race.laps),
     }
 }
@@ -222,7 +245,7 @@ pub fn run_report(
 ) -> (LapReport, Vec<TracePoint>) {
     let mut tr = Vec::new();
     let sum = simulate_lap(s, course, z, brake, Some(&mut tr));
-    (lap_report(s, &sum, &tr), tr)
+    (lap_report(s, &sum, &tr, z), tr)
 }
 
 pub fn lap(args: LapArgs) -> anyhow::Result<()> {
@@ -345,6 +368,12 @@ pub fn print_lap(r: &LapReport, s: &Scenario) {
             }
         );
     }
+    if let Some(b) = &r.first_rule_break {
+        println!(
+            "  segment rules     {:>9} value(s) not allowed, first {b}",
+            r.segment_rule_breaks
+        );
+    }
     if r.laps > 1 {
         println!("  lap   time s   energy J   start km/h   end km/h");
         for l in &r.splits {
@@ -367,7 +396,7 @@ pub fn print_lap(r: &LapReport, s: &Scenario) {
                     "meets the lap rules"
                 }
             } else {
-                "VIOLATES the rules (time, distance, final speed or a mandatory stop)"
+                "VIOLATES the rules (time, distance, final speed, a mandatory stop or a segment rule)"
             }
         ),
     }

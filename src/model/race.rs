@@ -45,6 +45,10 @@ impl Default for Race {
     }
 }
 
+/// The most laps a race may have (the DP's memory grows with the laps: about
+/// 0.5 GB at 30 laps of Assen).
+pub const MAX_LAPS: usize = 30;
+
 /// What a strategy segment allows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -86,11 +90,20 @@ impl Race {
         limits.brake_zone_m + (limits.start_drive_segments + 2) as f64 * limits.segment_m
     }
 
-    /// Checks the race against the lap length and the lap rules; `field` prefixes
-    /// the names in messages (e.g. "race" for a scenario file's `[race]` table).
-    pub fn validate(&self, lap_length_m: f64, limits: &Limits) -> Result<(), String> {
-        if self.laps == 0 || self.laps > 100 {
-            return Err(format!("laps: expected 1 to 100, found {}", self.laps));
+    /// Checks the race against the lap (its length, whether it is a closed loop)
+    /// and the lap rules. Messages start with the field's name ("laps: …").
+    pub fn validate(&self, lap_length_m: f64, closed: bool, limits: &Limits) -> Result<(), String> {
+        if self.laps == 0 || self.laps > MAX_LAPS {
+            return Err(format!(
+                "laps: expected 1 to {MAX_LAPS}, found {}",
+                self.laps
+            ));
+        }
+        if self.laps > 1 && !closed {
+            return Err(format!(
+                "laps: a race of {} laps needs a closed track (the lap's end must meet its start)",
+                self.laps
+            ));
         }
         if !(self.stop_dwell_s.is_finite() && self.stop_dwell_s >= 0.0) {
             return Err(format!(
@@ -152,5 +165,42 @@ impl Race {
             ));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn open_tracks_take_one_lap_only() {
+        let lim = Limits::default();
+        let two = Race {
+            laps: 2,
+            ..Race::default()
+        };
+        let e = two.validate(2312.0, false, &lim).unwrap_err();
+        assert!(e.starts_with("laps:") && e.contains("closed track"), "{e}");
+        assert!(two.validate(2312.0, true, &lim).is_ok());
+        assert!(Race::default().validate(500.0, false, &lim).is_ok());
+    }
+
+    #[test]
+    fn stops_need_room_and_the_grid() {
+        let lim = Limits::default();
+        let at = |stops: &[f64]| Race {
+            stops_m: stops.to_vec(),
+            ..Race::default()
+        };
+        assert!(at(&[800.0, 1600.0]).validate(2312.0, true, &lim).is_ok());
+        // 130 m is the least room: a braking zone, the drive-off and two segments.
+        assert_eq!(Race::min_gap_m(&lim), 130.0);
+        assert!(at(&[130.0]).validate(2312.0, true, &lim).is_ok());
+        assert!(at(&[120.0]).validate(2312.0, true, &lim).is_err());
+        assert!(at(&[1600.0, 800.0]).validate(2312.0, true, &lim).is_err());
+        let mut wide_box = lim;
+        wide_box.distance_tolerance_m = 12.0;
+        let e = at(&[800.0]).validate(2312.0, true, &wide_box).unwrap_err();
+        assert!(e.contains("shorter than a strategy segment"), "{e}");
     }
 }

@@ -218,9 +218,6 @@ impl Scenario {
         let drive = self.limits.start_drive_segments;
         let zone = self.brake_zone_segments();
         let mut rules = vec![SegmentRule::Free; n];
-        for r in rules.iter_mut().take(drive) {
-            *r = SegmentRule::Drive;
-        }
         for line in self.rest_lines() {
             let first = (line.segment + 1).saturating_sub(zone);
             for r in &mut rules[first..=line.segment] {
@@ -232,6 +229,11 @@ impl Scenario {
                     *r = SegmentRule::Drive;
                 }
             }
+        }
+        // The start comes last, so it wins where a very short track puts the
+        // finish's braking zone over it (the paper's order of Eq. 25).
+        for r in rules.iter_mut().take(drive) {
+            *r = SegmentRule::Drive;
         }
         rules
     }
@@ -255,7 +257,7 @@ impl Scenario {
     /// Checks the race rules against the track and limits.
     pub fn validate_race(&self, source: &str) -> Result<(), ModelError> {
         self.race
-            .validate(self.track.length_m(), &self.limits)
+            .validate(self.track.length_m(), self.track.closed, &self.limits)
             .map_err(|msg| {
                 let (field, what) = msg.split_once(": ").unwrap_or(("race", msg.as_str()));
                 ModelError::invalid(source, format!("race.{field}"), what.to_string())

@@ -342,7 +342,7 @@ mod tests {
             load(&p).unwrap_err().to_string()
         };
         let e = bad("laps = 0");
-        assert!(e.contains("race.laps") && e.contains("1 to 100"), "{e}");
+        assert!(e.contains("race.laps") && e.contains("1 to 30"), "{e}");
         let e = bad("stops_m = [1205.0]");
         assert!(
             e.contains("race.stops_m[0]") && e.contains("1200 or 1210"),

@@ -126,10 +126,10 @@ fn best_brake_start(
         }
         let error = if line.finish {
             if ended {
+                // Past the line is fine (as in the rules): a stop starts at the
+                // hand-over speed, so the car crossed the line no faster.
                 let stopped = matches!(st.end, Some(LapEnd::Stopped));
-                ((line.s_m - tol) - st.s_m).max(0.0)
-                    + (st.s_m - line.s_m).max(0.0)
-                    + if stopped { 0.0 } else { 1e3 }
+                ((line.s_m - tol) - st.s_m).max(0.0) + if stopped { 0.0 } else { 1e3 }
             } else {
                 3.6 * (st.speed_mps - v_max).max(0.0)
             }

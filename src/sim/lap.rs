@@ -274,6 +274,25 @@ impl Course {
                 kappa_ds = 0.0;
             }
         }
+        // A mandatory stop line is a step boundary, exactly: the stop box then ends
+        // at the end of the line's segment and the drive-off starts at the line.
+        // The step that holds the line is cut at constant grade, so Δh stays exact.
+        for &d in &scenario.race.stops_m {
+            let j = c.s_m.partition_point(|&s0| s0 < d - 1e-9);
+            let Some(j) = j.checked_sub(1) else { continue };
+            let (s0, ds, dh) = (c.s_m[j], c.ds_m[j], c.dh_m[j]);
+            let first = d - s0;
+            if first > 1e-6 && ds - first > 1e-6 {
+                let (g, k) = (c.grade[j], c.curvature_1pm[j]);
+                c.ds_m[j] = first;
+                c.dh_m[j] = g * first;
+                c.s_m.insert(j + 1, d);
+                c.ds_m.insert(j + 1, ds - first);
+                c.dh_m.insert(j + 1, dh - g * first);
+                c.grade.insert(j + 1, g);
+                c.curvature_1pm.insert(j + 1, k);
+            }
+        }
         let n_seg = scenario.segments_per_lap();
         c.segment = c
             .s_m

@@ -39,16 +39,19 @@ fn at(trace: &[TracePoint], s_m: f64) -> (f64, f64, f64) {
     }
 }
 
-/// Splits of a run of `laps` laps of `lap_length_m` from its trace. The last lap
-/// ends where the run ended (the car at rest behind or just short of the line).
+/// Splits of a run of `laps` laps of `lap_length_m` from its trace, for the laps
+/// the run reached (a run that stalled in lap 1 of 3 has one split). The last lap
+/// reached ends where the run ended (for the final lap: the car at rest behind or
+/// just short of the line).
 pub fn lap_splits(trace: &[TracePoint], lap_length_m: f64, laps: usize) -> Vec<LapSplit> {
     let Some(last) = trace.last() else {
         return Vec::new();
     };
-    let mut out = Vec::with_capacity(laps);
+    let reached = ((last.s_m / lap_length_m).floor() as usize + 1).min(laps);
+    let mut out = Vec::with_capacity(reached);
     let mut prev = at(trace, 0.0);
-    for lap in 1..=laps {
-        let end = if lap == laps {
+    for lap in 1..=reached {
+        let end = if lap == reached {
             (last.t_s, last.energy_j, last.speed_mps)
         } else {
             at(trace, lap as f64 * lap_length_m)
@@ -68,14 +71,16 @@ pub fn lap_splits(trace: &[TracePoint], lap_length_m: f64, laps: usize) -> Vec<L
 /// The part of a race trace on lap `lap` (0-based), with distance, time and energy
 /// counted from that lap's line: what a one-lap view (the 3D ribbon, a briefing)
 /// shows. It runs from the last sample before the line to the first one at or past
-/// the next line, so the whole lap is covered.
+/// the next line, so the whole lap is covered; it is empty for a lap the run never
+/// reached.
 pub fn lap_trace(trace: &[TracePoint], lap: usize, lap_length_m: f64) -> Vec<TracePoint> {
     let (s0, s1) = (lap as f64 * lap_length_m, (lap + 1) as f64 * lap_length_m);
     let first = trace.partition_point(|p| p.s_m < s0).saturating_sub(1);
     let last = trace
         .partition_point(|p| p.s_m < s1)
         .min(trace.len().saturating_sub(1));
-    if trace.is_empty() || first > last {
+    // Nothing for a lap the run never reached.
+    if trace.last().is_none_or(|p| p.s_m < s0) || first > last {
         return Vec::new();
     }
     let (t0, e0, _) = at(trace, s0);
@@ -88,4 +93,57 @@ pub fn lap_trace(trace: &[TracePoint], lap: usize, lap_length_m: f64) -> Vec<Tra
             ..*p
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Mode;
+
+    fn point(s_m: f64, t_s: f64) -> TracePoint {
+        TracePoint {
+            t_s,
+            s_m,
+            speed_mps: 5.0,
+            torque_nm: 0.0,
+            wheel_speed_rpm: 0.0,
+            mech_power_w: 0.0,
+            electric_power_w: 0.0,
+            loss_w: 0.0,
+            energy_j: 10.0 * s_m,
+            mode: Mode::Coast,
+        }
+    }
+
+    #[test]
+    fn a_run_that_stops_in_lap_one_has_one_split_and_no_later_laps() {
+        let trace: Vec<TracePoint> = (0..=60).map(|i| point(i as f64, i as f64 / 5.0)).collect();
+        let splits = lap_splits(&trace, 100.0, 3);
+        assert_eq!(splits.len(), 1);
+        assert_eq!(splits[0].time_s, 12.0);
+        assert_eq!(splits[0].energy_j, 600.0);
+        assert!(lap_trace(&trace, 1, 100.0).is_empty());
+        assert!(lap_trace(&[], 0, 100.0).is_empty());
+        assert!(lap_splits(&[], 100.0, 3).is_empty());
+    }
+
+    #[test]
+    fn a_lap_trace_counts_from_its_line() {
+        let trace: Vec<TracePoint> = (0..=250).map(|i| point(i as f64, i as f64 / 5.0)).collect();
+        let lap2 = lap_trace(&trace, 1, 100.0);
+        // From the sample before the line to the one on the next line, counted
+        // from the line.
+        assert_eq!(lap2.first().unwrap().s_m, -1.0);
+        assert_eq!(lap2[1].s_m, 0.0);
+        assert_eq!(lap2[1].t_s, 0.0);
+        assert_eq!(lap2.last().unwrap().s_m, 100.0);
+        assert_eq!(lap2.last().unwrap().energy_j, 1000.0);
+        let splits = lap_splits(&trace, 100.0, 3);
+        assert_eq!(splits.len(), 3);
+        assert_eq!(splits[1].time_s, 20.0);
+        assert_eq!(
+            splits[2].time_s, 10.0,
+            "the last lap ends where the run ended"
+        );
+    }
 }
