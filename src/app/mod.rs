@@ -281,6 +281,17 @@ impl EcolapApp {
                     );
                     return;
                 }
+                // The app keeps its own strategy grid and zones: the file's race must
+                // fit them.
+                let b = &self.base;
+                if let Err(e) = s
+                    .race
+                    .validate(b.track.length_m(), b.track.closed, &b.limits)
+                {
+                    self.message =
+                        format!("{}: its race does not fit the app: {e}", path.display());
+                    return;
+                }
                 self.settings.mass_kg = s.vehicle.mass_kg;
                 self.settings.resistance_ratio = s.vehicle.resistance.ratio;
                 self.settings.lap_time_limit_s = s.limits.lap_time_max_s;

@@ -12,6 +12,13 @@
 //! current state and scored with the value function of the next stage, so the
 //! reported lap is a real simulation, not a grid estimate. The grid's resolution
 //! error is measured by halving the speed step.
+//!
+//! A race is solved whole: the stages run over every segment of every lap (the
+//! speed carries across lap lines), and the limit is on the race time. A braking
+//! zone is one stage of the roll-out: every coast/brake sequence through it is
+//! simulated from the true state, so the stop at its line (a mandatory stop or the
+//! finish) is exact. A broken stop rule mid-race is a penalty on top of the cost to
+//! go, so that failing early never looks cheaper than finishing.
 
 use rayon::prelude::*;
 use serde::Serialize;

@@ -12,6 +12,12 @@
 //! The run ends at the finish line (s = lap length), or when the car is stopped: in
 //! the braking zone, at the hand-over speed the hydraulic brake stops it at constant
 //! deceleration; anywhere else, a speed of zero is a stall and the run says so.
+//!
+//! A race ([`crate::model::race`]) is the same run over every lap in turn, the lap
+//! course repeated: the speed at a lap line carries on. At a mandatory stop the car
+//! comes to rest in the stop's braking zone the same way; the stop is booked (and
+//! where, against the stop box), the car stands for the dwell time and drives off
+//! from where it stopped; a stop line passed without stopping is booked as missed.
 
 use serde::{Deserialize, Serialize};
 
