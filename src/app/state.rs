@@ -150,16 +150,13 @@ impl Settings {
             // laps stay as they were, then the limit is laps × the lap-time limit.
             time_max_s: base.race.time_max_s.filter(|_| self.laps == base.race.laps),
         };
-        race.validate(base.track.length_m(), base.track.closed, &base.limits)?;
+        race.validate(base.track.length_m(), base.track.closed, &base.limits)
+            .map_err(|e| e.to_string())?;
         Ok(race)
     }
 
     pub fn brake_mode(&self) -> BrakeMode {
-        if self.regen {
-            BrakeMode::Regenerative
-        } else {
-            BrakeMode::Hydraulic
-        }
+        BrakeMode::with_regen(self.regen)
     }
 }
 

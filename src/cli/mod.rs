@@ -59,6 +59,16 @@ pub fn print_json<T: serde::Serialize>(value: &T) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Encodes an image as PNG and writes it atomically.
+#[cfg(feature = "render")]
+pub fn write_png(path: &std::path::Path, img: &image::RgbaImage) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let mut png = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut png, image::ImageFormat::Png)
+        .context("encoding PNG")?;
+    write_atomic(path, &png.into_inner())
+}
+
 /// Writes a file atomically: a temporary file next to it, then a rename.
 pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> {
     use anyhow::Context;

@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use super::args::{GaArgs, Method, OnOff, OptBrakingArgs, OptStrategyArgs, SensitivityArgs};
 use super::progress::bar;
-use super::simulate::{LapReport, print_lap, run_report, scenario_from};
+use super::simulate::{LapReport, print_braking_outcome, print_lap, run_report, scenario_from};
 use super::{print_json, write_atomic};
 use ecolap::model::scenario::brake_node_speeds_kmh;
 use ecolap::opt::braking::{Attempt, optimize_braking};
@@ -125,15 +125,11 @@ pub fn braking(args: OptBrakingArgs) -> anyhow::Result<()> {
         report.exact_recovered_energy_j,
         100.0 * report.ga_share_of_exact
     );
-    println!(
-        "  recovery efficiency  {:>9.2} %",
-        100.0 * report.recovery_efficiency
+    print_braking_outcome(
+        report.recovery_efficiency,
+        report.braking_distance_m,
+        report.braking_time_s,
     );
-    println!(
-        "  braking distance     {:>9.2} m",
-        report.braking_distance_m
-    );
-    println!("  braking time         {:>9.2} s", report.braking_time_s);
     println!(
         "  best attempt         {} generations, {} evaluations",
         report.generations, report.evaluations
@@ -272,11 +268,7 @@ fn strategy_case(
     settings: &GaSettings,
     dp_step_mps: f64,
 ) -> anyhow::Result<StrategyReport> {
-    let brake = if regen {
-        BrakeMode::Regenerative
-    } else {
-        BrakeMode::Hydraulic
-    };
+    let brake = BrakeMode::with_regen(regen);
     let t0 = Instant::now();
     let (z, generations, evaluations, lambda, resolution) = match method {
         Method::Ga => {
@@ -391,11 +383,7 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
         write_atomic(p, serde_json::to_string_pretty(first)?.as_bytes())?;
     }
     if let Some(p) = &args.trace_csv {
-        let brake = if first.regen {
-            BrakeMode::Regenerative
-        } else {
-            BrakeMode::Hydraulic
-        };
+        let brake = BrakeMode::with_regen(first.regen);
         let (_, tr) = run_report(&s, &Course::new(&s), &first.z, brake);
         let mut buf = Vec::new();
         ecolap::sim::trace::write_csv(&tr, &mut buf)?;

@@ -5,18 +5,11 @@ use std::time::Instant;
 use anyhow::Context;
 
 use super::args::{CameraArg, ColorBy, RenderArgs};
-use super::simulate::{scenario_from, scenario_strategy, strategy_for};
-use super::write_atomic;
+use super::simulate::{lap_index, scenario_from, scenario_strategy, strategy_for};
+use super::write_png;
 use ecolap::headless::{FrameSetup, Headless, scene};
 use ecolap::render::{CameraMode, LapColoring};
 use ecolap::sim::{BrakeMode, Course};
-
-fn encode_png(img: &image::RgbaImage) -> anyhow::Result<Vec<u8>> {
-    let mut out = std::io::Cursor::new(Vec::new());
-    img.write_to(&mut out, image::ImageFormat::Png)
-        .context("encoding PNG")?;
-    Ok(out.into_inner())
-}
 
 pub fn render(args: RenderArgs) -> anyhow::Result<()> {
     if !(args.exaggeration.is_finite() && args.exaggeration >= 0.0) {
@@ -29,13 +22,7 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
         anyhow::bail!("--at-distance: expected a finite distance in m");
     }
     let s = scenario_from(&args.scenario)?;
-    if args.lap == 0 || args.lap > s.race.laps {
-        anyhow::bail!(
-            "--lap: expected a lap from 1 to {} (the race's laps), found {}",
-            s.race.laps,
-            args.lap
-        );
-    }
+    let lap = lap_index(&s, args.lap)?;
     let course = Course::new(&s);
     let strategy = strategy_for(
         &s,
@@ -54,7 +41,7 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
             LapColoring::Speed
         },
         msaa: !args.no_msaa,
-        lap: args.lap - 1,
+        lap,
     };
     let t0 = Instant::now();
     let mut h = Headless::new(&s, &strategy.z, BrakeMode::Regenerative, &setup)?;
@@ -68,7 +55,7 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
         CameraArg::Top => CameraMode::Top,
         CameraArg::Chase => CameraMode::Chase,
     };
-    let lap_start_m = (args.lap - 1) as f64 * s.track.length_m();
+    let lap_start_m = lap as f64 * s.track.length_m();
     let mut sc = scene(mode, lap_start_m + args.at_distance, args.exaggeration);
     if let Some(y) = args.yaw_deg {
         sc.camera.yaw_rad = y.to_radians();
@@ -87,8 +74,7 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
             let t = Instant::now();
             let img = h.frame(sc)?;
             let t_render = t.elapsed().as_secs_f64();
-            let png = encode_png(&img)?;
-            write_atomic(path, &png)?;
+            write_png(path, &img)?;
             eprintln!(
                 "{}: {}×{} in {:.3} s (render + readback {:.3} s, PNG {:.3} s)",
                 path.display(),

@@ -1,13 +1,28 @@
 //! `ecolap screenshot`: the real app rendered offscreen through egui_kittest's wgpu
 //! harness (3D view included), on the default scenario.
 
-use anyhow::Context;
-
 use super::args::{BriefingArgs, OnOff, ScreenshotArgs, TabArg};
-use super::simulate::{scenario_from, scenario_strategy, strategy_for};
-use super::write_atomic;
+use super::simulate::{lap_index, scenario_from, scenario_strategy, strategy_for};
+use super::write_png;
 use ecolap::app::state::Tab;
 use ecolap::sim::{BrakeMode, Course};
+
+/// Writes the PNG and says how long it took since `t0`.
+fn write_timed(
+    out: &std::path::Path,
+    img: &image::RgbaImage,
+    t0: std::time::Instant,
+) -> anyhow::Result<()> {
+    write_png(out, img)?;
+    eprintln!(
+        "{}: {}×{} in {:.2} s",
+        out.display(),
+        img.width(),
+        img.height(),
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
 
 pub fn screenshot(args: ScreenshotArgs) -> anyhow::Result<()> {
     if !(320..=8192).contains(&args.width) || !(240..=8192).contains(&args.height) {
@@ -27,34 +42,13 @@ pub fn screenshot(args: ScreenshotArgs) -> anyhow::Result<()> {
     let t0 = std::time::Instant::now();
     let img = ecolap::app::screenshot(args.width, args.height, tab)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mut png = std::io::Cursor::new(Vec::new());
-    img.write_to(&mut png, image::ImageFormat::Png)
-        .context("encoding PNG")?;
-    write_atomic(&args.out, &png.into_inner())?;
-    eprintln!(
-        "{}: {}×{} in {:.2} s",
-        args.out.display(),
-        img.width(),
-        img.height(),
-        t0.elapsed().as_secs_f64()
-    );
-    Ok(())
+    write_timed(&args.out, &img, t0)
 }
 
 pub fn briefing(args: BriefingArgs) -> anyhow::Result<()> {
     let s = scenario_from(&args.scenario)?;
-    if args.lap == 0 || args.lap > s.race.laps {
-        anyhow::bail!(
-            "--lap: expected a lap from 1 to {} (the race's laps), found {}",
-            s.race.laps,
-            args.lap
-        );
-    }
-    let brake = if args.regen == OnOff::On {
-        BrakeMode::Regenerative
-    } else {
-        BrakeMode::Hydraulic
-    };
+    let lap = lap_index(&s, args.lap)?;
+    let brake = BrakeMode::with_regen(args.regen == OnOff::On);
     let z = strategy_for(
         &s,
         &Course::new(&s),
@@ -64,18 +58,7 @@ pub fn briefing(args: BriefingArgs) -> anyhow::Result<()> {
     )?
     .z;
     let t0 = std::time::Instant::now();
-    let img = ecolap::app::briefing::briefing(&s, &z, brake, args.lap - 1, args.width, args.height)
+    let img = ecolap::app::briefing::briefing(&s, &z, brake, lap, args.width, args.height)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mut png = std::io::Cursor::new(Vec::new());
-    img.write_to(&mut png, image::ImageFormat::Png)
-        .context("encoding PNG")?;
-    write_atomic(&args.out, &png.into_inner())?;
-    eprintln!(
-        "{}: {}×{} in {:.2} s",
-        args.out.display(),
-        img.width(),
-        img.height(),
-        t0.elapsed().as_secs_f64()
-    );
-    Ok(())
+    write_timed(&args.out, &img, t0)
 }

@@ -126,15 +126,11 @@ pub fn braking(args: BrakingArgs) -> anyhow::Result<()> {
     );
     println!("  braking work         {:>9.1} J", report.braking_work_j);
     println!("  resistance work      {:>9.1} J", report.resistance_work_j);
-    println!(
-        "  recovery efficiency  {:>9.2} %",
-        100.0 * report.recovery_efficiency
+    print_braking_outcome(
+        report.recovery_efficiency,
+        report.braking_distance_m,
+        report.braking_time_s,
     );
-    println!(
-        "  braking distance     {:>9.2} m",
-        report.braking_distance_m
-    );
-    println!("  braking time         {:>9.2} s", report.braking_time_s);
     println!(
         "  torque (Nm) at {} km/h:",
         report
@@ -251,11 +247,7 @@ pub fn run_report(
 pub fn lap(args: LapArgs) -> anyhow::Result<()> {
     let s = scenario_from(&args.scenario)?;
     let course = Course::new(&s);
-    let brake = if args.regen == OnOff::On {
-        BrakeMode::Regenerative
-    } else {
-        BrakeMode::Hydraulic
-    };
+    let brake = BrakeMode::with_regen(args.regen == OnOff::On);
     let strategy = strategy_for(
         &s,
         &course,
@@ -272,6 +264,28 @@ pub fn lap(args: LapArgs) -> anyhow::Result<()> {
     }
     print_lap(&report, &s);
     Ok(())
+}
+
+/// The lines of a braking report after the energies: efficiency, distance, time.
+pub fn print_braking_outcome(recovery_efficiency: f64, distance_m: f64, time_s: f64) {
+    println!(
+        "  recovery efficiency  {:>9.2} %",
+        100.0 * recovery_efficiency
+    );
+    println!("  braking distance     {distance_m:>9.2} m");
+    println!("  braking time         {time_s:>9.2} s");
+}
+
+/// The 0-based index of `--lap K` (1-based), checked against the race's laps.
+#[cfg(feature = "render")]
+pub fn lap_index(s: &Scenario, lap: usize) -> anyhow::Result<usize> {
+    if lap == 0 || lap > s.race.laps {
+        anyhow::bail!(
+            "--lap: expected a lap from 1 to {} (the race's laps), found {lap}",
+            s.race.laps
+        );
+    }
+    Ok(lap - 1)
 }
 
 /// The strategy a scenario file carries, if any.

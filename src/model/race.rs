@@ -49,6 +49,24 @@ impl Default for Race {
 /// 0.5 GB at 30 laps of Assen).
 pub const MAX_LAPS: usize = 30;
 
+/// A race that does not fit its track or rules: the field (e.g. `stops_m[0]`)
+/// and what is wrong with it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct RaceError {
+    pub field: String,
+    pub message: String,
+}
+
+impl RaceError {
+    fn new(field: impl Into<String>, message: String) -> Self {
+        Self {
+            field: field.into(),
+            message,
+        }
+    }
+}
+
 /// What a strategy segment allows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -91,31 +109,40 @@ impl Race {
     }
 
     /// Checks the race against the lap (its length, whether it is a closed loop)
-    /// and the lap rules. Messages start with the field's name ("laps: …").
-    pub fn validate(&self, lap_length_m: f64, closed: bool, limits: &Limits) -> Result<(), String> {
+    /// and the lap rules; an error names the field at fault.
+    pub fn validate(
+        &self,
+        lap_length_m: f64,
+        closed: bool,
+        limits: &Limits,
+    ) -> Result<(), RaceError> {
         if self.laps == 0 || self.laps > MAX_LAPS {
-            return Err(format!(
-                "laps: expected 1 to {MAX_LAPS}, found {}",
-                self.laps
+            return Err(RaceError::new(
+                "laps",
+                format!("expected 1 to {MAX_LAPS}, found {}", self.laps),
             ));
         }
         if self.laps > 1 && !closed {
-            return Err(format!(
-                "laps: a race of {} laps needs a closed track (the lap's end must meet its start)",
-                self.laps
+            return Err(RaceError::new(
+                "laps",
+                format!(
+                    "a race of {} laps needs a closed track (the lap's end must meet its start)",
+                    self.laps
+                ),
             ));
         }
         if !(self.stop_dwell_s.is_finite() && self.stop_dwell_s >= 0.0) {
-            return Err(format!(
-                "stop_dwell_s: expected a time ≥ 0 s, found {}",
-                self.stop_dwell_s
+            return Err(RaceError::new(
+                "stop_dwell_s",
+                format!("expected a time ≥ 0 s, found {}", self.stop_dwell_s),
             ));
         }
         if let Some(t) = self.time_max_s
             && !(t.is_finite() && t > 0.0)
         {
-            return Err(format!(
-                "time_max_s: expected a positive time in s, found {t}"
+            return Err(RaceError::new(
+                "time_max_s",
+                format!("expected a positive time in s, found {t}"),
             ));
         }
         if self.stops_m.is_empty() {
@@ -123,45 +150,59 @@ impl Race {
         }
         let seg = limits.segment_m;
         if limits.distance_tolerance_m >= seg {
-            return Err(format!(
-                "stops_m: a stop box of {} m (limits.distance_tolerance_m) must be shorter than a strategy segment ({seg} m)",
-                limits.distance_tolerance_m
+            return Err(RaceError::new(
+                "stops_m",
+                format!(
+                    "a stop box of {} m (limits.distance_tolerance_m) must be shorter than a strategy segment ({seg} m)",
+                    limits.distance_tolerance_m
+                ),
             ));
         }
         let gap = Self::min_gap_m(limits);
         let mut prev = 0.0;
         for (i, &d) in self.stops_m.iter().enumerate() {
             if !d.is_finite() || d <= 0.0 || d >= lap_length_m {
-                return Err(format!(
-                    "stops_m[{i}]: expected a distance inside the lap (0 to {lap_length_m:.1} m), found {d}"
+                return Err(RaceError::new(
+                    format!("stops_m[{i}]"),
+                    format!(
+                        "expected a distance inside the lap (0 to {lap_length_m:.1} m), found {d}"
+                    ),
                 ));
             }
             let k = d / seg;
             if (k - k.round()).abs() > 1e-6 {
-                return Err(format!(
-                    "stops_m[{i}]: a stop line must lie on the {seg} m strategy grid, found {d} (nearest: {} or {})",
-                    k.floor() * seg,
-                    k.ceil() * seg
+                return Err(RaceError::new(
+                    format!("stops_m[{i}]"),
+                    format!(
+                        "a stop line must lie on the {seg} m strategy grid, found {d} (nearest: {} or {})",
+                        k.floor() * seg,
+                        k.ceil() * seg
+                    ),
                 ));
             }
             if d - prev < gap {
-                return Err(format!(
-                    "stops_m[{i}]: {d} m is {:.0} m after the {}; expected at least {gap:.0} m (braking zone, drive-off and 2 segments)",
-                    d - prev,
-                    if i == 0 {
-                        "lap line".to_string()
-                    } else {
-                        format!("previous stop at {prev} m")
-                    }
+                return Err(RaceError::new(
+                    format!("stops_m[{i}]"),
+                    format!(
+                        "{d} m is {:.0} m after the {}; expected at least {gap:.0} m (braking zone, drive-off and 2 segments)",
+                        d - prev,
+                        if i == 0 {
+                            "lap line".to_string()
+                        } else {
+                            format!("previous stop at {prev} m")
+                        }
+                    ),
                 ));
             }
             prev = d;
         }
         if lap_length_m - prev < gap {
-            return Err(format!(
-                "stops_m[{}]: {prev} m is {:.0} m before the lap line; expected at least {gap:.0} m",
-                self.stops_m.len() - 1,
-                lap_length_m - prev
+            return Err(RaceError::new(
+                format!("stops_m[{}]", self.stops_m.len() - 1),
+                format!(
+                    "{prev} m is {:.0} m before the lap line; expected at least {gap:.0} m",
+                    lap_length_m - prev
+                ),
             ));
         }
         Ok(())
@@ -180,7 +221,10 @@ mod tests {
             ..Race::default()
         };
         let e = two.validate(2312.0, false, &lim).unwrap_err();
-        assert!(e.starts_with("laps:") && e.contains("closed track"), "{e}");
+        assert!(
+            e.field == "laps" && e.message.contains("closed track"),
+            "{e}"
+        );
         assert!(two.validate(2312.0, true, &lim).is_ok());
         assert!(Race::default().validate(500.0, false, &lim).is_ok());
     }
@@ -201,6 +245,6 @@ mod tests {
         let mut wide_box = lim;
         wide_box.distance_tolerance_m = 12.0;
         let e = at(&[800.0]).validate(2312.0, true, &wide_box).unwrap_err();
-        assert!(e.contains("shorter than a strategy segment"), "{e}");
+        assert!(e.message.contains("shorter than a strategy segment"), "{e}");
     }
 }

@@ -258,10 +258,7 @@ impl Scenario {
     pub fn validate_race(&self, source: &str) -> Result<(), ModelError> {
         self.race
             .validate(self.track.length_m(), self.track.closed, &self.limits)
-            .map_err(|msg| {
-                let (field, what) = msg.split_once(": ").unwrap_or(("race", msg.as_str()));
-                ModelError::invalid(source, format!("race.{field}"), what.to_string())
-            })
+            .map_err(|e| ModelError::invalid(source, format!("race.{}", e.field), e.message))
     }
 
     fn try_default() -> Result<Self, ModelError> {

@@ -172,14 +172,7 @@ impl World {
         self.frame.exaggeration = exaggeration.max(0.0);
         let f = self.frame;
         self.terrain = terrain(&self.grid, &f, self.elevation_range_m);
-        let lift = 0.35 + 0.03 * f.exaggeration;
-        let mut roads = ribbon(&self.course, &f, lift, 1.0, |_| ASPHALT_COLOR);
-        let colors = &self.colors;
-        roads.append(&ribbon(&self.lap, &f, lift + 0.1, 0.8, |s| {
-            color_at(colors, s)
-        }));
-        roads.append(&start_line(&self.lap, &f, lift + 0.2, 3.0));
-        self.roads = roads;
+        self.rebuild_roads();
         let (lo, hi) = bounds(&self.lap);
         let c = 0.5 * (lo + hi);
         let mid_z = 0.5 * (self.elevation_range_m.0 + self.elevation_range_m.1);

@@ -37,6 +37,17 @@ pub enum BrakeMode {
     Hydraulic,
 }
 
+impl BrakeMode {
+    /// Regenerative when `regen` is on, else the hydraulic reference.
+    pub fn with_regen(regen: bool) -> Self {
+        if regen {
+            BrakeMode::Regenerative
+        } else {
+            BrakeMode::Hydraulic
+        }
+    }
+}
+
 /// A driving strategy: one action per segment.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Strategy {
