@@ -10,7 +10,7 @@ use ecolap::sim::{BrakeMode, Course};
 
 fn frame(c: &mut Criterion) {
     let s = Scenario::default_embedded();
-    let z = best_pulse_and_glide(&s, &Course::new(&s), BrakeMode::Regenerative).z;
+    let z = best_pulse_and_glide(&s, &Course::new(&s), BrakeMode::Regenerative).into_actions();
     let setup = FrameSetup {
         width: 1280,
         height: 720,

@@ -21,7 +21,7 @@ fn runs(c: &mut Criterion) {
         b.iter(|| simulate_braking(black_box(&s), setup, None))
     });
     let course = Course::new(&s);
-    let z = best_pulse_and_glide(&s, &course, BrakeMode::Regenerative).z;
+    let z = best_pulse_and_glide(&s, &course, BrakeMode::Regenerative).into_actions();
     c.bench_function("lap_run", |b| {
         b.iter(|| {
             simulate_lap(
@@ -35,7 +35,7 @@ fn runs(c: &mut Criterion) {
     });
     let r = race_7_laps();
     let course = Course::new(&r);
-    let z = best_pulse_and_glide(&r, &course, BrakeMode::Regenerative).z;
+    let z = best_pulse_and_glide(&r, &course, BrakeMode::Regenerative).into_actions();
     c.bench_function("race_run_7_laps_1_stop", |b| {
         b.iter(|| {
             simulate_lap(

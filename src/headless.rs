@@ -1,7 +1,7 @@
 //! Headless frames: the default 3D view of a scenario and a strategy, rendered
 //! offscreen to images (PNG), for the CLI, CI tests and users' own CI.
 
-use crate::model::Scenario;
+use crate::model::{Action, Scenario};
 use crate::render::offscreen::{FORMAT, Target};
 use crate::render::{
     Camera, CameraMode, Gpu, LapColoring, RenderError, Renderer, Scene, World, WorldInput,
@@ -33,7 +33,7 @@ impl Headless {
     /// Simulates the strategy and builds the world and the GPU renderer.
     pub fn new(
         scenario: &Scenario,
-        z: &[i8],
+        z: &[Action],
         brake: BrakeMode,
         setup: &FrameSetup,
     ) -> Result<Self, RenderError> {

@@ -15,10 +15,13 @@
 
 #[cfg(feature = "gui")]
 pub mod app;
+pub mod fit;
 #[cfg(feature = "render")]
 pub mod headless;
+pub mod io;
 pub mod model;
 pub mod opt;
+pub mod palette;
 #[cfg(feature = "render")]
 pub mod render;
 pub mod sim;

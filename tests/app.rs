@@ -3,6 +3,7 @@
 //! and compare the main tabs with reference images.
 #![cfg(feature = "gui")]
 
+use ecolap::sim::rules::Shortfalls;
 use std::time::{Duration, Instant};
 
 use ecolap::app::state::{Settings, Tab};
@@ -209,7 +210,7 @@ fn choosing_the_gp_course_reruns_the_lap_on_it() {
     assert_eq!(h.state().settings.strategy.len(), s.segment_count());
     assert!(
         h.state().results.lap.distance_m > 4000.0
-            || !h.state().results.lap.violations(s).feasible()
+            || !h.state().Shortfalls::of(s, &results.lap).is_legal()
     );
     h.run();
 }
@@ -243,7 +244,11 @@ fn a_race_with_a_stop_is_set_up_in_the_panel() {
     assert_eq!(app.settings.strategy.len(), 2 * 232);
     let lap = &app.results.lap;
     assert_eq!(lap.stops_made, 2);
-    assert!(lap.violations(s).feasible(), "{:?}", lap.violations(s));
+    assert!(
+        Shortfalls::of(&s, &lap).is_legal(),
+        "{:?}",
+        Shortfalls::of(&s, &lap)
+    );
     assert!(lap.distance_m > 2.0 * 2312.0 - 3.0);
     assert!(h.query_by_label_contains("Stops made").is_some());
     // A stop off the 10 m grid is refused with the reason, and the race stays.

@@ -418,7 +418,7 @@ fn race_options_run_a_race_and_report_its_laps_and_stops() {
         );
     }
     assert!(splits[1]["start_speed_kmh"].as_f64().unwrap() > 10.0);
-    assert_eq!(v["segment_rule_breaks"], 0);
+    assert_eq!(v["violations"], serde_json::json!([]));
 
     // A strategy that brakes mid-lap breaks a segment rule, and the report says so.
     let d = tmp_dir("rules");
@@ -434,14 +434,12 @@ fn race_options_run_a_race_and_report_its_laps_and_stops() {
         p.to_str().unwrap(),
         "--json",
     ]);
-    assert_eq!(r["segment_rule_breaks"], 1);
     assert_eq!(r["feasible"], false);
-    assert!(
-        r["first_rule_break"]
-            .as_str()
-            .unwrap()
-            .contains("z[5] = -1 at 50 m")
-    );
+    let broken = r["violations"].as_array().unwrap();
+    assert_eq!(broken[0]["rule"], "segment_action", "{r}");
+    assert_eq!(broken[0]["first_segment"], 5);
+    assert_eq!(broken[0]["from_m"], 50.0);
+    assert_eq!(broken[0]["action"], -1);
 
     let o = json(&[
         "optimize",

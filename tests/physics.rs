@@ -5,8 +5,11 @@ use ecolap::model::scenario::BrakingTorque;
 use ecolap::model::track::{Track, TrackPoint};
 use ecolap::model::{Resistance, Scenario};
 use ecolap::opt::heuristic::best_pulse_and_glide;
+use ecolap::sim::rules::Shortfalls;
 
-use ecolap::sim::{BrakeMode, BrakingSetup, Course, LapEnd, simulate_braking, simulate_lap};
+use ecolap::sim::{
+    Action, BrakeMode, BrakingSetup, Course, LapEnd, simulate_braking, simulate_lap,
+};
 use ecolap::units::kmh_to_mps;
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -130,7 +133,7 @@ fn lap_acceleration_under_constant_force_matches_closed_form() {
         ratio: 1.0,
     };
     let course = Course::new(&s);
-    let z = vec![1i8; s.segment_count()];
+    let z = vec![Action::Drive; s.segment_count()];
     let r = simulate_lap(&s, &course, &z, BrakeMode::Regenerative, None);
     let f = 40.0 / s.vehicle.wheel_radius_m;
     let a = (f - 10.0) / s.vehicle.mass_kg;
@@ -153,7 +156,7 @@ fn lap_energy_balance_closes() {
     let s = Scenario::default_embedded();
     let course = Course::new(&s);
     for brake in [BrakeMode::Regenerative, BrakeMode::Hydraulic] {
-        let z = best_pulse_and_glide(&s, &course, brake).z;
+        let z = best_pulse_and_glide(&s, &course, brake).into_actions();
         let r = simulate_lap(&s, &course, &z, brake, None);
         let ke = 0.5 * s.vehicle.mass_kg * r.final_speed_mps * r.final_speed_mps;
         let balance = r.traction_work_j
@@ -176,14 +179,14 @@ fn climb_stall_is_reported() {
     let mut s = Scenario::default_embedded();
     s.track = straight_track(400, 0.02);
     let course = Course::new(&s);
-    let mut z = vec![0i8; s.segment_count()];
-    z[..4].fill(1);
+    let mut z = vec![Action::Coast; s.segment_count()];
+    z[..4].fill(Action::Drive);
     let r = simulate_lap(&s, &course, &z, BrakeMode::Regenerative, None);
     match r.end {
         LapEnd::Stalled { s_m } => assert!(s_m > 40.0 && s_m < 400.0, "stalled at {s_m}"),
         other => panic!("expected a stall, got {other:?}"),
     }
-    assert!(!r.violations(&s).feasible());
+    assert!(!Shortfalls::of(&s, &r).is_legal());
     assert!(r.lap_time_s.is_finite());
 }
 
@@ -223,10 +226,10 @@ fn eco_lap_is_2312_m_and_closed() {
 fn default_strategy_meets_the_rules_and_regen_saves_energy() {
     let s = Scenario::default_embedded();
     let course = Course::new(&s);
-    let z = best_pulse_and_glide(&s, &course, BrakeMode::Regenerative).z;
+    let z = best_pulse_and_glide(&s, &course, BrakeMode::Regenerative).into_actions();
     let with = simulate_lap(&s, &course, &z, BrakeMode::Regenerative, None);
     let without = simulate_lap(&s, &course, &z, BrakeMode::Hydraulic, None);
-    assert!(with.violations(&s).feasible(), "{with:?}");
+    assert!(Shortfalls::of(&s, &with).is_legal(), "{with:?}");
     assert!(with.recovered_energy_j > 0.0);
     assert_eq!(without.recovered_energy_j, 0.0);
     assert!(with.energy_j < without.energy_j);
@@ -235,7 +238,7 @@ fn default_strategy_meets_the_rules_and_regen_saves_energy() {
 #[test]
 fn lap_integration_is_converged() {
     let s = Scenario::default_embedded();
-    let z = best_pulse_and_glide(&s, &Course::new(&s), BrakeMode::Regenerative).z;
+    let z = best_pulse_and_glide(&s, &Course::new(&s), BrakeMode::Regenerative).into_actions();
     // Halving the step (one 1 m track sample per step) moves the result by little:
     // the 2 m default is converged to well under 0.5 %.
     let coarse = simulate_lap(&s, &Course::new(&s), &z, BrakeMode::Regenerative, None);

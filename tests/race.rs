@@ -5,7 +5,8 @@ use ecolap::model::{Race, Scenario, SegmentRule};
 use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
 use ecolap::opt::heuristic::best_pulse_and_glide;
 use ecolap::opt::strategy::{optimize_strategy_ga, strategy_settings};
-use ecolap::sim::{BrakeMode, Course, LapEnd, TracePoint, lap_splits, simulate_lap};
+use ecolap::sim::rules::Shortfalls;
+use ecolap::sim::{Action, BrakeMode, Course, LapEnd, TracePoint, lap_splits, simulate_lap};
 
 const N: usize = 232;
 
@@ -23,11 +24,11 @@ fn race(laps: usize, stops_m: &[f64]) -> Scenario {
 }
 
 /// Every value of `z` is allowed by its segment's rule.
-fn obeys_rules(s: &Scenario, z: &[i8]) {
+fn obeys_rules(s: &Scenario, z: &[Action]) {
     let rules = s.segment_rules();
     assert_eq!(z.len(), rules.len());
     for (k, (a, r)) in z.iter().zip(&rules).enumerate() {
-        assert!(r.actions().contains(a), "z[{k}] = {a} under {r:?}");
+        assert!(r.allows(*a), "z[{k}] = {a:?} under {r:?}");
     }
 }
 
@@ -72,12 +73,13 @@ fn speed_carries_across_the_lap_line() {
     let two = race(2, &[]);
     let (c1, c2) = (Course::new(&one), Course::new(&two));
     // The same first lap, but driving through the last 70 m instead of stopping.
-    let mut lap: Vec<i8> = best_pulse_and_glide(&one, &c1, BrakeMode::Regenerative).z;
-    lap[225..].fill(0);
-    lap[200..225].fill(1);
+    let mut lap: Vec<Action> =
+        best_pulse_and_glide(&one, &c1, BrakeMode::Regenerative).into_actions();
+    lap[225..].fill(Action::Coast);
+    lap[200..225].fill(Action::Drive);
     let mut z2 = lap.clone();
-    z2.extend(best_pulse_and_glide(&one, &c1, BrakeMode::Regenerative).z);
-    z2[N..N + 4].fill(1);
+    z2.extend(best_pulse_and_glide(&one, &c1, BrakeMode::Regenerative).into_actions());
+    z2[N..N + 4].fill(Action::Drive);
     obeys_rules(&two, &z2);
 
     let (mut t1, mut t2): (Vec<TracePoint>, Vec<TracePoint>) = (vec![], vec![]);
@@ -116,12 +118,12 @@ fn speed_carries_across_the_lap_line() {
 fn a_mandatory_stop_is_made_booked_and_costs_its_dwell() {
     let mut s = race(1, &[1200.0]);
     let course = Course::new(&s);
-    let z = best_pulse_and_glide(&s, &course, BrakeMode::Regenerative).z;
+    let z = best_pulse_and_glide(&s, &course, BrakeMode::Regenerative).into_actions();
     obeys_rules(&s, &z);
     let mut tr = Vec::new();
     let r = simulate_lap(&s, &course, &z, BrakeMode::Regenerative, Some(&mut tr));
-    let v = r.violations(&s);
-    assert!(v.feasible(), "{v:?}");
+    let v = Shortfalls::of(&s, &r);
+    assert!(v.is_legal(), "{v:?}");
     assert_eq!((r.stops_made, r.stops_missed), (1, 0));
     balance_closes(&s, &r);
     // At rest in the stop box before the line, then off again.
@@ -148,17 +150,17 @@ fn a_mandatory_stop_is_made_booked_and_costs_its_dwell() {
 fn a_missed_stop_breaks_the_rules() {
     let s = race(1, &[1200.0]);
     let course = Course::new(&s);
-    let mut z = best_pulse_and_glide(&s, &course, BrakeMode::Regenerative).z;
+    let mut z = best_pulse_and_glide(&s, &course, BrakeMode::Regenerative).into_actions();
     // Arrive fast and coast through the zone: the car crosses the line moving.
-    z[90..113].fill(1);
-    z[113..120].fill(0);
+    z[90..113].fill(Action::Drive);
+    z[113..120].fill(Action::Coast);
     let r = simulate_lap(&s, &course, &z, BrakeMode::Regenerative, None);
     assert_eq!((r.stops_made, r.stops_missed), (0, 1));
     assert!(r.stop_missed_speed_kmh > 3.0);
-    let v = r.violations(&s);
-    assert!(!v.feasible());
+    let v = Shortfalls::of(&s, &r);
+    assert!(!v.is_legal());
     assert_eq!(v.stops_missing, 1);
-    assert!(v.penalty() > 0.0);
+    assert!(v.penalty_j() > 0.0);
     assert_eq!(r.end, LapEnd::Stopped, "the finish itself is still made");
 }
 
@@ -170,7 +172,7 @@ fn ga_and_dp_solve_a_two_lap_race_with_a_stop() {
     let seed = simulate_lap(
         &s,
         &course,
-        &best_pulse_and_glide(&s, &course, brake).z,
+        &best_pulse_and_glide(&s, &course, brake).into_actions(),
         brake,
         None,
     );
@@ -188,8 +190,8 @@ fn ga_and_dp_solve_a_two_lap_race_with_a_stop() {
     ] {
         assert!(feasible, "{name}");
         obeys_rules(&s, z);
-        let v = r.violations(&s);
-        assert!(v.feasible(), "{name}: {v:?}");
+        let v = Shortfalls::of(&s, &r);
+        assert!(v.is_legal(), "{name}: {v:?}");
         assert_eq!(r.stops_made, 2, "{name}");
         assert!(r.lap_time_s <= 684.0, "{name}");
         // The reported summary is the re-run of the strategy.
@@ -240,7 +242,7 @@ fn an_impossible_race_time_is_infeasible() {
         |_| {},
     );
     assert!(!ga.feasible);
-    assert!(ga.summary.violations(&s).time_over_s > 0.0);
+    assert!(Shortfalls::of(&s, &ga.summary).time_over_s > 0.0);
 }
 
 #[test]
@@ -257,14 +259,14 @@ fn stops_between_track_samples_are_step_boundaries_and_are_made() {
         let track_dh = s.track.points.last().unwrap().elevation_m - s.track.points[0].elevation_m;
         assert!((dh - track_dh).abs() < 1e-9, "the cut keeps Δh exact");
         for brake in [BrakeMode::Regenerative, BrakeMode::Hydraulic] {
-            let z = best_pulse_and_glide(&s, &course, brake).z;
+            let z = best_pulse_and_glide(&s, &course, brake).into_actions();
             obeys_rules(&s, &z);
             let r = simulate_lap(&s, &course, &z, brake, None);
             assert_eq!((r.stops_made, r.stops_missed), (1, 0), "{d} m, {brake:?}");
             assert!(
-                r.violations(&s).feasible(),
+                Shortfalls::of(&s, &r).is_legal(),
                 "{d} m, {brake:?}: {:?}",
-                r.violations(&s)
+                Shortfalls::of(&s, &r)
             );
         }
     }

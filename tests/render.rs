@@ -19,7 +19,7 @@ const H: u32 = 270;
 
 fn headless(coloring: LapColoring) -> Headless {
     let s = Scenario::default_embedded();
-    let z = best_pulse_and_glide(&s, &Course::new(&s), BrakeMode::Regenerative).z;
+    let z = best_pulse_and_glide(&s, &Course::new(&s), BrakeMode::Regenerative).into_actions();
     let setup = FrameSetup {
         width: W,
         height: H,
@@ -332,7 +332,7 @@ fn bad_render_arguments_are_refused() {
 fn a_race_frame_shows_the_lap_it_is_asked_for() {
     let mut s = Scenario::default_embedded();
     s.race.laps = 2;
-    let z = best_pulse_and_glide(&s, &Course::new(&s), BrakeMode::Regenerative).z;
+    let z = best_pulse_and_glide(&s, &Course::new(&s), BrakeMode::Regenerative).into_actions();
     let lap = |k: usize| {
         let setup = FrameSetup {
             width: W,

@@ -2,22 +2,23 @@
 //! regeneration helps, the optimiser and `simulate lap` agree, and an impossible
 //! time limit is reported as infeasible.
 
+use ecolap::sim::rules::Shortfalls;
 use std::process::Command;
 
 use ecolap::model::Scenario;
 use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
 use ecolap::opt::strategy::{StrategyProblem, optimize_strategy_ga, strategy_settings};
-use ecolap::sim::{BrakeMode, Course};
+use ecolap::sim::{Action, BrakeMode, Course};
 
-fn check_bounds(s: &Scenario, z: &[i8]) {
+fn check_bounds(s: &Scenario, z: &[Action]) {
     assert_eq!(z.len(), 232);
-    assert!(z[..4].iter().all(|&v| v == 1), "z_1..4 = 1");
+    assert!(z[..4].iter().all(|&v| v == Action::Drive), "z_1..4 = 1");
     assert!(
-        z[225..].iter().all(|&v| v == -1 || v == 0),
+        z[225..].iter().all(|&v| v != Action::Drive),
         "z_226..232 ∈ {{-1, 0}}"
     );
     assert!(
-        z[4..225].iter().all(|&v| v == 0 || v == 1),
+        z[4..225].iter().all(|&v| v != Action::Brake),
         "no braking mid-track"
     );
     assert_eq!(s.brake_zone_first_segment(), 225);
@@ -31,8 +32,8 @@ fn ga_strategies_meet_the_rules_and_regen_saves_energy() {
     let without = optimize_strategy_ga(&s, BrakeMode::Hydraulic, &settings, None, |_| {});
     for o in [&with, &without] {
         assert!(o.feasible);
-        let v = o.summary.violations(&s);
-        assert!(v.feasible(), "{v:?}");
+        let v = Shortfalls::of(&s, &o.summary);
+        assert!(v.is_legal(), "{v:?}");
         assert!(o.summary.lap_time_s <= 342.0);
         // A stop that starts at the hand-over speed (3 km/h) at the line rolls on for
         // v²/2a behind it: the car crossed the line slowly enough.
@@ -190,7 +191,7 @@ fn dp_meets_the_rules_beats_the_ga_and_regen_helps() {
     let without = optimize_strategy_dp(&s, BrakeMode::Hydraulic, &dp);
     for o in [&with, &without] {
         assert!(o.feasible);
-        assert!(o.summary.violations(&s).feasible(), "{:?}", o.summary);
+        assert!(Shortfalls::of(&s, &o.summary).is_legal(), "{:?}", o.summary);
         check_bounds(&s, &o.z);
         assert!(o.lambda_j_per_s > 0.0, "the 342 s limit binds");
     }

@@ -7,7 +7,8 @@ use egui::{Align2, Color32, FontId, RichText, Stroke};
 use egui_plot::{Line, Plot, PlotPoints};
 
 use crate::headless::{FrameSetup, Headless, scene};
-use crate::model::Scenario;
+use crate::model::{Action, Scenario};
+use crate::palette;
 use crate::render::camera::project;
 use crate::render::{CameraMode, LapColoring};
 use crate::sim::{
@@ -15,23 +16,29 @@ use crate::sim::{
 };
 use crate::units::{j_to_kwh, mps_to_kmh};
 
-/// The `action` of a [`Change`] that marks a mandatory stop (at rest at the line).
-pub const STOP: i8 = 2;
+/// What a row of the briefing tells the driver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mark {
+    /// Start this action here.
+    Act(Action),
+    /// A mandatory stop (at rest at the line).
+    Stop,
+}
 
 /// One change of action along the lap.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Change {
     pub s_m: f64,
-    /// −1 brake, 0 coast, 1 drive, [`STOP`] a mandatory stop.
-    pub action: i8,
+    pub action: Mark,
     /// Speed when the action starts, km/h.
     pub speed_kmh: f64,
 }
 
 /// The changes of action of a strategy, from its lap run (the first one at 0 m).
-pub fn changes(z: &[i8], trace: &[TracePoint], segment_m: f64) -> Vec<Change> {
+pub fn changes(z: &[Action], trace: &[TracePoint], segment_m: f64) -> Vec<Change> {
     let mut out: Vec<Change> = Vec::new();
     for (i, &a) in z.iter().enumerate() {
+        let a = Mark::Act(a);
         if out.last().is_some_and(|c| c.action == a) {
             continue;
         }
@@ -61,7 +68,7 @@ pub fn with_stops(mut changes: Vec<Change>, stops_m: &[f64]) -> Vec<Change> {
             i,
             Change {
                 s_m: d,
-                action: STOP,
+                action: Mark::Stop,
                 speed_kmh: 0.0,
             },
         );
@@ -69,22 +76,21 @@ pub fn with_stops(mut changes: Vec<Change>, stops_m: &[f64]) -> Vec<Change> {
     changes
 }
 
-fn action_name(a: i8) -> &'static str {
+fn action_name(a: Mark) -> &'static str {
     match a {
-        1 => "DRIVE",
-        -1 => "BRAKE",
-        STOP => "STOP",
-        _ => "COAST",
+        Mark::Act(Action::Drive) => "DRIVE",
+        Mark::Act(Action::Brake) => "BRAKE",
+        Mark::Act(Action::Coast) => "COAST",
+        Mark::Stop => "STOP",
     }
 }
 
-fn action_color(a: i8) -> Color32 {
-    match a {
-        1 => Color32::from_rgb(41, 199, 77),
-        -1 => Color32::from_rgb(235, 31, 36),
-        STOP => Color32::from_rgb(230, 140, 0),
-        _ => Color32::from_rgb(56, 140, 250),
-    }
+fn action_color(a: Mark) -> Color32 {
+    let c = match a {
+        Mark::Act(action) => palette::action_srgb(action),
+        Mark::Stop => palette::STOP_SRGB,
+    };
+    Color32::from_rgb(c[0], c[1], c[2])
 }
 
 struct Sheet {
@@ -106,7 +112,7 @@ struct Sheet {
 /// the whole race.
 pub fn briefing(
     scenario: &Scenario,
-    z: &[i8],
+    z: &[Action],
     brake: BrakeMode,
     lap: usize,
     width: u32,
@@ -282,7 +288,7 @@ fn sheet_ui(ui: &mut egui::Ui, st: &mut Sheet) {
         });
         ui.add_space(8.0);
         let speed: Vec<[f64; 2]> = st.trace.iter().map(|p| [p.s_m, mps_to_kmh(p.speed_mps)]).collect();
-        let marks: Vec<(f64, i8)> = st.changes.iter().map(|c| (c.s_m, c.action)).collect();
+        let marks: Vec<(f64, Mark)> = st.changes.iter().map(|c| (c.s_m, c.action)).collect();
         Plot::new("briefing-speed")
             .height((full.y - map_side - 110.0).max(120.0))
             .x_axis_label(RichText::new("distance from the start line (m)").size(20.0))
@@ -294,7 +300,7 @@ fn sheet_ui(ui: &mut egui::Ui, st: &mut Sheet) {
             .allow_zoom(false)
             .allow_scroll(false)
             .show(ui, |p| {
-                for w in marks.windows(2).chain(std::iter::once(&[*marks.last().unwrap_or(&(0.0, 0)), (st.trace.last().map_or(0.0, |t| t.s_m), 0)][..])) {
+                for w in marks.windows(2).chain(std::iter::once(&[*marks.last().unwrap_or(&(0.0, Mark::Act(Action::Coast))), (st.trace.last().map_or(0.0, |t| t.s_m), Mark::Act(Action::Coast))][..])) {
                     let (a, b) = (w[0], w[1]);
                     p.line(Line::new(action_name(a.1), PlotPoints::from(vec![[a.0, 0.5], [b.0, 0.5]])).color(action_color(a.1)).width(10.0));
                 }

@@ -76,7 +76,7 @@ impl EcolapApp {
                 &crate::sim::Course::new(&base),
                 settings.brake_mode(),
             )
-            .z;
+            .into_actions();
         }
         let results = Results::compute(&settings, &base, None);
         let coloring = if settings.color_by_speed {
@@ -144,7 +144,7 @@ impl EcolapApp {
             &crate::sim::Course::new(&self.base),
             self.settings.brake_mode(),
         )
-        .z;
+        .into_actions();
         self.results = Results::compute(&self.settings, &self.base, None);
         self.playback_s_m = self.playback_s_m.min(self.base.race_length_m());
         self.recolor = true;
@@ -252,7 +252,7 @@ impl EcolapApp {
     pub fn save_scenario(&mut self) {
         let path = std::path::PathBuf::from(&self.settings.scenario_path);
         let scenario = self.settings.scenario(&self.base);
-        let r = crate::model::scenario_file::save(
+        let r = crate::io::scenario_file::save(
             &path,
             "saved from the ecolap app",
             &scenario,
@@ -269,7 +269,7 @@ impl EcolapApp {
     /// and strategy are taken over (the app runs on the built-in Assen lap).
     pub fn open_scenario(&mut self) {
         let path = std::path::PathBuf::from(&self.settings.scenario_path);
-        match crate::model::scenario_file::load(&path) {
+        match crate::io::scenario_file::load(&path) {
             Ok(l) => {
                 let s = &l.scenario;
                 if s.track.name != self.base.track.name {
@@ -326,15 +326,7 @@ impl EcolapApp {
             2400,
             1700,
         )
-        .and_then(|img| {
-            let mut png = std::io::Cursor::new(Vec::new());
-            img.write_to(&mut png, image::ImageFormat::Png)
-                .map_err(|e| e.to_string())?;
-            let tmp = path.with_extension("png.tmp");
-            std::fs::write(&tmp, png.into_inner())
-                .and_then(|_| std::fs::rename(&tmp, path))
-                .map_err(|e| format!("{}: {e}", path.display()))
-        });
+        .and_then(|img| crate::io::write_png(path, &img).map_err(|e| e.to_string()));
         self.message = match r {
             Ok(()) => format!("Briefing written to {}", path.display()),
             Err(e) => format!("The briefing could not be written: {e}"),

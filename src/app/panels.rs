@@ -1,6 +1,7 @@
 //! The panels: each `*_ui` function draws one part of the app and reports whether
 //! the user changed something that needs a re-simulation.
 
+use crate::palette;
 use egui::{Color32, RichText, Ui};
 use egui_plot::{Bar, BarChart, Heatmap, Legend, Line, Plot, PlotPoint, PlotPoints, Points};
 
@@ -13,9 +14,14 @@ use crate::model::{Mode, Powertrain, Scenario};
 use crate::opt::sensitivity::Case;
 use crate::units::{j_to_kwh, kmh_to_mps, mps_to_kmh, radps_to_rpm};
 
-const DRIVE: Color32 = Color32::from_rgb(41, 199, 77);
-const COAST: Color32 = Color32::from_rgb(56, 140, 250);
-const BRAKE: Color32 = Color32::from_rgb(235, 31, 36);
+const DRIVE: Color32 = color(palette::DRIVE_SRGB);
+const COAST: Color32 = color(palette::COAST_SRGB);
+const BRAKE: Color32 = color(palette::BRAKE_SRGB);
+
+/// A palette colour as egui's.
+pub const fn color(c: [u8; 3]) -> Color32 {
+    Color32::from_rgb(c[0], c[1], c[2])
+}
 
 fn mode_color(m: Mode) -> Color32 {
     match m {

@@ -3,9 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::model::Race;
 use crate::model::Scenario;
 use crate::model::scenario::BrakingTorque;
+use crate::model::{Action, Race};
 use crate::opt::heuristic::best_pulse_and_glide;
 use crate::sim::{
     BrakeMode, BrakingSetup, BrakingSummary, Course, LapSummary, TracePoint, simulate_braking,
@@ -52,7 +52,7 @@ pub struct Settings {
     pub regen: bool,
     pub track: String,
     pub torque_nm: Vec<f64>,
-    pub strategy: Vec<i8>,
+    pub strategy: Vec<Action>,
     pub tab: Tab,
     pub exaggeration: f32,
     pub color_by_speed: bool,
@@ -75,7 +75,8 @@ pub struct Settings {
 impl Default for Settings {
     fn default() -> Self {
         let s = Scenario::default_embedded();
-        let strategy = best_pulse_and_glide(&s, &Course::new(&s), BrakeMode::Regenerative).z;
+        let strategy =
+            best_pulse_and_glide(&s, &Course::new(&s), BrakeMode::Regenerative).into_actions();
         Self {
             mass_kg: s.vehicle.mass_kg,
             resistance_ratio: s.vehicle.resistance.ratio,

@@ -42,7 +42,7 @@ pub enum Outcome {
         recovered_energy_j: f64,
     },
     Strategy {
-        z: Vec<i8>,
+        z: Vec<crate::model::Action>,
         energy_j: f64,
         feasible: bool,
     },

@@ -2,9 +2,9 @@
 
 use super::args::{FitCoastdownArgs, FitPowertrainArgs};
 use super::{print_json, write_atomic};
+use ecolap::fit::{fit_coastdown, fit_loss_map, loss_map_csv, read_bench, read_coastdown};
+use ecolap::io::input::read_text;
 use ecolap::model::Scenario;
-use ecolap::model::fit::{fit_coastdown, fit_loss_map, loss_map_csv, read_bench, read_coastdown};
-use ecolap::model::input::read_text;
 
 pub fn coastdown(args: FitCoastdownArgs) -> anyhow::Result<()> {
     let name = args.log.display().to_string();
@@ -71,8 +71,8 @@ pub fn powertrain(args: FitPowertrainArgs) -> anyhow::Result<()> {
     ecolap::model::Powertrain::from_dir(&args.out_dir)?;
     #[derive(serde::Serialize)]
     struct Report<'a> {
-        motor: &'a ecolap::model::fit::LossFit,
-        generator: &'a ecolap::model::fit::LossFit,
+        motor: &'a ecolap::fit::LossFit,
+        generator: &'a ecolap::fit::LossFit,
         out_dir: String,
     }
     if args.json {

@@ -59,30 +59,6 @@ pub fn print_json<T: serde::Serialize>(value: &T) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Encodes an image as PNG and writes it atomically.
+pub use ecolap::io::write_atomic;
 #[cfg(feature = "render")]
-pub fn write_png(path: &std::path::Path, img: &image::RgbaImage) -> anyhow::Result<()> {
-    use anyhow::Context;
-    let mut png = std::io::Cursor::new(Vec::new());
-    img.write_to(&mut png, image::ImageFormat::Png)
-        .context("encoding PNG")?;
-    write_atomic(path, &png.into_inner())
-}
-
-/// Writes a file atomically: a temporary file next to it, then a rename.
-pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> {
-    use anyhow::Context;
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(std::path::Path::new("."));
-    let name = path
-        .file_name()
-        .context("output path has no file name")?
-        .to_string_lossy();
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
-    Ok(())
-}
+pub use ecolap::io::write_png;

@@ -14,7 +14,7 @@ use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
 use ecolap::opt::ga::GaSettings;
 use ecolap::opt::sensitivity::{cases, sensitivity as run_sensitivity};
 use ecolap::opt::strategy::{optimize_strategy_ga, strategy_settings};
-use ecolap::sim::{BrakeMode, BrakingSetup, Course};
+use ecolap::sim::{Action, BrakeMode, BrakingSetup, Course};
 
 fn ga_settings(ga: &GaArgs, population: usize) -> anyhow::Result<GaSettings> {
     if population < 4 {
@@ -218,7 +218,7 @@ struct StrategyReport {
     regen: bool,
     #[serde(flatten)]
     run: LapReport,
-    z: Vec<i8>,
+    z: Vec<Action>,
     generations: usize,
     evaluations: usize,
     elapsed_s: f64,

@@ -44,7 +44,7 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
         lap,
     };
     let t0 = Instant::now();
-    let mut h = Headless::new(&s, &strategy.z, BrakeMode::Regenerative, &setup)?;
+    let mut h = Headless::new(&s, strategy.actions(), BrakeMode::Regenerative, &setup)?;
     eprintln!(
         "adapter: {} (set-up {:.2} s)",
         h.gpu.describe(),

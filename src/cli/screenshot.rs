@@ -56,7 +56,7 @@ pub fn briefing(args: BriefingArgs) -> anyhow::Result<()> {
         scenario_strategy(&args.scenario)?,
         brake,
     )?
-    .z;
+    .into_actions();
     let t0 = std::time::Instant::now();
     let img = ecolap::app::briefing::briefing(&s, &z, brake, lap, args.width, args.height)
         .map_err(|e| anyhow::anyhow!("{e}"))?;

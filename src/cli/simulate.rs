@@ -9,15 +9,15 @@ use ecolap::model::scenario::{BrakingTorque, brake_node_speeds_kmh};
 use ecolap::model::{Powertrain, Scenario, Track, Vehicle};
 use ecolap::opt::heuristic::best_pulse_and_glide;
 use ecolap::sim::{
-    BrakeMode, BrakingSetup, Course, LapEnd, LapSplit, LapSummary, Strategy, TracePoint,
-    lap_splits, simulate_braking, simulate_lap, trace,
+    Action, BrakeMode, BrakingSetup, Course, LapEnd, LapSplit, LapSummary, Strategy, TracePoint,
+    Violation, lap_splits, simulate_braking, simulate_lap, trace, verdict,
 };
 use ecolap::units::{j_to_kwh, mps_to_kmh};
 
 /// The default scenario with the command line's changes applied.
 pub fn scenario_from(args: &ScenarioArgs) -> anyhow::Result<Scenario> {
     let mut s = match &args.scenario {
-        Some(p) => ecolap::model::scenario_file::load(p)?.scenario,
+        Some(p) => ecolap::io::scenario_file::load(p)?.scenario,
         None => Scenario::default_embedded(),
     };
     if let Some(path) = &args.vehicle {
@@ -72,7 +72,7 @@ pub fn scenario_from(args: &ScenarioArgs) -> anyhow::Result<Scenario> {
 fn write_trace(path: &std::path::Path, trace: &[TracePoint]) -> anyhow::Result<()> {
     let mut buf = Vec::new();
     trace::write_csv(trace, &mut buf)?;
-    write_atomic(path, &buf)
+    Ok(write_atomic(path, &buf)?)
 }
 
 #[derive(Serialize)]
@@ -176,33 +176,16 @@ pub struct LapReport {
     pub stops_made: u32,
     pub stops_missed: u32,
     pub stop_position_error_m: f64,
-    /// Strategy values the segment rules do not allow (e.g. coasting in a drive-off,
-    /// braking mid-lap), and the first of them.
-    pub segment_rule_breaks: usize,
-    pub first_rule_break: Option<String>,
+    /// Every rule the strategy and its run broke, each with its numbers (empty when legal).
+    pub violations: Vec<Violation>,
     /// One entry per lap reached (time, energy, speeds at the lap lines).
     pub splits: Vec<LapSplit>,
 }
 
 /// The report of a run of strategy `z`: its summary, the splits read off its
-/// trace, and the values of `z` that the segment rules do not allow.
-pub fn lap_report(s: &Scenario, sum: &LapSummary, trace: &[TracePoint], z: &[i8]) -> LapReport {
-    let rules = s.segment_rules();
-    let breaks: Vec<usize> = z
-        .iter()
-        .zip(&rules)
-        .enumerate()
-        .filter(|(_, (a, r))| !r.actions().contains(a))
-        .map(|(k, _)| k)
-        .collect();
-    let first_rule_break = breaks.first().map(|&k| {
-        format!(
-            "z[{k}] = {} at {:.0} m, where the rules allow {:?}",
-            z[k],
-            s.segment_start_m(k),
-            rules[k].actions()
-        )
-    });
+/// trace, and the rules it broke ([`ecolap::sim::rules::verdict`]).
+pub fn lap_report(s: &Scenario, sum: &LapSummary, trace: &[TracePoint], z: &[Action]) -> LapReport {
+    let verdict = verdict(s, z, sum);
     LapReport {
         energy_j: sum.energy_j,
         drive_energy_j: sum.drive_energy_j,
@@ -219,15 +202,14 @@ pub fn lap_report(s: &Scenario, sum: &LapSummary, trace: &[TracePoint], z: &[i8]
         brake_start_m: sum.brake_start_m,
         brake_start_speed_kmh: sum.brake_start_speed_mps.map(mps_to_kmh),
         end: sum.end,
-        feasible: sum.violations(s).feasible() && breaks.is_empty(),
+        feasible: verdict.is_legal(),
         track: s.track.name.clone(),
         laps: s.race.laps,
         stops_required: s.race.laps * s.race.stops_m.len(),
         stops_made: sum.stops_made,
         stops_missed: sum.stops_missed,
         stop_position_error_m: sum.stop_position_error_m,
-        segment_rule_breaks: breaks.len(),
-        first_rule_break,
+        violations: verdict.violations,
         splits: lap_splits(trace, s.track.length_m(), s.race.laps),
     }
 }
@@ -236,7 +218,7 @@ pub fn lap_report(s: &Scenario, sum: &LapSummary, trace: &[TracePoint], z: &[i8]
 pub fn run_report(
     s: &Scenario,
     course: &Course,
-    z: &[i8],
+    z: &[Action],
     brake: BrakeMode,
 ) -> (LapReport, Vec<TracePoint>) {
     let mut tr = Vec::new();
@@ -255,7 +237,7 @@ pub fn lap(args: LapArgs) -> anyhow::Result<()> {
         scenario_strategy(&args.scenario)?,
         brake,
     )?;
-    let (report, tr) = run_report(&s, &course, &strategy.z, brake);
+    let (report, tr) = run_report(&s, &course, strategy.actions(), brake);
     if let Some(p) = &args.trace_csv {
         write_trace(p, &tr)?;
     }
@@ -289,9 +271,9 @@ pub fn lap_index(s: &Scenario, lap: usize) -> anyhow::Result<usize> {
 }
 
 /// The strategy a scenario file carries, if any.
-pub fn scenario_strategy(args: &ScenarioArgs) -> anyhow::Result<Option<Vec<i8>>> {
+pub fn scenario_strategy(args: &ScenarioArgs) -> anyhow::Result<Option<Vec<Action>>> {
     Ok(match &args.scenario {
-        Some(p) => ecolap::model::scenario_file::load(p)?.strategy,
+        Some(p) => ecolap::io::scenario_file::load(p)?.strategy,
         None => None,
     })
 }
@@ -302,7 +284,7 @@ pub fn strategy_for(
     s: &Scenario,
     course: &Course,
     path: Option<&std::path::Path>,
-    from_scenario: Option<Vec<i8>>,
+    from_scenario: Option<Vec<Action>>,
     brake: BrakeMode,
 ) -> anyhow::Result<Strategy> {
     let strategy = match (path, from_scenario) {
@@ -311,10 +293,10 @@ pub fn strategy_for(
         (None, None) => return Ok(best_pulse_and_glide(s, course, brake)),
     };
     let n = s.segment_count();
-    if strategy.z.len() != n {
+    if strategy.len() != n {
         anyhow::bail!(
             "strategy has {} values but {} lap(s) of the track '{}' ({:.0} m) need {n} (one per {} m of every lap)",
-            strategy.z.len(),
+            strategy.len(),
             s.race.laps,
             s.track.name,
             s.track.length_m(),
@@ -382,12 +364,6 @@ pub fn print_lap(r: &LapReport, s: &Scenario) {
             }
         );
     }
-    if let Some(b) = &r.first_rule_break {
-        println!(
-            "  segment rules     {:>9} value(s) not allowed, first {b}",
-            r.segment_rule_breaks
-        );
-    }
     if r.laps > 1 {
         println!("  lap   time s   energy J   start km/h   end km/h");
         for l in &r.splits {
@@ -397,22 +373,20 @@ pub fn print_lap(r: &LapReport, s: &Scenario) {
             );
         }
     }
-    match r.end {
-        LapEnd::Stalled { s_m } => {
-            println!("  STALLED at {s_m:.1} m: the car stopped before the finish")
-        }
-        _ => println!(
+    if r.violations.is_empty() {
+        println!(
             "  {}",
-            if r.feasible {
-                if r.laps > 1 || r.stops_required > 0 {
-                    "meets the race rules"
-                } else {
-                    "meets the lap rules"
-                }
+            if r.laps > 1 || r.stops_required > 0 {
+                "meets the race rules"
             } else {
-                "VIOLATES the rules (time, distance, final speed, a mandatory stop or a segment rule)"
+                "meets the lap rules"
             }
-        ),
+        );
+    } else {
+        println!("  VIOLATES {} rule(s):", r.violations.len());
+        for v in &r.violations {
+            println!("    - {v}");
+        }
     }
 }
 
@@ -426,9 +400,9 @@ pub fn save_scenario(args: ScenarioSaveArgs) -> anyhow::Result<()> {
     let course = Course::new(&s);
     let z = match (&args.strategy, scenario_strategy(&args.scenario)?) {
         (None, None) => None,
-        (p, from) => {
-            Some(strategy_for(&s, &course, p.as_deref(), from, BrakeMode::Regenerative)?.z)
-        }
+        (p, from) => Some(
+            strategy_for(&s, &course, p.as_deref(), from, BrakeMode::Regenerative)?.into_actions(),
+        ),
     };
     // Built-in names as they are; a track file by its absolute path (the loader
     // resolves relative paths against the scenario file's folder).
@@ -444,7 +418,7 @@ pub fn save_scenario(args: ScenarioSaveArgs) -> anyhow::Result<()> {
             s.track.name
         ),
     };
-    ecolap::model::scenario_file::save(&args.out, &args.name, &s, &track, z.as_deref())?;
+    ecolap::io::scenario_file::save(&args.out, &args.name, &s, &track, z.as_deref())?;
     eprintln!("wrote {}", args.out.display());
     Ok(())
 }

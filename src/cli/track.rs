@@ -4,8 +4,8 @@ use serde::Serialize;
 
 use super::args::{TrackImportArgs, TrackInfoArgs};
 use super::{print_json, write_atomic};
+use ecolap::io::import::{ImportOptions, import as import_track};
 use ecolap::model::Track;
-use ecolap::model::import::{ImportOptions, import as import_track};
 
 #[derive(Serialize)]
 struct TrackInfo {
@@ -86,7 +86,7 @@ pub fn import(args: TrackImportArgs) -> anyhow::Result<()> {
     #[derive(Serialize)]
     struct Report<'a> {
         name: &'a str,
-        format: ecolap::model::import::SourceFormat,
+        format: ecolap::io::import::SourceFormat,
         out: String,
         length_m: f64,
         points: usize,

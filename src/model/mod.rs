@@ -1,21 +1,22 @@
-//! Physics data and laws: vehicle, powertrain maps, resistance, tracks and the
-//! scenario that bundles them. No GPU or UI code here.
+//! Physics data and laws: vehicle, powertrain maps, resistance, track geometry, the
+//! lap limits and race rules, and the scenario that bundles them. No file formats
+//! (those are in [`crate::io`]) and no GPU or UI code here.
 
+pub mod action;
 pub mod error;
-pub mod fit;
 pub mod geometry;
-pub mod import;
-pub mod input;
 pub mod interp;
+pub mod limits;
 pub mod powertrain;
 pub mod race;
 pub mod resistance;
 pub mod scenario;
-pub mod scenario_file;
 pub mod track;
 pub mod vehicle;
 
+pub use action::Action;
 pub use error::ModelError;
+pub use limits::Limits;
 pub use powertrain::{Mode, OperatingPoint, Powertrain};
 pub use race::{Race, RestLine, SegmentRule};
 pub use resistance::Resistance;

@@ -19,7 +19,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::scenario::Limits;
+use super::action::Action;
+use super::limits::Limits;
 
 /// The race: laps, mandatory stops, time limit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -81,12 +82,17 @@ pub enum SegmentRule {
 
 impl SegmentRule {
     /// The actions allowed.
-    pub fn actions(self) -> &'static [i8] {
+    pub fn actions(self) -> &'static [Action] {
         match self {
-            SegmentRule::Drive => &[1],
-            SegmentRule::Free => &[0, 1],
-            SegmentRule::BrakeZone => &[-1, 0],
+            SegmentRule::Drive => &[Action::Drive],
+            SegmentRule::Free => &[Action::Coast, Action::Drive],
+            SegmentRule::BrakeZone => &[Action::Brake, Action::Coast],
         }
+    }
+
+    /// Whether `action` is allowed.
+    pub fn allows(self, action: Action) -> bool {
+        self.actions().contains(&action)
     }
 }
 

@@ -2,12 +2,10 @@
 //! The default one (SZEmission at the Assen Eco-Marathon lap) is embedded in the
 //! binary, so ecolap runs with no files around it.
 
-use serde::{Deserialize, Serialize};
-
 use super::error::ModelError;
-use super::input::{parse_json, read_text};
 use super::interp::Curve;
-use super::powertrain::{Envelope, LossMap, Mode, Powertrain};
+use super::limits::Limits;
+use super::powertrain::Powertrain;
 use super::race::{Race, RestLine, SegmentRule};
 use super::track::Track;
 use super::vehicle::Vehicle;
@@ -17,12 +15,6 @@ use crate::units::kmh_to_mps;
 pub const BRAKE_NODES: usize = 13;
 /// Spacing of the braking-torque nodes, km/h (0, 2.5, …, 30).
 pub const BRAKE_NODE_STEP_KMH: f64 = 2.5;
-
-const VEHICLE_TOML: &str = include_str!("../../assets/vehicles/szemission.toml");
-const MOTOR_CSV: &str = include_str!("../../assets/powertrain/motor_map.csv");
-const GENERATOR_CSV: &str = include_str!("../../assets/powertrain/generator_map.csv");
-const ENVELOPE_CSV: &str = include_str!("../../assets/powertrain/envelope.csv");
-const BRAKING_TORQUE_JSON: &str = include_str!("../../assets/powertrain/braking_torque.json");
 
 /// Speeds of the braking-torque nodes, km/h.
 pub fn brake_node_speeds_kmh() -> [f64; BRAKE_NODES] {
@@ -90,50 +82,6 @@ impl BrakingTorque {
     pub fn values_nm(&self) -> &[f64] {
         self.curve.ys()
     }
-
-    /// Reads a torque file: JSON with a `torque_nm` array (what `optimize braking --save` writes).
-    pub fn from_json(source_name: &str, text: &str) -> Result<Self, ModelError> {
-        #[derive(Deserialize)]
-        struct File {
-            torque_nm: Vec<f64>,
-        }
-        let file: File = parse_json(source_name, text)?;
-        Self::new(&file.torque_nm)
-            .map_err(|e| ModelError::invalid(source_name, "torque_nm", e.to_string()))
-    }
-
-    /// Reads a torque file from disk.
-    pub fn load(path: &std::path::Path) -> Result<Self, ModelError> {
-        let text = read_text(path)?;
-        Self::from_json(&path.display().to_string(), &text)
-    }
-}
-
-/// Race rules for one lap (paper Eq. 20–25).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Limits {
-    /// Maximum lap time, s.
-    pub lap_time_max_s: f64,
-    /// The lap may end this much short of its length, m.
-    pub distance_tolerance_m: f64,
-    /// Strategy resolution: one decision per this many metres.
-    pub segment_m: f64,
-    /// Braking is allowed only in this last stretch of the lap, m.
-    pub brake_zone_m: f64,
-    /// The first segments that must drive (z = 1).
-    pub start_drive_segments: usize,
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Self {
-            lap_time_max_s: 342.0,
-            distance_tolerance_m: 3.0,
-            segment_m: 10.0,
-            brake_zone_m: 70.0,
-            start_drive_segments: 4,
-        }
-    }
 }
 
 /// Everything one simulation needs.
@@ -149,15 +97,6 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// The embedded default: SZEmission on the Assen Eco-Marathon lap.
-    pub fn default_embedded() -> Self {
-        match Self::try_default() {
-            Ok(s) => s,
-            // The embedded assets are checked by the test suite; failing here is a build defect.
-            Err(e) => panic!("embedded default scenario is invalid: {e}"),
-        }
-    }
-
     /// Strategy decisions per lap, n = ⌊length / segment⌋ + 1 (paper Eq. 21–22:
     /// 232 for 2312 m).
     pub fn segments_per_lap(&self) -> usize {
@@ -260,33 +199,6 @@ impl Scenario {
             .validate(self.track.length_m(), self.track.closed, &self.limits)
             .map_err(|e| ModelError::invalid(source, format!("race.{}", e.field), e.message))
     }
-
-    fn try_default() -> Result<Self, ModelError> {
-        Ok(Self {
-            vehicle: Vehicle::from_toml("assets/vehicles/szemission.toml", VEHICLE_TOML)?,
-            powertrain: default_powertrain()?,
-            track: Track::default_track(),
-            braking_torque: BrakingTorque::from_json(
-                "assets/powertrain/braking_torque.json",
-                BRAKING_TORQUE_JSON,
-            )?,
-            limits: Limits::default(),
-            race: Race::default(),
-        })
-    }
-}
-
-/// The embedded surrogate powertrain.
-pub fn default_powertrain() -> Result<Powertrain, ModelError> {
-    Ok(Powertrain {
-        motor: LossMap::from_csv("assets/powertrain/motor_map.csv", MOTOR_CSV, Mode::Motor)?,
-        generator: LossMap::from_csv(
-            "assets/powertrain/generator_map.csv",
-            GENERATOR_CSV,
-            Mode::Generator,
-        )?,
-        envelope: Envelope::from_csv("assets/powertrain/envelope.csv", ENVELOPE_CSV)?,
-    })
 }
 
 #[cfg(test)]

@@ -34,15 +34,6 @@ pub struct Vehicle {
 }
 
 impl Vehicle {
-    /// Parses and validates a vehicle TOML; `source_name` is used in messages.
-    pub fn from_toml(source_name: &str, text: &str) -> Result<Self, ModelError> {
-        let vehicle: Vehicle = toml::from_str(text).map_err(|e| {
-            ModelError::invalid(source_name, "TOML", e.to_string().trim_end().to_string())
-        })?;
-        vehicle.validate(source_name)?;
-        Ok(vehicle)
-    }
-
     /// Checks every field's domain.
     pub fn validate(&self, source_name: &str) -> Result<(), ModelError> {
         require_positive(source_name, "mass_kg", self.mass_kg)?;

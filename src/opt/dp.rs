@@ -24,7 +24,8 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::model::{Scenario, SegmentRule};
-use crate::sim::{BrakeMode, Course, LapEnd, LapState, LapStepper, LapSummary, simulate_lap};
+use crate::sim::rules::{self, Shortfalls};
+use crate::sim::{Action, BrakeMode, Course, LapState, LapStepper, LapSummary, simulate_lap};
 
 /// DP settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -50,7 +51,7 @@ impl Default for DpSettings {
 /// The DP's answer.
 #[derive(Debug, Clone, Serialize)]
 pub struct DpOutcome {
-    pub z: Vec<i8>,
+    pub z: Vec<Action>,
     pub summary: LapSummary,
     pub feasible: bool,
     /// The multiplier of the lap-time limit (the smallest λ whose policy meets it), J/s.
@@ -105,61 +106,39 @@ const GUARDED_LAMBDA_SHARES: [f64; 8] = [0.0, 0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.9
 /// (2^7 = 128 sequences for the paper's 70 m zone).
 const MAX_ZONE_ENUMERATION: usize = 10;
 
-/// Penalty of any rule violation, J-equivalent (above any lap energy difference).
+/// What any broken rule costs the DP on top of its penalty
+/// ([`rules`](crate::sim::rules)), J-equivalent: above any lap energy difference,
+/// yet finite, so the value function stays finite and interpolates across the
+/// narrow bands of speeds that stop exactly in the 3 m window. Only strategies whose
+/// re-run meets the rules are ever reported.
 const FAIL_BASE_J: f64 = 2e4;
-/// Penalty per metre of distance violation (or per km/h over the final speed), J.
-const FAIL_PER_UNIT_J: f64 = 1e4;
 
-/// How a segment run from `st` ended, judged by the lap rules. Violations are
-/// penalised in proportion to their size rather than made infinite, so the value
-/// function stays finite and interpolates across the narrow bands of speeds that
-/// stop exactly in the 3 m window; only strategies whose re-run meets the rules
-/// are ever reported.
-///
-/// `stop_error` is what the segment added to the mandatory-stop violations (metres
-/// outside the stop box, km/h at a missed line, 100 per missed stop).
+/// How a segment run from `before` to `after` ended, judged by the rules: `ended`
+/// when the run came to rest inside it, `last_segment` when it is the race's last.
 fn judge(
     scenario: &Scenario,
-    st: &LapState,
+    before: &LapState,
+    after: &LapState,
     ended: bool,
     last_segment: bool,
-    stop_error: f64,
 ) -> Next {
-    let length = scenario.race_length_m();
-    let penalty = |amount: f64| FAIL_BASE_J + FAIL_PER_UNIT_J * amount;
-    let fail = |amount: f64| Next::Fail(penalty(amount));
-    if stop_error > 0.0 {
+    let stop_penalty_j = rules::stop_fault_penalty_j(before, after);
+    if stop_penalty_j > 0.0 {
         return if ended || last_segment {
-            fail(stop_error)
+            Next::Fail(FAIL_BASE_J + stop_penalty_j)
         } else {
-            Next::Penalized(st.speed_mps, penalty(stop_error))
+            Next::Penalized(after.speed_mps, FAIL_BASE_J + stop_penalty_j)
         };
     }
-    if ended {
-        let short_m = (length - scenario.limits.distance_tolerance_m) - st.s_m;
-        return match st.end {
-            // Past the line is fine: a stop begins at the hand-over speed, so the
-            // car crossed the line no faster than that (the lap rule).
-            Some(LapEnd::Stopped) if short_m <= 0.0 => Next::Done,
-            Some(LapEnd::Stopped) => fail(short_m),
-            _ => fail(10.0 + length - st.s_m),
-        };
-    }
-    if last_segment {
-        let over_kmh = 3.6 * (st.speed_mps - scenario.vehicle.brake_handover_speed_mps());
-        return if over_kmh <= 1e-9 {
+    if ended || last_segment {
+        let penalty_j = rules::finish_penalty_j(scenario, after, ended);
+        return if penalty_j > 0.0 {
+            Next::Fail(FAIL_BASE_J + penalty_j)
+        } else {
             Next::Done
-        } else {
-            fail(over_kmh)
         };
     }
-    Next::Speed(st.speed_mps)
-}
-
-/// What a segment run from `before` to `after` added to the stop violations.
-fn stop_error_added(before: &LapState, after: &LapState) -> f64 {
-    (after.stop_error() - before.stop_error())
-        + 100.0 * (after.stops_missed - before.stops_missed) as f64
+    Next::Speed(after.speed_mps)
 }
 
 /// The DP optimum for the scenario's limits (the whole race: every lap, every stop).
@@ -192,13 +171,7 @@ pub fn optimize_strategy_dp(
                             Transition {
                                 energy_j: st.energy_j(),
                                 time_s: st.t_s,
-                                next: judge(
-                                    scenario,
-                                    &st,
-                                    ended,
-                                    k + 1 == n,
-                                    stop_error_added(&start, &st),
-                                ),
+                                next: judge(scenario, &start, &st, ended, k + 1 == n),
                             }
                         })
                         .collect()
@@ -268,7 +241,7 @@ pub fn optimize_strategy_dp(
     // the limit, so a slow, frugal policy can spend exactly the time there is.
     let t_max = scenario.race_time_max_s();
     let lines = scenario.rest_lines();
-    let mut rollout = |main: &Policy, guard: Option<&Policy>| -> (Vec<i8>, LapSummary) {
+    let mut rollout = |main: &Policy, guard: Option<&Policy>| -> (Vec<Action>, LapSummary) {
         let mut st = LapState::at_rest();
         let mut z = Vec::with_capacity(n);
         let mut k = 0;
@@ -281,14 +254,24 @@ pub fn optimize_strategy_dp(
                 .flatten();
             let last = zone_line.map_or(k, |l| l.segment);
             let len = last + 1 - k;
-            let sequences: Vec<Vec<i8>> = match zone_line {
+            let sequences: Vec<Vec<Action>> = match zone_line {
                 Some(_) if len <= MAX_ZONE_ENUMERATION => (0..1u32 << len)
-                    .map(|mask| (0..len).map(|j| -(((mask >> j) & 1) as i8)).collect())
+                    .map(|mask| {
+                        (0..len)
+                            .map(|j| {
+                                if (mask >> j) & 1 == 1 {
+                                    Action::Brake
+                                } else {
+                                    Action::Coast
+                                }
+                            })
+                            .collect()
+                    })
                     .collect(),
                 _ => rules[k].actions().iter().map(|&a| vec![a]).collect(),
             };
             let last = k + sequences[0].len() - 1;
-            let mut options: Vec<(f64, f64, Vec<i8>, LapState, bool)> = sequences
+            let mut options: Vec<(f64, f64, Vec<Action>, LapState, bool)> = sequences
                 .into_iter()
                 .map(|seq| {
                     let mut trial = st;
@@ -296,13 +279,7 @@ pub fn optimize_strategy_dp(
                     let ended = (k..)
                         .zip(&seq)
                         .any(|(j, &a)| stepper.segment(&mut trial, j, a));
-                    let next = judge(
-                        scenario,
-                        &trial,
-                        ended,
-                        last + 1 == n,
-                        stop_error_added(&st, &trial),
-                    );
+                    let next = judge(scenario, &st, &trial, ended, last + 1 == n);
                     let q = (trial.energy_j() - e0)
                         + main.lambda * (trial.t_s - t0)
                         + continuation(&main.values, last, next);
@@ -340,16 +317,16 @@ pub fn optimize_strategy_dp(
     };
     let mut solve = |lambda: f64| rollout(&backward(lambda), None);
 
-    let feasible = |s: &LapSummary| s.violations(scenario).feasible();
-    let mut best: Option<(f64, Vec<i8>, LapSummary)> = None;
-    let consider =
-        |lambda: f64, z: Vec<i8>, s: LapSummary, best: &mut Option<(f64, Vec<i8>, LapSummary)>| {
-            if feasible(&s) && best.as_ref().is_none_or(|b| s.energy_j < b.2.energy_j) {
-                *best = Some((lambda, z, s));
-            }
-        };
+    let feasible = |s: &LapSummary| Shortfalls::of(scenario, s).is_legal();
+    type Best = Option<(f64, Vec<Action>, LapSummary)>;
+    let mut best: Best = None;
+    let consider = |lambda: f64, z: Vec<Action>, s: LapSummary, best: &mut Best| {
+        if feasible(&s) && best.as_ref().is_none_or(|b| s.energy_j < b.2.energy_j) {
+            *best = Some((lambda, z, s));
+        }
+    };
     let (z0, s0) = solve(0.0);
-    let mut fallback = (0.0, z0.clone(), s0);
+    let mut fallback = (0.0, z0.clone(), s0.clone());
     if s0.lap_time_s <= t_max {
         consider(0.0, z0, s0, &mut best);
     } else {
@@ -358,7 +335,7 @@ pub fn optimize_strategy_dp(
         let mut bracketed = false;
         while hi <= 1e6 {
             let (z, s) = solve(hi);
-            fallback = (hi, z.clone(), s);
+            fallback = (hi, z.clone(), s.clone());
             if s.lap_time_s <= t_max {
                 consider(hi, z, s, &mut best);
                 bracketed = true;

@@ -6,7 +6,8 @@
 use rayon::prelude::*;
 
 use crate::model::{RestLine, Scenario, SegmentRule};
-use crate::sim::{BrakeMode, Course, LapEnd, LapState, LapStepper, Strategy, simulate_lap};
+use crate::sim::rules::{self, cost_j};
+use crate::sim::{Action, BrakeMode, Course, LapState, LapStepper, Strategy, simulate_lap};
 use crate::units::kmh_to_mps;
 
 /// Builds a pulse-and-glide strategy between `low_kmh` and `high_kmh` for the
@@ -25,7 +26,7 @@ pub fn pulse_and_glide(
     let stepper = LapStepper::new(scenario, course, brake);
     let (lo, hi) = (kmh_to_mps(low_kmh), kmh_to_mps(high_kmh));
     let n = rules.len();
-    let mut z = vec![1i8; n];
+    let mut z = vec![Action::Drive; n];
     let mut st = LapState::at_rest();
     // The state at the start of each segment so far (for backing off before a zone).
     let mut states: Vec<LapState> = Vec::with_capacity(n);
@@ -37,11 +38,15 @@ pub fn pulse_and_glide(
             SegmentRule::Drive | SegmentRule::Free => {
                 let a = if rules[k] == SegmentRule::Drive {
                     driving = true;
-                    1
+                    Action::Drive
                 } else {
                     let v = st.speed_mps;
                     driving = if driving { v < hi } else { v < lo };
-                    i8::from(driving)
+                    if driving {
+                        Action::Drive
+                    } else {
+                        Action::Coast
+                    }
                 };
                 z[k] = a;
                 if stepper.segment(&mut st, k, a) {
@@ -63,7 +68,7 @@ pub fn pulse_and_glide(
                         break;
                     }
                     let mut trial = states[from];
-                    if (from..k).any(|j| stepper.segment(&mut trial, j, 0)) {
+                    if (from..k).any(|j| stepper.segment(&mut trial, j, Action::Coast)) {
                         break;
                     }
                     let (zone, ended, valid) =
@@ -78,7 +83,7 @@ pub fn pulse_and_glide(
                 let Some((from, zone, ended)) = chosen else {
                     break;
                 };
-                z[from..k].fill(0);
+                z[from..k].fill(Action::Coast);
                 z[k..=line.segment].copy_from_slice(&zone.0);
                 // (Zone segments are never a back-off start; keep the indices aligned.)
                 states.resize(line.segment + 1, st);
@@ -90,12 +95,15 @@ pub fn pulse_and_glide(
             }
         }
     }
-    Strategy { z }
+    Strategy::new(z).unwrap_or_else(|_| Strategy::uniform(Action::Drive, n))
 }
 
 /// How many free segments before a braking zone the heuristic may turn to coasting
 /// so that the car can stop at the line.
 const MAX_BACK_OFF_SEGMENTS: usize = 30;
+
+/// What a braking zone that ends the run at a mandatory stop adds to its score, J.
+const NOT_GOING_ON_J: f64 = 1e7;
 
 /// In the braking zone from segment `first` to `line`: coast, then brake from
 /// segment b on, for the b that comes to rest at the line with the least energy (or,
@@ -108,13 +116,11 @@ fn best_brake_start(
     start: &LapState,
     first: usize,
     line: RestLine,
-) -> ((Vec<i8>, LapState), bool, bool) {
-    let tol = scenario.limits.distance_tolerance_m;
-    let v_max = scenario.vehicle.brake_handover_speed_mps();
-    let mut best: Option<(f64, Vec<i8>, LapState, bool)> = None;
+) -> ((Vec<Action>, LapState), bool, bool) {
+    let mut best: Option<(f64, Vec<Action>, LapState, bool)> = None;
     for b in first..=line.segment + 1 {
-        let zone: Vec<i8> = (first..=line.segment)
-            .map(|j| if j < b { 0 } else { -1 })
+        let zone: Vec<Action> = (first..=line.segment)
+            .map(|j| if j < b { Action::Coast } else { Action::Brake })
             .collect();
         let mut st = *start;
         let mut ended = false;
@@ -124,28 +130,25 @@ fn best_brake_start(
                 break;
             }
         }
-        let error = if line.finish {
-            if ended {
-                // Past the line is fine (as in the rules): a stop starts at the
-                // hand-over speed, so the car crossed the line no faster.
-                let stopped = matches!(st.end, Some(LapEnd::Stopped));
-                ((line.s_m - tol) - st.s_m).max(0.0) + if stopped { 0.0 } else { 1e3 }
-            } else {
-                3.6 * (st.speed_mps - v_max).max(0.0)
-            }
+        // The rules' penalty of the stop (or the finish); a run that ended at a
+        // mandatory stop ranks below every stop that goes on.
+        let error_j = if line.finish {
+            rules::finish_penalty_j(scenario, &st, ended)
         } else {
-            (st.stop_error() - start.stop_error())
-                + 100.0 * (st.stops_missed - start.stops_missed) as f64
-                + if ended { 1e3 } else { 0.0 }
+            rules::stop_fault_penalty_j(start, &st) + if ended { NOT_GOING_ON_J } else { 0.0 }
         };
         let energy = st.energy_j() - start.energy_j();
-        let score = if error > 1e-12 { 1e9 + error } else { energy };
+        let score = if error_j > 1e-8 {
+            1e13 + error_j
+        } else {
+            energy
+        };
         if best.as_ref().is_none_or(|x| score < x.0) {
             best = Some((score, zone, st, ended));
         }
     }
     let (score, zone, st, ended) = best.expect("the zone has at least one candidate");
-    ((zone, st), ended, score < 1e9)
+    ((zone, st), ended, score < 1e13)
 }
 
 /// Pulse-and-glide strategies over a grid of speed bands (1 km/h steps, 16–30
@@ -164,10 +167,8 @@ pub fn pulse_and_glide_candidates(
         .par_iter()
         .map(|&(low, high)| {
             let s = pulse_and_glide(scenario, course, low, high, brake);
-            let run = simulate_lap(scenario, course, &s.z, brake, None);
-            let v = run.violations(scenario);
-            let score = run.energy_j + if v.feasible() { 0.0 } else { 1e7 + v.penalty() };
-            (score, s)
+            let run = simulate_lap(scenario, course, s.actions(), brake, None);
+            (cost_j(scenario, &run), s)
         })
         .collect();
     // Stable: equal scores keep the band order.
@@ -183,7 +184,5 @@ pub fn best_pulse_and_glide(scenario: &Scenario, course: &Course, brake: BrakeMo
         .into_iter()
         .next()
         .map(|(_, s)| s)
-        .unwrap_or_else(|| Strategy {
-            z: vec![1; scenario.segment_count()],
-        })
+        .unwrap_or_else(|| Strategy::uniform(Action::Drive, scenario.segment_count()))
 }

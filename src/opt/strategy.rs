@@ -1,14 +1,14 @@
 //! Optimisation 2 (paper Eq. 18–25): the lap driving strategy. One decision per
 //! 10 m, z ∈ {−1, 0, 1}; z_1..4 = 1; braking only in the last 70 m (z ∈ {−1, 0}
-//! there), elsewhere z ∈ {0, 1}; start at rest; the lap rules of
-//! [`crate::sim::LapSummary::violations`]. A multi-lap race with mandatory stops is
+//! there), elsewhere z ∈ {0, 1}; start at rest; the rules of [`crate::sim::rules`]. A multi-lap race with mandatory stops is
 //! the same problem over every segment of the race, with the rules of
 //! [`crate::model::race`] (braking zone and drive-off at each stop).
 //!
-//! Constraint handling: a penalty. A feasible strategy costs its net energy (J); an
-//! infeasible one costs [`INFEASIBLE_COST`] plus its violations, weighted so that
-//! every infeasible strategy ranks below every feasible one and nearer-feasible ones
-//! rank higher. The answer is only ever reported as feasible when its own re-run
+//! Constraint handling: the segment rules are the genes' bounds, so every genome
+//! keeps them; the rest is the rules' one penalty ([`crate::sim::rules::cost_j`]): a
+//! legal strategy costs its net energy (J), an illegal one
+//! [`crate::sim::rules::INFEASIBLE_COST_J`] plus its penalty, so that every
+//! illegal strategy ranks below every legal one and nearer-legal ones rank higher. The answer is only ever reported as feasible when its own re-run
 //! meets the rules.
 
 use std::sync::atomic::AtomicBool;
@@ -18,10 +18,8 @@ use serde::Serialize;
 use super::ga::{self, GaSettings, Gene, Problem, Progress};
 use super::heuristic::best_pulse_and_glide;
 use crate::model::Scenario;
-use crate::sim::{BrakeMode, Course, LapSummary, simulate_lap};
-
-/// Base cost of any infeasible strategy, J-equivalent (far above any lap energy).
-pub const INFEASIBLE_COST: f64 = 1e7;
+use crate::sim::rules::{Shortfalls, cost_j};
+use crate::sim::{Action, BrakeMode, Course, LapSummary, simulate_lap};
 
 /// The strategy problem on one scenario.
 pub struct StrategyProblem<'a> {
@@ -37,7 +35,7 @@ impl<'a> StrategyProblem<'a> {
         let genes = scenario
             .segment_rules()
             .iter()
-            .map(|r| Gene::Discrete(r.actions().iter().map(|&a| a as f64).collect()))
+            .map(|r| Gene::Discrete(r.actions().iter().map(|a| f64::from(a.z())).collect()))
             .collect();
         Self {
             scenario,
@@ -49,21 +47,18 @@ impl<'a> StrategyProblem<'a> {
 
     /// The lap run of a genome.
     pub fn run(&self, genome: &[f64]) -> LapSummary {
-        let z: Vec<i8> = genome.iter().map(|&x| x as i8).collect();
-        simulate_lap(self.scenario, self.course, &z, self.brake, None)
+        simulate_lap(
+            self.scenario,
+            self.course,
+            &actions(genome),
+            self.brake,
+            None,
+        )
     }
 
     /// The penalised cost of a lap run.
     pub fn cost_of(&self, run: &LapSummary) -> f64 {
-        let v = run.violations(self.scenario);
-        if v.feasible() {
-            return run.energy_j;
-        }
-        let short_m = self.scenario.race_length_m() - run.distance_m;
-        INFEASIBLE_COST
-            + if v.stalled { 1e6 + 1e3 * short_m } else { 0.0 }
-            + v.penalty()
-            + run.energy_j
+        cost_j(self.scenario, run)
     }
 }
 
@@ -79,7 +74,7 @@ impl Problem for StrategyProblem<'_> {
 /// An optimised strategy and how it was found.
 #[derive(Debug, Clone, Serialize)]
 pub struct StrategyOutcome {
-    pub z: Vec<i8>,
+    pub z: Vec<Action>,
     pub summary: LapSummary,
     pub feasible: bool,
     pub generations: usize,
@@ -113,16 +108,29 @@ pub fn optimize_strategy_ga(
     let course = Course::new(scenario);
     let problem = StrategyProblem::new(scenario, &course, brake);
     let seed = best_pulse_and_glide(scenario, &course, brake);
-    let seeds = vec![seed.z.iter().map(|&x| x as f64).collect::<Vec<f64>>()];
+    let seeds = vec![
+        seed.actions()
+            .iter()
+            .map(|a| f64::from(a.z()))
+            .collect::<Vec<f64>>(),
+    ];
     let r = ga::run(&problem, settings, &seeds, cancel, observe);
-    let z: Vec<i8> = r.best.iter().map(|&x| x as i8).collect();
+    let z = actions(&r.best);
     let summary = simulate_lap(scenario, &course, &z, brake, None);
     StrategyOutcome {
-        feasible: summary.violations(scenario).feasible(),
+        feasible: Shortfalls::of(scenario, &summary).is_legal(),
         z,
         summary,
         generations: r.generations,
         evaluations: r.evaluations,
         history: r.history,
     }
+}
+
+/// The actions of a genome (its genes hold −1, 0 or 1 by their bounds).
+fn actions(genome: &[f64]) -> Vec<Action> {
+    genome
+        .iter()
+        .map(|&x| Action::from_value(x).unwrap_or(Action::Coast))
+        .collect()
 }

@@ -1,6 +1,7 @@
 //! The world to draw (built once from the tracks and a lap run) and the per-frame
 //! scene (camera, car position, vertical exaggeration).
 
+use crate::palette;
 use glam::{Vec2, Vec3};
 
 use super::camera::Camera;
@@ -21,9 +22,9 @@ pub enum LapColoring {
 }
 
 /// Colours of the strategy modes on the ribbon and in the legend.
-pub const DRIVE_COLOR: [f32; 3] = [0.16, 0.78, 0.30];
-pub const COAST_COLOR: [f32; 3] = [0.22, 0.55, 0.98];
-pub const BRAKE_COLOR: [f32; 3] = [0.92, 0.12, 0.14];
+pub const DRIVE_COLOR: [f32; 3] = palette::unit_rgb(palette::DRIVE_SRGB);
+pub const COAST_COLOR: [f32; 3] = palette::unit_rgb(palette::COAST_SRGB);
+pub const BRAKE_COLOR: [f32; 3] = palette::unit_rgb(palette::BRAKE_SRGB);
 /// The GP course where the lap does not run.
 pub const ASPHALT_COLOR: [f32; 3] = [0.42, 0.42, 0.44];
 /// Top of the speed colour scale, km/h.

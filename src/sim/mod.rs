@@ -1,16 +1,29 @@
 //! Integrators: the braking run and the lap (or race) run, with their traces,
-//! summaries and lap splits.
+//! summaries and lap splits, and the one definition of the rules a run must meet.
+//!
+//! - [`strategy`]: the strategy and its actions, and how the brake acts;
+//! - [`course`]: the track cut into integration steps;
+//! - [`stepper`]: the lap integrator, one step at a time;
+//! - [`lap`]: a whole run from rest and its summary;
+//! - [`rules`]: whether a run is legal, which rules it broke, and the penalty;
+//! - [`splits`], [`trace`]: per-lap figures and the sampled trace.
 
 pub mod braking;
+pub mod course;
 pub mod lap;
+pub mod rules;
 pub mod splits;
+pub mod stepper;
+pub mod strategy;
 pub mod trace;
 
 pub use braking::{
     BrakingSetup, BrakingSummary, integrate_braking, simulate_braking, simulate_braking_with,
 };
-pub use lap::{
-    BrakeMode, Course, LapEnd, LapState, LapStepper, LapSummary, Strategy, simulate_lap,
-};
+pub use course::{Course, MAX_STEP_M};
+pub use lap::{LapEnd, LapSummary, StopOutcome, StopRecord, simulate_lap};
+pub use rules::{Shortfalls, Verdict, Violation, verdict};
 pub use splits::{LapSplit, lap_splits, lap_trace};
+pub use stepper::{LapState, LapStepper};
+pub use strategy::{Action, BrakeMode, Strategy};
 pub use trace::TracePoint;

@@ -24,13 +24,11 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::error::ModelError;
 use super::input::read_text;
-use super::powertrain::Powertrain;
-use super::race::Race;
-use super::scenario::{BrakingTorque, Limits, Scenario};
-use super::track::Track;
-use super::vehicle::Vehicle;
+use crate::model::powertrain::Powertrain;
+use crate::model::race::Race;
+use crate::model::scenario::{BrakingTorque, Scenario};
+use crate::model::{Action, Limits, ModelError, Track, Vehicle};
 
 /// The schema version this build reads and writes.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -83,7 +81,7 @@ struct ScenarioFile {
 pub struct LoadedScenario {
     pub name: String,
     pub scenario: Scenario,
-    pub strategy: Option<Vec<i8>>,
+    pub strategy: Option<Vec<Action>>,
 }
 
 /// Reads a scenario file; relative paths inside it are relative to its folder.
@@ -194,14 +192,21 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
         };
         s.validate_race(&source)?;
     }
+    let mut strategy = None;
     if let Some(z) = &f.strategy {
-        if let Some((i, v)) = z.iter().enumerate().find(|(_, v)| !(-1..=1).contains(*v)) {
-            return Err(ModelError::invalid(
-                &source,
-                format!("strategy, element {i}"),
-                format!("expected -1, 0 or 1, found {v}"),
-            ));
-        }
+        let actions = z
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                Action::from_z(v).ok_or_else(|| {
+                    ModelError::invalid(
+                        &source,
+                        format!("strategy, element {i}"),
+                        format!("expected -1, 0 or 1, found {v}"),
+                    )
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         if z.len() != s.segment_count() {
             return Err(ModelError::invalid(
                 &source,
@@ -215,11 +220,12 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
                 ),
             ));
         }
+        strategy = Some(actions);
     }
     Ok(LoadedScenario {
         name: f.name.unwrap_or_else(|| source.clone()),
         scenario: s,
-        strategy: f.strategy,
+        strategy,
     })
 }
 
@@ -230,7 +236,7 @@ pub fn save(
     name: &str,
     scenario: &Scenario,
     track: &str,
-    strategy: Option<&[i8]>,
+    strategy: Option<&[Action]>,
 ) -> Result<(), ModelError> {
     let l = scenario.limits;
     let f = ScenarioFile {
@@ -241,7 +247,7 @@ pub fn save(
         powertrain_dir: None,
         track: Some(track.to_string()),
         braking_torque_nm: Some(scenario.braking_torque.values_nm().to_vec()),
-        strategy: strategy.map(<[i8]>::to_vec),
+        strategy: strategy.map(|z| z.iter().map(|a| a.z()).collect()),
         limits: Some(LimitsFile {
             lap_time_max_s: Some(l.lap_time_max_s),
             distance_tolerance_m: Some(l.distance_tolerance_m),
@@ -258,13 +264,10 @@ pub fn save(
     };
     let text = toml::to_string_pretty(&f)
         .map_err(|e| ModelError::invalid(&path.display().to_string(), "TOML", e.to_string()))?;
-    let tmp = path.with_extension("toml.tmp");
-    let io = |source| ModelError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    std::fs::write(&tmp, text).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
+    super::atomic::write_atomic(path, text.as_bytes()).map_err(|e| ModelError::Io {
+        path: e.path,
+        source: e.source,
+    })
 }
 
 #[cfg(test)]
@@ -282,7 +285,7 @@ mod tests {
         let mut s = Scenario::default_embedded();
         s.vehicle.mass_kg = 180.0;
         s.limits.lap_time_max_s = 330.0;
-        let z: Vec<i8> = vec![1; s.segment_count()];
+        let z = vec![Action::Drive; s.segment_count()];
         let p = tmp("round.toml");
         save(&p, "test", &s, "assen_eco", Some(&z)).unwrap();
         let l = load(&p).unwrap();
@@ -293,7 +296,17 @@ mod tests {
             l.scenario.braking_torque.values_nm(),
             s.braking_torque.values_nm()
         );
-        assert!(!p.with_extension("toml.tmp").exists());
+        let temporaries = std::fs::read_dir(p.parent().unwrap())
+            .unwrap()
+            .filter(|e| {
+                e.as_ref()
+                    .unwrap()
+                    .file_name()
+                    .to_string_lossy()
+                    .contains(".tmp")
+            })
+            .count();
+        assert_eq!(temporaries, 0, "no temporary file left");
     }
 
     #[test]

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use serde::de::DeserializeOwned;
 
-use super::error::ModelError;
+use crate::model::ModelError;
 
 /// Reads a whole text file.
 pub fn read_text(path: &Path) -> Result<String, ModelError> {

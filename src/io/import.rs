@@ -18,10 +18,10 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::error::ModelError;
-use super::geometry::{Vertex, resample, self_intersection, smooth, track_points};
 use super::input::{Table, read_text};
-use super::track::Track;
+use crate::model::ModelError;
+use crate::model::geometry::{Vertex, resample, self_intersection, smooth, track_points};
+use crate::model::track::Track;
 
 /// Import parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

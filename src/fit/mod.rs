@@ -1,0 +1,9 @@
+//! System identification: the model's parameters fitted to measurements (nalgebra
+//! least squares): the road-load curve from coast-down runs and the powertrain's
+//! loss maps from scattered test-bench points.
+
+pub mod coastdown;
+pub mod loss_map;
+
+pub use coastdown::{CoastSample, CoastdownFit, fit_coastdown, read_coastdown};
+pub use loss_map::{BenchPoint, LossFit, fit_loss_map, loss_map_csv, read_bench};
