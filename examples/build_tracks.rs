@@ -1,10 +1,15 @@
 //! Builds tracks/assen_gp.csv and tracks/assen_eco.csv from the Assen GP centreline
-//! in ../shared/data/assen (see tracks/README.md for sources, licences and the
-//! reconstruction of the Eco-Marathon lap).
+//! in tracks/source/ (see tracks/source/README.md for its provenance and licence, and
+//! tracks/README.md for the derivation and the reconstruction of the Eco-Marathon lap).
 //!
 //! Run: `cargo run --release --no-default-features --example build_tracks [-- CENTERLINE.csv]`
+//!
+//! Paths are resolved against the crate root, so it runs from any directory.
+//! `tests/build_tracks.rs` includes this file and checks that the committed tracks are
+//! exactly what [`build_tracks`] makes from tracks/source/.
 
 use std::f64::consts::TAU;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use ecolap::model::geometry::{Vertex, resample, self_intersection, track_points, wrap_pi};
@@ -16,21 +21,31 @@ const ECO_LAP_M: f64 = 2312.0;
 const CONNECTOR_RADIUS_M: f64 = 15.0;
 /// Curvature smoothing: ± samples (1 m apart).
 const CURVATURE_HALF_WINDOW: usize = 4;
-const ATTRIBUTION: &str = "TT Circuit Assen GP centreline from ../shared/data/assen (skeptrunedev/thunderhill-rl @4bbf2942); (c) OpenStreetMap contributors (ODbL 1.0); Beeldmateriaal Nederland / PDOK (CC BY 4.0); AHN / PDOK (CC0 1.0)";
+/// The committed centreline the built-in tracks are made from, relative to the crate root.
+pub const SOURCE_CENTERLINE: &str = "tracks/source/assen_gp_centerline.csv";
+/// Where the built tracks go, relative to the crate root.
+pub const TRACKS_DIR: &str = "tracks";
+const ATTRIBUTION: &str = "TT Circuit Assen GP centreline from tracks/source (skeptrunedev/thunderhill-rl @4bbf2942); (c) OpenStreetMap contributors (ODbL 1.0); Beeldmateriaal Nederland / PDOK (CC BY 4.0); AHN / PDOK (CC0 1.0)";
 
 struct Source {
     s_m: Vec<f64>,
     v: Vec<Vertex>,
 }
 
-fn read_source(path: &str) -> Result<Source> {
-    let mut reader = csv::Reader::from_path(path).with_context(|| format!("opening {path}"))?;
+/// A path relative to the crate root (the directory holding Cargo.toml).
+pub fn crate_path(relative: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
+}
+
+fn read_source(path: &Path) -> Result<Source> {
+    let mut reader =
+        csv::Reader::from_path(path).with_context(|| format!("opening {}", path.display()))?;
     let headers = reader.headers()?.clone();
     let col = |name: &str| {
         headers
             .iter()
             .position(|h| h == name)
-            .with_context(|| format!("{path}: no column {name}"))
+            .with_context(|| format!("{}: no column {name}", path.display()))
     };
     let (cs, cx, cy, ce, cw) = (
         col("s_m")?,
@@ -44,7 +59,7 @@ fn read_source(path: &str) -> Result<Source> {
         v: vec![],
     };
     for r in reader.records() {
-        let r = r?;
+        let r = r.with_context(|| format!("reading {}", path.display()))?;
         let f = |c: usize| -> Result<f64> { Ok(r.get(c).unwrap_or("").parse()?) };
         src.s_m.push(f(cs)?);
         src.v.push(Vertex {
@@ -137,7 +152,9 @@ fn length_2d(v: &[Vertex]) -> f64 {
         .sum()
 }
 
-fn write_track(name: &str, source: String, vertices: &[Vertex]) -> Result<Track> {
+/// One track file: resampled to 1 m, checked for self-intersection, and validated by
+/// parsing it back. Returns the file name and the CSV text.
+fn build_track(name: &str, source: String, vertices: &[Vertex]) -> Result<(String, String)> {
     let samples = resample(vertices, 1.0);
     let points = track_points(&samples, true, CURVATURE_HALF_WINDOW);
     let xy: Vec<_> = points.iter().map(|p| (p.x_m, p.y_m)).collect();
@@ -150,12 +167,11 @@ fn write_track(name: &str, source: String, vertices: &[Vertex]) -> Result<Track>
         source,
         points,
     };
-    let path = format!("tracks/{name}.csv");
-    let tmp = format!("{path}.tmp");
-    std::fs::write(&tmp, track.to_csv())?;
-    std::fs::rename(&tmp, &path)?;
-    // Round trip through the validated loader.
-    let loaded = Track::load(&path)?;
+    let file = format!("{name}.csv");
+    let text = track.to_csv();
+    // Round trip through the validated parser.
+    let label = format!("{TRACKS_DIR}/{file}");
+    let loaded = Track::from_csv(&label, &text)?;
     let (lo, hi) = loaded.elevation_range_m();
     let turn: f64 = loaded
         .points
@@ -163,23 +179,26 @@ fn write_track(name: &str, source: String, vertices: &[Vertex]) -> Result<Track>
         .map(|w| wrap_pi(w[1].heading_rad - w[0].heading_rad))
         .sum();
     println!(
-        "{path}: {} samples, {:.3} m, elevation {lo:.2}..{hi:.2} m, total turn {:.1} deg",
+        "{label}: {} samples, {:.3} m, elevation {lo:.2}..{hi:.2} m, total turn {:.1} deg",
         loaded.points.len(),
         loaded.length_m(),
         turn.to_degrees()
     );
-    Ok(loaded)
+    Ok((file, text))
 }
 
-fn main() -> Result<()> {
-    let path = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "../shared/data/assen/assen_gp_centerline.csv".to_string());
-    let src = read_source(&path)?;
+/// Builds the full GP course and the Eco-Marathon lap from a centreline CSV (columns
+/// `s_m`, `x_east_m`, `y_north_m`, `elevation_m`, `width_m`). Returns each track's
+/// file name in tracks/ and its CSV text; nothing is written.
+pub fn build_tracks(centerline_path: &Path) -> Result<Vec<(String, String)>> {
+    let src = read_source(centerline_path)?;
+    if src.v.len() < 2 {
+        bail!("{}: fewer than two samples", centerline_path.display());
+    }
 
     let mut gp = src.v.clone();
     gp.push(src.v[0]);
-    write_track("assen_gp", format!("full GP course, {ATTRIBUTION}"), &gp)?;
+    let gp = build_track("assen_gp", format!("full GP course, {ATTRIBUTION}"), &gp)?;
 
     // Find the split point s_L such that course[0, s_L] + connector = 2312 m.
     let (mut lo, mut hi) = (1700.0, 1900.0);
@@ -197,12 +216,31 @@ fn main() -> Result<()> {
         "eco lap: GP course 0..{split:.2} m + designed connector of {:.2} m (two {CONNECTOR_RADIUS_M} m right-hand bends and a straight)",
         length_2d(&eco) - split
     );
-    write_track(
+    let eco = build_track(
         "assen_eco",
         format!(
             "reconstructed Eco-Marathon lap: GP course 0..{split:.1} m + designed connector (tracks/README.md); {ATTRIBUTION}"
         ),
         &eco,
     )?;
+    Ok(vec![gp, eco])
+}
+
+/// Builds both tracks (from tracks/source/ unless a centreline is given), then writes
+/// each through a temporary file and a rename, so a failed run leaves tracks/ as it was.
+fn main() -> Result<()> {
+    let centerline = std::env::args_os()
+        .nth(1)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| crate_path(SOURCE_CENTERLINE));
+    let dir = crate_path(TRACKS_DIR);
+    for (file, text) in build_tracks(&centerline)? {
+        let path = dir.join(&file);
+        let tmp = dir.join(format!("{file}.tmp"));
+        std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
+        std::fs::rename(&tmp, &path)
+            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+        println!("wrote {TRACKS_DIR}/{file}");
+    }
     Ok(())
 }
