@@ -3,7 +3,6 @@
 //! and compare the main tabs with reference images.
 #![cfg(feature = "gui")]
 
-use ecolap::sim::rules::Shortfalls;
 use std::time::{Duration, Instant};
 
 use ecolap::app::state::{Settings, Tab};
@@ -208,10 +207,7 @@ fn choosing_the_gp_course_reruns_the_lap_on_it() {
     let s = &h.state().results.scenario;
     assert_eq!(s.track.name, "assen_gp");
     assert_eq!(h.state().settings.strategy.len(), s.segment_count());
-    assert!(
-        h.state().results.lap.distance_m > 4000.0
-            || !h.state().Shortfalls::of(s, &results.lap).is_legal()
-    );
+    assert!(h.state().results.lap.distance_m > 4000.0 || !h.state().results.verdict.is_legal());
     h.run();
 }
 
@@ -244,11 +240,7 @@ fn a_race_with_a_stop_is_set_up_in_the_panel() {
     assert_eq!(app.settings.strategy.len(), 2 * 232);
     let lap = &app.results.lap;
     assert_eq!(lap.stops_made, 2);
-    assert!(
-        Shortfalls::of(&s, &lap).is_legal(),
-        "{:?}",
-        Shortfalls::of(&s, &lap)
-    );
+    assert!(app.results.verdict.is_legal(), "{:?}", app.results.verdict);
     assert!(lap.distance_m > 2.0 * 2312.0 - 3.0);
     assert!(h.query_by_label_contains("Stops made").is_some());
     // A stop off the 10 m grid is refused with the reason, and the race stays.

@@ -190,7 +190,7 @@ fn ga_and_dp_solve_a_two_lap_race_with_a_stop() {
     ] {
         assert!(feasible, "{name}");
         obeys_rules(&s, z);
-        let v = Shortfalls::of(&s, &r);
+        let v = Shortfalls::of(&s, r);
         assert!(v.is_legal(), "{name}: {v:?}");
         assert_eq!(r.stops_made, 2, "{name}");
         assert!(r.lap_time_s <= 684.0, "{name}");

@@ -10,7 +10,7 @@ use ecolap::model::Scenario;
 use ecolap::opt::heuristic::best_pulse_and_glide;
 use ecolap::render::camera::project;
 use ecolap::render::{CameraMode, LapColoring, Scene};
-use ecolap::sim::{BrakeMode, Course};
+use ecolap::sim::{Action, BrakeMode, Course};
 use glam::Vec3;
 use image::RgbaImage;
 
@@ -361,7 +361,7 @@ fn a_race_frame_shows_the_lap_it_is_asked_for() {
     };
     let (a, b) = (first.frame(&sc).unwrap(), last.frame(&sc).unwrap());
     assert!(
-        z[..232].iter().all(|&v| v >= 0) && z[232..].contains(&-1),
+        z[..232].iter().all(|&v| v != Action::Brake) && z[232..].contains(&Action::Brake),
         "the strategy brakes only in the last lap"
     );
     assert_eq!(red(&a), 0, "no braking shown in lap 1");

@@ -271,49 +271,65 @@ impl EcolapApp {
         let path = std::path::PathBuf::from(&self.settings.scenario_path);
         match crate::io::scenario_file::load(&path) {
             Ok(l) => {
-                let s = &l.scenario;
-                if s.track.name != self.base.track.name {
-                    self.message = format!(
-                        "{}: the app runs on '{}', the file is for '{}'; use the command line for other tracks",
-                        path.display(),
-                        self.base.track.name,
-                        s.track.name
-                    );
-                    return;
-                }
-                // The app keeps its own strategy grid and zones: the file's race must
-                // fit them.
-                let b = &self.base;
-                if let Err(e) = s
-                    .race
-                    .validate(b.track.length_m(), b.track.closed, &b.limits)
-                {
-                    self.message =
-                        format!("{}: its race does not fit the app: {e}", path.display());
-                    return;
-                }
-                self.settings.mass_kg = s.vehicle.mass_kg;
-                self.settings.resistance_ratio = s.vehicle.resistance.ratio;
-                self.settings.lap_time_limit_s = s.limits.lap_time_max_s;
-                self.settings.torque_nm = s.braking_torque.values_nm().to_vec();
-                self.settings.laps = s.race.laps;
-                self.settings.stops_text = stops_text(&s.race.stops_m);
-                self.settings.stop_dwell_s = s.race.stop_dwell_s;
-                self.base.race = s.race.clone();
-                match l.strategy.filter(|z| z.len() == self.base.segment_count()) {
-                    Some(z) => {
-                        self.settings.strategy = z;
-                        // The race may have changed: a new course, not the old one.
-                        self.results = Results::compute(&self.settings, &self.base, None);
-                        self.playback_s_m = self.playback_s_m.min(self.base.race_length_m());
-                        self.recolor = true;
-                    }
-                    None => self.default_strategy(),
-                }
-                self.message = format!("Opened {} ({})", path.display(), l.name);
+                self.message = match self.apply_scenario(&l.scenario, l.strategy) {
+                    Ok(()) => format!("Opened {} ({})", path.display(), l.name),
+                    Err(e) => format!("{}: {e}", path.display()),
+                };
             }
             Err(e) => self.message = format!("Not opened: {e}"),
         }
+    }
+
+    /// Takes over a scenario's vehicle mass, resistance ratio, limits, torque
+    /// function, race and (if it fits) strategy, else a pulse-and-glide one. The
+    /// scenario's track must be the one the app runs on (built-in tracks only), and
+    /// its race must fit the app's strategy grid; otherwise nothing changes.
+    pub fn apply_scenario(
+        &mut self,
+        s: &Scenario,
+        strategy: Option<Vec<crate::model::Action>>,
+    ) -> Result<(), String> {
+        let track = if s.track.name == self.base.track.name {
+            None
+        } else {
+            match Track::builtin(&s.track.name) {
+                Some(Ok(t)) if t == s.track => Some(t),
+                _ => {
+                    return Err(format!(
+                        "the app runs on built-in tracks ({}), the scenario is for '{}'; use the command line for other tracks",
+                        Track::builtin_names().join(", "),
+                        s.track.name
+                    ));
+                }
+            }
+        };
+        // The app keeps its own strategy grid and zones: the race must fit them.
+        let (b, t) = (&self.base, track.as_ref().unwrap_or(&self.base.track));
+        if let Err(e) = s.race.validate(t.length_m(), t.closed, &b.limits) {
+            return Err(format!("its race does not fit the app: {e}"));
+        }
+        if track.is_some() {
+            self.set_track(&s.track.name);
+        }
+        self.settings.mass_kg = s.vehicle.mass_kg;
+        self.settings.resistance_ratio = s.vehicle.resistance.ratio;
+        self.settings.lap_time_limit_s = s.limits.lap_time_max_s;
+        self.settings.torque_nm = s.braking_torque.values_nm().to_vec();
+        self.settings.laps = s.race.laps;
+        self.settings.stops_text = stops_text(&s.race.stops_m);
+        self.settings.stop_dwell_s = s.race.stop_dwell_s;
+        self.base.race = s.race.clone();
+        match strategy.filter(|z| z.len() == self.base.segment_count()) {
+            Some(z) => {
+                self.settings.strategy = z;
+                // The race may have changed: a new course, not the old one.
+                self.results = Results::compute(&self.settings, &self.base, None);
+                self.playback_s_m = self.playback_s_m.min(self.base.race_length_m());
+                self.recolor = true;
+            }
+            None => self.default_strategy(),
+        }
+        Ok(())
     }
 
     /// Writes the driver briefing for the current scenario and strategy.
@@ -639,8 +655,14 @@ pub fn harness(
         .build_eframe(move |cc| EcolapApp::with_settings(settings, cc.wgpu_render_state.as_ref()))
 }
 
-/// The whole app on the default scenario, showing `tab`, as an image.
-pub fn screenshot(width: u32, height: u32, tab: Tab) -> Result<image::RgbaImage, String> {
+/// The whole app showing `tab`, as an image: on the default scenario, or on
+/// `scenario` (and its strategy) as [`EcolapApp::apply_scenario`] takes it over.
+pub fn screenshot(
+    width: u32,
+    height: u32,
+    tab: Tab,
+    scenario: Option<(&Scenario, Option<Vec<crate::model::Action>>)>,
+) -> Result<image::RgbaImage, String> {
     // Say what to install rather than fail inside the harness.
     crate::render::Gpu::headless().map_err(|e| e.to_string())?;
     let settings = Settings {
@@ -648,6 +670,9 @@ pub fn screenshot(width: u32, height: u32, tab: Tab) -> Result<image::RgbaImage,
         ..Settings::default()
     };
     let mut h = harness(width, height, settings);
+    if let Some((s, z)) = scenario {
+        h.state_mut().apply_scenario(s, z)?;
+    }
     // A new window is invisible on its first frame; let the layout settle.
     h.run_steps(4);
     h.render()

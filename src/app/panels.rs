@@ -107,7 +107,6 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) -> bool {
         1e3 * r.resim_s
     ));
     let lap = &r.lap;
-    let feasible = lap.violations(&r.scenario).feasible();
     egui::Grid::new("lap").num_columns(2).show(ui, |ui| {
         ui.label("Net energy");
         ui.label(RichText::new(format!("{:.0} J", lap.energy_j)).strong());
@@ -153,13 +152,18 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) -> bool {
             ui.end_row();
         }
     });
-    if feasible {
-        ui.colored_label(DRIVE, "meets the lap rules");
+    let rules = if r.scenario.race.laps > 1 || !r.scenario.race.stops_m.is_empty() {
+        "race rules"
     } else {
-        ui.colored_label(
-            BRAKE,
-            "violates the lap rules (time, distance, final speed, a stop or stall)",
-        );
+        "lap rules"
+    };
+    if r.verdict.is_legal() {
+        ui.colored_label(DRIVE, format!("meets the {rules}"));
+    } else {
+        ui.colored_label(BRAKE, format!("violates the {rules}:"));
+        for v in &r.verdict.violations {
+            ui.colored_label(BRAKE, format!("• {v}"));
+        }
     }
     ui.separator();
     ui.heading("3D view");

@@ -8,8 +8,8 @@ use crate::model::scenario::BrakingTorque;
 use crate::model::{Action, Race};
 use crate::opt::heuristic::best_pulse_and_glide;
 use crate::sim::{
-    BrakeMode, BrakingSetup, BrakingSummary, Course, LapSummary, TracePoint, simulate_braking,
-    simulate_lap,
+    BrakeMode, BrakingSetup, BrakingSummary, Course, LapSummary, TracePoint, Verdict,
+    simulate_braking, simulate_lap, verdict,
 };
 
 /// Which tab the central area shows beside the 3D view.
@@ -111,6 +111,8 @@ pub struct Results {
     pub braking_trace: Vec<TracePoint>,
     pub lap: LapSummary,
     pub lap_trace: Vec<TracePoint>,
+    /// The rules the strategy and its run broke ([`crate::sim::rules::verdict`]).
+    pub verdict: Verdict,
     /// Wall time of the last re-simulation (lap + braking), s.
     pub resim_s: f64,
 }
@@ -181,6 +183,7 @@ impl Results {
             settings.brake_mode(),
             Some(&mut lap_trace),
         );
+        let verdict = verdict(&scenario, &settings.strategy, &lap);
         Self {
             scenario,
             course,
@@ -188,6 +191,7 @@ impl Results {
             braking_trace,
             lap,
             lap_trace,
+            verdict,
             resim_s: t0.elapsed().as_secs_f64(),
         }
     }

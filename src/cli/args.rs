@@ -455,6 +455,11 @@ pub enum TabArg {
 #[cfg(feature = "gui")]
 #[derive(Args, Debug)]
 pub struct ScreenshotArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Strategy JSON (`z`); default: the scenario file's, else the best pulse-and-glide.
+    #[arg(long)]
+    pub strategy: Option<PathBuf>,
     /// Output PNG.
     #[arg(long)]
     pub out: PathBuf,

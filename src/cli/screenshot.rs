@@ -1,5 +1,6 @@
 //! `ecolap screenshot`: the real app rendered offscreen through egui_kittest's wgpu
-//! harness (3D view included), on the default scenario.
+//! harness (3D view included), on the scenario the usual options give, and the
+//! driver briefing sheet.
 
 use super::args::{BriefingArgs, OnOff, ScreenshotArgs, TabArg};
 use super::simulate::{lap_index, scenario_from, scenario_strategy, strategy_for};
@@ -39,8 +40,17 @@ pub fn screenshot(args: ScreenshotArgs) -> anyhow::Result<()> {
         TabArg::Optimizer => Tab::Optimizer,
         TabArg::Sensitivity => Tab::Sensitivity,
     };
+    let s = scenario_from(&args.scenario)?;
+    let z = strategy_for(
+        &s,
+        &Course::new(&s),
+        args.strategy.as_deref(),
+        scenario_strategy(&args.scenario)?,
+        BrakeMode::Regenerative,
+    )?
+    .into_actions();
     let t0 = std::time::Instant::now();
-    let img = ecolap::app::screenshot(args.width, args.height, tab)
+    let img = ecolap::app::screenshot(args.width, args.height, tab, Some((&s, Some(z))))
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     write_timed(&args.out, &img, t0)
 }

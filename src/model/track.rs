@@ -1,6 +1,8 @@
-//! Tracks: the one validated file format (CSV with `# key: value` metadata lines)
-//! and the built-in tracks embedded in the binary. Tracks are data, not code: the
-//! files in tracks/ are made by `examples/build_tracks.rs` from ../shared/data.
+//! Tracks: the centreline samples (distance, position, elevation, heading,
+//! curvature, grade, width) and the queries on them. Tracks are data, not code: the
+//! file format is read in [`crate::io::track_csv`], the built-in tracks are embedded
+//! by [`crate::io::embedded`], and the files in tracks/ are made by
+//! `examples/build_tracks.rs` from tracks/source/.
 
 use serde::Serialize;
 

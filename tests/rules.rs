@@ -1,0 +1,262 @@
+//! One definition of a legal strategy: hand-made strategies that each break a rule
+//! are judged the same way by `simulate lap --json` (its `violations`) and by the
+//! app's state, and each names the rule it broke with its numbers.
+
+use std::process::Command;
+
+use ecolap::model::{Race, Scenario};
+use ecolap::opt::heuristic::best_pulse_and_glide;
+use ecolap::sim::{Action, BrakeMode, Course, Verdict, simulate_lap, verdict};
+
+/// The stop line used by the race cases, m, and the segments of its braking zone.
+const STOP_M: f64 = 1200.0;
+const STOP_ZONE: std::ops::RangeInclusive<usize> = 113..=119;
+
+/// A hand-made case: the scenario's race options on the command line, and the
+/// strategy.
+struct Case {
+    name: &'static str,
+    args: Vec<String>,
+    scenario: Scenario,
+    z: Vec<Action>,
+}
+
+/// A race-time limit loose enough that the cases below break only the rule they
+/// are made to break (braking mid-lap or stopping early also costs time), s.
+const LOOSE_LIMIT_S: f64 = 420.0;
+
+fn lap() -> Scenario {
+    let mut s = Scenario::default_embedded();
+    s.race.time_max_s = Some(LOOSE_LIMIT_S);
+    s
+}
+
+fn with_stop() -> Scenario {
+    let mut s = Scenario::default_embedded();
+    s.race = Race {
+        stops_m: vec![STOP_M],
+        time_max_s: Some(LOOSE_LIMIT_S),
+        ..Race::default()
+    };
+    s
+}
+
+/// The command-line options of [`lap`] and [`with_stop`].
+fn loose() -> Vec<String> {
+    vec!["--race-time-s".into(), LOOSE_LIMIT_S.to_string()]
+}
+
+/// The best pulse-and-glide strategy for the scenario under its usual time limit.
+fn pulse_and_glide(s: &Scenario) -> Vec<Action> {
+    let mut usual = s.clone();
+    usual.race.time_max_s = None;
+    best_pulse_and_glide(&usual, &Course::new(&usual), BrakeMode::Regenerative).into_actions()
+}
+
+fn run_verdict(s: &Scenario, z: &[Action]) -> Verdict {
+    let r = simulate_lap(s, &Course::new(s), z, BrakeMode::Regenerative, None);
+    verdict(s, z, &r)
+}
+
+/// The pulse-and-glide race strategy with the stop's zone and the approach to it
+/// changed, searched until the stop breaks `rule` (the zone's 2⁷ coast/brake
+/// sequences, after driving or coasting the last 0–40 segments before it).
+fn stop_case(rule: &str) -> Vec<Action> {
+    let s = with_stop();
+    let base = pulse_and_glide(&s);
+    let zone = STOP_ZONE.count();
+    for approach in 0..40 {
+        for drive in [true, false] {
+            for mask in 0..1u32 << zone {
+                let mut z = base.clone();
+                let first = *STOP_ZONE.start();
+                let a = if drive { Action::Drive } else { Action::Coast };
+                z[first - approach..first].fill(a);
+                for (j, k) in STOP_ZONE.enumerate() {
+                    z[k] = if (mask >> j) & 1 == 1 {
+                        Action::Brake
+                    } else {
+                        Action::Coast
+                    };
+                }
+                if run_verdict(&s, &z).rules() == [rule] {
+                    return z;
+                }
+            }
+        }
+    }
+    panic!("no strategy found that breaks only {rule}");
+}
+
+fn cases() -> Vec<Case> {
+    let stop_args = || [loose(), vec!["--stops-m".to_string(), STOP_M.to_string()]].concat();
+    let mut out = Vec::new();
+
+    let mut z = pulse_and_glide(&lap());
+    z[100] = Action::Brake;
+    out.push(Case {
+        name: "mid-lap brake",
+        args: loose(),
+        scenario: lap(),
+        z,
+    });
+
+    let mut z = pulse_and_glide(&lap());
+    z[1] = Action::Coast;
+    out.push(Case {
+        name: "coasting in the start drive-off",
+        args: loose(),
+        scenario: lap(),
+        z,
+    });
+
+    let mut z = pulse_and_glide(&lap());
+    z[225..].fill(Action::Coast);
+    z[200..225].fill(Action::Drive);
+    out.push(Case {
+        name: "too fast at the finish line",
+        args: loose(),
+        scenario: lap(),
+        z,
+    });
+
+    let mut z = pulse_and_glide(&lap());
+    z[225..].fill(Action::Brake);
+    out.push(Case {
+        name: "at rest short of the finish",
+        args: loose(),
+        scenario: lap(),
+        z,
+    });
+
+    let mut slow = lap();
+    slow.race.time_max_s = Some(300.0);
+    out.push(Case {
+        name: "too slow",
+        args: vec!["--race-time-s".into(), "300".into()],
+        z: pulse_and_glide(&lap()),
+        scenario: slow,
+    });
+
+    for (name, rule) in [
+        ("stop missed", "stop_missed"),
+        ("short of the stop box", "stop_short_of_box"),
+        ("rolling past the stop line", "stop_past_line"),
+    ] {
+        out.push(Case {
+            name,
+            args: stop_args(),
+            scenario: with_stop(),
+            z: stop_case(rule),
+        });
+    }
+    out
+}
+
+/// The rule names and the verdict that `simulate lap --json` gives for a case.
+fn cli_verdict(case: &Case, dir: &std::path::Path, i: usize) -> (bool, Vec<String>) {
+    let path = dir.join(format!("case{i}.json"));
+    let z: Vec<i8> = case.z.iter().map(|a| a.z()).collect();
+    std::fs::write(&path, serde_json::json!({ "z": z }).to_string()).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_ecolap"))
+        .args(["simulate", "lap", "--json", "--strategy"])
+        .arg(&path)
+        .args(&case.args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}: {}",
+        case.name,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rules = v["violations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x["rule"].as_str().unwrap().to_string())
+        .collect();
+    (v["feasible"].as_bool().unwrap(), rules)
+}
+
+#[test]
+fn each_hand_made_strategy_names_its_broken_rule_in_the_cli() {
+    let dir = std::env::temp_dir().join(format!("ecolap-rules-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let expected = [
+        "segment_action",
+        "segment_action",
+        "too_fast_at_finish",
+        "short_of_finish",
+        "time_over",
+        "stop_missed",
+        "stop_short_of_box",
+        "stop_past_line",
+    ];
+    for (i, (case, want)) in cases().iter().zip(expected).enumerate() {
+        let lib = run_verdict(&case.scenario, &case.z);
+        assert_eq!(lib.rules(), [want], "{}: {:?}", case.name, lib.violations);
+        let (feasible, rules) = cli_verdict(case, &dir, i);
+        assert!(!feasible, "{}", case.name);
+        assert_eq!(rules, [want], "{}", case.name);
+    }
+    // The unchanged pulse-and-glide strategies are legal: no violations at all.
+    for s in [lap(), with_stop()] {
+        let z = pulse_and_glide(&s);
+        assert!(run_verdict(&s, &z).is_legal());
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn violations_carry_their_numbers_in_their_own_units() {
+    let s = lap();
+    let mut z = pulse_and_glide(&s);
+    z[225..].fill(Action::Coast);
+    z[200..225].fill(Action::Drive);
+    let v = run_verdict(&s, &z);
+    let json = serde_json::to_value(&v).unwrap();
+    let fast = &json[0];
+    assert_eq!(fast["rule"], "too_fast_at_finish");
+    assert!(fast["speed_kmh"].as_f64().unwrap() > fast["limit_kmh"].as_f64().unwrap());
+    assert_eq!(fast["limit_kmh"], s.vehicle.brake_handover_speed_kmh);
+    let text = v.violations[0].to_string();
+    assert!(text.contains("km/h against"), "{text}");
+
+    let missed = run_verdict(&with_stop(), &stop_case("stop_missed"));
+    let j = serde_json::to_value(&missed).unwrap();
+    assert_eq!(j[0]["stop"], 1);
+    assert_eq!(j[0]["lap"], 1);
+    assert_eq!(j[0]["line_m"], STOP_M);
+    assert!(
+        missed.violations[0]
+            .to_string()
+            .starts_with("stop 1 (lap 1, 1200 m) missed")
+    );
+}
+
+#[cfg(feature = "gui")]
+#[test]
+fn the_app_state_gives_the_same_verdict_as_the_cli() {
+    use ecolap::app::state::{Results, Settings};
+    let dir = std::env::temp_dir().join(format!("ecolap-rules-app-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (i, case) in cases().iter().enumerate() {
+        let settings = Settings {
+            strategy: case.z.clone(),
+            ..Settings::default()
+        };
+        let results = Results::compute(&settings, &case.scenario, None);
+        let (feasible, rules) = cli_verdict(case, &dir, i);
+        assert_eq!(results.verdict.is_legal(), feasible, "{}", case.name);
+        let app_rules: Vec<String> = results
+            .verdict
+            .rules()
+            .iter()
+            .map(|r| r.to_string())
+            .collect();
+        assert_eq!(app_rules, rules, "{}", case.name);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
