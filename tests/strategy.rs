@@ -242,3 +242,45 @@ fn dp_reports_an_impossible_time_limit_as_infeasible() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("infeasible"));
 }
+
+#[test]
+fn every_solver_goes_through_one_seam_with_an_observer_and_a_cancel_flag() {
+    use ecolap::opt::ga::Progress;
+    use ecolap::opt::solver::{Control, DpSolver, GaSolver, PulseAndGlideSolver, StrategySolver};
+    use std::sync::atomic::AtomicBool;
+    let s = Scenario::default_embedded();
+    let brake = BrakeMode::Regenerative;
+    let coarse = DpSettings {
+        speed_step_mps: 0.05,
+        ..DpSettings::default()
+    };
+    let solvers: Vec<Box<dyn StrategySolver>> = vec![
+        Box::new(PulseAndGlideSolver),
+        Box::new(DpSolver(coarse)),
+        Box::new(GaSolver(strategy_settings(40, 5, 1, 232))),
+    ];
+    for solver in &solvers {
+        let mut seen = 0;
+        let mut observe = |_: &Progress| seen += 1;
+        let o = solver
+            .solve(&s, brake, &mut Control::new(None, &mut observe))
+            .expect("not cancelled");
+        assert!(o.feasible, "{}", solver.name());
+        assert!(
+            Shortfalls::of(&s, &o.summary).is_legal(),
+            "{}",
+            solver.name()
+        );
+        check_bounds(&s, &o.z);
+        assert!(seen > 0, "{} told the observer nothing", solver.name());
+        let cancel = AtomicBool::new(true);
+        let mut quiet = |_: &Progress| {};
+        assert!(
+            solver
+                .solve(&s, brake, &mut Control::new(Some(&cancel), &mut quiet))
+                .is_none(),
+            "{} ignored the cancel flag",
+            solver.name()
+        );
+    }
+}

@@ -8,10 +8,12 @@ use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
 
 use crate::model::Scenario;
 use crate::opt::braking::optimize_braking;
-use crate::opt::dp::{DpSettings, optimize_strategy_dp};
-use crate::opt::ga::GaSettings;
+use crate::opt::defaults;
+use crate::opt::dp::DpSettings;
+use crate::opt::ga::{GaSettings, Progress};
 use crate::opt::sensitivity::{Case, cases, sensitivity};
-use crate::opt::strategy::{optimize_strategy_ga, strategy_settings};
+use crate::opt::solver::{Control, DpSolver, GaSolver, StrategySolver};
+use crate::opt::strategy::strategy_settings;
 use crate::sim::{BrakeMode, BrakingSetup};
 
 /// What to run.
@@ -110,8 +112,10 @@ impl Job {
                     run(kind, &scenario, brake, seed, &flag, &tx2, &*wake2)
                 }));
                 let msg = match run {
-                    Ok(Some(outcome)) => Message::Done(outcome),
-                    Ok(None) => Message::Cancelled,
+                    Ok(Ok(Some(outcome))) => Message::Done(outcome),
+                    Ok(Ok(None)) => Message::Cancelled,
+                    Ok(Err(e)) => Message::Failed(e),
+                    // A panic is a defect, not an error channel: still shown, not fatal.
                     Err(panic) => Message::Failed(
                         panic
                             .downcast_ref::<String>()
@@ -169,7 +173,7 @@ fn run(
     cancel: &AtomicBool,
     tx: &SyncSender<Message>,
     wake: &(dyn Fn() + Send + Sync),
-) -> Option<Outcome> {
+) -> Result<Option<Outcome>, String> {
     let progress = |generation: usize, best: f64, evaluations: usize| {
         send(
             tx,
@@ -183,15 +187,15 @@ fn run(
     };
     match kind {
         JobKind::BrakingGa => {
-            let settings = GaSettings::new(260, seed);
-            // Generations counted across the 10 attempts, for one convergence plot.
+            let settings = GaSettings::new(defaults::BRAKING_POPULATION, seed);
+            // Generations counted across the attempts, for one convergence plot.
             let (mut step, mut done_evals, mut last) = (0usize, 0usize, (0usize, 0usize));
             let best = optimize_braking(
                 &s.vehicle,
                 &s.powertrain,
                 BrakingSetup::paper(s),
                 &settings,
-                10,
+                defaults::BRAKING_ATTEMPTS,
                 Some(cancel),
                 |k, p| {
                     if k != last.0 {
@@ -202,60 +206,50 @@ fn run(
                     progress(step, -p.best_cost, done_evals + p.evaluations);
                 },
             );
-            (!best.cancelled).then(|| Outcome::Torque {
+            Ok((!best.cancelled).then(|| Outcome::Torque {
                 torque_nm: best.torque_nm.clone(),
                 recovered_energy_j: best.summary.recovered_energy_j,
-            })
+            }))
         }
-        JobKind::StrategyGa => {
-            let settings = strategy_settings(580, 100, seed, s.segment_count());
-            let o = optimize_strategy_ga(s, brake, &settings, Some(cancel), |p| {
-                progress(p.generation, p.best_cost, p.evaluations)
-            });
-            if cancel.load(Ordering::Relaxed) {
-                return None;
-            }
-            Some(Outcome::Strategy {
-                energy_j: o.summary.energy_j,
-                feasible: o.feasible,
-                z: o.z,
-            })
-        }
-        JobKind::StrategyDp => {
-            progress(0, f64::NAN, 0);
-            let o = optimize_strategy_dp(s, brake, &DpSettings::default());
-            progress(1, o.summary.energy_j, o.evaluations);
-            Some(Outcome::Strategy {
-                energy_j: o.summary.energy_j,
-                feasible: o.feasible,
-                z: o.z,
-            })
+        JobKind::StrategyGa | JobKind::StrategyDp => {
+            let solver: Box<dyn StrategySolver> = if kind == JobKind::StrategyGa {
+                Box::new(GaSolver(strategy_settings(
+                    defaults::STRATEGY_POPULATION,
+                    defaults::STRATEGY_GENERATIONS,
+                    seed,
+                    s.segment_count(),
+                )))
+            } else {
+                Box::new(DpSolver(DpSettings::default()))
+            };
+            let mut observe = |p: &Progress| progress(p.generation, p.best_cost, p.evaluations);
+            let mut control = Control::new(Some(cancel), &mut observe);
+            Ok(solver
+                .solve(s, brake, &mut control)
+                .map(|o| Outcome::Strategy {
+                    energy_j: o.summary.energy_j,
+                    feasible: o.feasible,
+                    z: o.z,
+                }))
         }
         JobKind::Sensitivity => {
             let pairs = cases(
-                &[1.0, 0.95, 0.9, 1.05, 2.0],
-                &[1.0, 0.9, 0.8, 0.5, 0.0, 2.0],
+                &defaults::SWEEP_MASS_RATIOS,
+                &defaults::SWEEP_RESISTANCE_RATIOS,
             );
-            let mut out = Vec::new();
-            for (k, pair) in pairs.iter().enumerate() {
-                if cancel.load(Ordering::Relaxed) {
-                    return None;
-                }
-                progress(k, f64::NAN, k);
-                match sensitivity(
-                    &s.vehicle,
-                    &s.powertrain,
-                    BrakingSetup::paper(s),
-                    &GaSettings::new(260, seed),
-                    3,
-                    std::slice::from_ref(pair),
-                    |_, _| {},
-                ) {
-                    Ok(mut c) => out.append(&mut c),
-                    Err(e) => panic!("{e}"),
-                }
-            }
-            Some(Outcome::Sensitivity(out))
+            let mut observe = |p: &Progress| progress(p.generation, f64::NAN, p.evaluations);
+            let mut control = Control::new(Some(cancel), &mut observe);
+            let out = sensitivity(
+                &s.vehicle,
+                &s.powertrain,
+                BrakingSetup::paper(s),
+                &GaSettings::new(defaults::BRAKING_POPULATION, seed),
+                defaults::SWEEP_ATTEMPTS,
+                &pairs,
+                &mut control,
+            )
+            .map_err(|e| e.to_string())?;
+            Ok(out.map(Outcome::Sensitivity))
         }
     }
 }

@@ -1,5 +1,6 @@
 //! The command-line grammar.
 
+use ecolap::opt::defaults;
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -88,7 +89,7 @@ pub struct OptStrategyArgs {
     #[arg(long, default_value_t = 0.01)]
     pub dp_speed_step_mps: f64,
     /// Population size.
-    #[arg(long, default_value_t = 580)]
+    #[arg(long, default_value_t = defaults::STRATEGY_POPULATION)]
     pub population: usize,
     /// Lap time limit, s [default: 342, or the scenario file's]; a race of several
     /// laps must finish within laps × this unless --race-time-s says otherwise.
@@ -112,7 +113,7 @@ pub struct OptStrategyArgs {
 #[derive(Args, Debug, Clone)]
 pub struct GaArgs {
     /// Base seed; attempt k uses seed + k.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = defaults::SEED)]
     pub seed: u64,
     /// Maximum generations per attempt (the run may stop earlier on stall).
     #[arg(long)]
@@ -126,10 +127,10 @@ pub struct OptBrakingArgs {
     #[command(flatten)]
     pub ga: GaArgs,
     /// Independent attempts; the best is kept.
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = defaults::BRAKING_ATTEMPTS)]
     pub attempts: usize,
     /// Population size.
-    #[arg(long, default_value_t = 260)]
+    #[arg(long, default_value_t = defaults::BRAKING_POPULATION)]
     pub population: usize,
     /// Save the optimal torque function (JSON, usable as --torque-file).
     #[arg(long)]
@@ -146,16 +147,16 @@ pub struct SensitivityArgs {
     #[command(flatten)]
     pub ga: GaArgs,
     /// Mass ratios (resistance held at 1).
-    #[arg(long, value_delimiter = ',', default_value = "1,0.95,0.9,1.05,2")]
+    #[arg(long, value_delimiter = ',', default_values_t = defaults::SWEEP_MASS_RATIOS)]
     pub mass_ratios: Vec<f64>,
     /// Resistance ratios (mass held at 1).
-    #[arg(long, value_delimiter = ',', default_value = "1,0.9,0.8,0.5,0,2")]
+    #[arg(long, value_delimiter = ',', default_values_t = defaults::SWEEP_RESISTANCE_RATIOS)]
     pub resistance_ratios: Vec<f64>,
     /// GA attempts per case.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = defaults::SWEEP_ATTEMPTS)]
     pub attempts: usize,
     /// Population size.
-    #[arg(long, default_value_t = 260)]
+    #[arg(long, default_value_t = defaults::BRAKING_POPULATION)]
     pub population: usize,
     /// Print JSON instead of text.
     #[arg(long)]

@@ -10,9 +10,11 @@ use super::simulate::{LapReport, print_braking_outcome, print_lap, run_report, s
 use super::{print_json, write_atomic};
 use ecolap::model::scenario::brake_node_speeds_kmh;
 use ecolap::opt::braking::{Attempt, optimize_braking};
+use ecolap::opt::defaults;
 use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
 use ecolap::opt::ga::GaSettings;
 use ecolap::opt::sensitivity::{cases, sensitivity as run_sensitivity};
+use ecolap::opt::solver::Control;
 use ecolap::opt::strategy::{optimize_strategy_ga, strategy_settings};
 use ecolap::sim::{Action, BrakeMode, BrakingSetup, Course};
 
@@ -175,6 +177,7 @@ pub fn sensitivity(args: SensitivityArgs) -> anyhow::Result<()> {
     let settings = ga_settings(&args.ga, args.population)?;
     let pairs = cases(&args.mass_ratios, &args.resistance_ratios);
     let pb = bar(pairs.len() as u64, "sensitivity");
+    let mut observe = |p: &ecolap::opt::ga::Progress| pb.set_position(p.generation as u64);
     let out = run_sensitivity(
         &s.vehicle,
         &s.powertrain,
@@ -182,8 +185,9 @@ pub fn sensitivity(args: SensitivityArgs) -> anyhow::Result<()> {
         &settings,
         args.attempts,
         &pairs,
-        |k, _| pb.set_position(k as u64),
-    )?;
+        &mut Control::new(None, &mut observe),
+    )?
+    .ok_or_else(|| anyhow::anyhow!("the sweep was cancelled"))?;
     pb.finish_and_clear();
     #[derive(Serialize)]
     struct Report<'a> {
@@ -353,7 +357,9 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
     }
     let mut settings = strategy_settings(
         args.population,
-        args.ga.generations.unwrap_or(100),
+        args.ga
+            .generations
+            .unwrap_or(defaults::STRATEGY_GENERATIONS),
         args.ga.seed,
         s.segment_count(),
     );

@@ -20,9 +20,12 @@
 //! finish) is exact. A broken stop rule mid-race is a penalty on top of the cost to
 //! go, so that failing early never looks cheaper than finishing.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::ga::Progress;
 use crate::model::{Scenario, SegmentRule};
 use crate::sim::rules::{self, Shortfalls};
 use crate::sim::{Action, BrakeMode, Course, LapState, LapStepper, LapSummary, simulate_lap};
@@ -147,6 +150,22 @@ pub fn optimize_strategy_dp(
     brake: BrakeMode,
     settings: &DpSettings,
 ) -> DpOutcome {
+    let never = AtomicBool::new(false);
+    optimize_strategy_dp_observed(scenario, brake, settings, &never, |_| {})
+        .expect("a run that is never cancelled finishes")
+}
+
+/// As [`optimize_strategy_dp`], telling `observe` of every multiplier tried (the
+/// roll-out's number in `generation`, λ in `mean_cost`, its energy in `best_cost`,
+/// the transitions computed in `evaluations`) and stopping with `None` once
+/// `cancel` is set.
+pub fn optimize_strategy_dp_observed(
+    scenario: &Scenario,
+    brake: BrakeMode,
+    settings: &DpSettings,
+    cancel: &AtomicBool,
+    mut observe: impl FnMut(&Progress),
+) -> Option<DpOutcome> {
     let course = Course::new(scenario);
     let stepper = LapStepper::new(scenario, &course, brake);
     let n = scenario.segment_count();
@@ -179,7 +198,11 @@ pub fn optimize_strategy_dp(
                 .collect()
         })
         .collect();
+    if cancel.load(Ordering::Relaxed) {
+        return None;
+    }
     let mut evaluations = table.iter().flatten().map(|t| t.len()).sum::<usize>();
+    let table_evaluations = evaluations;
 
     let interp = |row: &[f64], v: f64| -> f64 {
         let x = v / dv;
@@ -315,7 +338,19 @@ pub fn optimize_strategy_dp(
         let summary = simulate_lap(scenario, &course, &z, brake, None);
         (z, summary)
     };
-    let mut solve = |lambda: f64| rollout(&backward(lambda), None);
+    let mut step = 0usize;
+    let mut solve = |lambda: f64| {
+        let (z, s) = rollout(&backward(lambda), None);
+        step += 1;
+        observe(&Progress {
+            generation: step,
+            best_cost: s.energy_j,
+            mean_cost: lambda,
+            evaluations: table_evaluations,
+        });
+        (z, s)
+    };
+    let cancelled = || cancel.load(Ordering::Relaxed);
 
     let feasible = |s: &LapSummary| Shortfalls::of(scenario, s).is_legal();
     type Best = Option<(f64, Vec<Action>, LapSummary)>;
@@ -334,6 +369,9 @@ pub fn optimize_strategy_dp(
         let (mut lo, mut hi) = (0.0, 10.0);
         let mut bracketed = false;
         while hi <= 1e6 {
+            if cancelled() {
+                return None;
+            }
             let (z, s) = solve(hi);
             fallback = (hi, z.clone(), s.clone());
             if s.lap_time_s <= t_max {
@@ -346,6 +384,9 @@ pub fn optimize_strategy_dp(
         }
         if bracketed {
             for _ in 0..settings.bisection_iterations {
+                if cancelled() {
+                    return None;
+                }
                 let mid = 0.5 * (lo + hi);
                 let (z, s) = solve(mid);
                 if s.lap_time_s <= t_max {
@@ -360,6 +401,9 @@ pub fn optimize_strategy_dp(
             // guarded by the time to go of the feasible λ_hi policy.
             let hi_policy = backward(hi);
             for share in GUARDED_LAMBDA_SHARES {
+                if cancelled() {
+                    return None;
+                }
                 let main = backward(share * hi);
                 let (z, s) = rollout(&main, Some(&hi_policy));
                 consider(hi, z, s, &mut best);
@@ -367,12 +411,12 @@ pub fn optimize_strategy_dp(
         }
     }
     let (lambda, z, summary) = best.clone().unwrap_or(fallback);
-    DpOutcome {
+    Some(DpOutcome {
         feasible: best.is_some() && feasible(&summary),
         z,
         summary,
         lambda_j_per_s: lambda,
         speed_nodes: nodes,
         evaluations,
-    }
+    })
 }

@@ -2,9 +2,11 @@
 //! exact / dynamic-programming references, and sweeps. No GPU or UI code here.
 
 pub mod braking;
+pub mod defaults;
 pub mod dp;
 pub mod exact;
 pub mod ga;
 pub mod heuristic;
 pub mod sensitivity;
+pub mod solver;
 pub mod strategy;

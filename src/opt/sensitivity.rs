@@ -5,7 +5,8 @@
 use serde::Serialize;
 
 use super::braking::optimize_braking;
-use super::ga::GaSettings;
+use super::ga::{GaSettings, Progress};
+use super::solver::Control;
 use crate::model::{ModelError, Powertrain, Vehicle};
 use crate::sim::BrakingSetup;
 
@@ -33,7 +34,9 @@ pub fn cases(mass_ratios: &[f64], resistance_ratios: &[f64]) -> Vec<(f64, f64)> 
         .collect()
 }
 
-/// Runs the sweep; `on_case` is told when each case starts (index, total).
+/// Runs the sweep under the same [`Control`] as every solver: the observer is told
+/// as each case starts (`generation` = its index) and ends (`best_cost` = the
+/// recovered energy, J); `Ok(None)` when cancelled.
 pub fn sensitivity(
     vehicle: &Vehicle,
     powertrain: &Powertrain,
@@ -41,14 +44,34 @@ pub fn sensitivity(
     settings: &GaSettings,
     attempts: usize,
     pairs: &[(f64, f64)],
-    mut on_case: impl FnMut(usize, usize),
-) -> Result<Vec<Case>, ModelError> {
+    control: &mut Control<'_>,
+) -> Result<Option<Vec<Case>>, ModelError> {
     let mut out = Vec::with_capacity(pairs.len());
+    let mut evaluations = 0;
     for (k, &(mass_ratio, resistance_ratio)) in pairs.iter().enumerate() {
-        on_case(k, pairs.len());
+        if control.cancelled() {
+            return Ok(None);
+        }
+        control.observe(&Progress {
+            generation: k,
+            best_cost: f64::NAN,
+            mean_cost: f64::NAN,
+            evaluations,
+        });
         let mut v = vehicle.clone().with_mass(vehicle.mass_kg * mass_ratio)?;
         v.resistance = v.resistance.with_ratio(resistance_ratio)?;
-        let best = optimize_braking(&v, powertrain, setup, settings, attempts, None, |_, _| {});
+        let cancel = control.cancel_flag();
+        let best = optimize_braking(&v, powertrain, setup, settings, attempts, cancel, |_, _| {});
+        if best.cancelled {
+            return Ok(None);
+        }
+        evaluations += best.evaluations;
+        control.observe(&Progress {
+            generation: k + 1,
+            best_cost: best.summary.recovered_energy_j,
+            mean_cost: f64::NAN,
+            evaluations,
+        });
         out.push(Case {
             mass_ratio,
             resistance_ratio,
@@ -62,5 +85,5 @@ pub fn sensitivity(
             exact_recovered_energy_j: best.exact.recovered_energy_j,
         });
     }
-    Ok(out)
+    Ok(Some(out))
 }

@@ -80,6 +80,8 @@ pub struct StrategyOutcome {
     pub generations: usize,
     pub evaluations: usize,
     pub history: Vec<f64>,
+    /// The DP's multiplier of the time limit, J/s (None for the other solvers).
+    pub lambda_j_per_s: Option<f64>,
 }
 
 /// GA settings for the strategy: population 580, 100 generations, no stall stop
@@ -124,6 +126,7 @@ pub fn optimize_strategy_ga(
         generations: r.generations,
         evaluations: r.evaluations,
         history: r.history,
+        lambda_j_per_s: None,
     }
 }
 
