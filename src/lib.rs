@@ -7,9 +7,15 @@
 //!
 //! Modules:
 //! - [`units`]: the only place km/h, rpm and kWh appear;
-//! - [`model`]: vehicle, powertrain maps, resistance, tracks, scenario (no GPU/UI);
-//! - [`sim`]: the braking and lap integrators (no GPU/UI);
-//! - [`opt`]: the GA engine, the braking and strategy problems, exact optima (no GPU/UI);
+//! - [`model`]: vehicle, powertrain maps, resistance, track geometry, limits, race
+//!   rules, scenario (no file formats, no GPU/UI);
+//! - [`io`]: every file format, the embedded assets and the one atomic write;
+//! - [`fit`]: coast-down and loss-map fits;
+//! - [`sim`]: the braking and lap integrators, and the one definition of the rules
+//!   ([`sim::rules`]) (no GPU/UI);
+//! - [`opt`]: the GA engine, the braking and strategy problems, the DP, the solver
+//!   seam ([`opt::solver`]) and the shared defaults (no GPU/UI);
+//! - [`palette`]: the drive / coast / brake colours every front end draws with;
 //! - `render` (feature `render`): the wgpu 3D view, offscreen and on screen;
 //! - `headless` (feature `render`): frames rendered offscreen to PNG.
 
