@@ -6,7 +6,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
 
-use crate::model::Scenario;
+use crate::model::{ModelError, Scenario};
 use crate::opt::braking::optimize_braking;
 use crate::opt::defaults;
 use crate::opt::dp::DpSettings;
@@ -114,7 +114,7 @@ impl Job {
                 let msg = match run {
                     Ok(Ok(Some(outcome))) => Message::Done(outcome),
                     Ok(Ok(None)) => Message::Cancelled,
-                    Ok(Err(e)) => Message::Failed(e),
+                    Ok(Err(e)) => Message::Failed(e.to_string()),
                     // A panic is a defect, not an error channel: still shown, not fatal.
                     Err(panic) => Message::Failed(
                         panic
@@ -173,7 +173,7 @@ fn run(
     cancel: &AtomicBool,
     tx: &SyncSender<Message>,
     wake: &(dyn Fn() + Send + Sync),
-) -> Result<Option<Outcome>, String> {
+) -> Result<Option<Outcome>, ModelError> {
     let progress = |generation: usize, best: f64, evaluations: usize| {
         send(
             tx,
@@ -247,8 +247,7 @@ fn run(
                 defaults::SWEEP_ATTEMPTS,
                 &pairs,
                 &mut control,
-            )
-            .map_err(|e| e.to_string())?;
+            )?;
             Ok(out.map(Outcome::Sensitivity))
         }
     }

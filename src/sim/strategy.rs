@@ -81,11 +81,6 @@ impl Strategy {
         self.z
     }
 
-    /// The paper's values, one per segment.
-    pub fn z_values(&self) -> Vec<i8> {
-        self.z.iter().map(|a| a.z()).collect()
-    }
-
     /// Number of segments.
     pub fn len(&self) -> usize {
         self.z.len()
