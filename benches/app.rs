@@ -5,8 +5,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ecolap::app::harness;
-use ecolap::app::state::{Results, Settings};
 use ecolap::model::Scenario;
+use ecolap::session::state::{Results, Settings};
 use ecolap::sim::Course;
 
 fn app(c: &mut Criterion) {
@@ -25,7 +25,7 @@ fn app(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("frame_1600x900", |b| {
         b.iter(|| {
-            h.state_mut().settings.yaw_deg += 1.0; // a change, so the frame is really redrawn
+            h.state_mut().session.settings.yaw_deg += 1.0; // a change, so the frame is really redrawn
             h.step();
             h.render().expect("render")
         })

@@ -15,9 +15,13 @@
 //!   ([`sim::rules`]) (no GPU/UI);
 //! - [`opt`]: the GA engine, the braking and strategy problems, the DP, the solver
 //!   seam ([`opt::solver`]) and the shared defaults (no GPU/UI);
+//! - [`session`]: the app's state and actions with no UI in it (settings, scenario,
+//!   results, the optimiser job on its worker thread), driven by tests directly;
 //! - [`palette`]: the drive / coast / brake colours every front end draws with;
 //! - `render` (feature `render`): the wgpu 3D view, offscreen and on screen;
-//! - `headless` (feature `render`): frames rendered offscreen to PNG.
+//! - `headless` (feature `render`): frames rendered offscreen to PNG;
+//! - `app` (feature `gui`): the egui shell over a [`session::Session`], one file
+//!   per panel.
 
 #[cfg(feature = "gui")]
 pub mod app;
@@ -30,5 +34,6 @@ pub mod opt;
 pub mod palette;
 #[cfg(feature = "render")]
 pub mod render;
+pub mod session;
 pub mod sim;
 pub mod units;

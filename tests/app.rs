@@ -5,8 +5,8 @@
 
 use std::time::{Duration, Instant};
 
-use ecolap::app::state::{Settings, Tab};
 use ecolap::app::{EcolapApp, harness};
+use ecolap::session::state::{Settings, Tab};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
@@ -20,8 +20,8 @@ fn app() -> Harness<'static, EcolapApp> {
 #[test]
 fn dragging_a_torque_point_changes_the_recovered_energy() {
     let mut h = app();
-    let before_e = h.state().results.braking.recovered_energy_j;
-    let before_t = h.state().settings.torque_nm[6];
+    let before_e = h.state().session.results.braking.recovered_energy_j;
+    let before_t = h.state().session.settings.torque_nm[6];
     let t = h.state().braking_plot.expect("the braking plot was drawn");
     let start = t.position_from_point(&egui_plot::PlotPoint::new(15.0, before_t));
     h.hover_at(start);
@@ -34,8 +34,8 @@ fn dragging_a_torque_point_changes_the_recovered_energy() {
     }
     h.drop_at(start + egui::vec2(0.0, 72.0));
     h.run();
-    let after_t = h.state().settings.torque_nm[6];
-    let after_e = h.state().results.braking.recovered_energy_j;
+    let after_t = h.state().session.settings.torque_nm[6];
+    let after_e = h.state().session.results.braking.recovered_energy_j;
     assert!(
         after_t < before_t - 2.0,
         "the 15 km/h node moved down: {before_t} → {after_t}"
@@ -54,7 +54,7 @@ fn dragging_a_torque_point_changes_the_recovered_energy() {
 #[test]
 fn changing_the_mass_changes_the_lap_energy() {
     let mut h = app();
-    let before = h.state().results.lap.energy_j;
+    let before = h.state().session.results.lap.energy_j;
     let slider = h
         .get_all_by_role(Role::Slider)
         .next()
@@ -65,8 +65,8 @@ fn changing_the_mass_changes_the_lap_energy() {
         h.key_press(egui::Key::ArrowRight);
         h.run();
     }
-    let mass = h.state().settings.mass_kg;
-    let after = h.state().results.lap.energy_j;
+    let mass = h.state().session.settings.mass_kg;
+    let after = h.state().session.results.lap.energy_j;
     assert!(mass > 164.5, "mass {mass}");
     assert!(
         after > before,
@@ -79,12 +79,18 @@ fn a_ga_runs_in_the_background_shows_progress_and_cancels() {
     let mut h = app();
     h.get_by_label("Optimizer").click();
     h.run();
-    assert_eq!(h.state().settings.tab, Tab::Optimizer);
-    let strategy_before = h.state().settings.strategy.clone();
+    assert_eq!(h.state().session.settings.tab, Tab::Optimizer);
+    let strategy_before = h.state().session.settings.strategy.clone();
     h.get_by_label("Run Strategy GA").click();
     h.run();
     let t0 = Instant::now();
-    while h.state().job.as_ref().is_none_or(|j| j.history.len() < 3) {
+    while h
+        .state()
+        .session
+        .job
+        .as_ref()
+        .is_none_or(|j| j.history.len() < 3)
+    {
         assert!(
             t0.elapsed() < Duration::from_secs(60),
             "no progress from the worker"
@@ -99,7 +105,7 @@ fn a_ga_runs_in_the_background_shows_progress_and_cancels() {
     h.get_by_label("Cancel").click();
     h.run();
     let t0 = Instant::now();
-    while !h.state().job.as_ref().is_some_and(|j| j.finished) {
+    while !h.state().session.job.as_ref().is_some_and(|j| j.finished) {
         assert!(
             t0.elapsed() < Duration::from_secs(30),
             "the GA did not stop"
@@ -108,9 +114,9 @@ fn a_ga_runs_in_the_background_shows_progress_and_cancels() {
         h.step();
     }
     h.run();
-    assert_eq!(h.state().message, "Cancelled.");
+    assert_eq!(h.state().session.message, "Cancelled.");
     assert_eq!(
-        h.state().settings.strategy,
+        h.state().session.settings.strategy,
         strategy_before,
         "a cancelled run applies nothing"
     );
@@ -127,7 +133,7 @@ fn tabs_switch_and_match_their_reference_images() {
     ] {
         h.get_by_label(label).click();
         h.run();
-        assert_eq!(h.state().settings.tab, tab);
+        assert_eq!(h.state().session.settings.tab, tab);
         h.snapshot(name);
     }
 }
@@ -183,18 +189,23 @@ fn the_briefing_sheet_is_a_full_page_with_every_change_of_action() {
 fn a_scenario_saved_from_the_app_opens_again() {
     let mut h = app();
     let path = std::env::temp_dir().join(format!("ecolap-app-{}.toml", std::process::id()));
-    h.state_mut().settings.scenario_path = path.display().to_string();
-    h.state_mut().settings.mass_kg = 190.0;
+    h.state_mut().session.settings.scenario_path = path.display().to_string();
+    h.state_mut().session.settings.mass_kg = 190.0;
     h.run();
     h.get_by_label("Save scenario").click();
     h.run();
-    assert!(path.exists(), "{}", h.state().message);
-    h.state_mut().settings.mass_kg = 150.0;
+    assert!(path.exists(), "{}", h.state().session.message);
+    h.state_mut().session.settings.mass_kg = 150.0;
     h.run();
     h.get_by_label("Open scenario").click();
     h.run();
-    assert_eq!(h.state().settings.mass_kg, 190.0, "{}", h.state().message);
-    assert_eq!(h.state().results.scenario.vehicle.mass_kg, 190.0);
+    assert_eq!(
+        h.state().session.settings.mass_kg,
+        190.0,
+        "{}",
+        h.state().session.message
+    );
+    assert_eq!(h.state().session.results.scenario.vehicle.mass_kg, 190.0);
 }
 
 #[test]
@@ -204,10 +215,13 @@ fn choosing_the_gp_course_reruns_the_lap_on_it() {
     h.run();
     h.get_by_label("assen_gp").click();
     h.run();
-    let s = &h.state().results.scenario;
+    let s = &h.state().session.results.scenario;
     assert_eq!(s.track.name, "assen_gp");
-    assert_eq!(h.state().settings.strategy.len(), s.segment_count());
-    assert!(h.state().results.lap.distance_m > 4000.0 || !h.state().results.verdict.is_legal());
+    assert_eq!(h.state().session.settings.strategy.len(), s.segment_count());
+    assert!(
+        h.state().session.results.lap.distance_m > 4000.0
+            || !h.state().session.results.verdict.is_legal()
+    );
     h.run();
 }
 
@@ -220,20 +234,20 @@ fn a_race_with_a_stop_is_set_up_in_the_panel() {
     h.run();
     h.key_press(egui::Key::ArrowRight);
     h.run();
-    assert_eq!(h.state().settings.laps, 2);
+    assert_eq!(h.state().session.settings.laps, 2);
     // A stop at 1200 m, typed into the stops field.
     h.get_by_label("stops (m)").click();
     h.run();
     h.get_by_label("stops (m)").type_text("1200");
     h.run();
     assert!(
-        h.state().results.scenario.race.stops_m.is_empty(),
+        h.state().session.results.scenario.race.stops_m.is_empty(),
         "not yet: Enter applies"
     );
     h.key_press(egui::Key::Enter);
     h.run();
     h.run();
-    let app = h.state();
+    let app = &h.state().session;
     let s = &app.results.scenario;
     assert_eq!(s.race.laps, 2, "{}", app.message);
     assert_eq!(s.race.stops_m, vec![1200.0], "{}", app.message);
@@ -252,17 +266,23 @@ fn a_race_with_a_stop_is_set_up_in_the_panel() {
     }
     h.get_by_label("stops (m)").type_text("1205");
     h.run();
-    assert_eq!(h.state().results.scenario.race.stops_m, vec![1200.0]);
+    assert_eq!(
+        h.state().session.results.scenario.race.stops_m,
+        vec![1200.0]
+    );
     h.key_press(egui::Key::Enter);
     h.run();
     assert!(
-        h.state().message.contains("10 m strategy grid"),
+        h.state().session.message.contains("10 m strategy grid"),
         "{}",
-        h.state().message
+        h.state().session.message
     );
-    assert_eq!(h.state().results.scenario.race.stops_m, vec![1200.0]);
     assert_eq!(
-        h.state().settings.stops_text,
+        h.state().session.results.scenario.race.stops_m,
+        vec![1200.0]
+    );
+    assert_eq!(
+        h.state().session.settings.stops_text,
         "1200",
         "the field shows the race that holds"
     );
@@ -273,12 +293,12 @@ fn the_sensitivity_sweep_runs_in_the_background_and_fills_the_table() {
     let mut h = app();
     h.get_by_label("Sensitivity").click();
     h.run();
-    assert_eq!(h.state().settings.tab, Tab::Sensitivity);
+    assert_eq!(h.state().session.settings.tab, Tab::Sensitivity);
     assert!(h.query_by_label("No results yet.").is_some());
     h.get_by_label_contains("Run sensitivity").click();
     h.run();
     let t0 = Instant::now();
-    while !h.state().job.as_ref().is_some_and(|j| j.finished) {
+    while !h.state().session.job.as_ref().is_some_and(|j| j.finished) {
         assert!(
             t0.elapsed() < Duration::from_secs(120),
             "the sweep did not finish"
@@ -288,8 +308,8 @@ fn the_sensitivity_sweep_runs_in_the_background_and_fills_the_table() {
     }
     h.run();
     h.run();
-    let cases = &h.state().sensitivity;
-    assert_eq!(cases.len(), 11, "{}", h.state().message);
+    let cases = &h.state().session.sensitivity;
+    assert_eq!(cases.len(), 11, "{}", h.state().session.message);
     // Heavier cars carry more kinetic energy into the braking run, so more is recovered;
     // more resistance leaves less to recover.
     let at = |m: f64, r: f64| {

@@ -1,40 +1,8 @@
 //! The command line: JSON outputs carry their fields, and every kind of bad input
 //! gets a clear message naming the file or field, and a non-zero exit.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn ecolap(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ecolap"))
-        .args(args)
-        .output()
-        .expect("run ecolap")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = ecolap(args);
-    assert!(
-        out.status.success(),
-        "{args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
-}
-
-/// Runs a command that must fail; returns its stderr.
-fn fails(args: &[&str]) -> String {
-    let out = ecolap(args);
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert!(!out.status.success(), "{args:?} should fail");
-    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-    err
-}
-
-fn tmp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ecolap-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::{ecolap, fails, json, tmp_dir};
 
 fn copy_powertrain(dir: &std::path::Path) {
     for f in ["motor_map.csv", "generator_map.csv", "envelope.csv"] {

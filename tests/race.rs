@@ -1,7 +1,7 @@
 //! Race rules: several laps (the speed at a lap line carries into the next lap) and
 //! mandatory stops within a lap, in the simulator and in both optimisers.
 
-use ecolap::model::{Race, Scenario, SegmentRule};
+use ecolap::model::{Scenario, SegmentRule};
 use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
 use ecolap::opt::heuristic::best_pulse_and_glide;
 use ecolap::opt::strategy::{optimize_strategy_ga, strategy_settings};
@@ -10,18 +10,8 @@ use ecolap::sim::{Action, BrakeMode, Course, LapEnd, TracePoint, lap_splits, sim
 
 const N: usize = 232;
 
-fn race(laps: usize, stops_m: &[f64]) -> Scenario {
-    let mut s = Scenario::default_embedded();
-    s.race = Race {
-        laps,
-        stops_m: stops_m.to_vec(),
-        ..Race::default()
-    };
-    s.race
-        .validate(s.track.length_m(), s.track.closed, &s.limits)
-        .expect("valid race");
-    s
-}
+mod common;
+use common::race;
 
 /// Every value of `z` is allowed by its segment's rule.
 fn obeys_rules(s: &Scenario, z: &[Action]) {

@@ -5,12 +5,20 @@
 use std::process::Command;
 
 use ecolap::model::{Race, Scenario};
-use ecolap::opt::heuristic::best_pulse_and_glide;
 use ecolap::sim::{Action, BrakeMode, Course, Verdict, simulate_lap, verdict};
+
+mod common;
 
 /// The stop line used by the race cases, m, and the segments of its braking zone.
 const STOP_M: f64 = 1200.0;
 const STOP_ZONE: std::ops::RangeInclusive<usize> = 113..=119;
+
+/// The best pulse-and-glide strategy without the race-time limit of the case.
+fn pulse_and_glide(s: &Scenario) -> Vec<Action> {
+    let mut usual = s.clone();
+    usual.race.time_max_s = None;
+    common::pulse_and_glide(&usual)
+}
 
 /// A hand-made case: the scenario's race options on the command line, and the
 /// strategy.
@@ -44,13 +52,6 @@ fn with_stop() -> Scenario {
 /// The command-line options of [`lap`] and [`with_stop`].
 fn loose() -> Vec<String> {
     vec!["--race-time-s".into(), LOOSE_LIMIT_S.to_string()]
-}
-
-/// The best pulse-and-glide strategy for the scenario under its usual time limit.
-fn pulse_and_glide(s: &Scenario) -> Vec<Action> {
-    let mut usual = s.clone();
-    usual.race.time_max_s = None;
-    best_pulse_and_glide(&usual, &Course::new(&usual), BrakeMode::Regenerative).into_actions()
 }
 
 fn run_verdict(s: &Scenario, z: &[Action]) -> Verdict {
@@ -155,9 +156,7 @@ fn cases() -> Vec<Case> {
 
 /// The rule names and the verdict that `simulate lap --json` gives for a case.
 fn cli_verdict(case: &Case, dir: &std::path::Path, i: usize) -> (bool, Vec<String>) {
-    let path = dir.join(format!("case{i}.json"));
-    let z: Vec<i8> = case.z.iter().map(|a| a.z()).collect();
-    std::fs::write(&path, serde_json::json!({ "z": z }).to_string()).unwrap();
+    let path = common::strategy_file(dir, &format!("case{i}.json"), &case.z);
     let out = Command::new(env!("CARGO_BIN_EXE_ecolap"))
         .args(["simulate", "lap", "--json", "--strategy"])
         .arg(&path)
@@ -239,7 +238,7 @@ fn violations_carry_their_numbers_in_their_own_units() {
 #[cfg(feature = "gui")]
 #[test]
 fn the_app_state_gives_the_same_verdict_as_the_cli() {
-    use ecolap::app::state::{Results, Settings};
+    use ecolap::session::state::{Results, Settings};
     let dir = std::env::temp_dir().join(format!("ecolap-rules-app-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     for (i, case) in cases().iter().enumerate() {

@@ -1,31 +1,8 @@
 //! The season tools on the command line: scenario files, track import and the
 //! coast-down fit, with their bad-input discipline.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn ecolap(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ecolap"))
-        .args(args)
-        .output()
-        .expect("run ecolap")
-}
-
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ecolap-tools-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn ok_json(args: &[&str]) -> serde_json::Value {
-    let out = ecolap(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+mod common;
+use common::{ecolap, tmp_dir as dir};
 
 #[test]
 fn scenario_files_round_trip_and_drive_every_command() {
@@ -51,7 +28,7 @@ fn scenario_files_round_trip_and_drive_every_command() {
         text.contains("schema_version = 1") && text.contains("mass_kg = 200.0"),
         "{text}"
     );
-    let heavy = ok_json(&[
+    let heavy = common::json(&[
         "simulate",
         "braking",
         "--json",
@@ -59,8 +36,8 @@ fn scenario_files_round_trip_and_drive_every_command() {
         file.to_str().unwrap(),
     ]);
     assert_eq!(heavy["mass_kg"], 200.0);
-    let base = ok_json(&["simulate", "lap", "--json"]);
-    let lap = ok_json(&[
+    let base = common::json(&["simulate", "lap", "--json"]);
+    let lap = common::json(&[
         "simulate",
         "lap",
         "--json",
@@ -69,7 +46,7 @@ fn scenario_files_round_trip_and_drive_every_command() {
     ]);
     assert!(lap["energy_j"].as_f64().unwrap() > base["energy_j"].as_f64().unwrap());
     // Options still override the file.
-    let light = ok_json(&[
+    let light = common::json(&[
         "simulate",
         "braking",
         "--json",
@@ -110,7 +87,7 @@ fn track_import_writes_a_loadable_track_and_refuses_bad_ones() {
     let input = d.join("oval.csv");
     std::fs::write(&input, csv).unwrap();
     let out_track = d.join("oval_track.csv");
-    let r = ok_json(&[
+    let r = common::json(&[
         "track",
         "import",
         input.to_str().unwrap(),
@@ -121,7 +98,7 @@ fn track_import_writes_a_loadable_track_and_refuses_bad_ones() {
     ]);
     assert_eq!(r["closed"], true);
     assert_eq!(r["format"], "centreline_csv");
-    let info = ok_json(&[
+    let info = common::json(&[
         "track",
         "info",
         "--track",
@@ -166,7 +143,7 @@ fn coastdown_fit_recovers_a_synthetic_run() {
     let log = d.join("coast.csv");
     std::fs::write(&log, csv).unwrap();
     let res = d.join("res.csv");
-    let fit = ok_json(&[
+    let fit = common::json(&[
         "fit",
         "coastdown",
         log.to_str().unwrap(),
@@ -217,7 +194,7 @@ fn powertrain_fit_writes_maps_that_load() {
     let bench = d.join("bench.csv");
     std::fs::write(&bench, csv).unwrap();
     let out = d.join("maps");
-    let r = ok_json(&[
+    let r = common::json(&[
         "fit",
         "powertrain",
         bench.to_str().unwrap(),
@@ -227,7 +204,7 @@ fn powertrain_fit_writes_maps_that_load() {
     ]);
     assert!(r["motor"]["rms_error_w"].as_f64().unwrap() < 0.5, "{r}");
     assert!(r["generator"]["empty_cells"].as_u64().unwrap() > 0);
-    let sim = ok_json(&[
+    let sim = common::json(&[
         "simulate",
         "braking",
         "--json",

@@ -107,6 +107,23 @@ struct Sheet {
     has_stops: bool,
 }
 
+/// Why a briefing sheet could not be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum BriefingError {
+    #[error("there is no lap {lap} in a race of {laps}")]
+    NoSuchLap { lap: usize, laps: usize },
+    #[error("the strategy has {found} values, the race needs {expected}")]
+    StrategyLength { found: usize, expected: usize },
+    #[error("a briefing sheet needs at least 1200×800 pixels, found {width}×{height}")]
+    TooSmall { width: u32, height: u32 },
+    #[error(transparent)]
+    Render(#[from] crate::render::RenderError),
+    #[error(transparent)]
+    Write(#[from] crate::io::WriteError),
+    #[error("the sheet could not be composed: {0}")]
+    Compose(String),
+}
+
 /// Renders the briefing sheet for a strategy at `width`×`height` pixels: the map,
 /// markers and speed profile of lap `lap` (0-based) of the race, and a summary of
 /// the whole race.
@@ -117,23 +134,20 @@ pub fn briefing(
     lap: usize,
     width: u32,
     height: u32,
-) -> Result<image::RgbaImage, String> {
+) -> Result<image::RgbaImage, BriefingError> {
     let laps = scenario.race.laps;
     if lap >= laps {
-        return Err(format!("lap {} of a race of {laps}", lap + 1));
+        return Err(BriefingError::NoSuchLap { lap: lap + 1, laps });
     }
     let n = scenario.segments_per_lap();
     if z.len() != scenario.segment_count() {
-        return Err(format!(
-            "the strategy has {} values, the race needs {}",
-            z.len(),
-            scenario.segment_count()
-        ));
+        return Err(BriefingError::StrategyLength {
+            found: z.len(),
+            expected: scenario.segment_count(),
+        });
     }
     if width < 1200 || height < 800 {
-        return Err(format!(
-            "a briefing sheet needs at least 1200×800 pixels, found {width}×{height}"
-        ));
+        return Err(BriefingError::TooSmall { width, height });
     }
     let map_px = (height as f32 * 0.68) as u32;
     let mut h = Headless::new(
@@ -148,12 +162,11 @@ pub fn briefing(
             msaa: true,
             lap,
         },
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     let mut sc = scene(CameraMode::Top, 0.0, 1.0);
     sc.car_scale = 0.0;
     sc.legend = false;
-    let img = h.frame(&sc).map_err(|e| e.to_string())?;
+    let img = h.frame(&sc)?;
     let vp = h.renderer.view_proj(&sc).0;
     let mut race_trace = Vec::new();
     let summary = simulate_lap(
@@ -217,7 +230,7 @@ pub fn briefing(
         .wgpu()
         .build_ui_state(sheet_ui, state);
     harness.run_steps(3);
-    harness.render()
+    harness.render().map_err(BriefingError::Compose)
 }
 
 fn sheet_ui(ui: &mut egui::Ui, st: &mut Sheet) {

@@ -5,7 +5,7 @@
 use super::args::{BriefingArgs, OnOff, ScreenshotArgs, TabArg};
 use super::simulate::{lap_index, scenario_from, scenario_strategy, strategy_for};
 use super::write_png;
-use ecolap::app::state::Tab;
+use ecolap::session::state::Tab;
 use ecolap::sim::{BrakeMode, Course};
 
 /// Writes the PNG and says how long it took since `t0`.
@@ -50,8 +50,7 @@ pub fn screenshot(args: ScreenshotArgs) -> anyhow::Result<()> {
     )?
     .into_actions();
     let t0 = std::time::Instant::now();
-    let img = ecolap::app::screenshot(args.width, args.height, tab, Some((&s, Some(z))))
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let img = ecolap::app::screenshot(args.width, args.height, tab, Some((&s, Some(z))))?;
     write_timed(&args.out, &img, t0)
 }
 
@@ -68,7 +67,6 @@ pub fn briefing(args: BriefingArgs) -> anyhow::Result<()> {
     )?
     .into_actions();
     let t0 = std::time::Instant::now();
-    let img = ecolap::app::briefing::briefing(&s, &z, brake, lap, args.width, args.height)
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let img = ecolap::app::briefing::briefing(&s, &z, brake, lap, args.width, args.height)?;
     write_timed(&args.out, &img, t0)
 }

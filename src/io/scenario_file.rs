@@ -274,8 +274,10 @@ pub fn save(
 mod tests {
     use super::*;
 
+    /// A file in a directory of its own, so that tests running in parallel never
+    /// see each other's temporary files.
     fn tmp(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("ecolap-scenario-{}", std::process::id()));
+        let d = std::env::temp_dir().join(format!("ecolap-scenario-{}-{name}", std::process::id()));
         std::fs::create_dir_all(&d).unwrap();
         d.join(name)
     }

@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::SessionError;
 use crate::model::Scenario;
 use crate::model::scenario::BrakingTorque;
 use crate::model::{Action, Race};
@@ -131,7 +132,7 @@ impl Settings {
     }
 
     /// The race the race fields describe, checked against the track and limits.
-    pub fn race(&self, base: &Scenario) -> Result<Race, String> {
+    pub fn race(&self, base: &Scenario) -> Result<Race, SessionError> {
         let mut stops_m = Vec::new();
         for (i, t) in self
             .stops_text
@@ -140,9 +141,12 @@ impl Settings {
             .enumerate()
         {
             stops_m.push(
-                t.trim().parse::<f64>().map_err(|_| {
-                    format!("stop {}: expected a distance in m, found '{t}'", i + 1)
-                })?,
+                t.trim()
+                    .parse::<f64>()
+                    .map_err(|_| SessionError::StopNotANumber {
+                        index: i + 1,
+                        text: t.trim().to_string(),
+                    })?,
             );
         }
         let race = Race {
@@ -153,8 +157,7 @@ impl Settings {
             // laps stay as they were, then the limit is laps × the lap-time limit.
             time_max_s: base.race.time_max_s.filter(|_| self.laps == base.race.laps),
         };
-        race.validate(base.track.length_m(), base.track.closed, &base.limits)
-            .map_err(|e| e.to_string())?;
+        race.validate(base.track.length_m(), base.track.closed, &base.limits)?;
         Ok(race)
     }
 

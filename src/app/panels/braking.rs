@@ -1,0 +1,130 @@
+//! The braking-torque editor: the torque function's nodes over the generator's
+//! efficiency map, dragged with the mouse or typed, with the braking run's points.
+
+use egui::{Color32, RichText, Ui};
+use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
+
+use super::BRAKE;
+use super::efficiency::{loss_lines, map_heatmap};
+use crate::model::Machine;
+use crate::model::scenario::{BRAKE_NODE_STEP_KMH, BRAKE_NODES, brake_node_speeds_kmh};
+use crate::session::state::{Results, Settings};
+use crate::units::{kmh_to_mps, mps_to_kmh};
+
+/// The braking-torque editor over the generator map: returns true on an edit.
+pub fn braking_ui(
+    ui: &mut Ui,
+    s: &mut Settings,
+    r: &Results,
+    dragging: &mut Option<usize>,
+    transform: &mut Option<egui_plot::PlotTransform>,
+) -> bool {
+    let before = s.torque_nm.clone();
+    let sc = &r.scenario;
+    let rw = sc.vehicle.wheel_radius_m;
+    let b = &r.braking;
+    ui.horizontal(|ui| {
+        ui.label(RichText::new(format!("Recovered {:.0} J", b.recovered_energy_j)).strong());
+        ui.label(format!(
+            "· efficiency {:.1} %",
+            100.0 * b.recovery_efficiency
+        ));
+        ui.label(format!("· distance {:.2} m", b.braking_distance_m));
+        ui.label(format!("· time {:.2} s", b.braking_time_s));
+        ui.label("(30 to 3 km/h; drag the points or type values)");
+    });
+    let envelope: Vec<[f64; 2]> = (0..=64)
+        .map(|k| {
+            let v = k as f64 * 0.5;
+            [v, -sc.powertrain.max_brake_torque_nm(kmh_to_mps(v) / rw)]
+        })
+        .collect();
+    let nodes: Vec<[f64; 2]> = brake_node_speeds_kmh()
+        .iter()
+        .zip(&s.torque_nm)
+        .map(|(v, t)| [*v, *t])
+        .collect();
+    let ops: Vec<[f64; 2]> = r
+        .braking_trace
+        .iter()
+        .map(|p| [mps_to_kmh(p.speed_mps), p.torque_nm])
+        .collect();
+    let plot = Plot::new("braking_plot")
+        .height((ui.available_height() - 70.0).max(160.0))
+        .legend(Legend::default())
+        .x_axis_label("speed (km/h)")
+        .y_axis_label("braking torque (Nm)")
+        .allow_drag(false)
+        .allow_zoom(false)
+        .allow_scroll(false)
+        .allow_boxed_zoom(false)
+        .include_x(0.0)
+        .include_x(32.0)
+        .include_y(0.0)
+        .include_y(-45.0);
+    let out = plot.show(ui, |p| {
+        let name = "generator efficiency (0-1)";
+        p.heatmap(map_heatmap(&sc.powertrain, Machine::Generator, rw, name));
+        let levels_w = [25.0, 50.0, 100.0, 200.0];
+        for line in loss_lines(&sc.powertrain, Machine::Generator, &levels_w, rw) {
+            p.line(line);
+        }
+        p.line(
+            Line::new("envelope", PlotPoints::from(envelope))
+                .color(Color32::BLACK)
+                .width(2.0),
+        );
+        p.points(
+            Points::new("braking run", PlotPoints::from(ops))
+                .color(Color32::from_rgb(255, 200, 40))
+                .radius(2.0),
+        );
+        p.line(
+            Line::new("torque function", PlotPoints::from(nodes.clone()))
+                .color(BRAKE)
+                .width(2.0),
+        );
+        p.points(
+            Points::new("nodes", PlotPoints::from(nodes.clone()))
+                .color(BRAKE)
+                .radius(5.0),
+        );
+        let resp = p.response().clone();
+        let pointer = p.pointer_coordinate();
+        (resp, pointer)
+    });
+    *transform = Some(out.transform);
+    let (resp, pointer) = out.inner;
+    if resp.drag_started()
+        && let Some(pt) = pointer
+    {
+        *dragging = nodes
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (i, ((n[0] - pt.x) / 32.0).hypot((n[1] - pt.y) / 45.0)))
+            .filter(|(_, d)| *d < 0.06)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(i, _)| i);
+    }
+    if resp.dragged()
+        && let (Some(i), Some(pt)) = (*dragging, pointer)
+    {
+        s.torque_nm[i] = pt.y.clamp(-45.0, 0.0);
+    }
+    if resp.drag_stopped() {
+        *dragging = None;
+    }
+    ui.horizontal_wrapped(|ui| {
+        for i in 0..BRAKE_NODES {
+            ui.label(format!("{:.1}", i as f64 * BRAKE_NODE_STEP_KMH));
+            ui.add(
+                egui::DragValue::new(&mut s.torque_nm[i])
+                    .range(-45.0..=0.0)
+                    .speed(0.1)
+                    .fixed_decimals(1)
+                    .suffix(" Nm"),
+            );
+        }
+    });
+    before != s.torque_nm
+}

@@ -1,0 +1,157 @@
+//! The efficiency maps: motor and generator efficiency over speed and torque, loss
+//! contours and the envelope, with the lap's operating points on top.
+
+use egui::{Color32, Ui};
+use egui_plot::{Heatmap, Legend, Line, Plot, PlotPoint, PlotPoints, Points};
+
+use super::mode_color;
+use crate::model::{Machine, Mode, Powertrain};
+use crate::session::state::Results;
+use crate::units::{kmh_to_mps, mps_to_kmh, radps_to_rpm};
+
+/// The plotted speed range, km/h, and torque range, Nm.
+pub(super) const SPEED_MAX_KMH: f64 = 32.0;
+pub(super) const TORQUE_MAX_NM: f64 = 45.0;
+
+/// A machine's efficiency as a heatmap over 0…32 km/h × 0…45 Nm (drawn with
+/// negative torques for the generator), named `name` in the legend.
+pub(super) fn map_heatmap(
+    pt: &Powertrain,
+    machine: Machine,
+    wheel_radius_m: f64,
+    name: &str,
+) -> Heatmap {
+    let (cols, rows) = (64, 45);
+    let speeds_radps: Vec<f64> = (0..cols)
+        .map(|i| kmh_to_mps(SPEED_MAX_KMH * (i as f64 + 0.5) / cols as f64) / wheel_radius_m)
+        .collect();
+    // egui_plot fills rows from the bottom of the plot: the smallest drive torque
+    // first, the largest braking torque (the most negative) first.
+    let mut torques_nm: Vec<f64> = (0..rows)
+        .map(|j| TORQUE_MAX_NM * (j as f64 + 0.5) / rows as f64)
+        .collect();
+    let generator = machine == Machine::Generator;
+    if generator {
+        torques_nm.reverse();
+    }
+    let grid = pt.efficiency_grid(machine, &speeds_radps, &torques_nm);
+    let at = PlotPoint::new(0.0, if generator { -TORQUE_MAX_NM } else { 0.0 });
+    Heatmap::new(grid, cols)
+        .at(at)
+        .size(SPEED_MAX_KMH as f32, TORQUE_MAX_NM as f32)
+        .show_labels(false)
+        .name(name)
+}
+
+/// Lines of equal loss at `levels_w`, in km/h and signed Nm.
+pub(super) fn loss_lines(
+    pt: &Powertrain,
+    machine: Machine,
+    levels_w: &[f64],
+    wheel_radius_m: f64,
+) -> Vec<Line<'static>> {
+    let sign = if machine == Machine::Generator {
+        -1.0
+    } else {
+        1.0
+    };
+    let speeds_radps: Vec<f64> = (0..=64)
+        .map(|k| kmh_to_mps(k as f64 * 0.5) / wheel_radius_m)
+        .collect();
+    levels_w
+        .iter()
+        .map(|&level| {
+            let c: Vec<[f64; 2]> = pt
+                .loss_contour(machine, level, &speeds_radps, TORQUE_MAX_NM)
+                .into_iter()
+                .map(|(w, m)| [mps_to_kmh(w * wheel_radius_m), sign * m])
+                .collect();
+            Line::new(format!("loss {level:.0} W"), PlotPoints::from(c))
+                .color(Color32::from_gray(230))
+                .width(1.0)
+        })
+        .collect()
+}
+
+/// One machine's map with its envelope and the lap's operating points.
+fn map_plot(ui: &mut Ui, id: &str, r: &Results, machine: Machine, height: f32) {
+    let sc = &r.scenario;
+    let rw = sc.vehicle.wheel_radius_m;
+    let generator = machine == Machine::Generator;
+    let sign = if generator { -1.0 } else { 1.0 };
+    let env: Vec<[f64; 2]> = (0..=64)
+        .map(|k| {
+            let v = k as f64 * 0.5;
+            let w = kmh_to_mps(v) / rw;
+            let max_nm = if generator {
+                sc.powertrain.max_brake_torque_nm(w)
+            } else {
+                sc.powertrain.max_drive_torque_nm(w)
+            };
+            [v, sign * max_nm]
+        })
+        .collect();
+    let want = if generator {
+        Mode::Generator
+    } else {
+        Mode::Motor
+    };
+    let ops: Vec<[f64; 2]> = r
+        .lap_trace
+        .iter()
+        .filter(|p| p.mode == want)
+        .map(|p| [mps_to_kmh(p.speed_mps), p.torque_nm])
+        .collect();
+    Plot::new(id)
+        .height(height)
+        .legend(Legend::default())
+        .x_axis_label(format!(
+            "speed (km/h); wheel rpm = km/h × {:.2}",
+            radps_to_rpm(kmh_to_mps(1.0) / rw)
+        ))
+        .y_axis_label(if generator {
+            "braking torque (Nm)"
+        } else {
+            "drive torque (Nm)"
+        })
+        .include_x(0.0)
+        .include_x(SPEED_MAX_KMH)
+        .include_y(0.0)
+        .include_y(sign * TORQUE_MAX_NM)
+        .show(ui, |p| {
+            let name = if generator {
+                "generator efficiency"
+            } else {
+                "motor efficiency"
+            };
+            p.heatmap(map_heatmap(&sc.powertrain, machine, rw, name));
+            for line in loss_lines(&sc.powertrain, machine, &[50.0, 100.0, 200.0], rw) {
+                p.line(line);
+            }
+            p.line(
+                Line::new("envelope", PlotPoints::from(env))
+                    .color(Color32::BLACK)
+                    .width(2.0),
+            );
+            p.points(
+                Points::new("lap operating points", PlotPoints::from(ops))
+                    .color(mode_color(want))
+                    .radius(2.0),
+            );
+        });
+}
+
+/// Motor and generator maps with the lap's operating points.
+pub fn efficiency_ui(ui: &mut Ui, r: &Results) {
+    let h = (ui.available_height() - 30.0).max(200.0);
+    let count = |m: Mode| r.lap_trace.iter().filter(|p| p.mode == m).count();
+    ui.label(format!(
+        "Colour: efficiency from 0 (dark violet) to 1 (dark red). Operating points of the lap: {} in motor mode, {} in generator mode",
+        count(Mode::Motor),
+        count(Mode::Generator)
+    ));
+    ui.columns(2, |c| {
+        map_plot(&mut c[0], "motor_map", r, Machine::Motor, h);
+        map_plot(&mut c[1], "generator_map", r, Machine::Generator, h);
+    });
+}

@@ -1,0 +1,171 @@
+//! The 3D view of the track with the car, its heads-up display and the playback
+//! bar: orbit, pan and zoom with the mouse; the lap the car is on is coloured.
+
+use egui::Color32;
+
+use super::EcolapApp;
+use super::view3d::View3dCallback;
+use crate::render::{Camera, CameraMode, LapColoring, Scene};
+use crate::session::state::Results;
+use crate::units::mps_to_kmh;
+
+impl EcolapApp {
+    pub(super) fn scene(&self) -> Scene {
+        let s = &self.session.settings;
+        let mut camera = Camera::new(CameraMode::Orbit);
+        camera.yaw_rad = s.yaw_deg.to_radians();
+        camera.pitch_rad = s.pitch_deg.to_radians();
+        camera.distance_m = s.distance_m;
+        camera.pan_m = glam::Vec3::new(s.pan_east_m, s.pan_north_m, 0.0);
+        Scene {
+            camera,
+            car_s_m: self.session.playback_s_m,
+            exaggeration: s.exaggeration,
+            car_scale: if s.follow_car { 4.0 } else { 20.0 },
+            legend: true,
+        }
+    }
+
+    pub(super) fn view3d_ui(&mut self, ui: &mut egui::Ui) {
+        let size = ui.available_size();
+        let (rect, resp) = ui.allocate_exact_size(size, egui::Sense::drag());
+        let pan = resp.dragged_by(egui::PointerButton::Secondary)
+            || (resp.dragged() && ui.input(|i| i.modifiers.shift));
+        if pan {
+            // Move the look-at point in the ground plane, scaled with the zoom.
+            let d = resp.drag_delta();
+            let yaw = self.session.settings.yaw_deg.to_radians();
+            let (right, forward) = ((-yaw.sin(), yaw.cos()), (-yaw.cos(), -yaw.sin()));
+            let k = self.session.settings.distance_m / 900.0;
+            self.session.settings.pan_east_m -= k * (d.x * right.0 - d.y * forward.0);
+            self.session.settings.pan_north_m -= k * (d.x * right.1 - d.y * forward.1);
+        } else if resp.dragged() {
+            let d = resp.drag_delta();
+            self.session.settings.yaw_deg -= 0.3 * d.x;
+            self.session.settings.pitch_deg =
+                (self.session.settings.pitch_deg + 0.3 * d.y).clamp(5.0, 89.0);
+        }
+        if resp.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                self.session.settings.distance_m = (self.session.settings.distance_m
+                    * (1.0 - 0.0015 * scroll))
+                    .clamp(30.0, 5000.0);
+            }
+        }
+        if !self.has_3d {
+            ui.painter().rect_filled(rect, 0.0, Color32::from_gray(40));
+            ui.painter().text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                "3D view needs the wgpu renderer",
+                egui::FontId::proportional(16.0),
+                Color32::WHITE,
+            );
+            return;
+        }
+        let mut scene = self.scene();
+        scene.camera.follow_car = self.session.settings.follow_car;
+        let ppp = ui.ctx().pixels_per_point();
+        let coloring = if self.session.settings.color_by_speed {
+            LapColoring::Speed
+        } else {
+            LapColoring::Mode
+        };
+        let length = self.session.results.scenario.track.length_m();
+        let lap = ((self.session.playback_s_m / length).floor().max(0.0) as usize)
+            .min(self.session.results.scenario.race.laps - 1);
+        if lap != self.shown_lap {
+            self.shown_lap = lap;
+            self.session.trace_changed = true;
+        }
+        let recolor = std::mem::take(&mut self.session.trace_changed).then(|| {
+            (
+                self.session.results.scenario.track.clone(),
+                crate::sim::lap_trace(&self.session.results.lap_trace, lap, length),
+                coloring,
+            )
+        });
+        let cb = View3dCallback {
+            scene,
+            size_px: ((rect.width() * ppp) as u32, (rect.height() * ppp) as u32),
+            recolor,
+        };
+        ui.painter()
+            .add(egui_wgpu::Callback::new_paint_callback(rect, cb));
+        // HUD.
+        let p = sample_trace(&self.session.results, self.session.playback_s_m);
+        let laps = self.session.results.scenario.race.laps;
+        let hud = format!(
+            "{}{:.0} m · {:.1} km/h · {} · {:.1} Nm · {:.0} J so far",
+            if laps > 1 {
+                format!("lap {} of {laps} · ", self.shown_lap + 1)
+            } else {
+                String::new()
+            },
+            self.session.playback_s_m
+                - self.shown_lap as f64 * self.session.results.scenario.track.length_m(),
+            mps_to_kmh(p.speed_mps),
+            match p.mode {
+                crate::model::Mode::Motor => "DRIVE",
+                crate::model::Mode::Coast => "COAST",
+                crate::model::Mode::Generator => "BRAKE",
+            },
+            p.torque_nm,
+            p.energy_j
+        );
+        let pos = rect.left_top() + egui::vec2(10.0, 10.0);
+        let galley =
+            ui.painter()
+                .layout_no_wrap(hud, egui::FontId::monospace(14.0), Color32::WHITE);
+        ui.painter().rect_filled(
+            egui::Rect::from_min_size(
+                pos - egui::vec2(6.0, 4.0),
+                galley.size() + egui::vec2(12.0, 8.0),
+            ),
+            4.0,
+            Color32::from_black_alpha(170),
+        );
+        ui.painter().galley(pos, galley, Color32::WHITE);
+    }
+
+    pub(super) fn playback_ui(&mut self, ui: &mut egui::Ui) {
+        let length = self.session.results.scenario.race_length_m();
+        ui.horizontal(|ui| {
+            if ui
+                .button(if self.playing { "Pause" } else { "Play" })
+                .clicked()
+            {
+                self.playing = !self.playing;
+            }
+            ui.add(
+                egui::Slider::new(&mut self.session.settings.playback_speed, 1.0..=60.0)
+                    .text("× real time"),
+            );
+            ui.add(
+                egui::Slider::new(&mut self.session.playback_s_m, 0.0..=length)
+                    .text("m")
+                    .fixed_decimals(0),
+            );
+        });
+        if self.playing {
+            let dt = ui.input(|i| i.stable_dt).min(0.1) as f64;
+            let v = sample_trace(&self.session.results, self.session.playback_s_m)
+                .speed_mps
+                .max(1.0);
+            self.session.playback_s_m = (self.session.playback_s_m
+                + v * dt * self.session.settings.playback_speed as f64)
+                % length;
+            ui.ctx().request_repaint();
+        }
+    }
+}
+
+/// The trace point at `s_m` along the race.
+pub(super) fn sample_trace(r: &Results, s_m: f64) -> crate::sim::TracePoint {
+    let i = r
+        .lap_trace
+        .partition_point(|p| p.s_m < s_m)
+        .min(r.lap_trace.len().saturating_sub(1));
+    r.lap_trace[i]
+}

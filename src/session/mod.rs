@@ -1,0 +1,332 @@
+//! The app's session with no UI in it: the settings the user edits, the scenario
+//! they describe, the runs derived from them, the optimiser job on the worker
+//! thread and the messages for the user. Every action of the app (set the track,
+//! apply the race, re-simulate, open or save a scenario, start a job and apply its
+//! outcome) is a method here, so tests drive the session directly, and the egui
+//! shell in `app` only draws it and forwards clicks.
+
+pub mod error;
+pub mod state;
+pub mod worker;
+
+use std::path::Path;
+use std::sync::Arc;
+
+use crate::model::{Action, Scenario, Track};
+use crate::opt::heuristic::best_pulse_and_glide;
+use crate::opt::sensitivity::Case;
+use crate::sim::Course;
+pub use error::SessionError;
+use error::builtin_list;
+use state::{Results, Settings};
+use worker::{Job, JobKind, Message, Outcome};
+
+/// The session: settings, scenario, results, the running job and the last message.
+pub struct Session {
+    pub settings: Settings,
+    /// The scenario the settings edit (track, race and powertrain come from here).
+    base: Scenario,
+    pub results: Results,
+    pub job: Option<Job>,
+    /// What the last action did, for the status line.
+    pub message: String,
+    pub sensitivity: Vec<Case>,
+    /// Playback position along the race, m.
+    pub playback_s_m: f64,
+    /// Set when the results changed, so a view can re-colour its lap; taken by it.
+    pub trace_changed: bool,
+}
+
+impl Session {
+    /// A session on the embedded default scenario with the given settings; saved
+    /// settings that no longer fit (track, race, strategy length) are repaired.
+    pub fn new(mut settings: Settings) -> Self {
+        let mut base = Scenario::default_embedded();
+        if settings.torque_nm.len() != base.braking_torque.values_nm().len() {
+            settings = Settings::default();
+        }
+        if let Some(Ok(t)) = Track::builtin(&settings.track) {
+            base.track = t;
+        }
+        match settings.race(&base) {
+            Ok(race) => base.race = race,
+            Err(_) => {
+                settings.laps = 1;
+                settings.stops_text.clear();
+                settings.stop_dwell_s = 0.0;
+            }
+        }
+        if settings.strategy.len() != base.segment_count() {
+            settings.strategy = pulse_and_glide(&base, &settings);
+        }
+        let results = Results::compute(&settings, &base, None);
+        Self {
+            settings,
+            base,
+            results,
+            job: None,
+            message: String::new(),
+            sensitivity: Vec::new(),
+            playback_s_m: 300.0,
+            trace_changed: true,
+        }
+    }
+
+    /// The scenario the session edits (before the settings are applied to it).
+    pub fn base(&self) -> &Scenario {
+        &self.base
+    }
+
+    /// Switches to another built-in track: a new default strategy for its length;
+    /// stops that do not fit it are dropped (and said so).
+    pub fn set_track(&mut self, name: &str) -> Result<(), SessionError> {
+        let track = match Track::builtin(name) {
+            Some(Ok(t)) => t,
+            Some(Err(e)) => return Err(e.into()),
+            None => {
+                return Err(SessionError::UnknownTrack {
+                    name: name.to_string(),
+                    builtins: builtin_list(),
+                });
+            }
+        };
+        self.base.track = track;
+        self.settings.track = name.to_string();
+        let dropped = self.settings.race(&self.base).err();
+        if dropped.is_some() {
+            self.settings.stops_text.clear();
+            self.base.race.stops_m.clear();
+        }
+        self.default_strategy();
+        self.message = format!(
+            "Track {name}: a pulse-and-glide strategy for its {:.0} m; run the optimizer for a better one.{}",
+            self.base.track.length_m(),
+            dropped.map_or(String::new(), |e| format!(" Stops dropped ({e})."))
+        );
+        Ok(())
+    }
+
+    /// Applies the race fields of the settings (laps, stops, dwell): a new default
+    /// strategy for a new race; an invalid race is refused, the fields show the race
+    /// that holds, and the message says why.
+    pub fn apply_race(&mut self) -> Result<(), SessionError> {
+        let race = match self.settings.race(&self.base) {
+            Ok(race) => race,
+            Err(e) => {
+                self.message = format!("Race not changed: {e}");
+                let r = &self.base.race;
+                self.settings.laps = r.laps;
+                self.settings.stops_text = stops_text(&r.stops_m);
+                self.settings.stop_dwell_s = r.stop_dwell_s;
+                return Err(e);
+            }
+        };
+        if race == self.base.race {
+            return Ok(());
+        }
+        let same_grid = race.laps == self.base.race.laps && race.stops_m == self.base.race.stops_m;
+        self.base.race = race;
+        if same_grid {
+            // Only the dwell time changed: the strategy still fits.
+            self.resimulate();
+        } else {
+            self.default_strategy();
+            self.message = format!(
+                "Race: {} lap(s), {} stop(s) per lap; a pulse-and-glide strategy for it, run the optimizer for a better one.",
+                self.base.race.laps,
+                self.base.race.stops_m.len()
+            );
+        }
+        Ok(())
+    }
+
+    /// Runs the lap and the braking manoeuvre again for the current settings.
+    pub fn resimulate(&mut self) {
+        let course = std::mem::replace(&mut self.results.course, Course::new(&self.base));
+        self.results = Results::compute(&self.settings, &self.base, Some(course));
+        self.trace_changed = true;
+    }
+
+    /// A pulse-and-glide strategy for the current track and race, and its runs
+    /// (on a new course: the race may have changed).
+    fn default_strategy(&mut self) {
+        self.settings.strategy = pulse_and_glide(&self.base, &self.settings);
+        self.recompute();
+    }
+
+    fn recompute(&mut self) {
+        self.results = Results::compute(&self.settings, &self.base, None);
+        self.playback_s_m = self.playback_s_m.min(self.base.race_length_m());
+        self.trace_changed = true;
+    }
+
+    /// Starts an optimiser job on the scenario on screen; `wake` is called whenever
+    /// a message is waiting (the app asks for a repaint).
+    pub fn start_job(&mut self, kind: JobKind, wake: Arc<dyn Fn() + Send + Sync>) {
+        if let Some(old) = &self.job {
+            old.cancel();
+        }
+        self.job = Some(Job::start(
+            kind,
+            self.results.scenario.clone(),
+            self.settings.brake_mode(),
+            crate::opt::defaults::SEED,
+            wake,
+        ));
+        self.message.clear();
+    }
+
+    /// Takes the job's messages; a finished job's outcome is applied. Returns true
+    /// when the job ended in this call.
+    pub fn poll_job(&mut self) -> bool {
+        let Some(job) = self.job.as_mut() else {
+            return false;
+        };
+        match job.poll() {
+            Some(Message::Done(outcome)) => {
+                self.apply_outcome(outcome);
+                true
+            }
+            Some(Message::Cancelled) => {
+                self.message = "Cancelled.".into();
+                true
+            }
+            Some(Message::Failed(e)) => {
+                self.message = format!("The optimiser failed: {e}");
+                true
+            }
+            Some(Message::Progress { .. }) | None => false,
+        }
+    }
+
+    /// Applies an optimiser's result: the torque function, a strategy (if it still
+    /// fits the track and race and meets the rules) or the sensitivity cases.
+    pub fn apply_outcome(&mut self, outcome: Outcome) {
+        match outcome {
+            Outcome::Torque {
+                torque_nm,
+                recovered_energy_j,
+            } => {
+                self.settings.torque_nm = torque_nm;
+                self.message = format!(
+                    "Applied the optimal braking torque: {recovered_energy_j:.1} J recovered."
+                );
+                self.resimulate();
+            }
+            Outcome::Strategy {
+                z,
+                energy_j,
+                feasible,
+            } => {
+                if z.len() != self.base.segment_count() {
+                    self.message = "The track or race changed while the optimiser ran: its strategy no longer fits and was not applied.".into();
+                } else if feasible {
+                    self.settings.strategy = z;
+                    let per = if self.base.race.laps > 1 {
+                        "for the race"
+                    } else {
+                        "per lap"
+                    };
+                    self.message = format!("Applied the optimal strategy: {energy_j:.0} J {per}.");
+                    self.resimulate();
+                } else {
+                    self.message = "No strategy meets the lap rules with these settings (raise the lap time limit).".into();
+                }
+            }
+            Outcome::Sensitivity(cases) => {
+                self.message = format!("Sensitivity: {} cases.", cases.len());
+                self.sensitivity = cases;
+            }
+        }
+    }
+
+    /// Saves the scenario (vehicle, torque function, race, strategy, limits).
+    pub fn save_scenario(&mut self, path: &Path) -> Result<(), crate::model::ModelError> {
+        let scenario = self.settings.scenario(&self.base);
+        let r = crate::io::scenario_file::save(
+            path,
+            "saved from the ecolap app",
+            &scenario,
+            &scenario.track.name,
+            Some(&self.settings.strategy),
+        );
+        self.message = match &r {
+            Ok(()) => format!("Scenario saved to {}", path.display()),
+            Err(e) => format!("Not saved: {e}"),
+        };
+        r
+    }
+
+    /// Opens a scenario file and takes it over ([`Session::apply_scenario`]); the
+    /// message says what happened.
+    pub fn open_scenario(&mut self, path: &Path) {
+        self.message = match crate::io::scenario_file::load(path) {
+            Ok(l) => match self.apply_scenario(&l.scenario, l.strategy) {
+                Ok(()) => format!("Opened {} ({})", path.display(), l.name),
+                Err(e) => format!("{}: {e}", path.display()),
+            },
+            Err(e) => format!("Not opened: {e}"),
+        };
+    }
+
+    /// Takes over a scenario's vehicle mass, resistance ratio, limits, torque
+    /// function, race and (if it fits) strategy, else a pulse-and-glide one. The
+    /// scenario's track must be built in, and its race must fit the app's strategy
+    /// grid; otherwise nothing changes.
+    pub fn apply_scenario(
+        &mut self,
+        s: &Scenario,
+        strategy: Option<Vec<Action>>,
+    ) -> Result<(), SessionError> {
+        let new_track = s.track.name != self.base.track.name;
+        let track = if new_track {
+            match Track::builtin(&s.track.name) {
+                Some(Ok(t)) if t == s.track => t,
+                _ => {
+                    return Err(SessionError::NotBuiltinTrack {
+                        name: s.track.name.clone(),
+                        builtins: builtin_list(),
+                    });
+                }
+            }
+        } else {
+            self.base.track.clone()
+        };
+        s.race
+            .validate(track.length_m(), track.closed, &self.base.limits)
+            .map_err(SessionError::RaceDoesNotFit)?;
+        if new_track {
+            self.set_track(&s.track.name)?;
+        }
+        self.settings.mass_kg = s.vehicle.mass_kg;
+        self.settings.resistance_ratio = s.vehicle.resistance.ratio;
+        self.settings.lap_time_limit_s = s.limits.lap_time_max_s;
+        self.settings.torque_nm = s.braking_torque.values_nm().to_vec();
+        self.settings.laps = s.race.laps;
+        self.settings.stops_text = stops_text(&s.race.stops_m);
+        self.settings.stop_dwell_s = s.race.stop_dwell_s;
+        self.base.race = s.race.clone();
+        match strategy.filter(|z| z.len() == self.base.segment_count()) {
+            Some(z) => {
+                self.settings.strategy = z;
+                self.recompute();
+            }
+            None => self.default_strategy(),
+        }
+        Ok(())
+    }
+}
+
+/// The best pulse-and-glide strategy for a scenario and the session's brake mode.
+fn pulse_and_glide(base: &Scenario, settings: &Settings) -> Vec<Action> {
+    best_pulse_and_glide(base, &Course::new(base), settings.brake_mode()).into_actions()
+}
+
+/// Stop distances as the stops field shows them.
+pub fn stops_text(stops_m: &[f64]) -> String {
+    stops_m
+        .iter()
+        .map(|d| format!("{d}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
