@@ -36,16 +36,13 @@ impl Strategy {
             z: Vec<f64>,
         }
         let file: File = parse_json(source_name, text)?;
-        let mut z = Vec::with_capacity(file.z.len());
-        for (i, &v) in file.z.iter().enumerate() {
-            z.push(Action::from_value(v).ok_or_else(|| {
-                ModelError::invalid(
-                    source_name,
-                    format!("field z, element {i}"),
-                    format!("expected -1, 0 or 1, found {v}"),
-                )
-            })?);
-        }
+        let z = Action::list_from_values(&file.z).map_err(|b| {
+            ModelError::invalid(
+                source_name,
+                format!("field z, element {}", b.index),
+                b.to_string(),
+            )
+        })?;
         Self::new(z).map_err(|e| ModelError::invalid(source_name, "field z", e.to_string()))
     }
 

@@ -194,19 +194,13 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
     }
     let mut strategy = None;
     if let Some(z) = &f.strategy {
-        let actions = z
-            .iter()
-            .enumerate()
-            .map(|(i, &v)| {
-                Action::from_z(v).ok_or_else(|| {
-                    ModelError::invalid(
-                        &source,
-                        format!("strategy, element {i}"),
-                        format!("expected -1, 0 or 1, found {v}"),
-                    )
-                })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+        let actions = Action::list_from_values(z).map_err(|b| {
+            ModelError::invalid(
+                &source,
+                format!("strategy, element {}", b.index),
+                b.to_string(),
+            )
+        })?;
         if z.len() != s.segment_count() {
             return Err(ModelError::invalid(
                 &source,

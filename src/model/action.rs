@@ -50,6 +50,20 @@ impl Action {
         }
     }
 
+    /// Reads a list of the paper's values (−1, 0, 1, as integers or floats): the
+    /// one parser behind strategy files, scenario files and [`crate::sim::Strategy`].
+    /// `Err(BadValue)` names the first element that is none of them.
+    pub fn list_from_values<T: Copy + Into<f64>>(values: &[T]) -> Result<Vec<Self>, BadValue> {
+        values
+            .iter()
+            .enumerate()
+            .map(|(index, &v)| {
+                let value = v.into();
+                Self::from_value(value).ok_or(BadValue { index, value })
+            })
+            .collect()
+    }
+
     /// The word a driver hears: "brake", "coast", "drive".
     pub fn verb(self) -> &'static str {
         match self {
@@ -76,6 +90,20 @@ impl<'de> Deserialize<'de> for Action {
     }
 }
 
+/// An element of a list of actions that is not −1, 0 or 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BadValue {
+    /// 0-based position in the list.
+    pub index: usize,
+    pub value: f64,
+}
+
+impl std::fmt::Display for BadValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "expected -1, 0 or 1, found {}", self.value)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -89,6 +117,15 @@ mod tests {
             assert_eq!(serde_json::from_str::<Action>(&json).unwrap(), a);
         }
         assert_eq!(Action::from_z(2), None);
+        assert_eq!(
+            Action::list_from_values(&[1i8, 0, -1]),
+            Ok(vec![Action::Drive, Action::Coast, Action::Brake])
+        );
+        let bad = Action::list_from_values(&[1.0, 0.5]).unwrap_err();
+        assert_eq!(
+            (bad.index, bad.to_string().as_str()),
+            (1, "expected -1, 0 or 1, found 0.5")
+        );
         assert!(serde_json::from_str::<Action>("2").is_err());
         assert_eq!(
             serde_json::to_string(&vec![Action::Drive, Action::Brake]).unwrap(),

@@ -151,6 +151,13 @@ fn best_brake_start(
     ((zone, st), ended, score < 1e13)
 }
 
+/// The grid of speed bands the heuristic tries, (low, high) km/h: one lap run each.
+pub fn speed_bands_kmh() -> Vec<(f64, f64)> {
+    (16..=26)
+        .flat_map(|low| ((low + 1)..=30).map(move |high| (f64::from(low), f64::from(high))))
+        .collect()
+}
+
 /// Pulse-and-glide strategies over a grid of speed bands (1 km/h steps, 16–30
 /// km/h), best first: feasible ones by energy, then the others by how far they
 /// are from the rules; without duplicates. Bands run in parallel; the order does
@@ -160,10 +167,7 @@ pub fn pulse_and_glide_candidates(
     course: &Course,
     brake: BrakeMode,
 ) -> Vec<(f64, Strategy)> {
-    let bands: Vec<(f64, f64)> = (16..=26)
-        .flat_map(|low| ((low + 1)..=30).map(move |high| (f64::from(low), f64::from(high))))
-        .collect();
-    let mut out: Vec<(f64, Strategy)> = bands
+    let mut out: Vec<(f64, Strategy)> = speed_bands_kmh()
         .par_iter()
         .map(|&(low, high)| {
             let s = pulse_and_glide(scenario, course, low, high, brake);

@@ -9,10 +9,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::dp::{DpSettings, optimize_strategy_dp_observed};
 use super::ga::{GaSettings, Progress};
-use super::heuristic::best_pulse_and_glide;
+use super::heuristic::{best_pulse_and_glide, speed_bands_kmh};
 use super::strategy::{StrategyOutcome, optimize_strategy_ga};
 use crate::model::Scenario;
-use crate::sim::rules::Shortfalls;
+use crate::sim::rules::verdict;
 use crate::sim::{BrakeMode, Course, simulate_lap};
 
 /// What a running solver is told and asked: report progress, stop when cancelled.
@@ -128,19 +128,20 @@ impl StrategySolver for PulseAndGlideSolver {
         let course = Course::new(scenario);
         let z = best_pulse_and_glide(scenario, &course, brake).into_actions();
         let summary = simulate_lap(scenario, &course, &z, brake, None);
+        // One run per speed band, and the run of the winner.
+        let evaluations = speed_bands_kmh().len() + 1;
         control.observe(&Progress {
             generation: 1,
             best_cost: summary.energy_j,
             mean_cost: summary.energy_j,
-            evaluations: 0,
+            evaluations,
         });
         Some(StrategyOutcome {
-            feasible: Shortfalls::of(scenario, &summary).is_legal(),
+            feasible: verdict(scenario, &z, &summary).is_legal(),
             z,
             summary,
-            generations: 0,
-            // The band search's runs are not counted.
-            evaluations: 0,
+            generations: 1,
+            evaluations,
             history: Vec::new(),
             lambda_j_per_s: None,
         })

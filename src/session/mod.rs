@@ -166,14 +166,20 @@ impl Session {
         if let Some(old) = &self.job {
             old.cancel();
         }
-        self.job = Some(Job::start(
+        let job = Job::start(
             kind,
             self.results.scenario.clone(),
             self.settings.brake_mode(),
             crate::opt::defaults::SEED,
             wake,
-        ));
-        self.message.clear();
+        );
+        match job {
+            Ok(job) => {
+                self.job = Some(job);
+                self.message.clear();
+            }
+            Err(e) => self.message = format!("The optimiser could not start: {e}"),
+        }
     }
 
     /// Takes the job's messages; a finished job's outcome is applied. Returns true

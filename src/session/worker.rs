@@ -92,14 +92,14 @@ fn send(tx: &SyncSender<Message>, msg: Message, wake: &(dyn Fn() + Send + Sync))
 }
 
 impl Job {
-    /// Starts a job on its own thread.
+    /// Starts a job on its own thread (an error only if the system refuses a thread).
     pub fn start(
         kind: JobKind,
         scenario: Scenario,
         brake: BrakeMode,
         seed: u64,
         wake: Arc<dyn Fn() + Send + Sync>,
-    ) -> Self {
+    ) -> std::io::Result<Self> {
         let (tx, rx) = sync_channel(256);
         let cancel = Arc::new(AtomicBool::new(false));
         let flag = cancel.clone();
@@ -125,16 +125,15 @@ impl Job {
                     ),
                 };
                 send(&tx, msg, &*wake);
-            })
-            .expect("spawn worker thread");
-        Self {
+            })?;
+        Ok(Self {
             kind,
             rx,
             cancel,
             history: Vec::new(),
             evaluations: 0,
             finished: false,
-        }
+        })
     }
 
     /// Asks the job to stop (within one generation).

@@ -50,18 +50,8 @@ impl Strategy {
 
     /// A strategy from the paper's values (−1 brake, 0 coast, 1 drive).
     pub fn from_z(values: &[i8]) -> Result<Self, ModelError> {
-        let z = values
-            .iter()
-            .enumerate()
-            .map(|(i, &v)| {
-                Action::from_z(v).ok_or_else(|| {
-                    ModelError::parameter(
-                        "strategy",
-                        format!("z[{i}] must be -1, 0 or 1, found {v}"),
-                    )
-                })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+        let z = Action::list_from_values(values)
+            .map_err(|b| ModelError::parameter("strategy", format!("z[{}]: {b}", b.index)))?;
         Self::new(z)
     }
 
