@@ -11,10 +11,27 @@ use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 
+/// The app on the default scenario once its first optimum has landed.
 fn app() -> Harness<'static, EcolapApp> {
     let mut h = harness(1400, 860, Settings::default());
     h.run_steps(3);
+    settle(&mut h);
     h
+}
+
+/// Runs frames until the live optimum (DP and braking GA) has landed.
+fn settle(h: &mut Harness<'static, EcolapApp>) {
+    let t0 = Instant::now();
+    h.step();
+    while h.state().session.optimum_pending() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "the optimum did not land"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+        h.step();
+    }
+    h.run_steps(2);
 }
 
 #[test]
@@ -52,9 +69,15 @@ fn dragging_a_torque_point_changes_the_recovered_energy() {
 }
 
 #[test]
-fn changing_the_mass_changes_the_lap_energy() {
+fn a_mass_edit_lands_its_legal_optimum_beside_the_pinned_baseline() {
     let mut h = app();
-    let before = h.state().session.results.lap.energy_j;
+    assert!(
+        h.query_by_label_contains("the DP optimum of this scenario")
+            .is_some()
+    );
+    h.get_by_label("Pin as baseline").click();
+    h.run();
+    let base_j = h.state().session.results.lap.energy_j;
     let slider = h
         .get_all_by_role(Role::Slider)
         .next()
@@ -63,14 +86,61 @@ fn changing_the_mass_changes_the_lap_energy() {
     h.run();
     for _ in 0..10 {
         h.key_press(egui::Key::ArrowRight);
-        h.run();
+        h.step();
     }
-    let mass = h.state().session.settings.mass_kg;
-    let after = h.state().session.results.lap.energy_j;
-    assert!(mass > 164.5, "mass {mass}");
     assert!(
-        after > before,
-        "a heavier car needs more energy: {before} → {after}"
+        h.query_by_label_contains("optimising for the edit")
+            .is_some(),
+        "the result is marked out of date while the DP runs"
+    );
+    settle(&mut h);
+    let app = &h.state().session;
+    let mass = app.settings.mass_kg;
+    assert!(mass > 164.5, "mass {mass}");
+    assert_eq!(app.results.scenario.vehicle.mass_kg, mass);
+    assert!(app.results.verdict.is_legal(), "{:?}", app.results.verdict);
+    let d = app.difference().expect("baseline pinned");
+    let now_j = app.results.lap.energy_j;
+    assert!((d.race_energy_j - (now_j - base_j)).abs() < 1e-9);
+    let shown = format!("{:+.0} J ({:+.2} %)", d.race_energy_j, d.energy_pct);
+    assert!(
+        h.query_by_label_contains("the DP optimum of this scenario")
+            .is_some()
+    );
+    assert!(
+        h.query_by_label(&shown).is_some(),
+        "the difference {shown} is shown"
+    );
+}
+
+#[test]
+fn with_follow_off_an_edit_keeps_the_strategy() {
+    let mut h = app();
+    h.get_by_label("follow the optimum").click();
+    h.run();
+    assert!(!h.state().session.settings.follow_optimum);
+    let z = h.state().session.settings.strategy.clone();
+    let lap_time = h
+        .get_all_by_role(Role::Slider)
+        .nth(2)
+        .expect("the lap time slider");
+    lap_time.focus();
+    h.run();
+    for _ in 0..3 {
+        h.key_press(egui::Key::ArrowLeft);
+        h.step();
+    }
+    settle(&mut h);
+    let app = &h.state().session;
+    assert!(app.settings.lap_time_limit_s < 342.0);
+    assert_eq!(app.settings.strategy, z, "the user's strategy stays");
+    assert!(
+        h.query_by_label_contains("your strategy, re-simulated")
+            .is_some()
+    );
+    assert!(
+        h.query_by_label_contains("s limit by").is_some(),
+        "the broken rule is named"
     );
 }
 
@@ -198,7 +268,7 @@ fn a_scenario_saved_from_the_app_opens_again() {
     h.state_mut().session.settings.mass_kg = 150.0;
     h.run();
     h.get_by_label("Open scenario").click();
-    h.run();
+    settle(&mut h);
     assert_eq!(
         h.state().session.settings.mass_kg,
         190.0,

@@ -3,10 +3,11 @@
 //! run an optimiser job and apply its outcome) and the refusals that leave the
 //! session as it was.
 
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use ecolap::model::Action;
+use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
+use ecolap::session::live::LiveState;
 use ecolap::session::state::Settings;
 use ecolap::session::worker::{JobKind, Outcome};
 use ecolap::session::{Session, SessionError};
@@ -29,8 +30,20 @@ fn finish_job(s: &mut Session) {
     }
 }
 
-fn no_wake() -> Arc<dyn Fn() + Send + Sync> {
-    Arc::new(|| {})
+/// Lets the live optimum land (the DP runs on the worker).
+fn settle(s: &mut Session) {
+    assert!(
+        s.wait_for_optimum(Duration::from_secs(120)),
+        "the optimum did not land"
+    );
+}
+
+/// The DP's energy for a scenario, solved directly.
+fn dp_energy_j(s: &Session) -> f64 {
+    let scenario = s.settings.scenario(s.base());
+    optimize_strategy_dp(&scenario, s.settings.brake_mode(), &DpSettings::default())
+        .summary
+        .energy_j
 }
 
 #[test]
@@ -153,7 +166,7 @@ fn a_scenario_on_an_unknown_track_is_refused() {
 fn a_dp_job_lands_a_legal_strategy_that_costs_less() {
     let mut s = session();
     let before_j = s.results.lap.energy_j;
-    s.start_job(JobKind::StrategyDp, no_wake());
+    s.start_job(JobKind::StrategyDp);
     finish_job(&mut s);
     assert!(
         s.message.starts_with("Applied the optimal strategy"),
@@ -191,9 +204,9 @@ fn a_strategy_that_no_longer_fits_is_not_applied() {
 #[test]
 fn a_new_job_cancels_the_running_one() {
     let mut s = session();
-    s.start_job(JobKind::StrategyGa, no_wake());
+    s.start_job(JobKind::StrategyGa);
     let first = s.job.as_ref().unwrap().cancel.clone();
-    s.start_job(JobKind::BrakingGa, no_wake());
+    s.start_job(JobKind::BrakingGa);
     assert!(
         first.load(std::sync::atomic::Ordering::Relaxed),
         "the stale job was told to stop"
@@ -203,5 +216,118 @@ fn a_new_job_cancels_the_running_one() {
         s.message.starts_with("Applied the optimal braking torque"),
         "{}",
         s.message
+    );
+}
+
+#[test]
+fn the_optimum_follows_a_mass_edit_and_shows_its_difference_from_the_baseline() {
+    let mut s = session();
+    assert_eq!(
+        s.live_state(),
+        &LiveState::Pending,
+        "follow is on by default"
+    );
+    settle(&mut s);
+    assert!(
+        matches!(s.live_state(), LiveState::Optimal { .. }),
+        "{:?}",
+        s.live_state()
+    );
+    assert!(s.results.verdict.is_legal(), "{:?}", s.results.verdict);
+    let e0 = s.results.lap.energy_j;
+    assert!((e0 - dp_energy_j(&s)).abs() < 1e-6, "the DP optimum: {e0}");
+    s.pin_baseline();
+
+    let before = s.settings.clone();
+    s.settings.mass_kg += 5.0;
+    s.settings_edited(&before);
+    assert_eq!(
+        s.live_state(),
+        &LiveState::Pending,
+        "out of date until the DP lands"
+    );
+    settle(&mut s);
+    assert!(matches!(s.live_state(), LiveState::Optimal { .. }));
+    assert!(s.results.verdict.is_legal(), "{:?}", s.results.verdict);
+    let e1 = s.results.lap.energy_j;
+    assert!((e1 - dp_energy_j(&s)).abs() < 1e-6, "the new optimum: {e1}");
+    // (Whether weight costs or saves depends on the model: its resistance does
+    // not grow with mass, so a heavier car glides further; see assets/README.md.)
+    assert!(
+        (e1 - e0).abs() > 1.0,
+        "5 kg change the optimum: {e1} vs {e0}"
+    );
+    let d = s.difference().expect("a baseline is pinned");
+    assert!((d.race_energy_j - (e1 - e0)).abs() < 1e-9);
+    assert!((d.energy_pct - 100.0 * (e1 - e0) / e0).abs() < 1e-9);
+}
+
+#[test]
+fn an_edit_during_a_running_optimum_cancels_it_and_the_newer_one_wins() {
+    let mut s = session();
+    settle(&mut s);
+    let before = s.settings.clone();
+    s.settings.lap_time_limit_s = 330.0;
+    s.settings_edited(&before);
+    // Past the debounce: the DP for 330 s starts.
+    s.tick(Instant::now() + Duration::from_secs(1));
+    assert!(s.optimum_pending());
+    let before = s.settings.clone();
+    s.settings.lap_time_limit_s = 350.0;
+    s.settings_edited(&before);
+    settle(&mut s);
+    assert!(matches!(s.live_state(), LiveState::Optimal { .. }));
+    assert_eq!(s.results.scenario.limits.lap_time_max_s, 350.0);
+    assert!(
+        (s.results.lap.energy_j - dp_energy_j(&s)).abs() < 1e-6,
+        "the 350 s optimum landed"
+    );
+    assert!(s.results.lap.lap_time_s > 342.0, "it uses the longer limit");
+}
+
+#[test]
+fn with_follow_off_the_strategy_stays_and_a_broken_rule_is_named() {
+    let mut s = session();
+    s.set_follow(false);
+    let z = s.settings.strategy.clone();
+    let before = s.settings.clone();
+    s.settings.lap_time_limit_s = 300.0;
+    s.settings_edited(&before);
+    s.wait_for_optimum(Duration::from_secs(60));
+    assert_eq!(s.live_state(), &LiveState::Off);
+    assert_eq!(s.settings.strategy, z, "the user's strategy stays");
+    assert!(
+        s.results.verdict.rules().contains(&"time_over"),
+        "{:?}",
+        s.results.verdict
+    );
+}
+
+#[test]
+fn a_vehicle_edit_brings_the_braking_optimum_to_use() {
+    let mut s = session();
+    s.set_follow(false);
+    let before = s.settings.clone();
+    s.settings.mass_kg = 180.0;
+    s.settings.torque_nm = vec![-10.0; s.settings.torque_nm.len()];
+    s.settings_edited(&before);
+    assert!(
+        s.braking_optimum.is_none(),
+        "the old vehicle's optimum is gone"
+    );
+    s.wait_for_optimum(Duration::from_secs(60));
+    let o = s
+        .braking_optimum
+        .clone()
+        .expect("the braking optimum landed");
+    // The GA's optimum is at least as good as the torque function in use.
+    assert!(o.recovered_energy_j > s.results.braking.recovered_energy_j + 100.0);
+    s.use_braking_optimum();
+    assert_eq!(s.settings.torque_nm, o.torque_nm);
+    let got = s.results.braking.recovered_energy_j;
+    assert!(
+        (got - o.recovered_energy_j).abs() < 1e-6,
+        "{got} vs {}",
+        o.recovered_energy_j
     );
 }

@@ -32,6 +32,8 @@ pub struct EcolapApp {
     /// The lap of the race the 3D view colours (0-based): the one the car is on.
     shown_lap: usize,
     has_3d: bool,
+    /// Whether the session's waker (a repaint) is installed.
+    waker_set: bool,
 }
 
 impl EcolapApp {
@@ -74,13 +76,68 @@ impl EcolapApp {
             playing: false,
             shown_lap: 0,
             has_3d: rs.is_some(),
+            waker_set: false,
         }
     }
 
-    fn start_job(&mut self, kind: JobKind, ctx: &egui::Context) {
-        let ctx = ctx.clone();
-        let wake: Arc<dyn Fn() + Send + Sync> = Arc::new(move || ctx.request_repaint());
-        self.session.start_job(kind, wake);
+    /// The left panel: scenario and race settings, the lap result, the view.
+    fn side_panel_ui(&mut self, ui: &mut egui::Ui, before: &Settings) {
+        panels::scenario_ui(ui, &mut self.session.settings, &self.session.results);
+        let s = &self.session.settings;
+        if (s.laps, &s.stops_text, s.stop_dwell_s)
+            != (before.laps, &before.stops_text, before.stop_dwell_s)
+        {
+            // A refused race is said in the message and not applied.
+            let _ = self.session.apply_race();
+        }
+        if self.session.settings.track != before.track {
+            let name = self.session.settings.track.clone();
+            if let Err(e) = self.session.set_track(&name) {
+                self.session.settings.track = before.track.clone();
+                self.session.message = e.to_string();
+            }
+        }
+        panels::lap_ui(ui, &mut self.session);
+        panels::view_ui(ui, &mut self.session.settings);
+        if before.color_by_speed != self.session.settings.color_by_speed {
+            self.session.trace_changed = true;
+        }
+    }
+
+    /// The tab below the 3D view.
+    fn tab_ui(&mut self, ui: &mut egui::Ui) {
+        let session = &mut self.session;
+        match session.settings.tab {
+            Tab::Braking => {
+                let optimum = session.braking_optimum.as_ref();
+                if panels::braking_ui(
+                    ui,
+                    &mut session.settings,
+                    &session.results,
+                    optimum,
+                    &mut self.dragging,
+                    &mut self.braking_plot,
+                ) {
+                    session.use_braking_optimum();
+                }
+            }
+            Tab::Efficiency => panels::efficiency_ui(ui, &session.results),
+            Tab::Strategy => {
+                if panels::strategy_ui(ui, &session.results, session.baseline.as_ref()) {
+                    self.export_briefing(std::path::Path::new("ecolap-briefing.png"));
+                }
+            }
+            Tab::Optimizer => {
+                if let Some(kind) = panels::optimizer_ui(ui, &mut session.job, &session.message) {
+                    session.start_job(kind);
+                }
+            }
+            Tab::Sensitivity => {
+                if panels::sensitivity_ui(ui, &session.sensitivity, &session.job) {
+                    session.start_job(JobKind::Sensitivity);
+                }
+            }
+        }
     }
 
     /// Writes the driver briefing for the current scenario and strategy.
@@ -104,8 +161,18 @@ impl EcolapApp {
 
 impl eframe::App for EcolapApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        if !self.waker_set {
+            let ctx = ui.ctx().clone();
+            self.session
+                .set_waker(Arc::new(move || ctx.request_repaint()));
+            self.waker_set = true;
+        }
         self.session.poll_job();
-        let mut changed = false;
+        if let Some(wait) = self.session.tick(std::time::Instant::now()) {
+            ui.ctx().request_repaint_after(wait);
+        }
+        // Every edit this frame is compared with this.
+        let before = self.session.settings.clone();
         egui::Panel::top("top").show(ui, |ui| {
             ui.horizontal(|ui| {
                 ui.label(RichText::new("ecolap").strong().size(18.0));
@@ -118,40 +185,7 @@ impl eframe::App for EcolapApp {
         egui::Panel::left("scenario")
             .default_size(300.0)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| {
-                    let before = (
-                        self.session.settings.color_by_speed,
-                        self.session.settings.exaggeration,
-                    );
-                    let track_before = self.session.settings.track.clone();
-                    let race_before = (
-                        self.session.settings.laps,
-                        self.session.settings.stops_text.clone(),
-                        self.session.settings.stop_dwell_s,
-                    );
-                    changed |=
-                        panels::scenario_ui(ui, &mut self.session.settings, &self.session.results);
-                    if (
-                        self.session.settings.laps,
-                        self.session.settings.stops_text.clone(),
-                        self.session.settings.stop_dwell_s,
-                    ) != race_before
-                    {
-                        // A refused race is said in the message and not applied.
-                        let _ = self.session.apply_race();
-                    }
-                    if self.session.settings.track != track_before {
-                        let name = self.session.settings.track.clone();
-                        if let Err(e) = self.session.set_track(&name) {
-                            self.session.settings.track = track_before;
-                            self.session.message = e.to_string();
-                        }
-                        changed = false;
-                    }
-                    if before.0 != self.session.settings.color_by_speed {
-                        self.session.trace_changed = true;
-                    }
-                });
+                egui::ScrollArea::vertical().show(ui, |ui| self.side_panel_ui(ui, &before));
             });
         egui::Panel::bottom("playback").show(ui, |ui| {
             self.playback_ui(ui);
@@ -180,42 +214,9 @@ impl eframe::App for EcolapApp {
             let w = ui.available_width();
             ui.allocate_ui(egui::vec2(w, h * 0.5), |ui| self.view3d_ui(ui));
             ui.separator();
-            ui.allocate_ui(egui::vec2(w, ui.available_height()), |ui| {
-                match self.session.settings.tab {
-                    Tab::Braking => {
-                        changed |= panels::braking_ui(
-                            ui,
-                            &mut self.session.settings,
-                            &self.session.results,
-                            &mut self.dragging,
-                            &mut self.braking_plot,
-                        )
-                    }
-                    Tab::Efficiency => panels::efficiency_ui(ui, &self.session.results),
-                    Tab::Strategy => {
-                        if panels::strategy_ui(ui, &self.session.results) {
-                            self.export_briefing(std::path::Path::new("ecolap-briefing.png"));
-                        }
-                    }
-                    Tab::Optimizer => {
-                        if let Some(kind) =
-                            panels::optimizer_ui(ui, &mut self.session.job, &self.session.message)
-                        {
-                            self.start_job(kind, ui.ctx());
-                        }
-                    }
-                    Tab::Sensitivity => {
-                        if panels::sensitivity_ui(ui, &self.session.sensitivity, &self.session.job)
-                        {
-                            self.start_job(JobKind::Sensitivity, ui.ctx());
-                        }
-                    }
-                }
-            });
+            ui.allocate_ui(egui::vec2(w, ui.available_height()), |ui| self.tab_ui(ui));
         });
-        if changed {
-            self.session.resimulate();
-        }
+        self.session.settings_edited(&before);
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
@@ -258,7 +259,9 @@ pub fn harness(
 }
 
 /// The whole app showing `tab`, as an image: on the default scenario, or on
-/// `scenario` (and its strategy) as [`EcolapApp::apply_scenario`] takes it over.
+/// `scenario` as [`Session::apply_scenario`] takes it over. With a strategy given,
+/// that strategy is shown ("follow the optimum" off); without one, the app's
+/// optimum of the scenario, as a user would see it once the DP has landed.
 pub fn screenshot(
     width: u32,
     height: u32,
@@ -273,10 +276,23 @@ pub fn screenshot(
     };
     let mut h = harness(width, height, settings);
     if let Some((s, z)) = scenario {
-        h.state_mut()
-            .session
+        let session = &mut h.state_mut().session;
+        let given = z.is_some();
+        session
             .apply_scenario(s, z)
             .map_err(ScreenshotError::Scenario)?;
+        if given {
+            session.set_follow(false);
+        }
+    }
+    if !h
+        .state_mut()
+        .session
+        .wait_for_optimum(std::time::Duration::from_secs(120))
+    {
+        return Err(ScreenshotError::Render(
+            "the optimum did not arrive within 120 s".into(),
+        ));
     }
     // A new window is invisible on its first frame; let the layout settle.
     h.run_steps(4);

@@ -458,7 +458,8 @@ pub enum TabArg {
 pub struct ScreenshotArgs {
     #[command(flatten)]
     pub scenario: ScenarioArgs,
-    /// Strategy JSON (`z`); default: the scenario file's, else the best pulse-and-glide.
+    /// Strategy JSON (`z`), shown as it is; default: the scenario file's, else the
+    /// app's live optimum of the scenario (the DP), as the app shows it.
     #[arg(long)]
     pub strategy: Option<PathBuf>,
     /// Output PNG.

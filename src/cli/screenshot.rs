@@ -41,16 +41,18 @@ pub fn screenshot(args: ScreenshotArgs) -> anyhow::Result<()> {
         TabArg::Sensitivity => Tab::Sensitivity,
     };
     let s = scenario_from(&args.scenario)?;
-    let z = strategy_for(
-        &s,
-        &Course::new(&s),
-        args.strategy.as_deref(),
-        scenario_strategy(&args.scenario)?,
-        BrakeMode::Regenerative,
-    )?
-    .into_actions();
+    // A strategy given (on the command line or in the scenario file) is shown as
+    // it is; otherwise the app shows the optimum, as it does on screen.
+    let from_file = scenario_strategy(&args.scenario)?;
+    let z = if args.strategy.is_some() || from_file.is_some() {
+        let course = Course::new(&s);
+        let path = args.strategy.as_deref();
+        Some(strategy_for(&s, &course, path, from_file, BrakeMode::Regenerative)?.into_actions())
+    } else {
+        None
+    };
     let t0 = std::time::Instant::now();
-    let img = ecolap::app::screenshot(args.width, args.height, tab, Some((&s, Some(z))))?;
+    let img = ecolap::app::screenshot(args.width, args.height, tab, Some((&s, z)))?;
     write_timed(&args.out, &img, t0)
 }
 

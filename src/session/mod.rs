@@ -5,7 +5,9 @@
 //! outcome) is a method here, so tests drive the session directly, and the egui
 //! shell in `app` only draws it and forwards clicks.
 
+pub mod baseline;
 pub mod error;
+pub mod live;
 pub mod state;
 pub mod worker;
 
@@ -16,8 +18,10 @@ use crate::model::{Action, Scenario, Track};
 use crate::opt::heuristic::best_pulse_and_glide;
 use crate::opt::sensitivity::Case;
 use crate::sim::Course;
+use baseline::{Baseline, Difference, Figures};
 pub use error::SessionError;
 use error::builtin_list;
+use live::{BrakingOptimum, Live};
 use state::{Results, Settings};
 use worker::{Job, JobKind, Message, Outcome};
 
@@ -35,6 +39,14 @@ pub struct Session {
     pub playback_s_m: f64,
     /// Set when the results changed, so a view can re-colour its lap; taken by it.
     pub trace_changed: bool,
+    /// The optimum that follows the edits ([`live`]).
+    live: Live,
+    /// The braking optimum of the vehicle on screen, once computed.
+    pub braking_optimum: Option<BrakingOptimum>,
+    /// The pinned baseline, if any.
+    pub baseline: Option<Baseline>,
+    /// Called when a worker has a message (the app asks for a repaint).
+    wake: Arc<dyn Fn() + Send + Sync>,
 }
 
 impl Session {
@@ -60,6 +72,7 @@ impl Session {
             settings.strategy = pulse_and_glide(&base, &settings);
         }
         let results = Results::compute(&settings, &base, None);
+        let live = Live::new(settings.follow_optimum);
         Self {
             settings,
             base,
@@ -69,7 +82,68 @@ impl Session {
             sensitivity: Vec::new(),
             playback_s_m: 300.0,
             trace_changed: true,
+            live,
+            braking_optimum: None,
+            baseline: None,
+            wake: Arc::new(|| {}),
         }
+    }
+
+    /// What to call when a worker has a message for the session (e.g. a repaint).
+    pub fn set_waker(&mut self, wake: Arc<dyn Fn() + Send + Sync>) {
+        self.wake = wake;
+    }
+
+    /// After the user edited the settings (from `before`): re-simulates if the
+    /// scenario or the strategy changed, and with "follow the optimum" on starts
+    /// the optimum of the new scenario (debounced). View settings change nothing.
+    pub fn settings_edited(&mut self, before: &Settings) {
+        let s = &self.settings;
+        let vehicle = s.mass_kg != before.mass_kg || s.resistance_ratio != before.resistance_ratio;
+        let scenario = vehicle
+            || s.lap_time_limit_s != before.lap_time_limit_s
+            || s.regen != before.regen
+            || s.torque_nm != before.torque_nm;
+        if scenario || s.strategy != before.strategy {
+            self.resimulate();
+        }
+        if scenario {
+            self.scenario_changed(vehicle);
+        }
+    }
+
+    /// Keeps the scenario on screen and its result as the baseline.
+    pub fn pin_baseline(&mut self) {
+        let s = &self.settings;
+        let label = format!(
+            "{:.1} kg · resistance {:.2} · lap ≤ {:.0} s · regen {} · {} lap(s){}",
+            s.mass_kg,
+            s.resistance_ratio,
+            s.lap_time_limit_s,
+            if s.regen { "on" } else { "off" },
+            s.laps,
+            if s.stops_text.trim().is_empty() {
+                String::new()
+            } else {
+                format!(" · stops {}", s.stops_text.trim())
+            }
+        );
+        self.baseline = Some(Baseline {
+            label,
+            scenario: self.results.scenario.clone(),
+            strategy: self.settings.strategy.clone(),
+            lap: self.results.lap.clone(),
+            lap_trace: self.results.lap_trace.clone(),
+            optimal: matches!(self.live_state(), live::LiveState::Optimal { .. }),
+        });
+        self.message = "Pinned as the baseline.".into();
+    }
+
+    /// The result on screen against the baseline, if one is pinned.
+    pub fn difference(&self) -> Option<Difference> {
+        let b = self.baseline.as_ref()?;
+        let now = Figures::of(&self.results.scenario, &self.results.lap);
+        Some(Difference::between(&now, &b.figures()))
     }
 
     /// The scenario the session edits (before the settings are applied to it).
@@ -98,6 +172,7 @@ impl Session {
             self.base.race.stops_m.clear();
         }
         self.default_strategy();
+        self.scenario_changed(false);
         self.message = format!(
             "Track {name}: a pulse-and-glide strategy for its {:.0} m; run the optimizer for a better one.{}",
             self.base.track.length_m(),
@@ -126,6 +201,7 @@ impl Session {
         }
         let same_grid = race.laps == self.base.race.laps && race.stops_m == self.base.race.stops_m;
         self.base.race = race;
+        self.scenario_changed(false);
         if same_grid {
             // Only the dwell time changed: the strategy still fits.
             self.resimulate();
@@ -160,9 +236,9 @@ impl Session {
         self.trace_changed = true;
     }
 
-    /// Starts an optimiser job on the scenario on screen; `wake` is called whenever
-    /// a message is waiting (the app asks for a repaint).
-    pub fn start_job(&mut self, kind: JobKind, wake: Arc<dyn Fn() + Send + Sync>) {
+    /// Starts an optimiser job on the scenario on screen (the session's waker is
+    /// called whenever a message is waiting).
+    pub fn start_job(&mut self, kind: JobKind) {
         if let Some(old) = &self.job {
             old.cancel();
         }
@@ -171,7 +247,7 @@ impl Session {
             self.results.scenario.clone(),
             self.settings.brake_mode(),
             crate::opt::defaults::SEED,
-            wake,
+            self.wake.clone(),
         );
         match job {
             Ok(job) => {
@@ -213,11 +289,12 @@ impl Session {
                 torque_nm,
                 recovered_energy_j,
             } => {
+                let before = self.settings.clone();
                 self.settings.torque_nm = torque_nm;
                 self.message = format!(
                     "Applied the optimal braking torque: {recovered_energy_j:.1} J recovered."
                 );
-                self.resimulate();
+                self.settings_edited(&before);
             }
             Outcome::Strategy {
                 z,
@@ -235,6 +312,7 @@ impl Session {
                     };
                     self.message = format!("Applied the optimal strategy: {energy_j:.0} J {per}.");
                     self.resimulate();
+                    self.strategy_replaced();
                 } else {
                     self.message = "No strategy meets the lap rules with these settings (raise the lap time limit).".into();
                 }
@@ -316,8 +394,14 @@ impl Session {
             Some(z) => {
                 self.settings.strategy = z;
                 self.recompute();
+                // The file's strategy is shown as it is, until the next edit.
+                self.scenario_changed(true);
+                self.strategy_replaced();
             }
-            None => self.default_strategy(),
+            None => {
+                self.default_strategy();
+                self.scenario_changed(true);
+            }
         }
         Ok(())
     }

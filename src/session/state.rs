@@ -71,6 +71,8 @@ pub struct Settings {
     pub laps: usize,
     pub stops_text: String,
     pub stop_dwell_s: f64,
+    /// Whether every edit of the scenario brings its DP optimum (on by default).
+    pub follow_optimum: bool,
 }
 
 impl Default for Settings {
@@ -100,6 +102,7 @@ impl Default for Settings {
             laps: 1,
             stops_text: String::new(),
             stop_dwell_s: 0.0,
+            follow_optimum: true,
         }
     }
 }

@@ -8,18 +8,22 @@ use super::BRAKE;
 use super::efficiency::{loss_lines, map_heatmap};
 use crate::model::Machine;
 use crate::model::scenario::{BRAKE_NODE_STEP_KMH, BRAKE_NODES, brake_node_speeds_kmh};
+use crate::session::live::BrakingOptimum;
 use crate::session::state::{Results, Settings};
 use crate::units::{kmh_to_mps, mps_to_kmh};
 
-/// The braking-torque editor over the generator map: returns true on an edit.
+/// The braking-torque editor over the generator map, with the vehicle's braking
+/// optimum as a ghost curve: returns true when "use the optimum" was clicked.
 pub fn braking_ui(
     ui: &mut Ui,
     s: &mut Settings,
     r: &Results,
+    optimum: Option<&BrakingOptimum>,
     dragging: &mut Option<usize>,
     transform: &mut Option<egui_plot::PlotTransform>,
 ) -> bool {
-    let before = s.torque_nm.clone();
+    let mut use_optimum = false;
+    let computed = optimum.is_some();
     let sc = &r.scenario;
     let rw = sc.vehicle.wheel_radius_m;
     let b = &r.braking;
@@ -32,6 +36,25 @@ pub fn braking_ui(
         ui.label(format!("· distance {:.2} m", b.braking_distance_m));
         ui.label(format!("· time {:.2} s", b.braking_time_s));
         ui.label("(30 to 3 km/h; drag the points or type values)");
+    });
+    // An optimum within a joule of the function in use is not worth a ghost.
+    let optimum = optimum.filter(|o| o.recovered_energy_j > b.recovered_energy_j + 1.0);
+    let is_optimal = optimum.is_none();
+    ui.horizontal(|ui| match optimum {
+        Some(o) => {
+            let gain_j = o.recovered_energy_j - b.recovered_energy_j;
+            ui.label(format!(
+                "Optimum for this vehicle (dashed): {:.0} J ({gain_j:+.0} J)",
+                o.recovered_energy_j
+            ));
+            use_optimum = ui.button("Use the optimum").clicked();
+        }
+        None if is_optimal && computed => {
+            ui.label("The torque function is the optimum for this vehicle (within 1 J).");
+        }
+        None => {
+            ui.label("Optimising the torque function for this vehicle…");
+        }
     });
     let envelope: Vec<[f64; 2]> = (0..=64)
         .map(|k| {
@@ -84,6 +107,19 @@ pub fn braking_ui(
                 .color(BRAKE)
                 .width(2.0),
         );
+        if let Some(o) = optimum {
+            let ghost: Vec<[f64; 2]> = brake_node_speeds_kmh()
+                .iter()
+                .zip(&o.torque_nm)
+                .map(|(v, t)| [*v, *t])
+                .collect();
+            p.line(
+                Line::new("optimum", PlotPoints::from(ghost))
+                    .color(Color32::from_gray(250))
+                    .style(egui_plot::LineStyle::dashed_loose())
+                    .width(2.0),
+            );
+        }
         p.points(
             Points::new("nodes", PlotPoints::from(nodes.clone()))
                 .color(BRAKE)
@@ -126,5 +162,5 @@ pub fn braking_ui(
             );
         }
     });
-    before != s.torque_nm
+    use_optimum
 }

@@ -5,6 +5,7 @@
 
 mod braking;
 mod efficiency;
+mod lap;
 mod optimizer;
 mod scenario;
 mod sensitivity;
@@ -12,8 +13,9 @@ mod strategy;
 
 pub use braking::braking_ui;
 pub use efficiency::efficiency_ui;
+pub use lap::lap_ui;
 pub use optimizer::optimizer_ui;
-pub use scenario::scenario_ui;
+pub use scenario::{scenario_ui, view_ui};
 pub use sensitivity::sensitivity_ui;
 pub use strategy::strategy_ui;
 

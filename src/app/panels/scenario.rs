@@ -1,16 +1,13 @@
 //! The Vehicle & scenario panel: mass, resistance, lap-time limit, regen, track,
-//! race (laps, stops, dwell), the view options, and the lap summary with the rules
-//! the strategy breaks.
+//! race (laps, stops, dwell), and the 3D view's options.
 
-use egui::{RichText, Ui};
+use egui::Ui;
 
-use super::{BRAKE, DRIVE};
 use crate::session::state::{Results, Settings};
-use crate::units::{j_to_kwh, mps_to_kmh};
 
-/// Vehicle & scenario: returns true when an edit needs a re-simulation.
-pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) -> bool {
-    let before = s.clone();
+/// Vehicle & scenario and the race; the session compares the settings before and
+/// after the frame to see what changed.
+pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) {
     ui.heading("Vehicle & scenario");
     ui.add(
         egui::Slider::new(&mut s.mass_kg, 80.0..=400.0)
@@ -73,94 +70,17 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) -> bool {
             .fixed_decimals(0)
             .text("stop dwell"),
     );
-    ui.separator();
-    ui.heading(if r.scenario.race.laps > 1 {
-        "Race result"
-    } else {
-        "Lap"
-    })
-    .on_hover_text(format!(
-        "last re-simulation (lap + braking): {:.3} ms",
-        1e3 * r.resim_s
-    ));
-    let lap = &r.lap;
-    egui::Grid::new("lap").num_columns(2).show(ui, |ui| {
-        ui.label("Net energy");
-        ui.label(RichText::new(format!("{:.0} J", lap.energy_j)).strong());
-        ui.end_row();
-        ui.label("Efficiency");
-        ui.label(format!(
-            "{:.0} km/kWh",
-            lap.distance_m / 1000.0 / j_to_kwh(lap.energy_j.max(1e-9))
-        ));
-        ui.end_row();
-        ui.label("Drive / recovered");
-        ui.label(format!(
-            "{:.0} J / {:.0} J",
-            lap.drive_energy_j, lap.recovered_energy_j
-        ));
-        ui.end_row();
-        ui.label(if r.scenario.race.laps > 1 {
-            "Race time"
-        } else {
-            "Lap time"
-        });
-        ui.label(format!(
-            "{:.1} s (limit {:.0} s)",
-            lap.lap_time_s,
-            r.scenario.race_time_max_s()
-        ));
-        ui.end_row();
-        if !r.scenario.race.stops_m.is_empty() {
-            ui.label("Stops made");
-            ui.label(format!(
-                "{} of {}",
-                lap.stops_made,
-                r.scenario.race.laps * r.scenario.race.stops_m.len()
-            ));
-            ui.end_row();
-        }
-        ui.label("Distance");
-        ui.label(format!("{:.1} m", lap.distance_m));
-        ui.end_row();
-        if let (Some(bs), Some(bv)) = (lap.brake_start_m, lap.brake_start_speed_mps) {
-            ui.label("Braking from");
-            ui.label(format!("{bs:.0} m at {:.1} km/h", mps_to_kmh(bv)));
-            ui.end_row();
-        }
-    });
-    let rules = if r.scenario.race.laps > 1 || !r.scenario.race.stops_m.is_empty() {
-        "race rules"
-    } else {
-        "lap rules"
-    };
-    if r.verdict.is_legal() {
-        ui.colored_label(DRIVE, format!("meets the {rules}"));
-    } else {
-        ui.colored_label(BRAKE, format!("violates the {rules}:"));
-        for v in &r.verdict.violations {
-            ui.colored_label(BRAKE, format!("• {v}"));
-        }
+    if ui.button("Reset to defaults").clicked() {
+        *s = Settings::default();
     }
+}
+
+/// The 3D view's options.
+pub fn view_ui(ui: &mut Ui, s: &mut Settings) {
     ui.separator();
     ui.heading("3D view");
     ui.add(egui::Slider::new(&mut s.exaggeration, 1.0..=60.0).text("height ×"));
     ui.checkbox(&mut s.color_by_speed, "colour lap by speed");
     ui.checkbox(&mut s.follow_car, "follow car");
     ui.small("drag: orbit · right-drag or shift-drag: pan · scroll: zoom");
-    ui.separator();
-    if ui.button("Reset to defaults").clicked() {
-        *s = Settings::default();
-    }
-    let sim = |a: &Settings| {
-        (
-            a.mass_kg,
-            a.resistance_ratio,
-            a.lap_time_limit_s,
-            a.regen,
-            a.torque_nm.clone(),
-            a.strategy.clone(),
-        )
-    };
-    sim(&before) != sim(s)
 }

@@ -1,17 +1,22 @@
 //! The Strategy tab: speed and cumulative energy along the lap with the
-//! drive / coast / brake band (the paper's Figures 13–14), and the briefing export.
+//! drive / coast / brake band (the paper's Figures 13–14), the pinned baseline's
+//! speed and energy dashed, and the briefing export.
 
 use egui::{Color32, Ui};
-use egui_plot::{Legend, Line, Plot, PlotPoints};
+use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints};
 
 use super::{BRAKE, COAST, DRIVE};
 use crate::model::Mode;
+use crate::session::baseline::Baseline;
 use crate::session::state::Results;
+
+/// The baseline's lines.
+const BASELINE: Color32 = Color32::from_rgb(120, 190, 255);
 use crate::units::mps_to_kmh;
 
 /// Speed and cumulative energy along the lap with the drive/coast/brake band
 /// (the paper's Figures 13–14).
-pub fn strategy_ui(ui: &mut Ui, r: &Results) -> bool {
+pub fn strategy_ui(ui: &mut Ui, r: &Results, baseline: Option<&Baseline>) -> bool {
     let export = ui
         .button("Export driver briefing (ecolap-briefing.png)")
         .clicked();
@@ -39,6 +44,19 @@ pub fn strategy_ui(ui: &mut Ui, r: &Results) -> bool {
                     .color(Color32::from_gray(235))
                     .width(2.0),
             );
+            if let Some(b) = baseline {
+                let pts: Vec<[f64; 2]> = b
+                    .lap_trace
+                    .iter()
+                    .map(|p| [p.s_m, mps_to_kmh(p.speed_mps)])
+                    .collect();
+                p.line(
+                    Line::new("baseline speed", PlotPoints::from(pts))
+                        .color(BASELINE)
+                        .style(LineStyle::dashed_loose())
+                        .width(1.5),
+                );
+            }
             for (m, c, name) in [
                 (Mode::Motor, DRIVE, "drive"),
                 (Mode::Coast, COAST, "coast"),
@@ -58,6 +76,7 @@ pub fn strategy_ui(ui: &mut Ui, r: &Results) -> bool {
         .collect();
     Plot::new("energy_plot")
         .height(h)
+        .legend(Legend::default())
         .x_axis_label("distance (m)")
         .y_axis_label("cumulative energy (kJ)")
         .show(ui, |p| {
@@ -66,6 +85,19 @@ pub fn strategy_ui(ui: &mut Ui, r: &Results) -> bool {
                     .color(Color32::from_rgb(200, 90, 0))
                     .width(2.0),
             );
+            if let Some(b) = baseline {
+                let pts: Vec<[f64; 2]> = b
+                    .lap_trace
+                    .iter()
+                    .map(|p| [p.s_m, p.energy_j / 1000.0])
+                    .collect();
+                p.line(
+                    Line::new("baseline energy", PlotPoints::from(pts))
+                        .color(BASELINE)
+                        .style(LineStyle::dashed_loose())
+                        .width(1.5),
+                );
+            }
         });
     export
 }

@@ -1,0 +1,170 @@
+//! The lap (or race) result: what it is (the optimum of the scenario on screen, out
+//! of date while the optimum is computed, or the user's own strategy), its figures
+//! with their difference from the pinned baseline, and the rules it breaks.
+
+use egui::{Color32, RichText, Ui};
+
+use super::{BRAKE, DRIVE};
+use crate::session::Session;
+use crate::session::baseline::{Difference, km_per_kwh};
+use crate::session::live::LiveState;
+use crate::units::mps_to_kmh;
+
+/// Amber, for "out of date".
+const PENDING: Color32 = Color32::from_rgb(235, 170, 40);
+
+/// The result panel; acts on the session (follow, pin, clear).
+pub fn lap_ui(ui: &mut Ui, session: &mut Session) {
+    ui.separator();
+    let r = &session.results;
+    let race = r.scenario.race.laps > 1;
+    ui.heading(if race { "Race result" } else { "Lap" })
+        .on_hover_text(format!(
+            "last re-simulation (lap + braking): {:.3} ms",
+            1e3 * r.resim_s
+        ));
+    let mut follow = session.settings.follow_optimum;
+    if ui
+        .checkbox(&mut follow, "follow the optimum")
+        .on_hover_text("Every edit of the scenario runs the DP and shows its optimum")
+        .changed()
+    {
+        session.set_follow(follow);
+    }
+    status_ui(ui, session.live_state());
+    figures_ui(ui, session);
+    let r = &session.results;
+    let rules = if race || !r.scenario.race.stops_m.is_empty() {
+        "race rules"
+    } else {
+        "lap rules"
+    };
+    if r.verdict.is_legal() {
+        ui.colored_label(DRIVE, format!("meets the {rules}"));
+    } else {
+        ui.colored_label(BRAKE, format!("violates the {rules}:"));
+        for v in &r.verdict.violations {
+            ui.colored_label(BRAKE, format!("• {v}"));
+        }
+    }
+    ui.horizontal(|ui| {
+        if ui
+            .button("Pin as baseline")
+            .on_hover_text("Keep this scenario and result; later results show their difference")
+            .clicked()
+        {
+            session.pin_baseline();
+        }
+        if session.baseline.is_some() && ui.button("Clear baseline").clicked() {
+            session.baseline = None;
+        }
+    });
+    if let Some(b) = &session.baseline {
+        ui.small(format!(
+            "baseline: {}{}",
+            b.label,
+            if b.optimal { "" } else { " (not an optimum)" }
+        ));
+    }
+}
+
+/// One line saying what the figures below are.
+fn status_ui(ui: &mut Ui, state: &LiveState) {
+    match state {
+        LiveState::Off => ui.label("your strategy, re-simulated (not optimised)"),
+        LiveState::Pending => ui.colored_label(
+            PENDING,
+            "optimising for the edit… (out of date: the last strategy on the new scenario)",
+        ),
+        LiveState::Optimal { solve_s } => ui
+            .colored_label(DRIVE, "the DP optimum of this scenario")
+            .on_hover_text(format!("found in {:.0} ms", 1e3 * solve_s)),
+        LiveState::Infeasible => ui.colored_label(
+            BRAKE,
+            "no strategy meets the rules here (raise the lap-time limit): the last strategy shown",
+        ),
+        LiveState::Failed(e) => ui.colored_label(BRAKE, format!("the optimiser failed: {e}")),
+        LiveState::Replaced => {
+            ui.label("an applied result (not the DP optimum); edit to re-optimise")
+        }
+    };
+}
+
+/// The figures, with the difference from the baseline beside each when pinned.
+fn figures_ui(ui: &mut Ui, session: &Session) {
+    let r = &session.results;
+    let lap = &r.lap;
+    let laps = r.scenario.race.laps;
+    let diff = session.difference();
+    let stale = matches!(session.live_state(), LiveState::Pending);
+    let value = |text: String| {
+        if stale {
+            RichText::new(text).color(Color32::GRAY)
+        } else {
+            RichText::new(text)
+        }
+    };
+    let delta = |ui: &mut Ui, d: Option<String>| {
+        ui.label(RichText::new(d.unwrap_or_default()).color(Color32::LIGHT_BLUE));
+    };
+    egui::Grid::new("lap").num_columns(3).show(ui, |ui| {
+        ui.label(if laps > 1 {
+            "Race energy"
+        } else {
+            "Net energy"
+        });
+        ui.label(value(format!("{:.0} J", lap.energy_j)).strong());
+        delta(
+            ui,
+            diff.map(|d| format!("{:+.0} J ({:+.2} %)", d.race_energy_j, d.energy_pct)),
+        );
+        ui.end_row();
+        if laps > 1 {
+            ui.label("Per lap");
+            ui.label(value(format!("{:.0} J", lap.energy_j / laps as f64)));
+            delta(ui, diff.map(|d| format!("{:+.0} J", d.lap_energy_j)));
+            ui.end_row();
+        }
+        ui.label("Efficiency");
+        ui.label(value(format!(
+            "{:.0} km/kWh",
+            km_per_kwh(lap.distance_m, lap.energy_j)
+        )));
+        delta(
+            ui,
+            diff.map(|d: Difference| format!("{:+.1} km/kWh", d.km_per_kwh)),
+        );
+        ui.end_row();
+        ui.label("Drive / recovered");
+        ui.label(value(format!(
+            "{:.0} J / {:.0} J",
+            lap.drive_energy_j, lap.recovered_energy_j
+        )));
+        ui.end_row();
+        ui.label(if laps > 1 { "Race time" } else { "Lap time" });
+        ui.label(value(format!(
+            "{:.1} s (limit {:.0} s)",
+            lap.lap_time_s,
+            r.scenario.race_time_max_s()
+        )));
+        delta(ui, diff.map(|d| format!("{:+.1} s", d.time_s)));
+        ui.end_row();
+        if !r.scenario.race.stops_m.is_empty() {
+            ui.label("Stops made");
+            ui.label(value(format!(
+                "{} of {}",
+                lap.stops_made,
+                laps * r.scenario.race.stops_m.len()
+            )));
+            ui.end_row();
+        }
+        ui.label("Distance");
+        ui.label(value(format!("{:.1} m", lap.distance_m)));
+        ui.end_row();
+        if let (Some(bs), Some(bv)) = (lap.brake_start_m, lap.brake_start_speed_mps) {
+            ui.label("Braking from");
+            ui.label(value(format!("{bs:.0} m at {:.1} km/h", mps_to_kmh(bv))));
+            ui.end_row();
+        }
+    });
+}

@@ -1,0 +1,258 @@
+//! The optimum that follows the scenario on screen: every edit of the scenario
+//! (mass, resistance, torque function, lap-time limit, regen, track, race) starts
+//! the DP on the worker after a short debounce, cancelling the run it makes stale;
+//! an edit of the vehicle also re-runs the braking optimum. Each run carries the
+//! revision of the scenario it solved, and only the newest revision's result lands.
+
+use std::time::{Duration, Instant};
+
+use super::Session;
+use super::worker::{Job, JobKind, Message, Outcome};
+
+/// How long an edit waits for the next one before the DP starts (a slider drag
+/// sends an edit every frame).
+pub const DEBOUNCE: Duration = Duration::from_millis(120);
+
+/// What the lap result on screen is.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LiveState {
+    /// "Follow the optimum" is off: the user's strategy, re-simulated on each edit.
+    Off,
+    /// The scenario changed and its optimum is being computed; the result shown is
+    /// the previous strategy re-simulated on the new scenario (out of date).
+    Pending,
+    /// The strategy shown is the DP optimum of the scenario on screen.
+    Optimal {
+        /// Wall time from the DP's start to its result, s.
+        solve_s: f64,
+    },
+    /// No strategy meets the rules in this scenario (e.g. the lap-time limit is too
+    /// short); the previous strategy is shown re-simulated.
+    Infeasible,
+    /// The DP stopped with an error (shown).
+    Failed(String),
+    /// Another result was applied on purpose (a GA run, a scenario file's strategy).
+    Replaced,
+}
+
+/// The braking optimum of the vehicle on screen, drawn as a ghost in the editor.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BrakingOptimum {
+    pub torque_nm: Vec<f64>,
+    pub recovered_energy_j: f64,
+}
+
+/// The live runs and their bookkeeping.
+pub(super) struct Live {
+    /// Revision of the scenario on screen: bumped by every edit of it.
+    pub rev: u64,
+    /// When the DP for the current revision is due to start.
+    pub due: Option<Instant>,
+    /// Whether the braking optimum must be re-run too (the vehicle changed).
+    pub braking_due: bool,
+    /// The running DP: the revision it solves, the job, its start.
+    pub dp: Option<(u64, Job, Instant)>,
+    /// The running braking GA and the revision it solves.
+    pub braking: Option<(u64, Job)>,
+    pub state: LiveState,
+}
+
+impl Live {
+    pub fn new(follow: bool) -> Self {
+        Self {
+            rev: 0,
+            due: follow.then(Instant::now),
+            braking_due: true,
+            dp: None,
+            braking: None,
+            state: if follow {
+                LiveState::Pending
+            } else {
+                LiveState::Off
+            },
+        }
+    }
+
+    fn cancel_dp(&mut self) {
+        if let Some((_, job, _)) = self.dp.take() {
+            job.cancel();
+        }
+    }
+}
+
+impl Session {
+    /// What the lap result on screen is (optimum, out of date, the user's own …).
+    pub fn live_state(&self) -> &LiveState {
+        &self.live.state
+    }
+
+    /// Whether an optimum for the scenario on screen is still to come.
+    pub fn optimum_pending(&self) -> bool {
+        self.live.due.is_some()
+            || self.live.dp.is_some()
+            || self.live.braking.is_some()
+            || self.live.braking_due
+    }
+
+    /// Turns "follow the optimum" on (the DP runs for the scenario on screen) or
+    /// off (the strategy on screen stays and is re-simulated on each edit).
+    pub fn set_follow(&mut self, on: bool) {
+        self.settings.follow_optimum = on;
+        if on {
+            self.live.due = Some(Instant::now());
+            self.live.state = LiveState::Pending;
+        } else {
+            self.live.due = None;
+            self.live.cancel_dp();
+            self.live.state = LiveState::Off;
+        }
+    }
+
+    /// The scenario on screen changed (its results are already re-simulated): a
+    /// new revision, and with "follow" on, its DP (and, if the vehicle changed, its
+    /// braking optimum) after the debounce.
+    pub(super) fn scenario_changed(&mut self, vehicle: bool) {
+        self.live.rev += 1;
+        self.live.braking_due |= vehicle;
+        if vehicle {
+            self.braking_optimum = None;
+        }
+        if self.settings.follow_optimum {
+            self.live.cancel_dp();
+            self.live.due = Some(Instant::now() + DEBOUNCE);
+            self.live.state = LiveState::Pending;
+        }
+    }
+
+    /// A result was applied on purpose: it replaces the optimum on screen.
+    pub(super) fn strategy_replaced(&mut self) {
+        self.live.due = None;
+        self.live.cancel_dp();
+        self.live.state = if self.settings.follow_optimum {
+            LiveState::Replaced
+        } else {
+            LiveState::Off
+        };
+    }
+
+    /// Starts what is due and takes what has finished; call it every frame.
+    /// Returns how long until something is due (to schedule the next call), if any.
+    pub fn tick(&mut self, now: Instant) -> Option<Duration> {
+        self.poll_live();
+        // The braking optimum follows the vehicle whether or not the strategy does.
+        if self.live.braking_due && self.live.braking.is_none() {
+            self.live.braking_due = false;
+            self.start_live(JobKind::BrakingGa);
+        }
+        if !self.settings.follow_optimum {
+            return None;
+        }
+        match self.live.due {
+            Some(due) if due <= now => {
+                self.live.due = None;
+                self.start_live(JobKind::StrategyDp);
+                None
+            }
+            Some(due) => Some(due - now),
+            None => None,
+        }
+    }
+
+    fn start_live(&mut self, kind: JobKind) {
+        let scenario = self.settings.scenario(&self.base);
+        let job = Job::start(
+            kind,
+            scenario,
+            self.settings.brake_mode(),
+            crate::opt::defaults::SEED,
+            self.wake.clone(),
+        );
+        let rev = self.live.rev;
+        match (job, kind) {
+            (Ok(job), JobKind::BrakingGa) => self.live.braking = Some((rev, job)),
+            (Ok(job), _) => self.live.dp = Some((rev, job, Instant::now())),
+            (Err(e), _) => self.live.state = LiveState::Failed(e.to_string()),
+        }
+    }
+
+    fn poll_live(&mut self) {
+        if let Some((rev, job, started)) = self.live.dp.as_mut() {
+            let (rev, solve_s) = (*rev, started.elapsed().as_secs_f64());
+            if let Some(msg) = job.poll() {
+                self.live.dp = None;
+                if rev == self.live.rev {
+                    self.land_optimum(msg, solve_s);
+                }
+            }
+        }
+        if let Some((rev, job)) = self.live.braking.as_mut() {
+            let rev = *rev;
+            if let Some(msg) = job.poll() {
+                self.live.braking = None;
+                if let (
+                    true,
+                    Message::Done(Outcome::Torque {
+                        torque_nm,
+                        recovered_energy_j,
+                    }),
+                ) = (rev == self.live.rev || !self.live.braking_due, msg)
+                {
+                    self.braking_optimum = Some(BrakingOptimum {
+                        torque_nm,
+                        recovered_energy_j,
+                    });
+                }
+            }
+        }
+    }
+
+    fn land_optimum(&mut self, msg: Message, solve_s: f64) {
+        self.live.state = match msg {
+            Message::Done(Outcome::Strategy { z, feasible, .. })
+                if feasible && z.len() == self.base.segment_count() =>
+            {
+                self.settings.strategy = z;
+                self.resimulate();
+                LiveState::Optimal { solve_s }
+            }
+            Message::Done(_) => LiveState::Infeasible,
+            Message::Failed(e) => LiveState::Failed(e),
+            // Cancelled runs are stale; a newer one is due or running.
+            Message::Cancelled | Message::Progress { .. } => return,
+        };
+    }
+
+    /// Takes the braking optimum as the torque function.
+    pub fn use_braking_optimum(&mut self) {
+        if let Some(b) = self.braking_optimum.clone() {
+            let before = self.settings.clone();
+            self.settings.torque_nm = b.torque_nm;
+            self.message = format!(
+                "Applied the optimal braking torque: {:.1} J recovered.",
+                b.recovered_energy_j
+            );
+            self.settings_edited(&before);
+            // The optimum is still the optimum of this vehicle.
+            self.braking_optimum = Some(BrakingOptimum {
+                torque_nm: self.settings.torque_nm.clone(),
+                recovered_energy_j: b.recovered_energy_j,
+            });
+        }
+    }
+
+    /// Runs [`Session::tick`] until no optimum is pending (or `timeout` passes);
+    /// for headless screenshots and tests. Returns whether it settled.
+    pub fn wait_for_optimum(&mut self, timeout: Duration) -> bool {
+        let t0 = Instant::now();
+        loop {
+            self.tick(Instant::now());
+            if !self.optimum_pending() {
+                return true;
+            }
+            if t0.elapsed() > timeout {
+                return false;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+}
