@@ -469,3 +469,45 @@ fn bad_race_options_are_refused() {
     ]);
     assert!(e.contains("2 lap(s)") && e.contains("need 464"), "{e}");
 }
+
+#[test]
+fn whatif_reports_each_case_against_the_baseline_and_plots_a_sweep() {
+    let d = tmp_dir("whatif");
+    let plot = d.join("mass.png");
+    let v = json(&[
+        "whatif",
+        "--sweep",
+        "mass-kg=160:170:10",
+        "--set",
+        "regen=off",
+        "--plot",
+        plot.to_str().unwrap(),
+        "--json",
+    ]);
+    let base = v["baseline"]["race_energy_j"].as_f64().unwrap();
+    let cases = v["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 2);
+    for (c, mass) in cases.iter().zip([160.0, 170.0]) {
+        assert_eq!(c["set"]["mass-kg"].as_f64(), Some(mass));
+        assert_eq!(c["set"]["regen"].as_str(), Some("off"));
+        let e = c["race_energy_j"].as_f64().unwrap();
+        assert!((c["delta_j"].as_f64().unwrap() - (e - base)).abs() < 1e-6);
+        assert!((c["delta_pct"].as_f64().unwrap() - 100.0 * (e - base) / base).abs() < 1e-9);
+        assert_eq!(c["feasible"].as_bool(), Some(true), "{c}");
+        assert!(c["violations"].as_array().unwrap().is_empty());
+    }
+    assert!(v["elapsed_s"].as_f64().unwrap() > 0.0);
+    let img = image::open(&plot).expect("a PNG plot").to_rgb8();
+    assert_eq!(img.dimensions(), (1000, 640));
+
+    for (args, says) in [
+        (vec!["whatif"], "nothing to compare"),
+        (vec!["whatif", "--set", "mass=3"], "unknown setting 'mass'"),
+        (vec!["whatif", "--sweep", "mass-kg=180:150:5"], "FROM ≤ TO"),
+        (vec!["whatif", "--set", "stops-m=1205"], "10 m"),
+        (vec!["whatif", "--set", "laps=2", "--plot", "x.png"], "--sweep"),
+    ] {
+        let err = fails(&args);
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+}

@@ -30,6 +30,9 @@ pub enum Command {
     },
     /// The braking optimisation repeated with scaled mass and resistance (paper's sensitivity analysis).
     Sensitivity(SensitivityArgs),
+    /// What-if: the DP optimum of the scenario and of changed copies of it, with
+    /// each case's energy, time and difference from the baseline.
+    Whatif(WhatifArgs),
     /// Render the 3D view offscreen to PNG (no window or display needed).
     #[cfg(feature = "render")]
     Render(RenderArgs),
@@ -495,4 +498,38 @@ pub struct BriefingArgs {
     /// Regenerative braking for z = −1.
     #[arg(long, value_enum, default_value = "on")]
     pub regen: OnOff,
+}
+
+/// How a command reports: readable text, or JSON for scripts.
+#[derive(Args, Debug, Clone, Copy)]
+pub struct OutputArgs {
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct WhatifArgs {
+    /// The baseline scenario.
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Regenerative braking in the baseline.
+    #[arg(long, value_enum, default_value = "on")]
+    pub regen: OnOff,
+    /// Lap-time limit of the baseline, s [default: 342, or the scenario file's].
+    #[arg(long, allow_negative_numbers = true)]
+    pub lap_time_s: Option<f64>,
+    /// A change, NAME=VALUE (repeatable; all together make one case). Settable:
+    /// mass-kg, resistance-ratio, lap-time-s, laps, stops-m (e.g. 800,1600),
+    /// stop-dwell-s, regen (on/off).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// A sweep, NAME=FROM:TO:STEP: one case per value (with the --set changes).
+    #[arg(long, value_name = "NAME=FROM:TO:STEP")]
+    pub sweep: Option<String>,
+    /// Write a plot of race energy against the swept setting (PNG; needs --sweep).
+    #[arg(long, requires = "sweep")]
+    pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }

@@ -11,6 +11,7 @@ mod render;
 mod screenshot;
 mod simulate;
 mod track;
+mod whatif;
 
 pub use args::Cli;
 use args::{Command, FitCommand, OptimizeCommand, ScenarioCommand, SimulateCommand, TrackCommand};
@@ -37,6 +38,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             OptimizeCommand::Strategy(a) => optimize::strategy(a),
         },
         Some(Command::Sensitivity(a)) => optimize::sensitivity(a),
+        Some(Command::Whatif(a)) => whatif::whatif(a),
         #[cfg(feature = "render")]
         Some(Command::Render(a)) => render::render(a),
         Some(Command::Scenario { command }) => match command {

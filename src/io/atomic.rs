@@ -48,7 +48,6 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
 }
 
 /// Encodes an image as PNG and writes it atomically.
-#[cfg(feature = "render")]
 pub fn write_png(path: &Path, img: &image::RgbaImage) -> Result<(), WriteError> {
     let mut png = std::io::Cursor::new(Vec::new());
     img.write_to(&mut png, image::ImageFormat::Png)

@@ -9,12 +9,12 @@ pub mod embedded;
 pub mod import;
 pub mod input;
 pub mod json_files;
+pub mod plot_png;
 pub mod powertrain_csv;
 pub mod scenario_file;
 pub mod track_csv;
 pub mod vehicle_toml;
 
-#[cfg(feature = "render")]
 pub use atomic::write_png;
 pub use atomic::{WriteError, write_atomic};
 pub use embedded::DEFAULT_TRACK;

@@ -10,3 +10,4 @@ pub mod heuristic;
 pub mod sensitivity;
 pub mod solver;
 pub mod strategy;
+pub mod whatif;

@@ -1,0 +1,151 @@
+//! Line plots written as PNG (plotters on a bitmap, egui's Ubuntu font), for the
+//! command line's sweeps: one or more named series against a labelled x axis, an
+//! optional marked baseline point. Written atomically like every other file.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use super::atomic::{WriteError, write_png};
+
+/// One series of (x, y) points.
+pub struct Series<'a> {
+    pub name: &'a str,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// What a plot shows.
+pub struct LinePlot<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub series: Vec<Series<'a>>,
+    /// A point drawn as a ring and named in the legend (e.g. the baseline).
+    pub marked: Option<(&'a str, (f64, f64))>,
+}
+
+const FONT: &str = "ecolap-sans";
+const COLOURS: [RGBColor; 4] = [
+    RGBColor(200, 90, 0),
+    RGBColor(40, 110, 200),
+    RGBColor(60, 160, 60),
+    RGBColor(150, 60, 170),
+];
+
+fn font_registered() -> bool {
+    static ONCE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *ONCE.get_or_init(|| {
+        plotters::style::register_font(FONT, FontStyle::Normal, epaint_default_fonts::UBUNTU_LIGHT)
+            .is_ok()
+    })
+}
+
+/// The range of `values` with a margin, never empty.
+fn padded(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.08).max(hi.abs().max(1.0) * 1e-3);
+    (lo - pad, hi + pad)
+}
+
+/// Draws the plot at `width`×`height` pixels into an image.
+pub fn draw(plot: &LinePlot, width: u32, height: u32) -> Result<image::RgbImage, String> {
+    if !font_registered() {
+        return Err("the plot font could not be loaded".into());
+    }
+    let mut buf = vec![255u8; (width * height * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let all = || {
+            plot.series
+                .iter()
+                .flat_map(|s| s.points.iter().copied())
+                .chain(plot.marked.map(|m| m.1))
+        };
+        let (x0, x1) = padded(all().map(|p| p.0));
+        let (y0, y1) = padded(all().map(|p| p.1));
+        let mut chart = ChartBuilder::on(&root)
+            .caption(plot.title, (FONT, 26))
+            .margin(16)
+            .x_label_area_size(52)
+            .y_label_area_size(86)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc(plot.x_label)
+            .y_desc(plot.y_label)
+            .label_style((FONT, 16))
+            .axis_desc_style((FONT, 18))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (k, s) in plot.series.iter().enumerate() {
+            let c = COLOURS[k % COLOURS.len()];
+            chart
+                .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(s.name)
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
+            chart
+                .draw_series(s.points.iter().map(|&p| Circle::new(p, 4, c.filled())))
+                .map_err(|e| e.to_string())?;
+        }
+        if let Some((name, p)) = plot.marked {
+            chart
+                .draw_series([Circle::new(p, 8, BLACK.stroke_width(2))])
+                .map_err(|e| e.to_string())?
+                .label(name)
+                .legend(|(x, y)| Circle::new((x + 10, y), 6, BLACK.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 16))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    image::RgbImage::from_raw(width, height, buf).ok_or_else(|| "plot buffer size".into())
+}
+
+/// Draws the plot and writes it as PNG.
+pub fn write(path: &Path, plot: &LinePlot, width: u32, height: u32) -> Result<(), WriteError> {
+    let img = draw(plot, width, height).map_err(|e| WriteError {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(format!("drawing the plot: {e}")),
+    })?;
+    write_png(path, &image::DynamicImage::ImageRgb8(img).to_rgba8())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_plot_draws_its_line_and_its_marked_point() {
+        let plot = LinePlot {
+            title: "energy against mass",
+            x_label: "vehicle mass (kg)",
+            y_label: "race energy (J)",
+            series: vec![Series {
+                name: "optimum",
+                points: vec![(155.0, 35_000.0), (165.0, 35_400.0), (175.0, 35_900.0)],
+            }],
+            marked: Some(("baseline", (164.5, 35_420.0))),
+        };
+        let img = draw(&plot, 640, 420).unwrap();
+        let orange = img.pixels().filter(|p| p.0 == [200, 90, 0]).count();
+        assert!(orange > 200, "the line is drawn: {orange} pixels");
+        let dark = img
+            .pixels()
+            .filter(|p| p.0[0] < 60 && p.0[1] < 60 && p.0[2] < 60)
+            .count();
+        assert!(dark > 500, "axes, labels and the ring: {dark} pixels");
+    }
+}
