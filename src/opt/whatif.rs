@@ -175,7 +175,7 @@ pub fn apply(
             Param::MassKg => s.vehicle = s.vehicle.clone().with_mass(v)?,
             Param::ResistanceRatio => s.vehicle.resistance = s.vehicle.resistance.with_ratio(v)?,
             Param::LapTimeS => {
-                if !(v > 0.0) {
+                if v.is_nan() || v <= 0.0 {
                     return Err(ModelError::parameter(
                         "lap-time-s",
                         format!("expected > 0 s, found {v}"),
