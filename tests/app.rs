@@ -364,9 +364,8 @@ fn the_sensitivity_sweep_runs_in_the_background_and_fills_the_table() {
     h.get_by_label("Sensitivity").click();
     h.run();
     assert_eq!(h.state().session.settings.tab, Tab::Sensitivity);
-    assert!(h.query_by_label("No results yet.").is_some());
-    h.get_by_label_contains("Run sensitivity").click();
-    h.run();
+    // It runs on first sight.
+    assert!(h.query_by_label_contains("running…").is_some());
     let t0 = Instant::now();
     while !h.state().session.job.as_ref().is_some_and(|j| j.finished) {
         assert!(
@@ -398,5 +397,21 @@ fn the_sensitivity_sweep_runs_in_the_background_and_fills_the_table() {
         h.query_all_by_label(&row).count(),
         2,
         "the table shows {row} J twice"
+    );
+    // Each case also says what it costs per race at its optimum: double the mass
+    // costs energy, no resistance saves it.
+    let race = |m: f64, r: f64| {
+        let c = cases
+            .iter()
+            .find(|c| c.mass_ratio == m && c.resistance_ratio == r)
+            .unwrap();
+        assert_eq!(c.race_feasible, Some(true), "{m}/{r}");
+        c.race_energy_j.unwrap()
+    };
+    assert!(race(2.0, 1.0) > race(1.0, 1.0));
+    assert!(race(1.0, 0.5) < race(1.0, 1.0));
+    assert!(
+        h.query_by_label("race energy at optimum (J)").is_some(),
+        "the table column"
     );
 }

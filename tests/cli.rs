@@ -505,7 +505,10 @@ fn whatif_reports_each_case_against_the_baseline_and_plots_a_sweep() {
         (vec!["whatif", "--set", "mass=3"], "unknown setting 'mass'"),
         (vec!["whatif", "--sweep", "mass-kg=180:150:5"], "FROM ≤ TO"),
         (vec!["whatif", "--set", "stops-m=1205"], "10 m"),
-        (vec!["whatif", "--set", "laps=2", "--plot", "x.png"], "--sweep"),
+        (
+            vec!["whatif", "--set", "laps=2", "--plot", "x.png"],
+            "--sweep",
+        ),
     ] {
         let err = fails(&args);
         assert!(err.contains(says), "{args:?}: {err}");

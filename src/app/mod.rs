@@ -133,6 +133,7 @@ impl EcolapApp {
                 }
             }
             Tab::Sensitivity => {
+                session.sensitivity_shown();
                 if panels::sensitivity_ui(ui, &session.sensitivity, &session.job) {
                     session.start_job(JobKind::Sensitivity);
                 }

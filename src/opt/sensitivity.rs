@@ -5,10 +5,13 @@
 use serde::Serialize;
 
 use super::braking::optimize_braking;
+use super::dp::{DpSettings, optimize_strategy_dp_observed};
 use super::ga::{GaSettings, Progress};
 use super::solver::Control;
-use crate::model::{ModelError, Powertrain, Vehicle};
-use crate::sim::BrakingSetup;
+use crate::model::scenario::BrakingTorque;
+use crate::model::{ModelError, Powertrain, Scenario, Vehicle};
+use crate::sim::rules::verdict;
+use crate::sim::{BrakeMode, BrakingSetup};
 
 /// One case of the sweep.
 #[derive(Debug, Clone, Serialize)]
@@ -23,6 +26,13 @@ pub struct Case {
     pub generations: usize,
     pub evaluations: usize,
     pub exact_recovered_energy_j: f64,
+    /// The race at the optimum of the case (the DP, with the case's optimal torque
+    /// function), once [`race_energies`] has run: energy per lap and per race, J,
+    /// race time, s, and whether it meets the rules.
+    pub lap_energy_j: Option<f64>,
+    pub race_energy_j: Option<f64>,
+    pub race_time_s: Option<f64>,
+    pub race_feasible: Option<bool>,
 }
 
 /// The (mass ratio, resistance ratio) pairs of a sweep.
@@ -83,7 +93,59 @@ pub fn sensitivity(
             generations: best.generations,
             evaluations: best.evaluations,
             exact_recovered_energy_j: best.exact.recovered_energy_j,
+            lap_energy_j: None,
+            race_energy_j: None,
+            race_time_s: None,
+            race_feasible: None,
         });
     }
     Ok(Some(out))
+}
+
+/// Adds to each case the race at its optimum: the scenario with the case's mass,
+/// resistance and optimal torque function, solved by the DP (cases in parallel).
+/// Answers "what does this cost per race", beside the braking recovery. Returns
+/// `Ok(false)` if cancelled before it finished (the cases keep what they had).
+pub fn race_energies(
+    scenario: &Scenario,
+    brake: BrakeMode,
+    cases: &mut [Case],
+    cancel: Option<&std::sync::atomic::AtomicBool>,
+) -> Result<bool, ModelError> {
+    use rayon::prelude::*;
+    let scenarios = cases
+        .iter()
+        .map(|c| {
+            let mut s = scenario.clone();
+            s.vehicle = s.vehicle.clone().with_mass(c.mass_kg)?;
+            s.vehicle.resistance = s.vehicle.resistance.with_ratio(c.resistance_ratio)?;
+            s.braking_torque = BrakingTorque::new(&c.torque_nm)?;
+            Ok(s)
+        })
+        .collect::<Result<Vec<_>, ModelError>>()?;
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let cancel = cancel.unwrap_or(&never);
+    let runs: Vec<Option<(f64, f64, bool)>> = scenarios
+        .par_iter()
+        .map(|s| {
+            let o =
+                optimize_strategy_dp_observed(s, brake, &DpSettings::default(), cancel, |_| {})?;
+            let legal = o.feasible && verdict(s, &o.z, &o.summary).is_legal();
+            Some((o.summary.energy_j, o.summary.lap_time_s, legal))
+        })
+        .collect();
+    if runs.iter().any(Option::is_none) {
+        return Ok(false);
+    }
+    for ((c, r), s) in cases
+        .iter_mut()
+        .zip(runs.into_iter().flatten())
+        .zip(&scenarios)
+    {
+        c.race_energy_j = Some(r.0);
+        c.lap_energy_j = Some(r.0 / s.race.laps as f64);
+        c.race_time_s = Some(r.1);
+        c.race_feasible = Some(r.2);
+    }
+    Ok(true)
 }

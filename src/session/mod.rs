@@ -47,6 +47,8 @@ pub struct Session {
     pub baseline: Option<Baseline>,
     /// Called when a worker has a message (the app asks for a repaint).
     wake: Arc<dyn Fn() + Send + Sync>,
+    /// Whether the sensitivity sweep was started once (it runs on first sight).
+    sensitivity_started: bool,
 }
 
 impl Session {
@@ -86,6 +88,17 @@ impl Session {
             braking_optimum: None,
             baseline: None,
             wake: Arc::new(|| {}),
+            sensitivity_started: false,
+        }
+    }
+
+    /// The Sensitivity tab was shown: the sweep runs the first time, unless another
+    /// job is running.
+    pub fn sensitivity_shown(&mut self) {
+        let idle = self.job.as_ref().is_none_or(|j| j.finished);
+        if !self.sensitivity_started && self.sensitivity.is_empty() && idle {
+            self.sensitivity_started = true;
+            self.start_job(JobKind::Sensitivity);
         }
     }
 

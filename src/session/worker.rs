@@ -11,7 +11,7 @@ use crate::opt::braking::optimize_braking;
 use crate::opt::defaults;
 use crate::opt::dp::DpSettings;
 use crate::opt::ga::{GaSettings, Progress};
-use crate::opt::sensitivity::{Case, cases, sensitivity};
+use crate::opt::sensitivity::{Case, cases, race_energies, sensitivity};
 use crate::opt::solver::{Control, DpSolver, GaSolver, StrategySolver};
 use crate::opt::strategy::strategy_settings;
 use crate::sim::{BrakeMode, BrakingSetup};
@@ -247,7 +247,14 @@ fn run(
                 &pairs,
                 &mut control,
             )?;
-            Ok(out.map(Outcome::Sensitivity))
+            let Some(mut cases) = out else {
+                return Ok(None);
+            };
+            // What each case costs per race, at its optimum.
+            if !race_energies(s, brake, &mut cases, Some(cancel))? {
+                return Ok(None);
+            }
+            Ok(Some(Outcome::Sensitivity(cases)))
         }
     }
 }
