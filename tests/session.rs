@@ -190,7 +190,7 @@ fn a_strategy_that_no_longer_fits_is_not_applied() {
         energy_j: 1.0,
         feasible: true,
     });
-    assert!(s.message.contains("no longer fits"), "{}", s.message);
+    assert!(s.message.contains("was not applied"), "{}", s.message);
     assert_eq!(s.settings.strategy, z);
     s.apply_outcome(Outcome::Strategy {
         z: vec![Action::Coast; z.len()],
@@ -330,4 +330,41 @@ fn a_vehicle_edit_brings_the_braking_optimum_to_use() {
         "{got} vs {}",
         o.recovered_energy_j
     );
+}
+
+#[test]
+fn a_ga_result_shows_its_gap_to_the_dp_and_can_be_undone() {
+    let mut s = session();
+    settle(&mut s);
+    let dp_z = s.settings.strategy.clone();
+    let dp_j = s.results.lap.energy_j;
+    s.start_job(JobKind::StrategyGa);
+    finish_job(&mut s);
+    assert_eq!(s.last_feasible, Some(true));
+    let gap = s.ga_gap.expect("the DP of the same scenario is known");
+    assert_eq!(gap.dp_j, dp_j);
+    assert!(gap.ga_j >= dp_j - 1.0, "the DP is the optimum: {gap:?}");
+    assert_eq!(
+        s.results.lap.energy_j, gap.ga_j,
+        "the GA's strategy is applied"
+    );
+    assert_eq!(s.live_state(), &LiveState::Replaced);
+    s.undo_last_applied();
+    assert_eq!(s.settings.strategy, dp_z, "the DP's strategy is back");
+    assert_eq!(s.results.lap.energy_j, dp_j);
+    assert!(s.undo.is_none());
+}
+
+#[test]
+fn a_result_for_a_scenario_edited_meanwhile_is_not_applied() {
+    let mut s = session();
+    s.set_follow(false);
+    s.start_job(JobKind::StrategyDp);
+    let before = s.settings.clone();
+    s.settings.mass_kg = 190.0;
+    s.settings_edited(&before);
+    let z = s.settings.strategy.clone();
+    finish_job(&mut s);
+    assert!(s.message.contains("was not applied"), "{}", s.message);
+    assert_eq!(s.settings.strategy, z);
 }

@@ -128,7 +128,7 @@ impl EcolapApp {
                 }
             }
             Tab::Optimizer => {
-                if let Some(kind) = panels::optimizer_ui(ui, &mut session.job, &session.message) {
+                if let Some(kind) = panels::optimizer_ui(ui, session) {
                     session.start_job(kind);
                 }
             }

@@ -213,6 +213,7 @@ impl Session {
             {
                 self.settings.strategy = z;
                 self.resimulate();
+                self.dp_energy = Some((self.live.rev, self.results.lap.energy_j));
                 LiveState::Optimal { solve_s }
             }
             Message::Done(_) => LiveState::Infeasible,

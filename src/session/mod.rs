@@ -7,6 +7,7 @@
 
 pub mod baseline;
 pub mod error;
+pub mod jobs;
 pub mod live;
 pub mod state;
 pub mod worker;
@@ -23,7 +24,7 @@ pub use error::SessionError;
 use error::builtin_list;
 use live::{BrakingOptimum, Live};
 use state::{Results, Settings};
-use worker::{Job, JobKind, Message, Outcome};
+use worker::{Job, JobKind};
 
 /// The session: settings, scenario, results, the running job and the last message.
 pub struct Session {
@@ -49,6 +50,17 @@ pub struct Session {
     wake: Arc<dyn Fn() + Send + Sync>,
     /// Whether the sensitivity sweep was started once (it runs on first sight).
     sensitivity_started: bool,
+    /// The kind of the last job started and the scenario revision it solves.
+    job_kind: Option<JobKind>,
+    job_rev: u64,
+    /// Whether the last strategy job found a legal strategy.
+    pub last_feasible: Option<bool>,
+    /// The last DP optimum's energy and the revision it is for.
+    dp_energy: Option<(u64, f64)>,
+    /// The last GA strategy against the DP of the same scenario.
+    pub ga_gap: Option<jobs::GaGap>,
+    /// What the last applied result replaced.
+    pub undo: Option<jobs::Undo>,
 }
 
 impl Session {
@@ -89,6 +101,12 @@ impl Session {
             baseline: None,
             wake: Arc::new(|| {}),
             sensitivity_started: false,
+            job_kind: None,
+            job_rev: 0,
+            last_feasible: None,
+            dp_energy: None,
+            ga_gap: None,
+            undo: None,
         }
     }
 
@@ -247,94 +265,6 @@ impl Session {
         self.results = Results::compute(&self.settings, &self.base, None);
         self.playback_s_m = self.playback_s_m.min(self.base.race_length_m());
         self.trace_changed = true;
-    }
-
-    /// Starts an optimiser job on the scenario on screen (the session's waker is
-    /// called whenever a message is waiting).
-    pub fn start_job(&mut self, kind: JobKind) {
-        if let Some(old) = &self.job {
-            old.cancel();
-        }
-        let job = Job::start(
-            kind,
-            self.results.scenario.clone(),
-            self.settings.brake_mode(),
-            crate::opt::defaults::SEED,
-            self.wake.clone(),
-        );
-        match job {
-            Ok(job) => {
-                self.job = Some(job);
-                self.message.clear();
-            }
-            Err(e) => self.message = format!("The optimiser could not start: {e}"),
-        }
-    }
-
-    /// Takes the job's messages; a finished job's outcome is applied. Returns true
-    /// when the job ended in this call.
-    pub fn poll_job(&mut self) -> bool {
-        let Some(job) = self.job.as_mut() else {
-            return false;
-        };
-        match job.poll() {
-            Some(Message::Done(outcome)) => {
-                self.apply_outcome(outcome);
-                true
-            }
-            Some(Message::Cancelled) => {
-                self.message = "Cancelled.".into();
-                true
-            }
-            Some(Message::Failed(e)) => {
-                self.message = format!("The optimiser failed: {e}");
-                true
-            }
-            Some(Message::Progress { .. }) | None => false,
-        }
-    }
-
-    /// Applies an optimiser's result: the torque function, a strategy (if it still
-    /// fits the track and race and meets the rules) or the sensitivity cases.
-    pub fn apply_outcome(&mut self, outcome: Outcome) {
-        match outcome {
-            Outcome::Torque {
-                torque_nm,
-                recovered_energy_j,
-            } => {
-                let before = self.settings.clone();
-                self.settings.torque_nm = torque_nm;
-                self.message = format!(
-                    "Applied the optimal braking torque: {recovered_energy_j:.1} J recovered."
-                );
-                self.settings_edited(&before);
-            }
-            Outcome::Strategy {
-                z,
-                energy_j,
-                feasible,
-            } => {
-                if z.len() != self.base.segment_count() {
-                    self.message = "The track or race changed while the optimiser ran: its strategy no longer fits and was not applied.".into();
-                } else if feasible {
-                    self.settings.strategy = z;
-                    let per = if self.base.race.laps > 1 {
-                        "for the race"
-                    } else {
-                        "per lap"
-                    };
-                    self.message = format!("Applied the optimal strategy: {energy_j:.0} J {per}.");
-                    self.resimulate();
-                    self.strategy_replaced();
-                } else {
-                    self.message = "No strategy meets the lap rules with these settings (raise the lap time limit).".into();
-                }
-            }
-            Outcome::Sensitivity(cases) => {
-                self.message = format!("Sensitivity: {} cases.", cases.len());
-                self.sensitivity = cases;
-            }
-        }
     }
 
     /// Saves the scenario (vehicle, torque function, race, strategy, limits).
