@@ -415,3 +415,24 @@ fn the_sensitivity_sweep_runs_in_the_background_and_fills_the_table() {
         "the table column"
     );
 }
+
+#[test]
+fn regen_on_and_off_are_compared_in_one_click() {
+    let mut h = app();
+    h.get_by_label("Compare regen on/off").click();
+    h.run();
+    let t0 = Instant::now();
+    while !h.state().session.job.as_ref().is_some_and(|j| j.finished) {
+        assert!(t0.elapsed() < Duration::from_secs(60), "no comparison");
+        std::thread::sleep(Duration::from_millis(20));
+        h.step();
+    }
+    h.run_steps(3);
+    let c = *h.state().session.regen_comparison().expect("the comparison landed");
+    assert!(c.regen_optimum.energy_j < c.friction_optimum.energy_j);
+    for row in ["regen, its optimum", "friction, its optimum", "regen strategy, friction"] {
+        assert!(h.query_by_label(row).is_some(), "{row}");
+    }
+    let saved = format!("{:+.0} J", c.friction_optimum.energy_j - c.regen_optimum.energy_j);
+    assert!(h.query_by_label(&saved).is_some(), "{saved}");
+}

@@ -142,6 +142,10 @@ impl Session {
                     self.message = "No strategy meets the lap rules with these settings (raise the lap time limit).".into();
                 }
             }
+            Outcome::Regen(c) => {
+                self.message = "Regen on/off compared.".into();
+                self.regen = Some((self.job_rev, c));
+            }
             Outcome::Sensitivity(cases) => {
                 self.message = format!("Sensitivity: {} cases.", cases.len());
                 self.sensitivity = cases;

@@ -61,6 +61,8 @@ pub struct Session {
     pub ga_gap: Option<jobs::GaGap>,
     /// What the last applied result replaced.
     pub undo: Option<jobs::Undo>,
+    /// The last regen on/off comparison and the revision it is for.
+    regen: Option<(u64, crate::opt::whatif::RegenComparison)>,
 }
 
 impl Session {
@@ -107,6 +109,7 @@ impl Session {
             dp_energy: None,
             ga_gap: None,
             undo: None,
+            regen: None,
         }
     }
 
@@ -168,6 +171,14 @@ impl Session {
             optimal: matches!(self.live_state(), live::LiveState::Optimal { .. }),
         });
         self.message = "Pinned as the baseline.".into();
+    }
+
+    /// The regen on/off comparison, if it is for the scenario on screen.
+    pub fn regen_comparison(&self) -> Option<&crate::opt::whatif::RegenComparison> {
+        self.regen
+            .as_ref()
+            .filter(|(rev, _)| *rev == self.live.rev)
+            .map(|(_, c)| c)
     }
 
     /// The result on screen against the baseline, if one is pinned.

@@ -14,6 +14,7 @@ use crate::opt::ga::{GaSettings, Progress};
 use crate::opt::sensitivity::{Case, cases, race_energies, sensitivity};
 use crate::opt::solver::{Control, DpSolver, GaSolver, StrategySolver};
 use crate::opt::strategy::strategy_settings;
+use crate::opt::whatif::{RegenComparison, regen_comparison};
 use crate::sim::{BrakeMode, BrakingSetup};
 
 /// What to run.
@@ -23,6 +24,7 @@ pub enum JobKind {
     StrategyGa,
     StrategyDp,
     Sensitivity,
+    RegenComparison,
 }
 
 impl JobKind {
@@ -32,6 +34,7 @@ impl JobKind {
             JobKind::StrategyGa => "Strategy GA",
             JobKind::StrategyDp => "Strategy DP",
             JobKind::Sensitivity => "Sensitivity",
+            JobKind::RegenComparison => "Regen on/off",
         }
     }
 }
@@ -49,6 +52,7 @@ pub enum Outcome {
         feasible: bool,
     },
     Sensitivity(Vec<Case>),
+    Regen(RegenComparison),
 }
 
 /// Messages from the worker (owned snapshots).
@@ -230,6 +234,13 @@ fn run(
                     feasible: o.feasible,
                     z: o.z,
                 }))
+        }
+        JobKind::RegenComparison => {
+            progress(0, f64::NAN, 0);
+            Ok(Some(Outcome::Regen(regen_comparison(
+                s,
+                &DpSettings::default(),
+            ))))
         }
         JobKind::Sensitivity => {
             let pairs = cases(

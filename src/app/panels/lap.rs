@@ -8,6 +8,7 @@ use super::{BRAKE, DRIVE};
 use crate::session::Session;
 use crate::session::baseline::{Difference, km_per_kwh};
 use crate::session::live::LiveState;
+use crate::session::worker::JobKind;
 use crate::units::mps_to_kmh;
 
 /// Amber, for "out of date".
@@ -59,6 +60,7 @@ pub fn lap_ui(ui: &mut Ui, session: &mut Session) {
             session.baseline = None;
         }
     });
+    regen_ui(ui, session);
     if let Some(b) = &session.baseline {
         ui.small(format!(
             "baseline: {}{}",
@@ -164,6 +166,41 @@ fn figures_ui(ui: &mut Ui, session: &Session) {
         if let (Some(bs), Some(bv)) = (lap.brake_start_m, lap.brake_start_speed_mps) {
             ui.label("Braking from");
             ui.label(value(format!("{bs:.0} m at {:.1} km/h", mps_to_kmh(bv))));
+            ui.end_row();
+        }
+    });
+}
+
+/// Regen on/off in one click: both optimised, and the regen strategy driven with
+/// friction brakes, side by side.
+fn regen_ui(ui: &mut Ui, session: &mut Session) {
+    let idle = session.job.as_ref().is_none_or(|j| j.finished);
+    if ui
+        .add_enabled(idle, egui::Button::new("Compare regen on/off"))
+        .on_hover_text("Optimise with and without regenerative braking, and drive the regen optimum with friction brakes")
+        .clicked()
+    {
+        session.start_job(JobKind::RegenComparison);
+    }
+    let Some(c) = session.regen_comparison() else {
+        return;
+    };
+    egui::Grid::new("regen").num_columns(3).show(ui, |ui| {
+        let base = c.regen_optimum.energy_j;
+        for (name, row) in [
+            ("regen, its optimum", c.regen_optimum),
+            ("friction, its optimum", c.friction_optimum),
+            ("regen strategy, friction", c.regen_strategy_friction),
+        ] {
+            ui.label(name);
+            ui.label(format!(
+                "{:.0} J{}",
+                row.energy_j,
+                if row.legal { "" } else { " (breaks the rules)" }
+            ));
+            ui.label(
+                RichText::new(format!("{:+.0} J", row.energy_j - base)).color(Color32::LIGHT_BLUE),
+            );
             ui.end_row();
         }
     });
