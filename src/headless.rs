@@ -88,6 +88,7 @@ pub fn scene(mode: CameraMode, at_distance_m: f64, exaggeration: f32) -> Scene {
         car_s_m: at_distance_m,
         exaggeration,
         legend: true,
+        ghost_s_m: None,
         car_scale: match mode {
             CameraMode::Chase => 1.0,
             CameraMode::Orbit => 22.0,

@@ -428,11 +428,22 @@ fn regen_on_and_off_are_compared_in_one_click() {
         h.step();
     }
     h.run_steps(3);
-    let c = *h.state().session.regen_comparison().expect("the comparison landed");
+    let c = *h
+        .state()
+        .session
+        .regen_comparison()
+        .expect("the comparison landed");
     assert!(c.regen_optimum.energy_j < c.friction_optimum.energy_j);
-    for row in ["regen, its optimum", "friction, its optimum", "regen strategy, friction"] {
+    for row in [
+        "regen, its optimum",
+        "friction, its optimum",
+        "regen strategy, friction",
+    ] {
         assert!(h.query_by_label(row).is_some(), "{row}");
     }
-    let saved = format!("{:+.0} J", c.friction_optimum.energy_j - c.regen_optimum.energy_j);
+    let saved = format!(
+        "{:+.0} J",
+        c.friction_optimum.energy_j - c.regen_optimum.energy_j
+    );
     assert!(h.query_by_label(&saved).is_some(), "{saved}");
 }

@@ -23,6 +23,7 @@ impl EcolapApp {
             exaggeration: s.exaggeration,
             car_scale: if s.follow_car { 4.0 } else { 20.0 },
             legend: true,
+            ghost_s_m: self.session.ghost_s_m(),
         }
     }
 

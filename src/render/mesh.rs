@@ -310,6 +310,14 @@ pub const CAR_COLOR: [f32; 3] = [0.95, 0.12, 0.62];
 /// tail, bubble canopy, three wheels), `scale`× real size, at `position` facing
 /// `heading_rad`. Real size: 2.6 m long, 0.7 m wide, 0.55 m high.
 pub fn car(position: Vec3, heading_rad: f32, scale: f32) -> Mesh {
+    car_in(position, heading_rad, scale, CAR_COLOR)
+}
+
+/// The baseline's ghost car: pale blue, so it is never taken for the car.
+pub const GHOST_COLOR: [f32; 3] = [0.55, 0.78, 1.0];
+
+/// The car body in another colour (the baseline's ghost).
+pub fn car_in(position: Vec3, heading_rad: f32, scale: f32, color: [f32; 3]) -> Mesh {
     let (length, width, height) = (2.6 * scale, 0.7 * scale, 0.55 * scale);
     let fwd = Vec3::new(heading_rad.cos(), heading_rad.sin(), 0.0);
     let left = Vec3::new(-fwd.y, fwd.x, 0.0);
@@ -324,7 +332,7 @@ pub fn car(position: Vec3, heading_rad: f32, scale: f32) -> Mesh {
         let tail = ((1.0 - t) / 0.82).clamp(0.0, 1.0).powf(0.7);
         (nose * tail).max(0.04)
     };
-    let body = [CAR_COLOR[0], CAR_COLOR[1], CAR_COLOR[2], 1.0];
+    let body = [color[0], color[1], color[2], 1.0];
     let mut rings = Vec::new();
     for s in 0..=sections {
         let t = s as f32 / sections as f32;

@@ -6,8 +6,8 @@ use glam::{Vec2, Vec3};
 
 use super::camera::Camera;
 use super::mesh::{
-    Frame, HeightField, Mesh, RoadSample, TerrainGrid, car, ribbon, speed_color, start_line,
-    terrain,
+    Frame, GHOST_COLOR, HeightField, Mesh, RoadSample, TerrainGrid, car, car_in, ribbon,
+    speed_color, start_line, terrain,
 };
 use crate::model::{Mode, Track};
 use crate::sim::TracePoint;
@@ -42,6 +42,8 @@ pub struct Scene {
     pub car_scale: f32,
     /// Draw the elevation and colour legend.
     pub legend: bool,
+    /// Where the baseline's ghost car is, m (None: no ghost).
+    pub ghost_s_m: Option<f64>,
 }
 
 /// Static inputs of the world: the tracks and the lap run to colour by.
@@ -198,10 +200,15 @@ impl World {
         )
     }
 
-    /// The car mesh for a scene.
+    /// The car mesh for a scene, with the baseline's ghost car if there is one.
     pub fn car_mesh(&self, scene: &Scene) -> Mesh {
         let (pos, heading) = self.car_pose(scene.car_s_m);
-        car(pos, heading, scene.car_scale)
+        let mut mesh = car(pos, heading, scene.car_scale);
+        if let Some(s_m) = scene.ghost_s_m {
+            let (pos, heading) = self.car_pose(s_m);
+            mesh.append(&car_in(pos, heading, scene.car_scale, GHOST_COLOR));
+        }
+        mesh
     }
 
     /// The lap's centreline points in world space (for framing checks).

@@ -173,6 +173,22 @@ impl Session {
         self.message = "Pinned as the baseline.".into();
     }
 
+    /// Where the baseline's car is when the car on screen is at the playback
+    /// position (at the same race time), m; None without a baseline on this track.
+    pub fn ghost_s_m(&self) -> Option<f64> {
+        let b = self.baseline.as_ref()?;
+        if b.scenario.track.name != self.results.scenario.track.name {
+            return None;
+        }
+        let trace = &self.results.lap_trace;
+        let i = trace.partition_point(|p| p.s_m < self.playback_s_m);
+        let t_s = trace.get(i.min(trace.len().checked_sub(1)?))?.t_s;
+        let j = b.lap_trace.partition_point(|p| p.t_s < t_s);
+        b.lap_trace
+            .get(j.min(b.lap_trace.len().checked_sub(1)?))
+            .map(|p| p.s_m)
+    }
+
     /// The regen on/off comparison, if it is for the scenario on screen.
     pub fn regen_comparison(&self) -> Option<&crate::opt::whatif::RegenComparison> {
         self.regen
