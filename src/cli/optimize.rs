@@ -225,6 +225,8 @@ struct StrategyReport {
     z: Vec<Action>,
     generations: usize,
     evaluations: usize,
+    /// Wall time, s: of this case (solve, check, re-run); for a single case, of
+    /// the whole command up to its output (loading the scenario included).
     elapsed_s: f64,
     /// DP only: the lap-time multiplier, J/s.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -295,36 +297,28 @@ fn strategy_case(
             (o.z, o.generations, o.evaluations, None, None)
         }
         Method::Dp => {
+            // The resolution check re-solves at half the step on the same samples,
+            // its λ search started around this answer's: about as long again.
             let dp = DpSettings {
                 speed_step_mps: dp_step_mps,
+                resolution_check: true,
                 ..DpSettings::default()
             };
             let o = optimize_strategy_dp(s, brake, &dp);
             if !o.feasible {
                 return Err(infeasible(s, &o.summary));
             }
-            let fine = optimize_strategy_dp(
-                s,
-                brake,
-                &DpSettings {
-                    speed_step_mps: 0.5 * dp_step_mps,
-                    ..dp
-                },
-            );
-            let resolution = fine
-                .feasible
-                .then_some(o.summary.energy_j - fine.summary.energy_j);
             (
                 o.z,
                 0,
-                o.evaluations + fine.evaluations,
+                o.evaluations,
                 Some(o.lambda_j_per_s),
-                resolution,
+                o.resolution_j,
             )
         }
     };
-    let elapsed_s = t0.elapsed().as_secs_f64();
     let (run, _) = run_report(s, &Course::new(s), &z, brake);
+    let elapsed_s = t0.elapsed().as_secs_f64();
     Ok(StrategyReport {
         method: if method == Method::Ga { "ga" } else { "dp" },
         regen,
@@ -339,6 +333,7 @@ fn strategy_case(
 }
 
 pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
+    let t_command = Instant::now();
     let mut s = scenario_from(&args.scenario)?;
     if let Some(t) = args.lap_time_s {
         if !(t.is_finite() && t > 0.0) {
@@ -384,6 +379,9 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
             args.dp_speed_step_mps,
         )?);
     }
+    if !args.compare {
+        reports[0].elapsed_s = t_command.elapsed().as_secs_f64();
+    }
     let first = &reports[0];
     if let Some(p) = &args.save {
         write_atomic(p, serde_json::to_string_pretty(first)?.as_bytes())?;
@@ -401,6 +399,7 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
             let e = |i: usize| reports[i].run.energy_j;
             return print_json(&serde_json::json!({
                 "cases": reports,
+                "elapsed_s": t_command.elapsed().as_secs_f64(),
                 "regen_improvement_percent": { "ga": pct(e(1), e(0)), "dp": pct(e(3), e(2)) },
                 "ga_gap_to_dp_percent": { "regen": 100.0 * (e(0) - e(2)) / e(2), "no_regen": 100.0 * (e(1) - e(3)) / e(3) },
             }));

@@ -148,7 +148,13 @@ impl Grid {
     /// Bilinear interpolation, clamped to the grid.
     #[inline]
     pub fn eval(&self, x: f64, y: f64) -> f64 {
-        let (ix, fx) = self.x.locate(x);
+        self.eval_located(self.x.locate(x), y)
+    }
+
+    /// As [`Grid::eval`] with x already located on the x axis (`x_axis().locate(x)`),
+    /// for loops that query many y at a few fixed x: the same result.
+    #[inline]
+    pub fn eval_located(&self, (ix, fx): (usize, f64), y: f64) -> f64 {
         let (iy, fy) = self.y.locate(y);
         let ny = self.y.nodes().len();
         let v00 = self.values[ix * ny + iy];

@@ -2,8 +2,17 @@
 //! 13 torques at 0, 2.5, …, 30 km/h, each in [−M_brake,max, 0], maximising the
 //! electric energy recovered on the braking run from 30 to 3 km/h; several GA
 //! attempts with different seeds, the best kept.
+//!
+//! The attempts are independent (each its own seed), so they run in parallel; the
+//! observer still hears them in order, each attempt's generations after the one
+//! before (held back while an earlier attempt still runs), so it sees what a run
+//! of one attempt after another would show. The result does not depend on the
+//! thread count.
 
 use std::sync::atomic::AtomicBool;
+use std::sync::mpsc;
+
+use rayon::prelude::*;
 
 use serde::Serialize;
 
@@ -11,7 +20,7 @@ use super::exact::{ExactBraking, exact_braking};
 use super::ga::{self, GaResult, GaSettings, Gene, Problem, Progress};
 use crate::model::scenario::{BRAKE_NODES, BrakingTorque};
 use crate::model::{Powertrain, Vehicle};
-use crate::sim::{BrakingSetup, BrakingSummary, integrate_braking, simulate_braking_with};
+use crate::sim::{BrakingQuadrature, BrakingSetup, BrakingSummary, simulate_braking_with};
 
 /// Cost of a torque function that never brings the car to the end speed.
 pub const NEVER_STOPS_COST: f64 = 1e9;
@@ -22,6 +31,8 @@ pub struct BrakingProblem<'a> {
     pub powertrain: &'a Powertrain,
     pub setup: BrakingSetup,
     genes: Vec<Gene>,
+    /// The run's quadrature, its torque-independent part computed once.
+    quadrature: BrakingQuadrature<'a>,
 }
 
 impl<'a> BrakingProblem<'a> {
@@ -45,6 +56,7 @@ impl<'a> BrakingProblem<'a> {
                 };
                 BRAKE_NODES
             ],
+            quadrature: BrakingQuadrature::new(vehicle, powertrain, setup),
         }
     }
 
@@ -73,13 +85,7 @@ impl Problem for BrakingProblem<'_> {
         if nodes.iter().any(|t| !t.is_finite() || *t > 0.0) {
             return NEVER_STOPS_COST;
         }
-        let s = integrate_braking(
-            self.vehicle,
-            self.powertrain,
-            self.setup,
-            |v| BrakingTorque::eval_nodes(nodes, v),
-            None,
-        );
+        let s = self.quadrature.run(nodes);
         if s.stops {
             -s.recovered_energy_j
         } else {
@@ -126,26 +132,10 @@ pub fn optimize_braking(
     mut observe: impl FnMut(usize, &Progress),
 ) -> BrakingOptimum {
     let problem = BrakingProblem::new(vehicle, powertrain, setup);
-    let mut runs = Vec::with_capacity(attempts);
-    let mut cancelled = false;
-    for k in 0..attempts.max(1) {
-        let s = GaSettings {
-            seed: settings.seed.wrapping_add(k as u64),
-            ..settings.clone()
-        };
-        let r = ga::run(&problem, &s, &[], cancel, |p| observe(k, p));
-        cancelled |= r.termination == ga::Termination::Cancelled;
-        runs.push(Attempt {
-            seed: s.seed,
-            recovered_energy_j: -r.best_cost,
-            generations: r.generations,
-            evaluations: r.evaluations,
-            result: r,
-        });
-        if cancelled {
-            break;
-        }
-    }
+    let runs = run_attempts(&problem, settings, attempts.max(1), cancel, &mut observe);
+    let cancelled = runs
+        .iter()
+        .any(|a| a.result.termination == ga::Termination::Cancelled);
     let best = runs
         .iter()
         .max_by(|a, b| a.recovered_energy_j.total_cmp(&b.recovered_energy_j))
@@ -177,4 +167,70 @@ pub fn optimize_braking(
         attempts: runs,
         cancelled,
     }
+}
+
+/// What an attempt tells the observing thread.
+enum Message {
+    Progress(usize, Progress),
+    Done(usize),
+}
+
+/// Runs the attempts in parallel (seeds seed, seed+1, …), telling `observe` of
+/// their generations in attempt order.
+fn run_attempts(
+    problem: &BrakingProblem,
+    settings: &GaSettings,
+    attempts: usize,
+    cancel: Option<&AtomicBool>,
+    observe: &mut impl FnMut(usize, &Progress),
+) -> Vec<Attempt> {
+    let (tx, rx) = mpsc::channel();
+    std::thread::scope(|scope| {
+        let worker = scope.spawn(move || {
+            (0..attempts)
+                .into_par_iter()
+                .map_with(tx, |tx, k| {
+                    let s = GaSettings {
+                        seed: settings.seed.wrapping_add(k as u64),
+                        ..settings.clone()
+                    };
+                    let r = ga::run(problem, &s, &[], cancel, |p| {
+                        // The receiver outlives the senders: a send cannot fail.
+                        let _ = tx.send(Message::Progress(k, p.clone()));
+                    });
+                    let _ = tx.send(Message::Done(k));
+                    Attempt {
+                        seed: s.seed,
+                        recovered_energy_j: -r.best_cost,
+                        generations: r.generations,
+                        evaluations: r.evaluations,
+                        result: r,
+                    }
+                })
+                .collect::<Vec<_>>()
+        });
+        let mut held: Vec<Vec<Progress>> = vec![Vec::new(); attempts];
+        let mut done = vec![false; attempts];
+        let mut current = 0;
+        for m in rx {
+            match m {
+                Message::Progress(k, p) if k == current => observe(k, &p),
+                Message::Progress(k, p) => held[k].push(p),
+                Message::Done(k) => {
+                    done[k] = true;
+                    while current < attempts && done[current] {
+                        current += 1;
+                        if current < attempts {
+                            for p in held[current].drain(..) {
+                                observe(current, &p);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        worker
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+    })
 }

@@ -7,11 +7,18 @@
 //! composite Simpson on a fixed speed grid (`STEPS` intervals), so a run costs a few
 //! hundred map lookups and no step-size control. Simpson integrates m·v exactly, so
 //! the energy balance ½m(v₀²−v₁²) = W_brake + W_res closes to rounding.
+//!
+//! The nodes are fixed by the manoeuvre, so [`BrakingQuadrature`] computes once
+//! what does not depend on the torque function (wheel speed, envelope, where the
+//! speed sits on the generator map and on the 13 torque nodes, resistance): a run
+//! for 13 node torques is then a few multiply-adds and a lookup in the generator
+//! map's column at that speed per node: the same result as [`integrate_braking`]
+//! to rounding (the bilinear lookup is split into its two linear steps, x first).
 
 use serde::Serialize;
 
 use super::trace::TracePoint;
-use crate::model::scenario::BrakingTorque;
+use crate::model::scenario::{BRAKE_NODE_STEP_KMH, BRAKE_NODES, BrakingTorque};
 use crate::model::{Powertrain, Scenario, Vehicle};
 use crate::units::{kmh_to_mps, radps_to_rpm};
 
@@ -178,4 +185,169 @@ pub fn integrate_braking(
         braking_time_s: t,
         stops,
     }
+}
+
+/// What [`integrate_braking`] evaluates at one Simpson node that does not depend on
+/// the torque function.
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    speed_mps: f64,
+    omega_radps: f64,
+    max_brake_nm: f64,
+    /// Where ω sits on the motor map's speed axis.
+    motor_x: (usize, f64),
+    /// Where this node's column of the generator map (its losses over |torque| at
+    /// this ω, interpolated in speed once) starts in `columns`.
+    column: usize,
+    /// Where the speed sits on the 13 torque nodes.
+    torque_node: (usize, f64),
+    resistance_n: f64,
+    /// The node's Simpson weight (h/6 × 1, 4 or 2) times the mass, kg·m/s.
+    weight_kg: f64,
+}
+
+/// The braking run's quadrature for one vehicle, powertrain and manoeuvre, with
+/// every node's torque-independent quantities computed once.
+#[derive(Debug, Clone)]
+pub struct BrakingQuadrature<'a> {
+    powertrain: &'a Powertrain,
+    mass_kg: f64,
+    inv_r: f64,
+    setup: BrakingSetup,
+    /// v₀, then each interval's midpoint and end.
+    nodes: Vec<Node>,
+    /// The generator map's columns at the nodes' wheel speeds, W.
+    columns: Vec<f64>,
+    /// The generator map's |torque| axis: first node, 1 / step when uniform, nodes.
+    y0_nm: f64,
+    y_inv_step: Option<f64>,
+    ny: usize,
+}
+
+impl<'a> BrakingQuadrature<'a> {
+    pub fn new(vehicle: &Vehicle, powertrain: &'a Powertrain, setup: BrakingSetup) -> Self {
+        let r = vehicle.wheel_radius_m;
+        let (v0, v1) = (setup.start_speed_mps, setup.end_speed_mps);
+        let h = (v0 - v1) / STEPS as f64;
+        let generator = powertrain.generator.grid();
+        let ny = generator.y_axis().nodes().len();
+        let mut columns = Vec::new();
+        let w = h / 6.0;
+        let mut node = |v: f64, weight: f64| {
+            let omega = v / r;
+            let (ix, fx) = generator.x_axis().locate(omega);
+            let column = columns.len();
+            columns.extend((0..ny).map(|iy| {
+                let (a, b) = (generator.node(ix, iy), generator.node(ix + 1, iy));
+                a + (b - a) * fx
+            }));
+            let x = (v * 3.6 / BRAKE_NODE_STEP_KMH).clamp(0.0, (BRAKE_NODES - 1) as f64);
+            let i = (x as usize).min(BRAKE_NODES - 2);
+            Node {
+                speed_mps: v,
+                omega_radps: omega,
+                max_brake_nm: powertrain.max_brake_torque_nm(omega),
+                column,
+                motor_x: powertrain.motor.grid().x_axis().locate(omega),
+                torque_node: (i, x - i as f64),
+                resistance_n: vehicle.resistance.straight_force_n(v),
+                weight_kg: weight * w * vehicle.mass_kg,
+            }
+        };
+        let mut nodes = vec![node(v0, 1.0)];
+        for k in 0..STEPS {
+            let va = v0 - h * k as f64;
+            let vb = v0 - h * (k + 1) as f64;
+            nodes.push(node(0.5 * (va + vb), 4.0));
+            nodes.push(node(vb, if k + 1 == STEPS { 1.0 } else { 2.0 }));
+        }
+        Self {
+            powertrain,
+            mass_kg: vehicle.mass_kg,
+            inv_r: 1.0 / r,
+            setup,
+            nodes,
+            columns,
+            y0_nm: generator.y_axis().min(),
+            y_inv_step: uniform_inv_step(generator.y_axis().nodes()),
+            ny,
+        }
+    }
+
+    /// Cell and fraction of |torque| on the generator map's axis (as `Axis::locate`).
+    #[inline(always)]
+    fn locate_y(&self, pt: &Powertrain, y: f64) -> (usize, f64) {
+        let Some(inv) = self.y_inv_step else {
+            return pt.generator.grid().y_axis().locate(y);
+        };
+        if y <= self.y0_nm || y.is_nan() {
+            return (0, 0.0);
+        }
+        let t = (y - self.y0_nm) * inv;
+        let i = (t as usize).min(self.ny - 2);
+        (i, (t - i as f64).clamp(0.0, 1.0))
+    }
+
+    /// The braking run for the 13 node torques (Nm): as [`integrate_braking`] with
+    /// [`BrakingTorque::eval_nodes`] (to rounding: each node's Simpson weight is
+    /// folded into its rates, so the sums run node by node), without a trace.
+    pub fn run(&self, torque_nm: &[f64; BRAKE_NODES]) -> BrakingSummary {
+        let (v0, v1) = (self.setup.start_speed_mps, self.setup.end_speed_mps);
+        let mut stops = v0 > v1;
+        let pt = self.powertrain;
+        let (mut t, mut s, mut e_rec, mut w_b, mut w_r) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for n in &self.nodes {
+            let (i, f) = n.torque_node;
+            let reference = torque_nm[i] + (torque_nm[i + 1] - torque_nm[i]) * f;
+            let (torque, loss_w) = if reference < 0.0 {
+                let t = reference.max(-n.max_brake_nm);
+                let (iy, fy) = self.locate_y(pt, -t);
+                let c = &self.columns[n.column + iy..n.column + iy + 2];
+                (t, c[0] + (c[1] - c[0]) * fy)
+            } else if reference > 0.0 {
+                let t = reference.min(pt.max_drive_torque_nm(n.omega_radps));
+                (t, pt.motor.grid().eval_located(n.motor_x, t))
+            } else {
+                (0.0, 0.0)
+            };
+            let electric_power_w = torque * n.omega_radps + loss_w;
+            let brake_n = (-torque * self.inv_r).max(0.0);
+            let decel_n = brake_n + n.resistance_n;
+            if decel_n <= 1e-9 {
+                stops = false;
+                continue;
+            }
+            // Simpson weight × dt/dv.
+            let q = n.weight_kg / decel_n;
+            let v = n.speed_mps;
+            t += q;
+            s += q * v;
+            e_rec -= q * electric_power_w;
+            w_b += q * brake_n * v;
+            w_r += q * n.resistance_n * v;
+        }
+        let kinetic = 0.5 * self.mass_kg * (v0 * v0 - v1 * v1);
+        BrakingSummary {
+            recovered_energy_j: e_rec,
+            braking_work_j: w_b,
+            resistance_work_j: w_r,
+            kinetic_energy_j: kinetic,
+            recovery_efficiency: if w_b > 0.0 { e_rec / w_b } else { 0.0 },
+            braking_distance_m: s,
+            braking_time_s: t,
+            stops,
+        }
+    }
+}
+
+/// 1 / spacing of `nodes` when they are uniform (within 1e-9 of their span).
+fn uniform_inv_step(nodes: &[f64]) -> Option<f64> {
+    let n = nodes.len();
+    let span = nodes[n - 1] - nodes[0];
+    let step = span / (n - 1) as f64;
+    nodes
+        .iter()
+        .enumerate()
+        .all(|(i, x)| (x - (nodes[0] + step * i as f64)).abs() <= 1e-9 * span.max(1.0))
+        .then_some(1.0 / step)
 }

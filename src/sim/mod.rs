@@ -18,7 +18,8 @@ pub mod strategy;
 pub mod trace;
 
 pub use braking::{
-    BrakingSetup, BrakingSummary, integrate_braking, simulate_braking, simulate_braking_with,
+    BrakingQuadrature, BrakingSetup, BrakingSummary, integrate_braking, simulate_braking,
+    simulate_braking_with,
 };
 pub use course::{Course, MAX_STEP_M};
 pub use lap::{LapEnd, LapSummary, StopOutcome, StopRecord, simulate_lap};

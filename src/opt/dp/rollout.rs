@@ -1,0 +1,191 @@
+//! The roll-out: the strategy a policy gives, simulated from rest on the *true*
+//! state. At each stage every allowed action is simulated from the current state
+//! and scored with the value function of the next stage, so the reported race is a
+//! real simulation, not a grid estimate.
+//!
+//! A braking zone is one stage: on entering it, every coast/brake sequence through
+//! it is simulated from the true state (a depth-first walk that shares prefixes:
+//! 254 segment runs for the 7-segment zone instead of 128 × 7), so the stop at its
+//! line is exact rather than read off the speed grid.
+//!
+//! With a guard policy, a stage takes the best-ranked action whose projected race
+//! time (time so far + the guard's time to go) meets the limit, so a slow, frugal
+//! policy can spend exactly the time there is.
+
+use super::Ctx;
+use super::grid::Grid;
+use super::table::{Next, Policy, judge};
+use crate::model::SegmentRule;
+use crate::sim::{Action, LapState, LapSummary, simulate_lap};
+
+/// Braking zones up to this many segments are enumerated whole in the roll-out
+/// (2^7 = 128 sequences for the paper's 70 m zone).
+const MAX_ZONE_ENUMERATION: usize = 10;
+
+/// A rolled-out strategy and its re-run.
+#[derive(Clone)]
+pub(super) struct Rolled {
+    pub z: Vec<Action>,
+    pub summary: LapSummary,
+    /// Segment simulations run.
+    pub evaluations: usize,
+}
+
+/// One way through a stage: its actions as bits (bit j set: brake in its j-th
+/// segment; for a one-segment stage, the index of the action), where it leaves the
+/// car, and its scores.
+struct Choice {
+    code: u32,
+    state: LapState,
+    ended: bool,
+    q: f64,
+    projected_s: f64,
+}
+
+/// Rolls out `main` (guarded by `guard`, if any) from rest.
+pub(super) fn rollout(ctx: &Ctx, grid: &Grid, main: &Policy, guard: Option<&Policy>) -> Rolled {
+    let n = ctx.n;
+    let mut st = LapState::at_rest();
+    let mut z = Vec::with_capacity(n);
+    let mut evaluations = 0;
+    let mut k = 0;
+    let mut choices = Vec::new();
+    while k < n {
+        let zone_last = (ctx.rules[k] == SegmentRule::BrakeZone)
+            .then(|| ctx.lines.iter().find(|l| l.segment >= k).map(|l| l.segment))
+            .flatten()
+            .filter(|&last| last + 1 - k <= MAX_ZONE_ENUMERATION);
+        let last = zone_last.unwrap_or(k);
+        choices.clear();
+        match zone_last {
+            Some(_) => evaluations += enumerate_zone(ctx, &st, k, last + 1 - k, &mut choices),
+            None => {
+                for (code, &a) in ctx.rules[k].actions().iter().enumerate() {
+                    let mut trial = st;
+                    let ended = ctx.stepper.segment(&mut trial, k, a);
+                    choices.push(choice(code as u32, trial, ended));
+                }
+                evaluations += choices.len();
+            }
+        }
+        let score = |c: &mut Choice| {
+            let next = judge(ctx.scenario, &st, &c.state, c.ended, last + 1 == n);
+            c.q = (c.state.energy_j() - st.energy_j())
+                + main.lambda * (c.state.t_s - st.t_s)
+                + continuation(grid, main, last, next);
+            c.projected_s = guard.map_or(0.0, |g| c.state.t_s + time_after(grid, g, last, next));
+        };
+        choices.iter_mut().for_each(score);
+        // Ties keep the enumeration order.
+        choices.sort_by(|x, y| x.q.total_cmp(&y.q).then(x.code.cmp(&y.code)));
+        let pick = match guard {
+            None => 0,
+            Some(_) => choices
+                .iter()
+                .position(|c| c.projected_s <= ctx.t_max_s)
+                .unwrap_or_else(|| {
+                    (0..choices.len())
+                        .min_by(|&i, &j| choices[i].projected_s.total_cmp(&choices[j].projected_s))
+                        .unwrap_or(0)
+                }),
+        };
+        let c = &choices[pick];
+        let a = if zone_last.is_some() {
+            for j in 0..=last - k {
+                z.push(zone_action(c.code, j));
+            }
+            zone_action(c.code, last - k)
+        } else {
+            let a = ctx.rules[k].actions()[c.code as usize];
+            z.push(a);
+            a
+        };
+        st = c.state;
+        if c.ended {
+            // The car is at rest: the remaining decisions do nothing; keep the action.
+            z.resize(n, a);
+            break;
+        }
+        k = last + 1;
+    }
+    let summary = simulate_lap(ctx.scenario, ctx.course, &z, ctx.brake, None);
+    Rolled {
+        z,
+        summary,
+        evaluations: evaluations + n,
+    }
+}
+
+fn choice(code: u32, state: LapState, ended: bool) -> Choice {
+    Choice {
+        code,
+        state,
+        ended,
+        q: 0.0,
+        projected_s: 0.0,
+    }
+}
+
+/// The action of zone sequence `code` in its `j`-th segment.
+fn zone_action(code: u32, j: usize) -> Action {
+    if (code >> j) & 1 == 1 {
+        Action::Brake
+    } else {
+        Action::Coast
+    }
+}
+
+/// Every coast/brake sequence through the `len` segments of the zone that starts at
+/// stage `k`, from `st`; returns the segment simulations run. Sequences that differ
+/// only after the car came to rest share its state.
+fn enumerate_zone(ctx: &Ctx, st: &LapState, k: usize, len: usize, out: &mut Vec<Choice>) -> usize {
+    fn walk(
+        ctx: &Ctx,
+        st: LapState,
+        k: usize,
+        depth: usize,
+        len: usize,
+        code: u32,
+        out: &mut Vec<Choice>,
+    ) -> usize {
+        if depth == len {
+            out.push(choice(code, st, false));
+            return 0;
+        }
+        let mut runs = 0;
+        for bit in [0u32, 1] {
+            let mut trial = st;
+            let ended = ctx
+                .stepper
+                .segment(&mut trial, k + depth, zone_action(bit, 0));
+            runs += 1;
+            let code = code | bit << depth;
+            if ended {
+                let free = len - depth - 1;
+                for rest in 0..1u32 << free {
+                    out.push(choice(code | rest << (depth + 1), trial, true));
+                }
+            } else {
+                runs += walk(ctx, trial, k, depth + 1, len, code, out);
+            }
+        }
+        runs
+    }
+    walk(ctx, *st, k, 0, len, 0, out)
+}
+
+/// The value to go after a stage that ended at stage `last`.
+fn continuation(grid: &Grid, p: &Policy, last: usize, next: Next) -> f64 {
+    match next {
+        Next::Speed(v) => grid.value(&p.values, last + 1, v),
+        Next::Penalized(v, penalty) => grid.value(&p.values, last + 1, v) + penalty,
+        Next::Done => 0.0,
+        Next::Fail(penalty) => penalty,
+    }
+}
+
+/// The time `p` still spends after a stage that ended at stage `last`, s.
+fn time_after(grid: &Grid, p: &Policy, last: usize, next: Next) -> f64 {
+    next.speed_mps()
+        .map_or(0.0, |v| grid.clamped(&p.time_to_go, last + 1, v))
+}

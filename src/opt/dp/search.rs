@@ -1,0 +1,219 @@
+//! The search for the lap-time multiplier: the smallest λ whose policy's roll-out
+//! meets the time limit. λ = 0 and the bracket's ends (10 J/s, then × 4) are tried
+//! two at a time until one is fast enough; the bracket [lo, hi] (lo too slow, hi
+//! fast enough) is then closed in on by trisection, two inner points at once, until
+//! it is narrower than a relative tolerance. The roll-out's race time is a step
+//! function of λ, and not even monotone, so a secant or Brent step buys nothing on
+//! it; two points per round halve the rounds of a bisection on two cores. The
+//! points do not depend on the thread count, nor does the answer.
+//!
+//! The multiplier's jump leaves time unused (the discrete problem has a duality
+//! gap); more frugal policies (smaller λ) guarded by the time to go of the feasible
+//! one spend it. The guarded roll-outs are independent and run in parallel, their
+//! results taken in a fixed order.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use rayon::prelude::*;
+
+use super::Ctx;
+use super::grid::Grid;
+use super::rollout::{Rolled, rollout};
+use super::table::Table;
+use crate::opt::ga::Progress;
+use crate::sim::rules::Shortfalls;
+
+/// Multipliers (as shares of the feasible λ) whose policies are rolled out under
+/// the time guard.
+const GUARDED_LAMBDA_SHARES: [f64; 8] = [0.0, 0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.98];
+
+/// The bracket's first upper end, J/s, its growth factor, and the largest λ tried.
+const LAMBDA_FIRST: f64 = 10.0;
+const LAMBDA_GROWTH: f64 = 4.0;
+const LAMBDA_MAX: f64 = 1e6;
+
+/// A rolled-out strategy and the λ it came from.
+#[derive(Clone)]
+pub(super) struct Candidate {
+    pub lambda: f64,
+    pub rolled: Rolled,
+}
+
+/// What the search found.
+pub(super) struct Found {
+    /// The least-energy legal candidate.
+    pub best: Option<Candidate>,
+    /// The last candidate tried on the way up, for when none is legal.
+    pub fallback: Candidate,
+    /// Segment simulations of the roll-outs.
+    pub evaluations: usize,
+}
+
+/// One search over one table.
+pub(super) struct Search<'a> {
+    pub ctx: &'a Ctx<'a>,
+    pub table: &'a Table,
+    pub grid: &'a Grid,
+    /// Relative width of the final bracket.
+    pub tolerance: f64,
+    /// A λ expected near the answer (another grid's): the first pair tried is
+    /// ±10 % around it instead of 0 and 10 J/s; if it does not bracket, the search
+    /// goes on from 0 as without it.
+    pub hint: Option<f64>,
+    pub max_iterations: usize,
+    pub cancel: &'a AtomicBool,
+}
+
+impl Search<'_> {
+    fn legal(&self, c: &Candidate) -> bool {
+        Shortfalls::of(self.ctx.scenario, &c.rolled.summary).is_legal()
+    }
+
+    fn fast_enough(&self, c: &Candidate) -> bool {
+        c.rolled.summary.lap_time_s <= self.ctx.t_max_s
+    }
+
+    fn cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+
+    /// Keeps `c` in `best` if it is legal and spends less.
+    fn consider(&self, c: &Candidate, best: &mut Option<Candidate>) {
+        let better = best
+            .as_ref()
+            .is_none_or(|b| c.rolled.summary.energy_j < b.rolled.summary.energy_j);
+        if better && self.legal(c) {
+            *best = Some(c.clone());
+        }
+    }
+
+    /// The unguarded roll-out of the λ policy.
+    fn solve(&self, lambda: f64) -> Candidate {
+        let policy = self.table.backward(self.grid, lambda, false);
+        Candidate {
+            lambda,
+            rolled: rollout(self.ctx, self.grid, &policy, None),
+        }
+    }
+
+    /// Two unguarded roll-outs at once.
+    fn solve_pair(&self, a: f64, b: f64) -> [Candidate; 2] {
+        let (ca, cb) = rayon::join(|| self.solve(a), || self.solve(b));
+        [ca, cb]
+    }
+
+    /// Runs the search; `observe` hears of every unguarded roll-out (its number in
+    /// `generation`, λ in `mean_cost`, its energy in `best_cost`). `None` when
+    /// cancelled.
+    pub fn run(&self, step: &mut usize, observe: &mut dyn FnMut(&Progress)) -> Option<Found> {
+        let mut evaluations = 0;
+        let mut tell = |c: &Candidate| {
+            evaluations += c.rolled.evaluations;
+            *step += 1;
+            observe(&Progress {
+                generation: *step,
+                best_cost: c.rolled.summary.energy_j,
+                mean_cost: c.lambda,
+                evaluations: self.table.len(),
+            });
+        };
+        let mut best = None;
+        // λ = 0 and the bracket's ends, two at a time: the first fast enough ends it.
+        let (mut lo, mut hi) = (f64::NAN, f64::NAN);
+        let mut fallback = None;
+        if let Some(h) = self.hint.filter(|h| *h > 0.0) {
+            let [a, b] = self.solve_pair(h / 1.1, h * 1.1);
+            tell(&a);
+            tell(&b);
+            if !self.fast_enough(&a) && self.fast_enough(&b) {
+                self.consider(&b, &mut best);
+                (lo, hi) = (a.lambda, b.lambda);
+                fallback = Some(b);
+            }
+        }
+        let mut pair = [0.0, LAMBDA_FIRST];
+        while pair[0] <= LAMBDA_MAX && hi.is_nan() {
+            if self.cancelled() {
+                return None;
+            }
+            for c in self.solve_pair(pair[0], pair[1]) {
+                tell(&c);
+                if !hi.is_nan() {
+                    continue;
+                }
+                if self.fast_enough(&c) {
+                    self.consider(&c, &mut best);
+                    hi = c.lambda;
+                } else {
+                    lo = c.lambda;
+                }
+                fallback = Some(c);
+            }
+            pair = [
+                pair[1] * LAMBDA_GROWTH,
+                pair[1] * LAMBDA_GROWTH * LAMBDA_GROWTH,
+            ];
+        }
+        let fallback = fallback.expect("at least one roll-out");
+        if hi.is_nan() || hi == 0.0 {
+            return Some(Found {
+                best,
+                fallback,
+                evaluations,
+            });
+        }
+        // Trisection: two inner points at once; the smallest fast enough is the new hi.
+        for _ in 0..self.max_iterations {
+            if hi - lo <= self.tolerance * hi {
+                break;
+            }
+            if self.cancelled() {
+                return None;
+            }
+            let w = (hi - lo) / 3.0;
+            let (a, b) = (lo + w, lo + 2.0 * w);
+            let [ca, cb] = self.solve_pair(a, b);
+            tell(&ca);
+            tell(&cb);
+            let (fa, fb) = (self.fast_enough(&ca), self.fast_enough(&cb));
+            for (c, fast) in [(&ca, fa), (&cb, fb)] {
+                if fast {
+                    self.consider(c, &mut best);
+                }
+            }
+            (lo, hi) = match (fa, fb) {
+                (true, _) => (lo, a),
+                (false, true) => (a, b),
+                (false, false) => (b, hi),
+            };
+        }
+        if self.cancelled() {
+            return None;
+        }
+        let guarded = self.guarded(hi);
+        for c in &guarded {
+            evaluations += c.rolled.evaluations;
+            self.consider(c, &mut best);
+        }
+        Some(Found {
+            best,
+            fallback,
+            evaluations,
+        })
+    }
+
+    /// The frugal policies' roll-outs under the guard of the λ = `hi` policy.
+    fn guarded(&self, hi: f64) -> Vec<Candidate> {
+        let guard = self.table.backward(self.grid, hi, true);
+        GUARDED_LAMBDA_SHARES
+            .par_iter()
+            .map(|share| {
+                let main = self.table.backward(self.grid, share * hi, false);
+                Candidate {
+                    lambda: hi,
+                    rolled: rollout(self.ctx, self.grid, &main, Some(&guard)),
+                }
+            })
+            .collect()
+    }
+}

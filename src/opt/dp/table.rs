@@ -1,0 +1,262 @@
+//! The DP's transitions and its backward pass.
+//!
+//! A transition is one segment simulated with the lap integrator from one grid speed
+//! with one allowed action; it does not depend on λ, so each level's table is built
+//! once (stages in parallel, collected in order, so the table is the same with any
+//! thread count). It is stored as a struct of arrays, each transition already
+//! resolved to the cell of the next stage it lands in, so a backward pass is a
+//! tight loop of loads and multiply-adds.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use rayon::prelude::*;
+
+use super::Ctx;
+use super::grid::{BIG, Grid, lerp};
+use super::samples::{Interpolated, Samples};
+use crate::model::Scenario;
+use crate::sim::LapState;
+use crate::sim::rules;
+
+/// What any broken rule costs the DP on top of its penalty
+/// ([`rules`](crate::sim::rules)), J-equivalent: above any lap energy difference,
+/// yet finite, so the value function stays finite and interpolates across the
+/// narrow bands of speeds that stop exactly in the 3 m window. Only strategies whose
+/// re-run meets the rules are ever reported.
+const FAIL_BASE_J: f64 = 2e4;
+
+/// The time to go of a node no policy can use, s (above any race time).
+const BIG_TIME_S: f64 = 1e9;
+
+/// Where a segment run leaves the car.
+#[derive(Clone, Copy)]
+pub(super) enum Next {
+    /// Continues at this speed into the next stage.
+    Speed(f64),
+    /// The race ended here within the rules.
+    Done,
+    /// The race ended here against the rules (stall, short stop, too fast at the
+    /// line), with a penalty that grows with the violation (J-equivalent).
+    Fail(f64),
+    /// Continues at this speed after breaking a stop rule (stopped outside the
+    /// stop box, or crossed the line), with a penalty on top of the cost to go.
+    Penalized(f64, f64),
+}
+
+impl Next {
+    /// The penalty it carries, J-equivalent.
+    pub fn penalty_j(self) -> f64 {
+        match self {
+            Next::Speed(_) | Next::Done => 0.0,
+            Next::Fail(p) | Next::Penalized(_, p) => p,
+        }
+    }
+
+    /// The speed it continues at, if the race goes on.
+    pub fn speed_mps(self) -> Option<f64> {
+        match self {
+            Next::Speed(v) | Next::Penalized(v, _) => Some(v),
+            Next::Done | Next::Fail(_) => None,
+        }
+    }
+}
+
+/// How a segment run from `before` to `after` ended, judged by the rules: `ended`
+/// when the run came to rest inside it, `last_segment` when it is the race's last.
+pub(super) fn judge(
+    scenario: &Scenario,
+    before: &LapState,
+    after: &LapState,
+    ended: bool,
+    last_segment: bool,
+) -> Next {
+    let stop_penalty_j = rules::stop_fault_penalty_j(before, after);
+    if stop_penalty_j > 0.0 {
+        return if ended || last_segment {
+            Next::Fail(FAIL_BASE_J + stop_penalty_j)
+        } else {
+            Next::Penalized(after.speed_mps, FAIL_BASE_J + stop_penalty_j)
+        };
+    }
+    if ended || last_segment {
+        let penalty_j = rules::finish_penalty_j(scenario, after, ended);
+        return if penalty_j > 0.0 {
+            Next::Fail(FAIL_BASE_J + penalty_j)
+        } else {
+            Next::Done
+        };
+    }
+    Next::Speed(after.speed_mps)
+}
+
+/// The policy for one λ: flat over the [`Bands`] nodes.
+pub(super) struct Policy {
+    pub lambda: f64,
+    /// Least E + λ·T to go from each node.
+    pub values: Vec<f64>,
+    /// The race time that policy still spends from each node, s (empty unless
+    /// asked for).
+    pub time_to_go: Vec<f64>,
+}
+
+/// Every transition of one grid, struct of arrays: stage k's transitions start at
+/// `first[k]`, node by node, `actions[k]` per node in the order of the rule's actions.
+pub(super) struct Table {
+    first: Vec<usize>,
+    actions: Vec<usize>,
+    /// Energy plus any penalty, J.
+    cost_j: Vec<f64>,
+    /// Time, s, and the fraction below, single precision: a third less to stream
+    /// through per backward pass, errors far below the grid's.
+    time_s: Vec<f32>,
+    /// Lower node of the next stage's cell (or a sentinel cell), and the fraction.
+    cell: Vec<u32>,
+    frac: Vec<f32>,
+    /// Segment runs integrated (the rest were interpolated).
+    runs: usize,
+}
+
+/// One stage's transitions, before they are laid end to end.
+#[derive(Default)]
+struct Stage {
+    cost_j: Vec<f64>,
+    time_s: Vec<f32>,
+    cell: Vec<u32>,
+    frac: Vec<f32>,
+    runs: usize,
+}
+
+impl Table {
+    /// Every transition from every node of `grid`, interpolated from `samples`
+    /// where they are smooth, integrated elsewhere; `None` when cancelled.
+    pub fn build(ctx: &Ctx, grid: &Grid, samples: &Samples, cancel: &AtomicBool) -> Option<Self> {
+        let n = ctx.n;
+        let stages: Vec<Stage> = (0..n)
+            .into_par_iter()
+            .map(|k| {
+                if cancel.load(Ordering::Relaxed) {
+                    return Stage::default();
+                }
+                stage(ctx, grid, samples, k)
+            })
+            .collect();
+        if cancel.load(Ordering::Relaxed) {
+            return None;
+        }
+        let total: usize = stages.iter().map(|s| s.cost_j.len()).sum();
+        let mut t = Table {
+            first: Vec::with_capacity(n),
+            actions: (0..n).map(|k| ctx.rules[k].actions().len()).collect(),
+            cost_j: Vec::with_capacity(total),
+            time_s: Vec::with_capacity(total),
+            cell: Vec::with_capacity(total),
+            frac: Vec::with_capacity(total),
+            runs: 0,
+        };
+        for s in stages {
+            t.first.push(t.cost_j.len());
+            t.cost_j.extend(s.cost_j);
+            t.time_s.extend(s.time_s);
+            t.cell.extend(s.cell);
+            t.frac.extend(s.frac);
+            t.runs += s.runs;
+        }
+        Some(t)
+    }
+
+    /// Number of transitions.
+    pub fn len(&self) -> usize {
+        self.cost_j.len()
+    }
+
+    /// Segment runs integrated to build it.
+    pub fn runs(&self) -> usize {
+        self.runs
+    }
+
+    /// The backward pass for one λ: at every node of every stage, the least
+    /// E + λ·T to go and, with `with_time`, the time to go of the action that
+    /// achieves it (only a guard needs it).
+    pub fn backward(&self, grid: &Grid, lambda: f64, with_time: bool) -> Policy {
+        let mut values = grid.store(BIG, 0.0, BIG);
+        let mut time_to_go = if with_time {
+            grid.store(BIG_TIME_S, 0.0, BIG_TIME_S)
+        } else {
+            Vec::new()
+        };
+        for k in (0..self.first.len()).rev() {
+            let na = self.actions[k];
+            let first = self.first[k];
+            let start = k * grid.nodes;
+            for j in 0..grid.nodes {
+                let x = first + j * na;
+                let q = |y: usize| {
+                    self.cost_j[y]
+                        + lambda * f64::from(self.time_s[y])
+                        + lerp(&values, self.cell[y] as usize, f64::from(self.frac[y]))
+                };
+                let (mut best, mut best_q) = (x, q(x));
+                for y in x + 1..x + na {
+                    let qy = q(y);
+                    if qy < best_q {
+                        (best, best_q) = (y, qy);
+                    }
+                }
+                values[start + j] = best_q.min(BIG);
+                if with_time {
+                    let (i, f) = (self.cell[best] as usize, f64::from(self.frac[best]));
+                    time_to_go[start + j] = f64::from(self.time_s[best]) + lerp(&time_to_go, i, f);
+                }
+            }
+        }
+        Policy {
+            lambda,
+            values,
+            time_to_go,
+        }
+    }
+}
+
+/// The transitions of stage `k`.
+fn stage(ctx: &Ctx, grid: &Grid, samples: &Samples, k: usize) -> Stage {
+    let actions = ctx.rules[k].actions();
+    let cap = grid.nodes * actions.len();
+    let mut s = Stage {
+        cost_j: Vec::with_capacity(cap),
+        time_s: Vec::with_capacity(cap),
+        cell: Vec::with_capacity(cap),
+        frac: Vec::with_capacity(cap),
+        runs: 0,
+    };
+    let s0_m = ctx.segment_start_m(k);
+    let interpolate = samples.step_mps >= 2.0 * grid.dv_mps && samples.covers(k);
+    for j in 0..grid.nodes {
+        let v = grid.speed_mps(j);
+        let weights = interpolate.then(|| samples.weights(v)).flatten();
+        for (ai, &a) in actions.iter().enumerate() {
+            let smooth = weights.and_then(|w| samples.interpolate(k, ai, w));
+            let (energy_j, time_s, next) = match smooth {
+                Some(Interpolated::Goes(v1, e, t)) => (e, t, Next::Speed(v1)),
+                // The penalty is in the interpolated cost.
+                Some(Interpolated::Fails(c, t)) => (c, t, Next::Done),
+                None => {
+                    let start = ctx.stepper.state_at(v, s0_m);
+                    let mut st = start;
+                    let ended = ctx.stepper.segment(&mut st, k, a);
+                    s.runs += 1;
+                    let next = judge(ctx.scenario, &start, &st, ended, k + 1 == ctx.n);
+                    (st.energy_j(), st.t_s, next)
+                }
+            };
+            let (cell, frac) = match next.speed_mps() {
+                None => (grid.done_cell(), 0.0),
+                Some(v) => grid.cell_or_out(k + 1, v),
+            };
+            s.cost_j.push(energy_j + next.penalty_j());
+            s.time_s.push(time_s as f32);
+            s.cell.push(cell as u32);
+            s.frac.push(frac as f32);
+        }
+    }
+    s
+}

@@ -1,0 +1,118 @@
+//! The fast DP and braking GA (issue 12): the DP's energy is no worse than the
+//! reference figures of the exhaustive 30-step bisection on the whole grid, its
+//! answer is legal, a re-run of its strategy, and the same with any thread count;
+//! so is the braking GA's.
+
+use ecolap::model::{Race, Scenario};
+use ecolap::opt::braking::optimize_braking;
+use ecolap::opt::dp::{DpOutcome, DpSettings, optimize_strategy_dp};
+use ecolap::opt::ga::GaSettings;
+use ecolap::sim::rules::verdict;
+use ecolap::sim::{BrakeMode, BrakingSetup, Course, simulate_lap};
+
+/// The DP before issue 12 (full grid, integrated transitions, 30 bisections), J.
+const ONE_LAP_REFERENCE_J: f64 = 35_420.71;
+const SEVEN_LAPS_REFERENCE_J: f64 = 246_656.8;
+
+fn seven_laps() -> Scenario {
+    let mut s = Scenario::default_embedded();
+    s.race = Race {
+        laps: 7,
+        stops_m: vec![1200.0],
+        ..Race::default()
+    };
+    s
+}
+
+fn check(s: &Scenario, o: &DpOutcome, reference_j: f64) {
+    assert!(o.feasible);
+    let v = verdict(s, &o.z, &o.summary);
+    assert!(v.is_legal(), "{:?}", v.violations);
+    assert!(
+        o.summary.energy_j <= reference_j * 1.001,
+        "DP {} J vs reference {reference_j} J",
+        o.summary.energy_j
+    );
+    let again = simulate_lap(s, &Course::new(s), &o.z, BrakeMode::Regenerative, None);
+    assert_eq!(
+        again, o.summary,
+        "the reported run is the strategy's re-run"
+    );
+}
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool")
+        .install(f)
+}
+
+#[test]
+fn one_lap_dp_is_legal_and_no_worse_than_the_reference_with_any_thread_count() {
+    let s = Scenario::default_embedded();
+    let solve = || optimize_strategy_dp(&s, BrakeMode::Regenerative, &DpSettings::default());
+    let one = in_pool(1, solve);
+    let two = in_pool(2, solve);
+    check(&s, &one, ONE_LAP_REFERENCE_J);
+    assert_eq!(one.z, two.z);
+    assert_eq!(one.summary, two.summary);
+    assert_eq!(one.lambda_j_per_s, two.lambda_j_per_s);
+    assert!(one.resolution_j.is_none(), "the check is opt-in");
+}
+
+#[test]
+fn seven_lap_race_dp_is_legal_and_no_worse_than_the_reference() {
+    let s = seven_laps();
+    let o = optimize_strategy_dp(&s, BrakeMode::Regenerative, &DpSettings::default());
+    check(&s, &o, SEVEN_LAPS_REFERENCE_J);
+    assert_eq!(o.summary.stops_made, 7);
+}
+
+#[test]
+fn the_resolution_check_measures_half_the_step() {
+    let s = Scenario::default_embedded();
+    let o = optimize_strategy_dp(
+        &s,
+        BrakeMode::Regenerative,
+        &DpSettings {
+            resolution_check: true,
+            ..DpSettings::default()
+        },
+    );
+    let plain = optimize_strategy_dp(&s, BrakeMode::Regenerative, &DpSettings::default());
+    assert_eq!(o.z, plain.z, "the check does not change the answer");
+    let d = o.resolution_j.expect("both feasible");
+    assert!(d.abs() < 0.01 * o.summary.energy_j, "{d} J");
+}
+
+#[test]
+fn braking_ga_is_the_same_with_any_thread_count_and_keeps_its_optimum() {
+    let s = Scenario::default_embedded();
+    let setup = BrakingSetup::paper(&s);
+    let run = || {
+        let mut seen = Vec::new();
+        let o = optimize_braking(
+            &s.vehicle,
+            &s.powertrain,
+            setup,
+            &GaSettings::new(260, 1),
+            10,
+            None,
+            |k, p| seen.push((k, p.generation)),
+        );
+        (o, seen)
+    };
+    let (one, seen_one) = in_pool(1, run);
+    let (two, seen_two) = in_pool(2, run);
+    assert_eq!(one.torque_nm, two.torque_nm);
+    assert_eq!(
+        seen_one, seen_two,
+        "the observer hears the attempts in order"
+    );
+    assert!(seen_one.windows(2).all(|w| w[0].0 <= w[1].0));
+    // Before issue 12: 4151.5 J recovered, 83.84 %.
+    let e = one.summary.recovered_energy_j;
+    assert!((e - 4151.532).abs() <= 1e-4 * 4151.532, "{e} J");
+    assert!((one.summary.recovery_efficiency - 0.83838).abs() <= 1e-4);
+}
