@@ -49,6 +49,27 @@ pub(super) struct Found {
     pub evaluations: usize,
 }
 
+/// Counts the roll-outs and tells the observer of each.
+struct Tally<'o> {
+    step: &'o mut usize,
+    evaluations: usize,
+    observe: &'o mut dyn FnMut(&Progress),
+    transitions: usize,
+}
+
+impl Tally<'_> {
+    fn tell(&mut self, c: &Candidate) {
+        self.evaluations += c.rolled.evaluations;
+        *self.step += 1;
+        (self.observe)(&Progress {
+            generation: *self.step,
+            best_cost: c.rolled.summary.energy_j,
+            mean_cost: c.lambda,
+            evaluations: self.transitions,
+        });
+    }
+}
+
 /// One search over one table.
 pub(super) struct Search<'a> {
     pub ctx: &'a Ctx<'a>,
@@ -106,63 +127,89 @@ impl Search<'_> {
     /// `generation`, λ in `mean_cost`, its energy in `best_cost`). `None` when
     /// cancelled.
     pub fn run(&self, step: &mut usize, observe: &mut dyn FnMut(&Progress)) -> Option<Found> {
-        let mut evaluations = 0;
-        let mut tell = |c: &Candidate| {
-            evaluations += c.rolled.evaluations;
-            *step += 1;
-            observe(&Progress {
-                generation: *step,
-                best_cost: c.rolled.summary.energy_j,
-                mean_cost: c.lambda,
-                evaluations: self.table.len(),
-            });
+        let mut tally = Tally {
+            step,
+            evaluations: 0,
+            observe,
+            transitions: self.table.len(),
         };
         let mut best = None;
-        // λ = 0 and the bracket's ends, two at a time: the first fast enough ends it.
-        let (mut lo, mut hi) = (f64::NAN, f64::NAN);
-        let mut fallback = None;
+        let (lo, hi, fallback) = self.bracket(&mut tally, &mut best)?;
+        if hi.is_nan() || hi == 0.0 {
+            return Some(Found {
+                best,
+                fallback,
+                evaluations: tally.evaluations,
+            });
+        }
+        let hi = self.close_in(lo, hi, &mut tally, &mut best)?;
+        for c in &self.guarded(hi) {
+            tally.evaluations += c.rolled.evaluations;
+            self.consider(c, &mut best);
+        }
+        Some(Found {
+            best,
+            fallback,
+            evaluations: tally.evaluations,
+        })
+    }
+
+    /// λ = 0 and the bracket's ends (around the hint first, if any), two at a time:
+    /// the first fast enough ends it. Returns (lo, hi, the last candidate tried
+    /// in order), hi NaN when nothing up to [`LAMBDA_MAX`] is fast enough.
+    fn bracket(
+        &self,
+        tally: &mut Tally,
+        best: &mut Option<Candidate>,
+    ) -> Option<(f64, f64, Candidate)> {
         if let Some(h) = self.hint.filter(|h| *h > 0.0) {
             let [a, b] = self.solve_pair(h / 1.1, h * 1.1);
-            tell(&a);
-            tell(&b);
+            tally.tell(&a);
+            tally.tell(&b);
             if !self.fast_enough(&a) && self.fast_enough(&b) {
-                self.consider(&b, &mut best);
-                (lo, hi) = (a.lambda, b.lambda);
-                fallback = Some(b);
+                self.consider(&b, best);
+                return Some((a.lambda, b.lambda, b));
             }
         }
+        let (mut lo, mut hi) = (f64::NAN, f64::NAN);
         let mut pair = [0.0, LAMBDA_FIRST];
-        while pair[0] <= LAMBDA_MAX && hi.is_nan() {
+        loop {
             if self.cancelled() {
                 return None;
             }
-            for c in self.solve_pair(pair[0], pair[1]) {
-                tell(&c);
-                if !hi.is_nan() {
-                    continue;
-                }
+            let [a, b] = self.solve_pair(pair[0], pair[1]);
+            tally.tell(&a);
+            tally.tell(&b);
+            let mut last = None;
+            for c in [a, b] {
                 if self.fast_enough(&c) {
-                    self.consider(&c, &mut best);
+                    self.consider(&c, best);
                     hi = c.lambda;
-                } else {
-                    lo = c.lambda;
+                    return Some((lo, hi, c));
                 }
-                fallback = Some(c);
+                lo = c.lambda;
+                last = Some(c);
             }
             pair = [
                 pair[1] * LAMBDA_GROWTH,
                 pair[1] * LAMBDA_GROWTH * LAMBDA_GROWTH,
             ];
+            match last {
+                Some(c) if pair[0] > LAMBDA_MAX => return Some((lo, hi, c)),
+                _ => {}
+            }
         }
-        let fallback = fallback.expect("at least one roll-out");
-        if hi.is_nan() || hi == 0.0 {
-            return Some(Found {
-                best,
-                fallback,
-                evaluations,
-            });
-        }
-        // Trisection: two inner points at once; the smallest fast enough is the new hi.
+    }
+
+    /// Trisection of [lo, hi]: two inner points at once, the smallest fast enough
+    /// the new hi, until the bracket is narrow; returns hi.
+    fn close_in(
+        &self,
+        mut lo: f64,
+        mut hi: f64,
+        tally: &mut Tally,
+        best: &mut Option<Candidate>,
+    ) -> Option<f64> {
         for _ in 0..self.max_iterations {
             if hi - lo <= self.tolerance * hi {
                 break;
@@ -173,12 +220,12 @@ impl Search<'_> {
             let w = (hi - lo) / 3.0;
             let (a, b) = (lo + w, lo + 2.0 * w);
             let [ca, cb] = self.solve_pair(a, b);
-            tell(&ca);
-            tell(&cb);
+            tally.tell(&ca);
+            tally.tell(&cb);
             let (fa, fb) = (self.fast_enough(&ca), self.fast_enough(&cb));
             for (c, fast) in [(&ca, fa), (&cb, fb)] {
                 if fast {
-                    self.consider(c, &mut best);
+                    self.consider(c, best);
                 }
             }
             (lo, hi) = match (fa, fb) {
@@ -187,19 +234,7 @@ impl Search<'_> {
                 (false, false) => (b, hi),
             };
         }
-        if self.cancelled() {
-            return None;
-        }
-        let guarded = self.guarded(hi);
-        for c in &guarded {
-            evaluations += c.rolled.evaluations;
-            self.consider(c, &mut best);
-        }
-        Some(Found {
-            best,
-            fallback,
-            evaluations,
-        })
+        (!self.cancelled()).then_some(hi)
     }
 
     /// The frugal policies' roll-outs under the guard of the λ = `hi` policy.
