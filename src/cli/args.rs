@@ -107,9 +107,8 @@ pub struct OptStrategyArgs {
     /// Write the trace of the optimal lap to this CSV file.
     #[arg(long)]
     pub trace_csv: Option<PathBuf>,
-    /// Print JSON instead of text.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 /// GA settings shared by the optimisers.
@@ -138,9 +137,8 @@ pub struct OptBrakingArgs {
     /// Save the optimal torque function (JSON, usable as --torque-file).
     #[arg(long)]
     pub save: Option<PathBuf>,
-    /// Print JSON instead of text.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 #[derive(Args, Debug)]
@@ -161,9 +159,8 @@ pub struct SensitivityArgs {
     /// Population size.
     #[arg(long, default_value_t = defaults::BRAKING_POPULATION)]
     pub population: usize,
-    /// Print JSON instead of text.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 #[derive(Subcommand, Debug)]
@@ -206,9 +203,8 @@ pub struct FitPowertrainArgs {
     /// (the envelope is copied from the current one: scattered points do not define it).
     #[arg(long)]
     pub out_dir: PathBuf,
-    /// Print JSON instead of text.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 #[derive(Args, Debug)]
@@ -224,9 +220,8 @@ pub struct FitCoastdownArgs {
     /// Write time, speed, measured and fitted force and residual to this CSV.
     #[arg(long)]
     pub residuals_csv: Option<PathBuf>,
-    /// Print JSON instead of text.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 #[derive(Subcommand, Debug)]
@@ -266,9 +261,8 @@ pub struct TrackImportArgs {
     /// Largest allowed distance between the ends of a closed track, m.
     #[arg(long, default_value_t = 25.0)]
     pub closure_tolerance_m: f64,
-    /// Print JSON instead of text.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 /// Changes to the embedded default scenario shared by several commands.
@@ -333,9 +327,8 @@ pub struct ScenarioArgs {
 pub struct BrakingArgs {
     #[command(flatten)]
     pub scenario: ScenarioArgs,
-    /// Print JSON instead of text.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub output: OutputArgs,
     /// Write the trace (t, s, v, torque, rpm, powers, energy, mode) to this CSV file.
     #[arg(long)]
     pub trace_csv: Option<PathBuf>,
@@ -364,9 +357,8 @@ pub struct LapArgs {
     /// Regenerative braking for z = −1 (off: the hydraulic brake, nothing recovered).
     #[arg(long, value_enum, default_value = "on")]
     pub regen: OnOff,
-    /// Print JSON instead of text.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub output: OutputArgs,
     /// Write the trace to this CSV file.
     #[arg(long)]
     pub trace_csv: Option<PathBuf>,
@@ -377,9 +369,8 @@ pub struct TrackInfoArgs {
     /// A built-in name (assen_eco, assen_gp) or a track CSV file.
     #[arg(long, default_value = "assen_eco")]
     pub track: String,
-    /// Print JSON instead of text.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 #[cfg(feature = "render")]

@@ -24,7 +24,7 @@ pub fn coastdown(args: FitCoastdownArgs) -> anyhow::Result<()> {
         }
         write_atomic(p, out.as_bytes())?;
     }
-    if args.json {
+    if args.output.json {
         return print_json(&fit);
     }
     println!(
@@ -75,7 +75,7 @@ pub fn powertrain(args: FitPowertrainArgs) -> anyhow::Result<()> {
         generator: &'a ecolap::fit::LossFit,
         out_dir: String,
     }
-    if args.json {
+    if args.output.json {
         return print_json(&Report {
             motor: &motor,
             generator: &generator,

@@ -107,7 +107,7 @@ pub fn braking(args: OptBrakingArgs) -> anyhow::Result<()> {
     if let Some(path) = &args.save {
         write_atomic(path, serde_json::to_string_pretty(&report)?.as_bytes())?;
     }
-    if args.json {
+    if args.output.json {
         return print_json(&report);
     }
     println!(
@@ -193,7 +193,7 @@ pub fn sensitivity(args: SensitivityArgs) -> anyhow::Result<()> {
     struct Report<'a> {
         cases: &'a [ecolap::opt::sensitivity::Case],
     }
-    if args.json {
+    if args.output.json {
         return print_json(&Report { cases: &out });
     }
     println!(
@@ -394,7 +394,7 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
         write_atomic(p, &buf)?;
     }
     let pct = |worse: f64, better: f64| 100.0 * (worse - better) / worse;
-    if args.json {
+    if args.output.json {
         if args.compare {
             let e = |i: usize| reports[i].run.energy_j;
             return print_json(&serde_json::json!({

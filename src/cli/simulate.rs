@@ -113,7 +113,7 @@ pub fn braking(args: BrakingArgs) -> anyhow::Result<()> {
         torque_nm: s.braking_torque.values_nm().to_vec(),
         speeds_kmh: brake_node_speeds_kmh().to_vec(),
     };
-    if args.json {
+    if args.output.json {
         return print_json(&report);
     }
     println!(
@@ -241,7 +241,7 @@ pub fn lap(args: LapArgs) -> anyhow::Result<()> {
     if let Some(p) = &args.trace_csv {
         write_trace(p, &tr)?;
     }
-    if args.json {
+    if args.output.json {
         return print_json(&report);
     }
     print_lap(&report, &s);

@@ -30,7 +30,7 @@ pub fn info(args: TrackInfoArgs) -> anyhow::Result<()> {
         closed: track.closed,
         source: track.source.clone(),
     };
-    if args.json {
+    if args.output.json {
         return print_json(&info);
     }
     println!("track      {}", info.name);
@@ -104,7 +104,7 @@ pub fn import(args: TrackImportArgs) -> anyhow::Result<()> {
         elevation_min_m: lo,
         elevation_max_m: hi,
     };
-    if args.json {
+    if args.output.json {
         return print_json(&r);
     }
     println!(
