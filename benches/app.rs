@@ -1,13 +1,17 @@
 //! Benchmarks of the app: one full re-simulation after an edit (lap + braking), and
 //! (the bench also copies the precomputed course, which the app does not), and
+//! the live optimum (an edit until its DP optimum is on screen), and
 //! one frame of the whole UI at 1600×900 (egui + the 3D view, rendered and read
 //! back) on whatever adapter wgpu picks. `cargo bench --bench app`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ecolap::app::harness;
 use ecolap::model::Scenario;
+use ecolap::session::Session;
+use ecolap::session::live::DEBOUNCE;
 use ecolap::session::state::{Results, Settings};
 use ecolap::sim::Course;
+use std::time::{Duration, Instant};
 
 fn app(c: &mut Criterion) {
     let base = Scenario::default_embedded();
@@ -19,6 +23,22 @@ fn app(c: &mut Criterion) {
             Results::compute(&settings, &base, Some(course.clone()))
         })
     });
+    // An edit of the mass until its optimum (DP, re-simulated) is on screen, less
+    // the 120 ms debounce: the session as the app drives it, without the frames.
+    let mut session = Session::new(Settings::default());
+    session.wait_for_optimum(Duration::from_secs(60));
+    let mut g = c.benchmark_group("live");
+    g.sample_size(20);
+    g.bench_function("edit_to_optimum_on_screen", |b| {
+        b.iter(|| {
+            let before = session.settings.clone();
+            session.settings.mass_kg = if before.mass_kg > 165.0 { 164.5 } else { 169.5 };
+            session.settings_edited(&before);
+            session.tick(Instant::now() + DEBOUNCE);
+            assert!(session.wait_for_optimum(Duration::from_secs(60)));
+        })
+    });
+    g.finish();
     let mut h = harness(1600, 900, Settings::default());
     h.run_steps(3);
     let mut g = c.benchmark_group("ui");

@@ -62,6 +62,8 @@ pub enum Message {
         generation: usize,
         best: f64,
         evaluations: usize,
+        /// The DP's multiplier of the time limit at this roll-out, J/s.
+        lambda_j_per_s: Option<f64>,
     },
     Done(Outcome),
     Cancelled,
@@ -75,6 +77,8 @@ pub struct Job {
     pub cancel: Arc<AtomicBool>,
     /// (generation, best cost) so far, for the convergence plot.
     pub history: Vec<(usize, f64)>,
+    /// The DP's search: (roll-out, multiplier J/s, the roll-out's energy J).
+    pub multipliers: Vec<(usize, f64, f64)>,
     pub evaluations: usize,
     pub finished: bool,
 }
@@ -135,6 +139,7 @@ impl Job {
             rx,
             cancel,
             history: Vec::new(),
+            multipliers: Vec::new(),
             evaluations: 0,
             finished: false,
         })
@@ -154,8 +159,12 @@ impl Job {
                     generation,
                     best,
                     evaluations,
+                    lambda_j_per_s,
                 } => {
                     self.history.push((generation, best));
+                    if let Some(l) = lambda_j_per_s {
+                        self.multipliers.push((generation, l, best));
+                    }
                     self.evaluations = evaluations;
                 }
                 other => {
@@ -184,6 +193,7 @@ fn run(
                 generation,
                 best,
                 evaluations,
+                lambda_j_per_s: None,
             },
             wake,
         )
@@ -225,7 +235,17 @@ fn run(
             } else {
                 Box::new(DpSolver(DpSettings::default()))
             };
-            let mut observe = |p: &Progress| progress(p.generation, p.best_cost, p.evaluations);
+            // The DP tells its multiplier (λ) in `mean_cost`.
+            let dp = kind == JobKind::StrategyDp;
+            let mut observe = |p: &Progress| {
+                let msg = Message::Progress {
+                    generation: p.generation,
+                    best: p.best_cost,
+                    evaluations: p.evaluations,
+                    lambda_j_per_s: dp.then_some(p.mean_cost),
+                };
+                send(tx, msg, wake)
+            };
             let mut control = Control::new(Some(cancel), &mut observe);
             Ok(solver
                 .solve(s, brake, &mut control)

@@ -3,7 +3,7 @@
 //! gap to the DP.
 
 use egui::Ui;
-use egui_plot::{Line, Plot, PlotPoints};
+use egui_plot::{Line, Plot, PlotPoints, Points};
 
 use crate::opt::defaults;
 use crate::opt::dp::DpSettings;
@@ -97,6 +97,10 @@ fn progress_ui(ui: &mut Ui, j: &Job, feasible: Option<bool>) {
         last.map_or(0, |l| l.0),
         j.evaluations
     ));
+    if dp {
+        multiplier_plot(ui, j);
+        return;
+    }
     let pts: Vec<[f64; 2]> = j
         .history
         .iter()
@@ -113,5 +117,28 @@ fn progress_ui(ui: &mut Ui, j: &Job, feasible: Option<bool>) {
         })
         .show(ui, |p| {
             p.line(Line::new("best", PlotPoints::from(pts)).width(2.0));
+        });
+}
+
+/// The DP's search for the multiplier of the time limit: λ of each roll-out, in
+/// the order tried (a larger λ buys time with energy).
+fn multiplier_plot(ui: &mut Ui, j: &Job) {
+    if let Some(&(_, l, e)) = j.multipliers.last() {
+        ui.label(format!(
+            "last roll-out: λ = {l:.2} J/s, {e:.0} J · the legal roll-out with the least energy is kept"
+        ));
+    }
+    let pts: Vec<[f64; 2]> = j
+        .multipliers
+        .iter()
+        .map(|&(k, l, _)| [k as f64, l])
+        .collect();
+    Plot::new("multiplier")
+        .height((ui.available_height() - 40.0).max(120.0))
+        .x_axis_label("roll-out")
+        .y_axis_label("multiplier λ of the time limit (J/s)")
+        .show(ui, |p| {
+            p.points(Points::new("λ tried", PlotPoints::from(pts.clone())).radius(4.0));
+            p.line(Line::new("search", PlotPoints::from(pts)).width(1.0));
         });
 }
