@@ -97,6 +97,8 @@ impl EcolapApp {
                 self.session.message = e.to_string();
             }
         }
+        // Before the result is drawn, so that it never shows an edit as optimal.
+        self.session.settings_edited(before);
         panels::lap_ui(ui, &mut self.session);
         panels::view_ui(ui, &mut self.session.settings);
         if before.color_by_speed != self.session.settings.color_by_speed {
@@ -188,6 +190,8 @@ impl eframe::App for EcolapApp {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| self.side_panel_ui(ui, &before));
             });
+        // The tabs' edits (the torque function) are compared with this.
+        let before = self.session.settings.clone();
         egui::Panel::bottom("playback").show(ui, |ui| {
             self.playback_ui(ui);
             ui.horizontal(|ui| {
@@ -218,6 +222,10 @@ impl eframe::App for EcolapApp {
             ui.allocate_ui(egui::vec2(w, ui.available_height()), |ui| self.tab_ui(ui));
         });
         self.session.settings_edited(&before);
+        // An edit this frame schedules the optimum: wake for its debounce.
+        if let Some(wait) = self.session.tick(std::time::Instant::now()) {
+            ui.ctx().request_repaint_after(wait);
+        }
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {

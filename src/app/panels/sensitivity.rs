@@ -101,7 +101,7 @@ fn ratio_bars(ui: &mut Ui, id: &str, cases: &[Case], mass: bool, height: f32) {
         .height(height)
         .legend(Legend::default())
         .x_axis_label(format!("{what} (1 = reference)"))
-        .y_axis_label("J")
+        .y_axis_label("energy (J)")
         .show(ui, |p| {
             p.bar_chart(BarChart::new("recovered in the braking test", recovered).color(DRIVE));
             p.bar_chart(BarChart::new("race energy at the optimum − reference", race).color(BRAKE));
