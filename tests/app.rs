@@ -447,3 +447,42 @@ fn regen_on_and_off_are_compared_in_one_click() {
     );
     assert!(h.query_by_label(&saved).is_some(), "{saved}");
 }
+
+#[test]
+fn an_edit_while_the_optimum_runs_cancels_it_and_the_newer_one_lands() {
+    let mut h = app();
+    let lap_time = h
+        .get_all_by_role(Role::Slider)
+        .nth(2)
+        .expect("the lap time slider");
+    lap_time.focus();
+    h.run();
+    h.key_press(egui::Key::ArrowLeft);
+    h.step();
+    // Past the debounce: the DP for the first edit starts.
+    std::thread::sleep(ecolap::session::live::DEBOUNCE + Duration::from_millis(30));
+    h.step();
+    assert!(h.state().session.optimum_pending());
+    h.key_press(egui::Key::ArrowLeft);
+    h.step();
+    settle(&mut h);
+    let app = &h.state().session;
+    let limit = app.settings.lap_time_limit_s;
+    assert!(limit < 341.0, "two steps down: {limit}");
+    assert_eq!(app.results.scenario.limits.lap_time_max_s, limit);
+    assert!(matches!(
+        app.live_state(),
+        ecolap::session::live::LiveState::Optimal { .. }
+    ));
+    let scenario = app.settings.scenario(app.base());
+    let dp = ecolap::opt::dp::optimize_strategy_dp(
+        &scenario,
+        app.settings.brake_mode(),
+        &ecolap::opt::dp::DpSettings::default(),
+    );
+    assert_eq!(
+        app.settings.strategy, dp.z,
+        "the optimum of the newest edit"
+    );
+    assert!(app.results.lap.lap_time_s <= limit);
+}
