@@ -2,6 +2,8 @@
 
 use std::time::Instant;
 
+use anyhow::Context;
+
 use serde::Serialize;
 
 use super::args::{GaArgs, Method, OnOff, OptBrakingArgs, OptStrategyArgs, SensitivityArgs};
@@ -11,11 +13,11 @@ use super::{print_json, write_atomic};
 use ecolap::model::scenario::brake_node_speeds_kmh;
 use ecolap::opt::braking::{Attempt, optimize_braking};
 use ecolap::opt::defaults;
-use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
-use ecolap::opt::ga::GaSettings;
+use ecolap::opt::dp::DpSettings;
+use ecolap::opt::ga::{GaSettings, Progress};
 use ecolap::opt::sensitivity::{cases, sensitivity as run_sensitivity};
-use ecolap::opt::solver::Control;
-use ecolap::opt::strategy::{optimize_strategy_ga, strategy_settings};
+use ecolap::opt::solver::{Control, DpSolver, GaSolver, StrategySolver};
+use ecolap::opt::strategy::strategy_settings;
 use ecolap::sim::{Action, BrakeMode, BrakingSetup, Course};
 
 fn ga_settings(ga: &GaArgs, population: usize) -> anyhow::Result<GaSettings> {
@@ -276,47 +278,44 @@ fn strategy_case(
 ) -> anyhow::Result<StrategyReport> {
     let brake = BrakeMode::with_regen(regen);
     let t0 = Instant::now();
-    let (z, generations, evaluations, lambda, resolution) = match method {
-        Method::Ga => {
-            let pb = bar(
-                settings.max_generations as u64,
-                if regen {
-                    "strategy GA (regen)"
-                } else {
-                    "strategy GA (no regen)"
-                },
-            );
-            let o = optimize_strategy_ga(s, brake, settings, None, |p| {
-                pb.set_position(p.generation as u64);
-                pb.set_message(format!("best {:.0} J", p.best_cost));
-            });
-            pb.finish_and_clear();
-            if !o.feasible {
-                return Err(infeasible(s, &o.summary));
-            }
-            (o.z, o.generations, o.evaluations, None, None)
-        }
-        Method::Dp => {
-            // The resolution check re-solves at half the step on the same samples,
-            // its λ search started around this answer's: about as long again.
-            let dp = DpSettings {
-                speed_step_mps: dp_step_mps,
-                resolution_check: true,
-                ..DpSettings::default()
-            };
-            let o = optimize_strategy_dp(s, brake, &dp);
-            if !o.feasible {
-                return Err(infeasible(s, &o.summary));
-            }
-            (
-                o.z,
-                0,
-                o.evaluations,
-                Some(o.lambda_j_per_s),
-                o.resolution_j,
-            )
-        }
+    // Both methods through the one solver seam, with a progress bar as observer.
+    let solver: Box<dyn StrategySolver> = match method {
+        Method::Ga => Box::new(GaSolver(settings.clone())),
+        // The resolution check re-solves at half the step on the same samples, its
+        // λ search started around this answer's: about one solve more.
+        Method::Dp => Box::new(DpSolver(DpSettings {
+            speed_step_mps: dp_step_mps,
+            resolution_check: true,
+            ..DpSettings::default()
+        })),
     };
+    let what = format!(
+        "strategy {} ({})",
+        solver.name(),
+        if regen { "regen" } else { "no regen" }
+    );
+    let pb = match method {
+        Method::Ga => bar(settings.max_generations as u64, &what),
+        Method::Dp => bar(DpSettings::default().bisection_iterations as u64 * 2, &what),
+    };
+    let mut observe = |p: &Progress| {
+        pb.set_position(p.generation as u64);
+        pb.set_message(format!("{:.0} J", p.best_cost));
+    };
+    let o = solver
+        .solve(s, brake, &mut Control::new(None, &mut observe))
+        .context("the solver stopped without a result")?;
+    pb.finish_and_clear();
+    if !o.feasible {
+        return Err(infeasible(s, &o.summary));
+    }
+    let (z, generations, evaluations, lambda, resolution) = (
+        o.z,
+        o.generations,
+        o.evaluations,
+        o.lambda_j_per_s,
+        o.resolution_j,
+    );
     let (run, _) = run_report(s, &Course::new(s), &z, brake);
     let elapsed_s = t0.elapsed().as_secs_f64();
     Ok(StrategyReport {

@@ -104,6 +104,7 @@ impl StrategySolver for DpSolver {
             evaluations: o.evaluations,
             history: Vec::new(),
             lambda_j_per_s: Some(o.lambda_j_per_s),
+            resolution_j: o.resolution_j,
         })
     }
 }
@@ -144,6 +145,7 @@ impl StrategySolver for PulseAndGlideSolver {
             evaluations,
             history: Vec::new(),
             lambda_j_per_s: None,
+            resolution_j: None,
         })
     }
 }

@@ -82,6 +82,9 @@ pub struct StrategyOutcome {
     pub history: Vec<f64>,
     /// The DP's multiplier of the time limit, J/s (None for the other solvers).
     pub lambda_j_per_s: Option<f64>,
+    /// The DP's resolution check: how far the energy moves on a halved speed grid, J
+    /// (when asked for; None for the other solvers).
+    pub resolution_j: Option<f64>,
 }
 
 /// GA settings for the strategy: population 580, 100 generations, no stall stop
@@ -127,6 +130,7 @@ pub fn optimize_strategy_ga(
         evaluations: r.evaluations,
         history: r.history,
         lambda_j_per_s: None,
+        resolution_j: None,
     }
 }
 
