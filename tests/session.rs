@@ -368,3 +368,19 @@ fn a_result_for_a_scenario_edited_meanwhile_is_not_applied() {
     assert!(s.message.contains("was not applied"), "{}", s.message);
     assert_eq!(s.settings.strategy, z);
 }
+
+#[test]
+fn a_scenario_for_the_gp_course_switches_to_it_with_its_long_lap_time() {
+    let mut s = session();
+    let mut sc = s.results.scenario.clone();
+    sc.track = ecolap::model::Track::builtin("assen_gp").unwrap().unwrap();
+    sc.limits.lap_time_max_s = 750.0;
+    s.apply_scenario(&sc, None).unwrap();
+    assert_eq!(s.results.scenario.track.name, "assen_gp");
+    assert_eq!(s.settings.track, "assen_gp");
+    assert_eq!(s.results.scenario.limits.lap_time_max_s, 750.0);
+    assert_eq!(s.settings.strategy.len(), s.base().segment_count());
+    settle(&mut s);
+    assert!(s.results.verdict.is_legal(), "{:?}", s.results.verdict);
+    assert!(s.results.lap.distance_m > 4000.0);
+}

@@ -29,6 +29,8 @@ pub struct EcolapApp {
     pub braking_plot: Option<panels::PlotTransform>,
     /// Whether playback runs.
     pub playing: bool,
+    /// Playback's last (position m, race time s), to run it on the clock.
+    playback: (f64, f64),
     /// The lap of the race the 3D view colours (0-based): the one the car is on.
     shown_lap: usize,
     has_3d: bool,
@@ -74,6 +76,7 @@ impl EcolapApp {
             dragging: None,
             braking_plot: None,
             playing: false,
+            playback: (f64::NAN, f64::NAN),
             shown_lap: 0,
             has_3d: rs.is_some(),
             waker_set: false,

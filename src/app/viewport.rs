@@ -150,13 +150,26 @@ impl EcolapApp {
             );
         });
         if self.playing {
+            // Time-based: race time advances at the chosen rate and the car is
+            // where the trace is at that time (standing still through a stop's
+            // dwell). A scrub of the distance slider moves the clock with it.
+            let trace = &self.session.results.lap_trace;
+            let (s_m, t_s) = self.playback;
+            if s_m != self.session.playback_s_m || t_s.is_nan() {
+                self.playback.1 =
+                    sample_trace(&self.session.results, self.session.playback_s_m).t_s;
+            }
             let dt = ui.input(|i| i.stable_dt).min(0.1) as f64;
-            let v = sample_trace(&self.session.results, self.session.playback_s_m)
-                .speed_mps
-                .max(1.0);
-            self.session.playback_s_m = (self.session.playback_s_m
-                + v * dt * self.session.settings.playback_speed as f64)
-                % length;
+            let end_s = trace.last().map_or(0.0, |p| p.t_s);
+            let mut t = self.playback.1 + dt * self.session.settings.playback_speed as f64;
+            if t > end_s {
+                t = 0.0;
+            }
+            let i = trace
+                .partition_point(|p| p.t_s < t)
+                .min(trace.len().saturating_sub(1));
+            self.session.playback_s_m = trace.get(i).map_or(0.0, |p| p.s_m.min(length));
+            self.playback = (self.session.playback_s_m, t);
             ui.ctx().request_repaint();
         }
     }

@@ -67,6 +67,24 @@ pub fn braking_ui(
         .zip(&s.torque_nm)
         .map(|(v, t)| [*v, *t])
         .collect();
+    // Where a node outside the envelope acts: clamped to it.
+    let clamped: Vec<[f64; 2]> = nodes
+        .iter()
+        .filter_map(|&[v, t]| {
+            let limit = -sc.powertrain.max_brake_torque_nm(kmh_to_mps(v) / rw);
+            (t < limit - 1e-9).then_some([v, limit])
+        })
+        .collect();
+    if !clamped.is_empty() {
+        let at: Vec<String> = clamped
+            .iter()
+            .map(|[v, t]| format!("{v:.1} km/h acts at {t:.1} Nm"))
+            .collect();
+        ui.colored_label(
+            Color32::from_rgb(235, 170, 40),
+            format!("Beyond the envelope, clamped (hollow): {}", at.join(", ")),
+        );
+    }
     let ops: Vec<[f64; 2]> = r
         .braking_trace
         .iter()
@@ -74,7 +92,8 @@ pub fn braking_ui(
         .collect();
     let plot = Plot::new("braking_plot")
         .height((ui.available_height() - 70.0).max(160.0))
-        .legend(Legend::default())
+        // Bottom left: slow and hard braking, where the torque function never is.
+        .legend(Legend::default().position(egui_plot::Corner::LeftBottom))
         .x_axis_label("speed (km/h)")
         .y_axis_label("braking torque (Nm)")
         .allow_drag(false)
@@ -121,10 +140,18 @@ pub fn braking_ui(
             );
         }
         p.points(
-            Points::new("nodes", PlotPoints::from(nodes.clone()))
+            Points::new("torque function", PlotPoints::from(nodes.clone()))
                 .color(BRAKE)
                 .radius(5.0),
         );
+        if !clamped.is_empty() {
+            p.points(
+                Points::new("clamped to the envelope", PlotPoints::from(clamped.clone()))
+                    .color(BRAKE)
+                    .filled(false)
+                    .radius(6.0),
+            );
+        }
         let resp = p.response().clone();
         let pointer = p.pointer_coordinate();
         (resp, pointer)
@@ -150,17 +177,29 @@ pub fn braking_ui(
     if resp.drag_stopped() {
         *dragging = None;
     }
-    ui.horizontal_wrapped(|ui| {
-        for i in 0..BRAKE_NODES {
-            ui.label(format!("{:.1}", i as f64 * BRAKE_NODE_STEP_KMH));
-            ui.add(
-                egui::DragValue::new(&mut s.torque_nm[i])
-                    .range(-45.0..=0.0)
-                    .speed(0.1)
-                    .fixed_decimals(1)
-                    .suffix(" Nm"),
-            );
-        }
-    });
+    // One column per node: speed above, torque below (never wraps).
+    egui::Grid::new("torque_values")
+        .spacing(egui::vec2(4.0, 2.0))
+        .show(ui, |ui| {
+            ui.label("km/h");
+            let speeds: Vec<egui::Id> = (0..BRAKE_NODES)
+                .map(|i| {
+                    ui.label(format!("{:.1}", i as f64 * BRAKE_NODE_STEP_KMH))
+                        .id
+                })
+                .collect();
+            ui.end_row();
+            ui.label("Nm");
+            for (i, id) in speeds.into_iter().enumerate() {
+                ui.add(
+                    egui::DragValue::new(&mut s.torque_nm[i])
+                        .range(-45.0..=0.0)
+                        .speed(0.1)
+                        .fixed_decimals(1),
+                )
+                .labelled_by(id);
+            }
+            ui.end_row();
+        });
     use_optimum
 }

@@ -58,6 +58,12 @@ pub(super) fn loss_lines(
     let speeds_radps: Vec<f64> = (0..=64)
         .map(|k| kmh_to_mps(k as f64 * 0.5) / wheel_radius_m)
         .collect();
+    // One legend entry for all levels (egui_plot groups items by name).
+    let name = match levels_w {
+        [] => String::new(),
+        [one] => format!("loss {one:.0} W"),
+        [first, .., last] => format!("loss {first:.0}–{last:.0} W"),
+    };
     levels_w
         .iter()
         .map(|&level| {
@@ -66,7 +72,7 @@ pub(super) fn loss_lines(
                 .into_iter()
                 .map(|(w, m)| [mps_to_kmh(w * wheel_radius_m), sign * m])
                 .collect();
-            Line::new(format!("loss {level:.0} W"), PlotPoints::from(c))
+            Line::new(name.clone(), PlotPoints::from(c))
                 .color(Color32::from_gray(230))
                 .width(1.0)
         })

@@ -21,7 +21,7 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) {
             .text("resistance ratio"),
     );
     ui.add(
-        egui::Slider::new(&mut s.lap_time_limit_s, 200.0..=500.0)
+        egui::Slider::new(&mut s.lap_time_limit_s, 200.0..=1200.0)
             .suffix(" s")
             .fixed_decimals(0)
             .text("lap time limit"),
