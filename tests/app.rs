@@ -19,6 +19,16 @@ fn app() -> Harness<'static, EcolapApp> {
     h
 }
 
+/// Runs frames until the user's job ends, failing with `what` after `secs` s.
+fn finish_job(h: &mut Harness<'static, EcolapApp>, secs: u64, what: &str) {
+    let t0 = Instant::now();
+    while !h.state().session.job.as_ref().is_some_and(|j| j.finished) {
+        assert!(t0.elapsed() < Duration::from_secs(secs), "{what}");
+        std::thread::sleep(Duration::from_millis(20));
+        h.step();
+    }
+}
+
 /// Runs frames until the live optimum (DP and braking GA) has landed.
 fn settle(h: &mut Harness<'static, EcolapApp>) {
     let t0 = Instant::now();
@@ -174,15 +184,7 @@ fn a_ga_runs_in_the_background_shows_progress_and_cancels() {
     );
     h.get_by_label("Cancel").click();
     h.run();
-    let t0 = Instant::now();
-    while !h.state().session.job.as_ref().is_some_and(|j| j.finished) {
-        assert!(
-            t0.elapsed() < Duration::from_secs(30),
-            "the GA did not stop"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-        h.step();
-    }
+    finish_job(&mut h, 30, "the GA did not stop");
     h.run();
     assert_eq!(h.state().session.message, "Cancelled.");
     assert_eq!(
@@ -366,15 +368,7 @@ fn the_sensitivity_sweep_runs_in_the_background_and_fills_the_table() {
     assert_eq!(h.state().session.settings.tab, Tab::Sensitivity);
     // It runs on first sight.
     assert!(h.query_by_label_contains("running…").is_some());
-    let t0 = Instant::now();
-    while !h.state().session.job.as_ref().is_some_and(|j| j.finished) {
-        assert!(
-            t0.elapsed() < Duration::from_secs(120),
-            "the sweep did not finish"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-        h.step();
-    }
+    finish_job(&mut h, 120, "the sweep did not finish");
     h.run();
     h.run();
     let cases = &h.state().session.sensitivity;
@@ -421,12 +415,7 @@ fn regen_on_and_off_are_compared_in_one_click() {
     let mut h = app();
     h.get_by_label("Compare regen on/off").click();
     h.run();
-    let t0 = Instant::now();
-    while !h.state().session.job.as_ref().is_some_and(|j| j.finished) {
-        assert!(t0.elapsed() < Duration::from_secs(60), "no comparison");
-        std::thread::sleep(Duration::from_millis(20));
-        h.step();
-    }
+    finish_job(&mut h, 60, "no comparison");
     h.run_steps(3);
     let c = *h
         .state()
