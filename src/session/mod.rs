@@ -62,7 +62,7 @@ pub struct Session {
     /// What the last applied result replaced.
     pub undo: Option<jobs::Undo>,
     /// The last regen on/off comparison and the revision it is for.
-    regen: Option<(u64, crate::opt::whatif::RegenComparison)>,
+    regen: Option<(u64, crate::opt::regen::RegenComparison)>,
 }
 
 impl Session {
@@ -190,7 +190,7 @@ impl Session {
     }
 
     /// The regen on/off comparison, if it is for the scenario on screen.
-    pub fn regen_comparison(&self) -> Option<&crate::opt::whatif::RegenComparison> {
+    pub fn regen_comparison(&self) -> Option<&crate::opt::regen::RegenComparison> {
         self.regen
             .as_ref()
             .filter(|(rev, _)| *rev == self.live.rev)

@@ -11,10 +11,10 @@ use crate::opt::braking::optimize_braking;
 use crate::opt::defaults;
 use crate::opt::dp::DpSettings;
 use crate::opt::ga::{GaSettings, Progress};
+use crate::opt::regen::{RegenComparison, regen_comparison};
 use crate::opt::sensitivity::{Case, cases, race_energies, sensitivity};
 use crate::opt::solver::{Control, DpSolver, GaSolver, StrategySolver};
 use crate::opt::strategy::strategy_settings;
-use crate::opt::whatif::{RegenComparison, regen_comparison};
 use crate::sim::{BrakeMode, BrakingSetup};
 
 /// What to run.
