@@ -31,9 +31,9 @@ fn app(c: &mut Criterion) {
     g.sample_size(20);
     g.bench_function("edit_to_optimum_on_screen", |b| {
         b.iter(|| {
-            let before = session.settings.clone();
-            session.settings.mass_kg = if before.mass_kg > 165.0 { 164.5 } else { 169.5 };
-            session.settings_edited(&before);
+            let m = session.settings.mass_kg;
+            session.settings.mass_kg = if m > 165.0 { 164.5 } else { 169.5 };
+            session.settings_edited();
             session.tick(Instant::now() + DEBOUNCE);
             assert!(session.wait_for_optimum(Duration::from_secs(60)));
         })

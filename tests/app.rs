@@ -263,12 +263,12 @@ fn a_scenario_saved_from_the_app_opens_again() {
     let path = std::env::temp_dir().join(format!("ecolap-app-{}.toml", std::process::id()));
     h.state_mut().session.settings.scenario_path = path.display().to_string();
     h.state_mut().session.settings.mass_kg = 190.0;
-    h.run();
+    settle(&mut h);
     h.get_by_label("Save scenario").click();
     h.run();
     assert!(path.exists(), "{}", h.state().session.message);
     h.state_mut().session.settings.mass_kg = 150.0;
-    h.run();
+    settle(&mut h);
     h.get_by_label("Open scenario").click();
     settle(&mut h);
     assert_eq!(
@@ -330,6 +330,7 @@ fn a_race_with_a_stop_is_set_up_in_the_panel() {
     assert!(lap.distance_m > 2.0 * 2312.0 - 3.0);
     assert!(h.query_by_label_contains("Stops made").is_some());
     // A stop off the 10 m grid is refused with the reason, and the race stays.
+    settle(&mut h);
     h.get_by_label("stops (m)").click();
     h.run();
     for _ in 0..4 {

@@ -237,10 +237,8 @@ fn the_optimum_follows_a_mass_edit_and_shows_its_difference_from_the_baseline() 
     let e0 = s.results.lap.energy_j;
     assert!((e0 - dp_energy_j(&s)).abs() < 1e-6, "the DP optimum: {e0}");
     s.pin_baseline();
-
-    let before = s.settings.clone();
     s.settings.mass_kg += 5.0;
-    s.settings_edited(&before);
+    s.settings_edited();
     assert_eq!(
         s.live_state(),
         &LiveState::Pending,
@@ -266,15 +264,13 @@ fn the_optimum_follows_a_mass_edit_and_shows_its_difference_from_the_baseline() 
 fn an_edit_during_a_running_optimum_cancels_it_and_the_newer_one_wins() {
     let mut s = session();
     settle(&mut s);
-    let before = s.settings.clone();
     s.settings.lap_time_limit_s = 330.0;
-    s.settings_edited(&before);
+    s.settings_edited();
     // Past the debounce: the DP for 330 s starts.
     s.tick(Instant::now() + Duration::from_secs(1));
     assert!(s.optimum_pending());
-    let before = s.settings.clone();
     s.settings.lap_time_limit_s = 350.0;
-    s.settings_edited(&before);
+    s.settings_edited();
     settle(&mut s);
     assert!(matches!(s.live_state(), LiveState::Optimal { .. }));
     assert_eq!(s.results.scenario.limits.lap_time_max_s, 350.0);
@@ -290,9 +286,8 @@ fn with_follow_off_the_strategy_stays_and_a_broken_rule_is_named() {
     let mut s = session();
     s.set_follow(false);
     let z = s.settings.strategy.clone();
-    let before = s.settings.clone();
     s.settings.lap_time_limit_s = 300.0;
-    s.settings_edited(&before);
+    s.settings_edited();
     s.wait_for_optimum(Duration::from_secs(60));
     assert_eq!(s.live_state(), &LiveState::Off);
     assert_eq!(s.settings.strategy, z, "the user's strategy stays");
@@ -307,10 +302,9 @@ fn with_follow_off_the_strategy_stays_and_a_broken_rule_is_named() {
 fn a_vehicle_edit_brings_the_braking_optimum_to_use() {
     let mut s = session();
     s.set_follow(false);
-    let before = s.settings.clone();
     s.settings.mass_kg = 180.0;
     s.settings.torque_nm = vec![-10.0; s.settings.torque_nm.len()];
-    s.settings_edited(&before);
+    s.settings_edited();
     assert!(
         s.braking_optimum.is_none(),
         "the old vehicle's optimum is gone"
@@ -341,7 +335,7 @@ fn a_ga_result_shows_its_gap_to_the_dp_and_can_be_undone() {
     s.start_job(JobKind::StrategyGa);
     finish_job(&mut s);
     assert_eq!(s.last_feasible, Some(true));
-    let gap = s.ga_gap.expect("the DP of the same scenario is known");
+    let gap = s.ga_gap().expect("the DP of the same scenario is known");
     assert_eq!(gap.dp_j, dp_j);
     assert!(gap.ga_j >= dp_j - 1.0, "the DP is the optimum: {gap:?}");
     assert_eq!(
@@ -352,7 +346,7 @@ fn a_ga_result_shows_its_gap_to_the_dp_and_can_be_undone() {
     s.undo_last_applied();
     assert_eq!(s.settings.strategy, dp_z, "the DP's strategy is back");
     assert_eq!(s.results.lap.energy_j, dp_j);
-    assert!(s.undo.is_none());
+    assert!(s.undo().is_none());
 }
 
 #[test]
@@ -360,9 +354,8 @@ fn a_result_for_a_scenario_edited_meanwhile_is_not_applied() {
     let mut s = session();
     s.set_follow(false);
     s.start_job(JobKind::StrategyDp);
-    let before = s.settings.clone();
     s.settings.mass_kg = 190.0;
-    s.settings_edited(&before);
+    s.settings_edited();
     let z = s.settings.strategy.clone();
     finish_job(&mut s);
     assert!(s.message.contains("was not applied"), "{}", s.message);
@@ -383,4 +376,50 @@ fn a_scenario_for_the_gp_course_switches_to_it_with_its_long_lap_time() {
     settle(&mut s);
     assert!(s.results.verdict.is_legal(), "{:?}", s.results.verdict);
     assert!(s.results.lap.distance_m > 4000.0);
+}
+
+#[test]
+fn an_opened_scenario_keeps_its_strategy_and_session_actions_are_not_edits() {
+    let dir = common::tmp_dir("session-open-follow");
+    let path = dir.join("mine.toml");
+    let mut s = session();
+    s.set_follow(false);
+    s.settings.mass_kg = 172.0;
+    s.settings.strategy[120] = Action::Coast;
+    s.settings_edited();
+    s.save_scenario(&path).unwrap();
+    let mine = s.settings.strategy.clone();
+
+    let mut other = session();
+    settle(&mut other);
+    other.open_scenario(&path);
+    // The app looks for edits after every frame: the open itself is none.
+    other.settings_edited();
+    other.wait_for_optimum(Duration::from_secs(60));
+    assert_eq!(other.settings.mass_kg, 172.0);
+    assert_eq!(
+        other.settings.strategy, mine,
+        "the file's strategy is shown as it is"
+    );
+    assert_eq!(other.live_state(), &LiveState::Replaced);
+}
+
+#[test]
+fn a_torque_for_a_vehicle_edited_meanwhile_is_not_applied_and_undo_is_per_scenario() {
+    let mut s = session();
+    s.set_follow(false);
+    let torque = s.settings.torque_nm.clone();
+    s.start_job(JobKind::BrakingGa);
+    s.settings.mass_kg = 200.0;
+    s.settings_edited();
+    finish_job(&mut s);
+    assert!(s.message.contains("was not applied"), "{}", s.message);
+    assert_eq!(s.settings.torque_nm, torque);
+
+    s.start_job(JobKind::StrategyDp);
+    finish_job(&mut s);
+    assert!(s.undo().is_some(), "the DP's strategy can be undone");
+    s.settings.torque_nm[3] -= 1.0;
+    s.settings_edited();
+    assert!(s.undo().is_none(), "not once the scenario changed");
 }

@@ -84,27 +84,14 @@ impl EcolapApp {
     }
 
     /// The left panel: scenario and race settings, the lap result, the view.
-    fn side_panel_ui(&mut self, ui: &mut egui::Ui, before: &Settings) {
+    fn side_panel_ui(&mut self, ui: &mut egui::Ui) {
         panels::scenario_ui(ui, &mut self.session.settings, &self.session.results);
-        let s = &self.session.settings;
-        if (s.laps, &s.stops_text, s.stop_dwell_s)
-            != (before.laps, &before.stops_text, before.stop_dwell_s)
-        {
-            // A refused race is said in the message and not applied.
-            let _ = self.session.apply_race();
-        }
-        if self.session.settings.track != before.track {
-            let name = self.session.settings.track.clone();
-            if let Err(e) = self.session.set_track(&name) {
-                self.session.settings.track = before.track.clone();
-                self.session.message = e.to_string();
-            }
-        }
         // Before the result is drawn, so that it never shows an edit as optimal.
-        self.session.settings_edited(before);
+        self.session.settings_edited();
         panels::lap_ui(ui, &mut self.session);
+        let by_speed = self.session.settings.color_by_speed;
         panels::view_ui(ui, &mut self.session.settings);
-        if before.color_by_speed != self.session.settings.color_by_speed {
+        if by_speed != self.session.settings.color_by_speed {
             self.session.trace_changed = true;
         }
     }
@@ -139,7 +126,8 @@ impl EcolapApp {
             }
             Tab::Sensitivity => {
                 session.sensitivity_shown();
-                if panels::sensitivity_ui(ui, &session.sensitivity, &session.job) {
+                let stale = session.sensitivity_stale();
+                if panels::sensitivity_ui(ui, &session.sensitivity, &session.job, stale) {
                     session.start_job(JobKind::Sensitivity);
                 }
             }
@@ -177,8 +165,6 @@ impl eframe::App for EcolapApp {
         if let Some(wait) = self.session.tick(std::time::Instant::now()) {
             ui.ctx().request_repaint_after(wait);
         }
-        // Every edit this frame is compared with this.
-        let before = self.session.settings.clone();
         egui::Panel::top("top").show(ui, |ui| {
             ui.horizontal(|ui| {
                 ui.label(RichText::new("ecolap").strong().size(18.0));
@@ -191,10 +177,8 @@ impl eframe::App for EcolapApp {
         egui::Panel::left("scenario")
             .default_size(300.0)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| self.side_panel_ui(ui, &before));
+                egui::ScrollArea::vertical().show(ui, |ui| self.side_panel_ui(ui));
             });
-        // The tabs' edits (the torque function) are compared with this.
-        let before = self.session.settings.clone();
         egui::Panel::bottom("playback").show(ui, |ui| {
             self.playback_ui(ui);
             ui.horizontal(|ui| {
@@ -224,7 +208,8 @@ impl eframe::App for EcolapApp {
             ui.separator();
             ui.allocate_ui(egui::vec2(w, ui.available_height()), |ui| self.tab_ui(ui));
         });
-        self.session.settings_edited(&before);
+        // The tabs' edits (the torque function).
+        self.session.settings_edited();
         // An edit this frame schedules the optimum: wake for its debounce.
         if let Some(wait) = self.session.tick(std::time::Instant::now()) {
             ui.ctx().request_repaint_after(wait);

@@ -23,7 +23,9 @@ impl EcolapApp {
             exaggeration: s.exaggeration,
             car_scale: if s.follow_car { 4.0 } else { 20.0 },
             legend: true,
-            ghost_s_m: self.session.ghost_s_m(),
+            ghost_s_m: self
+                .session
+                .ghost_s_m(self.playing.then_some(self.playback.1)),
         }
     }
 
@@ -175,7 +177,7 @@ impl EcolapApp {
     }
 }
 
-/// The trace point at `s_m` along the race.
+/// The trace point at `s_m` along the race (a run always has its start point).
 pub(super) fn sample_trace(r: &Results, s_m: f64) -> crate::sim::TracePoint {
     let i = r
         .lap_trace

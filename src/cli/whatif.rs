@@ -149,7 +149,10 @@ fn write_plot(
             name: "optimum (legal cases)",
             points,
         }],
-        marked: base_x.map(|x| ("baseline", (x, r.baseline.race_energy_j))),
+        // The baseline lies on the curve only when the sweep changes nothing else.
+        marked: base_x
+            .filter(|_| cases.iter().all(|c| c.len() == 1))
+            .map(|x| ("baseline", (x, r.baseline.race_energy_j))),
     };
     plot_png::write(path, &plot, 1000, 640)?;
     Ok(())

@@ -69,7 +69,10 @@ pub fn sensitivity(
             evaluations,
         });
         let mut v = vehicle.clone().with_mass(vehicle.mass_kg * mass_ratio)?;
-        v.resistance = v.resistance.with_ratio(resistance_ratio)?;
+        // Both ratios scale the vehicle as it is (its own resistance ratio included).
+        v.resistance = v
+            .resistance
+            .with_ratio(vehicle.resistance.ratio * resistance_ratio)?;
         let cancel = control.cancel_flag();
         let best = optimize_braking(&v, powertrain, setup, settings, attempts, cancel, |_, _| {});
         if best.cancelled {
@@ -118,7 +121,8 @@ pub fn race_energies(
         .map(|c| {
             let mut s = scenario.clone();
             s.vehicle = s.vehicle.clone().with_mass(c.mass_kg)?;
-            s.vehicle.resistance = s.vehicle.resistance.with_ratio(c.resistance_ratio)?;
+            let ratio = scenario.vehicle.resistance.ratio * c.resistance_ratio;
+            s.vehicle.resistance = s.vehicle.resistance.with_ratio(ratio)?;
             s.braking_torque = BrakingTorque::new(&c.torque_nm)?;
             Ok(s)
         })

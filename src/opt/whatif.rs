@@ -149,10 +149,11 @@ pub fn parse_sweep(text: &str) -> Result<Vec<Change>, WhatifError> {
     if step <= 0.0 || to < from {
         return Err(bad(text, "expected FROM ≤ TO and a positive STEP"));
     }
-    let n = ((to - from) / step + 1e-9).floor() as usize + 1;
-    if n > 200 {
-        return Err(bad(text, format!("{n} values; at most 200")));
+    let n = ((to - from) / step + 1e-9).floor() + 1.0;
+    if n > 200.0 {
+        return Err(bad(text, format!("{n:.0} values; at most 200")));
     }
+    let n = n as usize;
     Ok((0..n)
         .map(|k| Change {
             param,
@@ -182,6 +183,8 @@ pub fn apply(
                     ));
                 }
                 s.limits.lap_time_max_s = v;
+                // A race-time limit would hide the change: the race is laps × this.
+                s.race.time_max_s = None;
             }
             Param::Laps => {
                 if v < 1.0 || v.fract() != 0.0 {
@@ -191,6 +194,10 @@ pub fn apply(
                     ));
                 }
                 s.race.laps = v as usize;
+                // As in the app: a race-time limit holds for its own number of laps.
+                if s.race.laps != base.race.laps {
+                    s.race.time_max_s = None;
+                }
             }
             Param::StopsM => s.race.stops_m = c.values.clone(),
             Param::StopDwellS => s.race.stop_dwell_s = v,

@@ -67,7 +67,11 @@ impl Difference {
         Self {
             race_energy_j: now.race_energy_j - base.race_energy_j,
             lap_energy_j: now.lap_energy_j - base.lap_energy_j,
-            energy_pct: 100.0 * (now.race_energy_j - base.race_energy_j) / base.race_energy_j,
+            energy_pct: if base.race_energy_j > 0.0 {
+                100.0 * (now.race_energy_j - base.race_energy_j) / base.race_energy_j
+            } else {
+                f64::NAN
+            },
             km_per_kwh: now.km_per_kwh - base.km_per_kwh,
             time_s: now.time_s - base.time_s,
         }

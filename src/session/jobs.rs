@@ -4,24 +4,29 @@
 //! applied result.
 
 use super::Session;
-use super::state::Settings;
 use super::worker::{Job, JobKind, Message, Outcome};
 
-/// What applying a result replaced, to put it back.
+/// What applying a result replaced, to put it back: only that, and only while
+/// the scenario is the one it was applied to.
 #[derive(Debug, Clone)]
 pub struct Undo {
-    /// "the strategy" or "the braking torque".
-    pub what: &'static str,
-    strategy: Vec<crate::model::Action>,
-    torque_nm: Vec<f64>,
+    replaced: Replaced,
+    /// The scenario revision right after the result was applied.
+    rev: u64,
+}
+
+#[derive(Debug, Clone)]
+enum Replaced {
+    Strategy(Vec<crate::model::Action>),
+    Torque(Vec<f64>),
 }
 
 impl Undo {
-    fn of(s: &Settings, what: &'static str) -> Self {
-        Self {
-            what,
-            strategy: s.strategy.clone(),
-            torque_nm: s.torque_nm.clone(),
+    /// "the strategy" or "the braking torque".
+    pub fn what(&self) -> &'static str {
+        match self.replaced {
+            Replaced::Strategy(_) => "the strategy",
+            Replaced::Torque(_) => "the braking torque",
         }
     }
 }
@@ -31,12 +36,19 @@ impl Undo {
 pub struct GaGap {
     pub ga_j: f64,
     pub dp_j: f64,
+    /// The scenario revision both solved.
+    rev: u64,
 }
 
 impl GaGap {
-    /// How much more the GA's strategy costs, %.
+    /// How much more the GA's strategy costs, % (NaN if the DP's energy is not
+    /// positive).
     pub fn pct(&self) -> f64 {
-        100.0 * (self.ga_j - self.dp_j) / self.dp_j
+        if self.dp_j > 0.0 {
+            100.0 * (self.ga_j - self.dp_j) / self.dp_j
+        } else {
+            f64::NAN
+        }
     }
 }
 
@@ -59,6 +71,7 @@ impl Session {
                 self.job = Some(job);
                 self.job_kind = Some(kind);
                 self.job_rev = self.live.rev;
+                self.job_started = std::time::Instant::now();
                 self.last_feasible = None;
                 self.message.clear();
             }
@@ -96,14 +109,25 @@ impl Session {
             Outcome::Torque {
                 torque_nm,
                 recovered_energy_j,
+            } if self.job_rev != self.live.rev => {
+                let _ = (torque_nm, recovered_energy_j);
+                self.message = "The scenario changed while the optimiser ran: its torque function is for the old one and was not applied.".into();
+            }
+            Outcome::Torque {
+                torque_nm,
+                recovered_energy_j,
             } => {
                 let before = self.settings.clone();
-                self.undo = Some(Undo::of(&self.settings, "the braking torque"));
+                let old = Replaced::Torque(self.settings.torque_nm.clone());
                 self.settings.torque_nm = torque_nm;
                 self.message = format!(
                     "Applied the optimal braking torque: {recovered_energy_j:.1} J recovered."
                 );
-                self.settings_edited(&before);
+                self.edited_from(&before);
+                self.undo = Some(Undo {
+                    replaced: old,
+                    rev: self.live.rev,
+                });
             }
             Outcome::Strategy {
                 z,
@@ -121,6 +145,7 @@ impl Session {
                         Some(GaGap {
                             ga_j: energy_j,
                             dp_j,
+                            rev,
                         })
                     }
                     _ => None,
@@ -128,7 +153,7 @@ impl Session {
                 if z.len() != self.base.segment_count() || self.job_rev != self.live.rev {
                     self.message = "The scenario changed while the optimiser ran: its strategy is for the old one and was not applied.".into();
                 } else if feasible {
-                    self.undo = Some(Undo::of(&self.settings, "the strategy"));
+                    let old = Replaced::Strategy(self.settings.strategy.clone());
                     self.settings.strategy = z;
                     let per = if self.base.race.laps > 1 {
                         "for the race"
@@ -137,7 +162,16 @@ impl Session {
                     };
                     self.message = format!("Applied the optimal strategy: {energy_j:.0} J {per}.");
                     self.resimulate();
-                    self.strategy_replaced();
+                    if self.job_kind == Some(JobKind::StrategyDp) {
+                        // The same DP as the live one: the optimum of this scenario.
+                        self.strategy_is_optimal(self.job_started.elapsed().as_secs_f64());
+                    } else {
+                        self.strategy_replaced();
+                    }
+                    self.undo = Some(Undo {
+                        replaced: old,
+                        rev: self.live.rev,
+                    });
                 } else {
                     self.message = "No strategy meets the lap rules with these settings (raise the lap time limit).".into();
                 }
@@ -149,21 +183,47 @@ impl Session {
             Outcome::Sensitivity(cases) => {
                 self.message = format!("Sensitivity: {} cases.", cases.len());
                 self.sensitivity = cases;
+                self.sensitivity_rev = self.job_rev;
             }
         }
+        self.saw();
+    }
+
+    /// The last applied result that can be undone (the scenario is still the one
+    /// it was applied to).
+    pub fn undo(&self) -> Option<&Undo> {
+        self.undo.as_ref().filter(|u| u.rev == self.live.rev)
+    }
+
+    /// The GA's gap to the DP, if both solved the scenario on screen.
+    pub fn ga_gap(&self) -> Option<GaGap> {
+        self.ga_gap.filter(|g| g.rev == self.live.rev)
+    }
+
+    /// Whether the sensitivity cases are for an earlier scenario.
+    pub fn sensitivity_stale(&self) -> bool {
+        !self.sensitivity.is_empty() && self.sensitivity_rev != self.live.rev
     }
 
     /// Puts back what the last applied result replaced.
     pub fn undo_last_applied(&mut self) {
-        let Some(u) = self.undo.take() else { return };
+        let Some(u) = self.undo().cloned() else {
+            return;
+        };
+        self.undo = None;
         let before = self.settings.clone();
-        self.settings.strategy = u.strategy;
-        self.settings.torque_nm = u.torque_nm;
-        self.settings_edited(&before);
-        if before.strategy != self.settings.strategy && before.torque_nm == self.settings.torque_nm
-        {
-            self.strategy_replaced();
+        let what = u.what();
+        match u.replaced {
+            Replaced::Strategy(z) => {
+                self.settings.strategy = z;
+                self.edited_from(&before);
+                self.strategy_replaced();
+            }
+            Replaced::Torque(t) => {
+                self.settings.torque_nm = t;
+                self.edited_from(&before);
+            }
         }
-        self.message = format!("Undone: {} is back as it was.", u.what);
+        self.message = format!("Undone: {what} is back as it was.");
     }
 }

@@ -124,6 +124,17 @@ impl Session {
         }
     }
 
+    /// A DP result of the scenario on screen was applied: it is the optimum.
+    pub(super) fn strategy_is_optimal(&mut self, solve_s: f64) {
+        self.live.due = None;
+        self.live.cancel_dp();
+        self.live.state = if self.settings.follow_optimum {
+            LiveState::Optimal { solve_s }
+        } else {
+            LiveState::Off
+        };
+    }
+
     /// A result was applied on purpose: it replaces the optimum on screen.
     pub(super) fn strategy_replaced(&mut self) {
         self.live.due = None;
@@ -171,6 +182,9 @@ impl Session {
         match (job, kind) {
             (Ok(job), JobKind::BrakingGa) => self.live.braking = Some((rev, job)),
             (Ok(job), _) => self.live.dp = Some((rev, job, Instant::now())),
+            (Err(e), JobKind::BrakingGa) => {
+                self.message = format!("The braking optimum could not start: {e}");
+            }
             (Err(e), _) => self.live.state = LiveState::Failed(e.to_string()),
         }
     }
@@ -214,6 +228,7 @@ impl Session {
                 self.settings.strategy = z;
                 self.resimulate();
                 self.dp_energy = Some((self.live.rev, self.results.lap.energy_j));
+                self.saw();
                 LiveState::Optimal { solve_s }
             }
             Message::Done(_) => LiveState::Infeasible,
@@ -232,7 +247,7 @@ impl Session {
                 "Applied the optimal braking torque: {:.1} J recovered.",
                 b.recovered_energy_j
             );
-            self.settings_edited(&before);
+            self.edited_from(&before);
             // The optimum is still the optimum of this vehicle.
             self.braking_optimum = Some(BrakingOptimum {
                 torque_nm: self.settings.torque_nm.clone(),

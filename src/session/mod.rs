@@ -48,6 +48,8 @@ pub struct Session {
     pub baseline: Option<Baseline>,
     /// Called when a worker has a message (the app asks for a repaint).
     wake: Arc<dyn Fn() + Send + Sync>,
+    /// The settings as the session last saw them: what differs is a user's edit.
+    seen: Settings,
     /// Whether the sensitivity sweep was started once (it runs on first sight).
     sensitivity_started: bool,
     /// The kind of the last job started and the scenario revision it solves.
@@ -58,9 +60,13 @@ pub struct Session {
     /// The last DP optimum's energy and the revision it is for.
     dp_energy: Option<(u64, f64)>,
     /// The last GA strategy against the DP of the same scenario.
-    pub ga_gap: Option<jobs::GaGap>,
+    ga_gap: Option<jobs::GaGap>,
     /// What the last applied result replaced.
-    pub undo: Option<jobs::Undo>,
+    undo: Option<jobs::Undo>,
+    /// When the last job started.
+    job_started: std::time::Instant,
+    /// The revision the sensitivity cases are for.
+    sensitivity_rev: u64,
     /// The last regen on/off comparison and the revision it is for.
     regen: Option<(u64, crate::opt::regen::RegenComparison)>,
 }
@@ -90,6 +96,7 @@ impl Session {
         let results = Results::compute(&settings, &base, None);
         let live = Live::new(settings.follow_optimum);
         Self {
+            seen: settings.clone(),
             settings,
             base,
             results,
@@ -109,6 +116,8 @@ impl Session {
             dp_energy: None,
             ga_gap: None,
             undo: None,
+            job_started: std::time::Instant::now(),
+            sensitivity_rev: 0,
             regen: None,
         }
     }
@@ -128,10 +137,33 @@ impl Session {
         self.wake = wake;
     }
 
-    /// After the user edited the settings (from `before`): re-simulates if the
-    /// scenario or the strategy changed, and with "follow the optimum" on starts
-    /// the optimum of the new scenario (debounced). View settings change nothing.
-    pub fn settings_edited(&mut self, before: &Settings) {
+    /// After the user edited `settings` directly (as the panels do): applies what
+    /// changed since the session last saw them, whatever set it. A new track or race
+    /// is set up; a new scenario is re-simulated and, with "follow the optimum" on,
+    /// optimised (debounced); view settings change nothing. The session's own
+    /// actions are never taken for edits.
+    pub fn settings_edited(&mut self) {
+        let before = self.seen.clone();
+        let s = &self.settings;
+        if (s.laps, &s.stops_text, s.stop_dwell_s)
+            != (before.laps, &before.stops_text, before.stop_dwell_s)
+        {
+            // A refused race is said in the message; the fields show the race that holds.
+            let _ = self.apply_race();
+        }
+        if self.settings.track != before.track {
+            let name = self.settings.track.clone();
+            if let Err(e) = self.set_track(&name) {
+                self.settings.track = before.track.clone();
+                self.message = e.to_string();
+            }
+        }
+        self.edited_from(&before);
+    }
+
+    /// Applies the change of the scenario's settings from `before` (see
+    /// [`Session::settings_edited`]); the session then has seen them.
+    pub(super) fn edited_from(&mut self, before: &Settings) {
         let s = &self.settings;
         let vehicle = s.mass_kg != before.mass_kg || s.resistance_ratio != before.resistance_ratio;
         let scenario = vehicle
@@ -144,6 +176,12 @@ impl Session {
         if scenario {
             self.scenario_changed(vehicle);
         }
+        self.saw();
+    }
+
+    /// The settings as they are now are the session's own, not an edit.
+    pub(super) fn saw(&mut self) {
+        self.seen = self.settings.clone();
     }
 
     /// Keeps the scenario on screen and its result as the baseline.
@@ -173,16 +211,22 @@ impl Session {
         self.message = "Pinned as the baseline.".into();
     }
 
-    /// Where the baseline's car is when the car on screen is at the playback
-    /// position (at the same race time), m; None without a baseline on this track.
-    pub fn ghost_s_m(&self) -> Option<f64> {
+    /// Where the baseline's car is at race time `t_s`, m (the playback clock; by
+    /// default the time the car on screen reaches the playback position); None
+    /// without a baseline on this track.
+    pub fn ghost_s_m(&self, t_s: Option<f64>) -> Option<f64> {
         let b = self.baseline.as_ref()?;
         if b.scenario.track.name != self.results.scenario.track.name {
             return None;
         }
-        let trace = &self.results.lap_trace;
-        let i = trace.partition_point(|p| p.s_m < self.playback_s_m);
-        let t_s = trace.get(i.min(trace.len().checked_sub(1)?))?.t_s;
+        let t_s = match t_s.filter(|t| t.is_finite()) {
+            Some(t) => t,
+            None => {
+                let trace = &self.results.lap_trace;
+                let i = trace.partition_point(|p| p.s_m < self.playback_s_m);
+                trace.get(i.min(trace.len().checked_sub(1)?))?.t_s
+            }
+        };
         let j = b.lap_trace.partition_point(|p| p.t_s < t_s);
         b.lap_trace
             .get(j.min(b.lap_trace.len().checked_sub(1)?))
@@ -236,6 +280,7 @@ impl Session {
             self.base.track.length_m(),
             dropped.map_or(String::new(), |e| format!(" Stops dropped ({e})."))
         );
+        self.saw();
         Ok(())
     }
 
@@ -251,10 +296,12 @@ impl Session {
                 self.settings.laps = r.laps;
                 self.settings.stops_text = stops_text(&r.stops_m);
                 self.settings.stop_dwell_s = r.stop_dwell_s;
+                self.saw();
                 return Err(e);
             }
         };
         if race == self.base.race {
+            self.saw();
             return Ok(());
         }
         let same_grid = race.laps == self.base.race.laps && race.stops_m == self.base.race.stops_m;
@@ -271,6 +318,7 @@ impl Session {
                 self.base.race.stops_m.len()
             );
         }
+        self.saw();
         Ok(())
     }
 
@@ -373,6 +421,7 @@ impl Session {
                 self.scenario_changed(true);
             }
         }
+        self.saw();
         Ok(())
     }
 }

@@ -33,9 +33,9 @@ pub fn optimizer_ui(ui: &mut Ui, session: &mut Session) -> Option<JobKind> {
         {
             j.cancel();
         }
-        if let Some(u) = &session.undo
+        if let Some(u) = session.undo()
             && ui
-                .button(format!("Undo: restore {}", u.what))
+                .button(format!("Undo: restore {}", u.what()))
                 .on_hover_text("Put back what the last applied result replaced")
                 .clicked()
         {
@@ -56,7 +56,7 @@ pub fn optimizer_ui(ui: &mut Ui, session: &mut Session) -> Option<JobKind> {
         dp.speed_step_mps,
         mps_to_kmh(dp.speed_max_mps)
     ));
-    if let Some(g) = session.ga_gap {
+    if let Some(g) = session.ga_gap() {
         ui.label(format!(
             "GA strategy {:.0} J against the DP optimum {:.0} J of the same scenario: {:+.0} J ({:+.2} %)",
             g.ga_j,

@@ -11,7 +11,7 @@ use crate::session::worker::{Job, JobKind};
 
 /// The sensitivity sweep: bar charts of the braking recovery and of the race
 /// energy at the optimum against the ratio, and the table (scrolling).
-pub fn sensitivity_ui(ui: &mut Ui, cases: &[Case], job: &Option<Job>) -> bool {
+pub fn sensitivity_ui(ui: &mut Ui, cases: &[Case], job: &Option<Job>, stale: bool) -> bool {
     let running = job
         .as_ref()
         .is_some_and(|j| !j.finished && j.kind == JobKind::Sensitivity);
@@ -34,6 +34,12 @@ pub fn sensitivity_ui(ui: &mut Ui, cases: &[Case], job: &Option<Job>) -> bool {
     if cases.is_empty() {
         ui.label("No results yet.");
         return start;
+    }
+    if stale && !running {
+        ui.colored_label(
+            egui::Color32::from_rgb(235, 170, 40),
+            "These cases are for an earlier scenario: run the sensitivity again.",
+        );
     }
     let h = ((ui.available_height() - 60.0) * 0.45).max(120.0);
     ui.columns(2, |c| {
