@@ -6,11 +6,14 @@
 //! The attempts are independent (each its own seed), so they run in parallel; the
 //! observer still hears them in order, each attempt's generations after the one
 //! before (held back while an earlier attempt still runs), so it sees what a run
-//! of one attempt after another would show. The result does not depend on the
+//! of one attempt after another would show. An attempt sends its generations in
+//! batches (every `PROGRESS_BATCH`), so the observing thread wakes a few times per
+//! attempt rather than once per generation. The result does not depend on the
 //! thread count.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::mpsc;
+use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 
@@ -169,9 +172,14 @@ pub fn optimize_braking(
     }
 }
 
-/// What an attempt tells the observing thread.
+/// How long an attempt holds its progress reports before sending them together:
+/// one wake-up of the observing thread per batch rather than per generation.
+const PROGRESS_BATCH: Duration = Duration::from_millis(20);
+
+/// What an attempt tells the observing thread: generations in order, a batch at
+/// a time.
 enum Message {
-    Progress(usize, Progress),
+    Progress(usize, Vec<Progress>),
     Done(usize),
 }
 
@@ -194,10 +202,19 @@ fn run_attempts(
                         seed: settings.seed.wrapping_add(k as u64),
                         ..settings.clone()
                     };
+                    // The receiver outlives the senders: a send cannot fail.
+                    let mut batch = Vec::new();
+                    let mut sent: Option<Instant> = None;
                     let r = ga::run(problem, &s, &[], cancel, |p| {
-                        // The receiver outlives the senders: a send cannot fail.
-                        let _ = tx.send(Message::Progress(k, p.clone()));
+                        batch.push(p.clone());
+                        if sent.is_none_or(|t| t.elapsed() >= PROGRESS_BATCH) {
+                            let _ = tx.send(Message::Progress(k, std::mem::take(&mut batch)));
+                            sent = Some(Instant::now());
+                        }
                     });
+                    if !batch.is_empty() {
+                        let _ = tx.send(Message::Progress(k, batch));
+                    }
                     let _ = tx.send(Message::Done(k));
                     Attempt {
                         seed: s.seed,
@@ -214,8 +231,10 @@ fn run_attempts(
         let mut current = 0;
         for m in rx {
             match m {
-                Message::Progress(k, p) if k == current => observe(k, &p),
-                Message::Progress(k, p) => held[k].push(p),
+                Message::Progress(k, batch) if k == current => {
+                    batch.iter().for_each(|p| observe(k, p));
+                }
+                Message::Progress(k, batch) => held[k].extend(batch),
                 Message::Done(k) => {
                     done[k] = true;
                     while current < attempts && done[current] {

@@ -142,7 +142,8 @@ pub struct GaResult {
 }
 
 /// Runs the GA. `seeds` are genomes placed in the initial population (the rest is
-/// random); `cancel` is checked once per generation; `observe` sees each generation.
+/// random; a seed with another length than `genes()` is skipped); `cancel` is
+/// checked once per generation; `observe` sees each generation.
 pub fn run<P: Problem + ?Sized>(
     problem: &P,
     settings: &GaSettings,
@@ -154,15 +155,14 @@ pub fn run<P: Problem + ?Sized>(
     let n = settings.population.max(2);
     let elite = settings.elite.min(n - 1);
     let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
-    let mut pop: Vec<Vec<f64>> = seeds
-        .iter()
-        .take(n)
-        .map(|s| s.iter().zip(genes).map(|(x, g)| clamp_to(g, *x)).collect())
-        .collect();
-    while pop.len() < n {
-        pop.push(genes.iter().map(|g| g.random(&mut rng)).collect());
-    }
-    let mut cost = evaluate(problem, &pop);
+    // Genomes side by side in one buffer (genome i at i·len..), reused across
+    // generations with `next` and `children`: no allocation per genome.
+    let len = genes.len();
+    let mut pop = initial_population(genes, seeds, n, &mut rng);
+    let genome = |i: usize| i * len..(i + 1) * len;
+    let mut next: Vec<f64> = Vec::with_capacity(n * len);
+    let mut children: Vec<f64> = Vec::with_capacity(n * len);
+    let mut cost = evaluate(problem, &pop, len, n);
     let mut evaluations = n;
     let mut order = ranked(&cost);
     let mut history = vec![cost[order[0]]];
@@ -191,35 +191,31 @@ pub fn run<P: Problem + ?Sized>(
                 .max(0.0);
         let n_children = n - elite;
         let n_cross = (settings.crossover_fraction * n_children as f64).round() as usize;
-        let mut children: Vec<Vec<f64>> = Vec::with_capacity(n_children);
-        for k in 0..n_children {
-            let a = &pop[tournament(&cost, settings.tournament_size, &mut rng)];
-            if k < n_cross {
-                let b = &pop[tournament(&cost, settings.tournament_size, &mut rng)];
-                children.push(
-                    a.iter()
-                        .zip(b)
-                        .map(|(x, y)| if rng.random::<bool>() { *x } else { *y })
-                        .collect(),
-                );
-            } else {
-                children.push(mutate(a, genes, scale, settings, &mut rng));
-            }
+        Parents {
+            pop: &pop,
+            cost: &cost,
+            genes,
+            settings,
+            scale,
         }
-        let child_cost = evaluate(problem, &children);
-        evaluations += children.len();
-        let mut next: Vec<Vec<f64>> = order[..elite].iter().map(|&i| pop[i].clone()).collect();
+        .breed(n_children, n_cross, &mut rng, &mut children);
+        let child_cost = evaluate(problem, &children, len, n_children);
+        evaluations += n_children;
+        next.clear();
+        for &i in &order[..elite] {
+            next.extend_from_slice(&pop[genome(i)]);
+        }
+        next.extend_from_slice(&children);
+        std::mem::swap(&mut pop, &mut next);
         let mut next_cost: Vec<f64> = order[..elite].iter().map(|&i| cost[i]).collect();
-        next.extend(children);
         next_cost.extend(child_cost);
-        pop = next;
         cost = next_cost;
         order = ranked(&cost);
         history.push(cost[order[0]]);
         observe(&progress(generation, &cost, order[0], evaluations));
     };
     GaResult {
-        best: pop[order[0]].clone(),
+        best: pop[genome(order[0])].to_vec(),
         best_cost: cost[order[0]],
         generations: generation,
         evaluations,
@@ -228,10 +224,69 @@ pub fn run<P: Problem + ?Sized>(
     }
 }
 
-fn evaluate<P: Problem + ?Sized>(problem: &P, pop: &[Vec<f64>]) -> Vec<f64> {
-    pop.par_iter()
-        .map(|g| {
-            let c = problem.cost(g);
+/// The `n` genomes of the first generation, side by side: the seeds of the right
+/// length (clamped to the domains), then random ones.
+fn initial_population(
+    genes: &[Gene],
+    seeds: &[Vec<f64>],
+    n: usize,
+    rng: &mut ChaCha8Rng,
+) -> Vec<f64> {
+    let len = genes.len();
+    let mut pop = Vec::with_capacity(n * len);
+    for s in seeds.iter().filter(|s| s.len() == len).take(n) {
+        pop.extend(s.iter().zip(genes).map(|(x, g)| clamp_to(g, *x)));
+    }
+    while pop.len() < n * len {
+        pop.extend(genes.iter().map(|g| g.random(rng)));
+    }
+    pop
+}
+
+/// A generation (its genomes side by side, and their costs) and what breeding
+/// its children needs.
+struct Parents<'a> {
+    pop: &'a [f64],
+    cost: &'a [f64],
+    genes: &'a [Gene],
+    settings: &'a GaSettings,
+    /// This generation's mutation scale.
+    scale: f64,
+}
+
+impl Parents<'_> {
+    /// Replaces `children` with `count` children: the first `n_cross` by
+    /// crossover of two tournament winners, the rest by mutation of one.
+    fn breed(&self, count: usize, n_cross: usize, rng: &mut ChaCha8Rng, children: &mut Vec<f64>) {
+        let len = self.genes.len();
+        let pick = |rng: &mut ChaCha8Rng| {
+            let i = tournament(self.cost, self.settings.tournament_size, rng);
+            &self.pop[i * len..(i + 1) * len]
+        };
+        children.clear();
+        for k in 0..count {
+            let a = pick(rng);
+            if k < n_cross {
+                let b = pick(rng);
+                children.extend(
+                    a.iter()
+                        .zip(b)
+                        .map(|(x, y)| if rng.random::<bool>() { *x } else { *y }),
+                );
+            } else {
+                mutate_into(a, self.genes, self.scale, self.settings, rng, children);
+            }
+        }
+    }
+}
+
+/// The costs of the `count` genomes side by side in `pop`, `len` values each
+/// (NaN → ∞).
+fn evaluate<P: Problem + ?Sized>(problem: &P, pop: &[f64], len: usize, count: usize) -> Vec<f64> {
+    (0..count)
+        .into_par_iter()
+        .map(|i| {
+            let c = problem.cost(&pop[i * len..(i + 1) * len]);
             if c.is_nan() { f64::INFINITY } else { c }
         })
         .collect()
@@ -265,14 +320,18 @@ fn clamp_to(gene: &Gene, x: f64) -> f64 {
     }
 }
 
-fn mutate(
+/// Appends a mutation child of `parent` to `out`.
+fn mutate_into(
     parent: &[f64],
     genes: &[Gene],
     scale: f64,
     s: &GaSettings,
     rng: &mut ChaCha8Rng,
-) -> Vec<f64> {
-    let mut child = parent.to_vec();
+    out: &mut Vec<f64>,
+) {
+    let start = out.len();
+    out.extend_from_slice(parent);
+    let child = &mut out[start..];
     let mut changed = false;
     for (x, g) in child.iter_mut().zip(genes) {
         match g {
@@ -304,7 +363,6 @@ fn mutate(
             g => g.random(rng),
         };
     }
-    child
 }
 
 fn progress(generation: usize, cost: &[f64], best: usize, evaluations: usize) -> Progress {

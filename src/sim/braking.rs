@@ -187,6 +187,17 @@ pub fn integrate_braking(
     }
 }
 
+/// Simpson nodes of a run: v₀, then each interval's midpoint and end.
+const NODES: usize = 2 * STEPS + 1;
+/// Lanes of the braking-only path's sums (independent accumulators, so the adds
+/// overlap and vectorise); the node arrays are padded to a multiple of it.
+const LANES: usize = 4;
+/// Length of the node arrays: `NODES` rounded up to `LANES`. The padding nodes
+/// weigh nothing, have no torque and a unit resistance, so they add 0 to every sum.
+const PADDED: usize = NODES.div_ceil(LANES) * LANES;
+/// 2⁵²: adding it to a non-negative f64 below 2⁵¹ rounds it to an integer.
+const TWO_POW_52: f64 = 4_503_599_627_370_496.0;
+
 /// What [`integrate_braking`] evaluates at one Simpson node that does not depend on
 /// the torque function.
 #[derive(Debug, Clone, Copy)]
@@ -197,13 +208,77 @@ struct Node {
     /// Where ω sits on the motor map's speed axis.
     motor_x: (usize, f64),
     /// Where this node's column of the generator map (its losses over |torque| at
-    /// this ω, interpolated in speed once) starts in `columns`.
+    /// this ω, interpolated in speed once) starts in `cells`.
     column: usize,
     /// Where the speed sits on the 13 torque nodes.
     torque_node: (usize, f64),
     resistance_n: f64,
     /// The node's Simpson weight (h/6 × 1, 4 or 2) times the mass, kg·m/s.
     weight_kg: f64,
+}
+
+/// The nodes' torque-independent quantities as fixed-length arrays (struct of
+/// arrays), for the braking-only path of [`BrakingQuadrature::run`]: each pass
+/// over them is a loop LLVM can unroll and vectorise without bounds checks.
+#[derive(Debug, Clone)]
+struct NodeArrays {
+    /// Runs of consecutive nodes between the same two torque nodes (the speed
+    /// falls node by node): (lower torque node, first node, end node).
+    segments: Vec<(usize, usize, usize)>,
+    /// Where each node's speed sits between its segment's two torque nodes.
+    torque_fraction: [f64; PADDED],
+    max_brake_nm: [f64; PADDED],
+    omega_radps: [f64; PADDED],
+    /// Start of each node's generator-map column in `cells` (an integer < 2³¹).
+    column: [f64; PADDED],
+    speed_mps: [f64; PADDED],
+    resistance_n: [f64; PADDED],
+    /// Resistance × speed, W.
+    resistance_power_w: [f64; PADDED],
+    weight_kg: [f64; PADDED],
+}
+
+/// Each node's operating point in [`BrakingQuadrature::run_braking`].
+struct Points {
+    reference_nm: [f64; PADDED],
+    /// The braking torque's magnitude after the envelope, Nm.
+    torque_abs_nm: [f64; PADDED],
+    /// The generator-map cell (index in `cells`, an integer) and the fraction
+    /// along it.
+    cell: [f64; PADDED],
+    fraction: [f64; PADDED],
+}
+
+impl NodeArrays {
+    fn new(nodes: &[Node]) -> Box<Self> {
+        let mut a = Box::new(Self {
+            segments: Vec::new(),
+            torque_fraction: [0.0; PADDED],
+            max_brake_nm: [0.0; PADDED],
+            omega_radps: [0.0; PADDED],
+            column: [0.0; PADDED],
+            speed_mps: [0.0; PADDED],
+            resistance_n: [1.0; PADDED],
+            resistance_power_w: [0.0; PADDED],
+            weight_kg: [0.0; PADDED],
+        });
+        for (k, n) in nodes.iter().enumerate() {
+            let (i, f) = n.torque_node;
+            match a.segments.last_mut() {
+                Some((last, _, end)) if *last == i => *end = k + 1,
+                _ => a.segments.push((i, k, k + 1)),
+            }
+            a.torque_fraction[k] = f;
+            a.max_brake_nm[k] = n.max_brake_nm;
+            a.omega_radps[k] = n.omega_radps;
+            a.column[k] = n.column as f64;
+            a.speed_mps[k] = n.speed_mps;
+            a.resistance_n[k] = n.resistance_n;
+            a.resistance_power_w[k] = n.resistance_n * n.speed_mps;
+            a.weight_kg[k] = n.weight_kg;
+        }
+        a
+    }
 }
 
 /// The braking run's quadrature for one vehicle, powertrain and manoeuvre, with
@@ -216,12 +291,18 @@ pub struct BrakingQuadrature<'a> {
     setup: BrakingSetup,
     /// v₀, then each interval's midpoint and end.
     nodes: Vec<Node>,
-    /// The generator map's columns at the nodes' wheel speeds, W.
-    columns: Vec<f64>,
+    /// The same nodes as arrays.
+    arrays: Box<NodeArrays>,
+    /// The generator map's columns at the nodes' wheel speeds, cell by cell along
+    /// |torque|: (loss at the cell's first node, W; rise to its next node, W).
+    cells: Vec<[f64; 2]>,
     /// The generator map's |torque| axis: first node, 1 / step when uniform, nodes.
     y0_nm: f64,
     y_inv_step: Option<f64>,
     ny: usize,
+    /// `y_inv_step` where the braking-only path applies (also needs an envelope
+    /// with no negative braking torque at the nodes, and cell indices that fit i32).
+    braking_inv_step: Option<f64>,
 }
 
 impl<'a> BrakingQuadrature<'a> {
@@ -231,16 +312,17 @@ impl<'a> BrakingQuadrature<'a> {
         let h = (v0 - v1) / STEPS as f64;
         let generator = powertrain.generator.grid();
         let ny = generator.y_axis().nodes().len();
-        let mut columns = Vec::new();
+        let mut cells = Vec::new();
         let w = h / 6.0;
         let mut node = |v: f64, weight: f64| {
             let omega = v / r;
             let (ix, fx) = generator.x_axis().locate(omega);
-            let column = columns.len();
-            columns.extend((0..ny).map(|iy| {
+            let column = cells.len();
+            let loss_w = |iy: usize| {
                 let (a, b) = (generator.node(ix, iy), generator.node(ix + 1, iy));
                 a + (b - a) * fx
-            }));
+            };
+            cells.extend((0..ny - 1).map(|iy| [loss_w(iy), loss_w(iy + 1) - loss_w(iy)]));
             let x = (v * 3.6 / BRAKE_NODE_STEP_KMH).clamp(0.0, (BRAKE_NODES - 1) as f64);
             let i = (x as usize).min(BRAKE_NODES - 2);
             Node {
@@ -261,16 +343,21 @@ impl<'a> BrakingQuadrature<'a> {
             nodes.push(node(0.5 * (va + vb), 4.0));
             nodes.push(node(vb, if k + 1 == STEPS { 1.0 } else { 2.0 }));
         }
+        let y_inv_step = uniform_inv_step(generator.y_axis().nodes());
+        let envelope_brakes = nodes.iter().all(|n| n.max_brake_nm >= 0.0);
+        let fast_ok = envelope_brakes && cells.len() <= i32::MAX as usize;
         Self {
             powertrain,
             mass_kg: vehicle.mass_kg,
             inv_r: 1.0 / r,
             setup,
+            arrays: NodeArrays::new(&nodes),
             nodes,
-            columns,
+            cells,
             y0_nm: generator.y_axis().min(),
-            y_inv_step: uniform_inv_step(generator.y_axis().nodes()),
+            y_inv_step,
             ny,
+            braking_inv_step: y_inv_step.filter(|_| fast_ok),
         }
     }
 
@@ -291,10 +378,23 @@ impl<'a> BrakingQuadrature<'a> {
     /// The braking run for the 13 node torques (Nm): as [`integrate_braking`] with
     /// [`BrakingTorque::eval_nodes`] (to rounding: each node's Simpson weight is
     /// folded into its rates, so the sums run node by node), without a trace.
+    ///
+    /// Torques that all brake (finite, ≤ 0) on a generator map with a uniform
+    /// |torque| axis and an envelope that brakes, the optimiser's case, take a branch-free path over the node
+    /// arrays; anything else the node-by-node one.
     pub fn run(&self, torque_nm: &[f64; BRAKE_NODES]) -> BrakingSummary {
-        let (v0, v1) = (self.setup.start_speed_mps, self.setup.end_speed_mps);
-        let mut stops = v0 > v1;
+        match self.braking_inv_step {
+            Some(inv_step) if torque_nm.iter().all(|t| t.is_finite() && *t <= 0.0) => {
+                self.run_braking(torque_nm, inv_step)
+            }
+            _ => self.run_general(torque_nm),
+        }
+    }
+
+    /// [`BrakingQuadrature::run`] node by node, for any torques and map.
+    fn run_general(&self, torque_nm: &[f64; BRAKE_NODES]) -> BrakingSummary {
         let pt = self.powertrain;
+        let mut stops = true;
         let (mut t, mut s, mut e_rec, mut w_b, mut w_r) = (0.0, 0.0, 0.0, 0.0, 0.0);
         for n in &self.nodes {
             let (i, f) = n.torque_node;
@@ -302,8 +402,8 @@ impl<'a> BrakingQuadrature<'a> {
             let (torque, loss_w) = if reference < 0.0 {
                 let t = reference.max(-n.max_brake_nm);
                 let (iy, fy) = self.locate_y(pt, -t);
-                let c = &self.columns[n.column + iy..n.column + iy + 2];
-                (t, c[0] + (c[1] - c[0]) * fy)
+                let [loss_w, rise_w] = self.cells[n.column + iy];
+                (t, loss_w + rise_w * fy)
             } else if reference > 0.0 {
                 let t = reference.min(pt.max_drive_torque_nm(n.omega_radps));
                 (t, pt.motor.grid().eval_located(n.motor_x, t))
@@ -326,6 +426,102 @@ impl<'a> BrakingQuadrature<'a> {
             w_b += q * brake_n * v;
             w_r += q * n.resistance_n * v;
         }
+        self.summary(stops, [t, s, e_rec, w_b, w_r])
+    }
+
+    /// [`BrakingQuadrature::run`] for braking torques (finite, ≤ 0) and a uniform
+    /// |torque| axis (1 / step `inv_step`), in passes over the node arrays: the
+    /// clamped torque and where it sits on the generator map, its loss, then the
+    /// rates and their sums (in `LANES` partial sums).
+    fn run_braking(&self, torque_nm: &[f64; BRAKE_NODES], inv_step: f64) -> BrakingSummary {
+        let a = &*self.arrays;
+        // Filled in place (a returned `Points` would be copied).
+        let mut p = Points {
+            reference_nm: [0.0; PADDED],
+            torque_abs_nm: [0.0; PADDED],
+            cell: [0.0; PADDED],
+            fraction: [0.0; PADDED],
+        };
+        self.operating_points(torque_nm, inv_step, &mut p);
+        // The lookups, one node at a time (no gather in SSE2).
+        let mut base_loss_w = [0.0; PADDED];
+        for ((loss_w, &cell), f) in base_loss_w.iter_mut().zip(&p.cell).zip(&p.fraction) {
+            let [base_w, rise_w] = self.cells[cell as i32 as usize];
+            *loss_w = base_w + rise_w * f;
+        }
+        // Rates: Simpson weight × dt/dv, 0 where nothing decelerates (the select
+        // on the divisor keeps the division unconditional, so it packs), and the
+        // integrands it multiplies.
+        let mut q = [0.0; PADDED];
+        let mut electric_power_w = [0.0; PADDED];
+        let mut brake_power_w = [0.0; PADDED];
+        let mut never_stops = false;
+        for k in 0..PADDED {
+            let brake_n = p.torque_abs_nm[k] * self.inv_r;
+            let decel_n = brake_n + a.resistance_n[k];
+            never_stops |= decel_n <= 1e-9;
+            q[k] = a.weight_kg[k]
+                / if decel_n > 1e-9 {
+                    decel_n
+                } else {
+                    f64::INFINITY
+                };
+            // No loss where the reference does not brake (`Mode::Coast`).
+            let loss_w = if p.reference_nm[k] < 0.0 {
+                base_loss_w[k]
+            } else {
+                0.0
+            };
+            electric_power_w[k] = loss_w - p.torque_abs_nm[k] * a.omega_radps[k];
+            brake_power_w[k] = brake_n * a.speed_mps[k];
+        }
+        let sums = [
+            lane_sum(&q),
+            dot(&q, &a.speed_mps),
+            -dot(&q, &electric_power_w),
+            dot(&q, &brake_power_w),
+            dot(&q, &a.resistance_power_w),
+        ];
+        self.summary(!never_stops, sums)
+    }
+
+    /// Pass 1 of [`BrakingQuadrature::run_braking`]: each node's reference torque,
+    /// clamped to the envelope, and where its magnitude sits on the node's column
+    /// of the generator map (as `locate_y`, in packed f64 throughout; selects
+    /// rather than `min`/`max`, as there is no NaN here).
+    #[inline(always)]
+    fn operating_points(&self, torque_nm: &[f64; BRAKE_NODES], inv_step: f64, p: &mut Points) {
+        let a = &*self.arrays;
+        // As `BrakingTorque::eval_nodes`, segment by segment; 0 on the padding.
+        for &(i, start, end) in &a.segments {
+            let (lo, d) = (torque_nm[i], torque_nm[i + 1] - torque_nm[i]);
+            let fractions = &a.torque_fraction[start..end];
+            for (r, f) in p.reference_nm[start..end].iter_mut().zip(fractions) {
+                *r = lo + d * f;
+            }
+        }
+        let last_cell = (self.ny - 2) as f64;
+        for k in 0..PADDED {
+            let (r, m) = (-p.reference_nm[k], a.max_brake_nm[k]);
+            let y = if r > m { m } else { r };
+            // t ≤ 0 gives cell 0 at fraction 0, t ≥ ny − 1 the last cell at 1.
+            let t = (y - self.y0_nm) * inv_step;
+            let t = if t > 0.0 { t } else { 0.0 };
+            let c = if t < last_cell { t } else { last_cell };
+            // ⌊c⌋: adding 2⁵² rounds to an integer (0 ≤ c < 2³¹ here).
+            let nearest = (c + TWO_POW_52) - TWO_POW_52;
+            let i = if nearest > c { nearest - 1.0 } else { nearest };
+            let f = t - i;
+            p.torque_abs_nm[k] = y;
+            p.fraction[k] = if f < 1.0 { f } else { 1.0 };
+            p.cell[k] = a.column[k] + i;
+        }
+    }
+
+    /// The summary from the five sums: time, distance, recovered energy, braking
+    /// work and resistance work.
+    fn summary(&self, stops: bool, [t, s, e_rec, w_b, w_r]: [f64; 5]) -> BrakingSummary {
+        let (v0, v1) = (self.setup.start_speed_mps, self.setup.end_speed_mps);
         let kinetic = 0.5 * self.mass_kg * (v0 * v0 - v1 * v1);
         BrakingSummary {
             recovered_energy_j: e_rec,
@@ -335,9 +531,38 @@ impl<'a> BrakingQuadrature<'a> {
             recovery_efficiency: if w_b > 0.0 { e_rec / w_b } else { 0.0 },
             braking_distance_m: s,
             braking_time_s: t,
-            stops,
+            stops: stops && v0 > v1,
         }
     }
+}
+
+/// Σ a·b over the node arrays, in `LANES` independent partial sums.
+#[inline(always)]
+fn dot(a: &[f64; PADDED], b: &[f64; PADDED]) -> f64 {
+    let mut lanes = [0.0; LANES];
+    for (x, y) in a
+        .as_chunks::<LANES>()
+        .0
+        .iter()
+        .zip(b.as_chunks::<LANES>().0)
+    {
+        for l in 0..LANES {
+            lanes[l] += x[l] * y[l];
+        }
+    }
+    lanes.iter().sum()
+}
+
+/// Σ a over the node arrays, in `LANES` independent partial sums.
+#[inline(always)]
+fn lane_sum(a: &[f64; PADDED]) -> f64 {
+    let mut lanes = [0.0; LANES];
+    for x in a.as_chunks::<LANES>().0 {
+        for l in 0..LANES {
+            lanes[l] += x[l];
+        }
+    }
+    lanes.iter().sum()
 }
 
 /// 1 / spacing of `nodes` when they are uniform (within 1e-9 of their span).
@@ -350,4 +575,55 @@ fn uniform_inv_step(nodes: &[f64]) -> Option<f64> {
         .enumerate()
         .all(|(i, x)| (x - (nodes[0] + step * i as f64)).abs() <= 1e-9 * span.max(1.0))
         .then_some(1.0 / step)
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)
+    }
+
+    /// `run` (both its paths) against `integrate_braking` on random torque
+    /// functions: braking ones with nodes at 0 and beyond the envelope, mixed signs.
+    #[test]
+    fn quadrature_run_matches_integrate_braking_on_random_torques() {
+        let s = Scenario::default_embedded();
+        let setup = BrakingSetup::paper(&s);
+        let q = BrakingQuadrature::new(&s.vehicle, &s.powertrain, setup);
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for case in 0..60 {
+            let torque: [f64; BRAKE_NODES] = std::array::from_fn(|_| match case % 3 {
+                0 => rng.random_range(-60.0..=0.0),
+                1 if rng.random::<f64>() < 0.3 => 0.0,
+                1 => rng.random_range(-400.0..=0.0),
+                _ => rng.random_range(-60.0..=20.0),
+            });
+            let fast = q.run(&torque);
+            let reference = integrate_braking(
+                &s.vehicle,
+                &s.powertrain,
+                setup,
+                |v| BrakingTorque::eval_nodes(&torque, v),
+                None,
+            );
+            assert_eq!(fast.stops, reference.stops, "case {case}");
+            let pairs = [
+                (fast.recovered_energy_j, reference.recovered_energy_j),
+                (fast.braking_work_j, reference.braking_work_j),
+                (fast.resistance_work_j, reference.resistance_work_j),
+                (fast.kinetic_energy_j, reference.kinetic_energy_j),
+                (fast.recovery_efficiency, reference.recovery_efficiency),
+                (fast.braking_distance_m, reference.braking_distance_m),
+                (fast.braking_time_s, reference.braking_time_s),
+            ];
+            for (i, (a, b)) in pairs.into_iter().enumerate() {
+                assert!(close(a, b), "case {case}, field {i}: {a} vs {b}");
+            }
+        }
+    }
 }
