@@ -22,10 +22,21 @@ pub fn braking_ui(
     dragging: &mut Option<usize>,
     transform: &mut Option<egui_plot::PlotTransform>,
 ) -> bool {
+    let (use_optimum, ghost) = summary_ui(ui, r, optimum);
+    plot_ui(ui, s, r, ghost, dragging, transform);
+    values_ui(ui, s);
+    use_optimum
+}
+
+/// The braking run's figures and the optimum's line; returns whether "use the
+/// optimum" was clicked and the optimum worth drawing (more than 1 J better).
+fn summary_ui<'o>(
+    ui: &mut Ui,
+    r: &Results,
+    optimum: Option<&'o BrakingOptimum>,
+) -> (bool, Option<&'o BrakingOptimum>) {
     let mut use_optimum = false;
     let computed = optimum.is_some();
-    let sc = &r.scenario;
-    let rw = sc.vehicle.wheel_radius_m;
     let b = &r.braking;
     ui.horizontal(|ui| {
         ui.label(RichText::new(format!("Recovered {:.0} J", b.recovered_energy_j)).strong());
@@ -56,6 +67,21 @@ pub fn braking_ui(
             ui.label("Optimising the torque function for this vehicle…");
         }
     });
+    (use_optimum, optimum)
+}
+
+/// The plot: efficiency map, loss contours, envelope, the braking run, the
+/// torque function (dragged by its nodes) and the ghost optimum.
+fn plot_ui(
+    ui: &mut Ui,
+    s: &mut Settings,
+    r: &Results,
+    optimum: Option<&BrakingOptimum>,
+    dragging: &mut Option<usize>,
+    transform: &mut Option<egui_plot::PlotTransform>,
+) {
+    let sc = &r.scenario;
+    let rw = sc.vehicle.wheel_radius_m;
     let envelope: Vec<[f64; 2]> = (0..=64)
         .map(|k| {
             let v = k as f64 * 0.5;
@@ -67,24 +93,7 @@ pub fn braking_ui(
         .zip(&s.torque_nm)
         .map(|(v, t)| [*v, *t])
         .collect();
-    // Where a node outside the envelope acts: clamped to it.
-    let clamped: Vec<[f64; 2]> = nodes
-        .iter()
-        .filter_map(|&[v, t]| {
-            let limit = -sc.powertrain.max_brake_torque_nm(kmh_to_mps(v) / rw);
-            (t < limit - 1e-9).then_some([v, limit])
-        })
-        .collect();
-    if !clamped.is_empty() {
-        let at: Vec<String> = clamped
-            .iter()
-            .map(|[v, t]| format!("{v:.1} km/h acts at {t:.1} Nm"))
-            .collect();
-        ui.colored_label(
-            Color32::from_rgb(235, 170, 40),
-            format!("Beyond the envelope, clamped (hollow): {}", at.join(", ")),
-        );
-    }
+    let clamped = clamped_nodes(ui, r, &nodes);
     let ops: Vec<[f64; 2]> = r
         .braking_trace
         .iter()
@@ -158,25 +167,11 @@ pub fn braking_ui(
     });
     *transform = Some(out.transform);
     let (resp, pointer) = out.inner;
-    if resp.drag_started()
-        && let Some(pt) = pointer
-    {
-        *dragging = nodes
-            .iter()
-            .enumerate()
-            .map(|(i, n)| (i, ((n[0] - pt.x) / 32.0).hypot((n[1] - pt.y) / 45.0)))
-            .filter(|(_, d)| *d < 0.06)
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(i, _)| i);
-    }
-    if resp.dragged()
-        && let (Some(i), Some(pt)) = (*dragging, pointer)
-    {
-        s.torque_nm[i] = pt.y.clamp(-45.0, 0.0);
-    }
-    if resp.drag_stopped() {
-        *dragging = None;
-    }
+    drag_nodes(&resp, pointer, &nodes, s, dragging);
+}
+
+/// The 13 node torques as typed values, one column per node.
+fn values_ui(ui: &mut Ui, s: &mut Settings) {
     // One column per node: speed above, torque below (never wraps).
     egui::Grid::new("torque_values")
         .spacing(egui::vec2(4.0, 2.0))
@@ -201,5 +196,58 @@ pub fn braking_ui(
             }
             ui.end_row();
         });
-    use_optimum
+}
+
+/// Where the nodes outside the envelope act (clamped to it), said in a note.
+fn clamped_nodes(ui: &mut Ui, r: &Results, nodes: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let sc = &r.scenario;
+    let rw = sc.vehicle.wheel_radius_m;
+    let clamped: Vec<[f64; 2]> = nodes
+        .iter()
+        .filter_map(|&[v, t]| {
+            let limit = -sc.powertrain.max_brake_torque_nm(kmh_to_mps(v) / rw);
+            (t < limit - 1e-9).then_some([v, limit])
+        })
+        .collect();
+    if !clamped.is_empty() {
+        let at: Vec<String> = clamped
+            .iter()
+            .map(|[v, t]| format!("{v:.1} km/h acts at {t:.1} Nm"))
+            .collect();
+        ui.colored_label(
+            Color32::from_rgb(235, 170, 40),
+            format!("Beyond the envelope, clamped (hollow): {}", at.join(", ")),
+        );
+    }
+    clamped
+}
+
+/// Drag a node: the nearest within reach when the drag starts, then follow the
+/// pointer (within 0…−45 Nm).
+fn drag_nodes(
+    resp: &egui::Response,
+    pointer: Option<egui_plot::PlotPoint>,
+    nodes: &[[f64; 2]],
+    s: &mut Settings,
+    dragging: &mut Option<usize>,
+) {
+    if resp.drag_started()
+        && let Some(pt) = pointer
+    {
+        *dragging = nodes
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (i, ((n[0] - pt.x) / 32.0).hypot((n[1] - pt.y) / 45.0)))
+            .filter(|(_, d)| *d < 0.06)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(i, _)| i);
+    }
+    if resp.dragged()
+        && let (Some(i), Some(pt)) = (*dragging, pointer)
+    {
+        s.torque_nm[i] = pt.y.clamp(-45.0, 0.0);
+    }
+    if resp.drag_stopped() {
+        *dragging = None;
+    }
 }
