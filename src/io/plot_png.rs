@@ -52,15 +52,24 @@ fn padded(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// Why a plot could not be drawn (plotters' own error, said in words).
+#[derive(Debug, thiserror::Error)]
+#[error("drawing the plot: {0}")]
+pub struct PlotError(String);
+
+fn failed(e: impl std::fmt::Display) -> PlotError {
+    PlotError(e.to_string())
+}
+
 /// Draws the plot at `width`×`height` pixels into an image.
-pub fn draw(plot: &LinePlot, width: u32, height: u32) -> Result<image::RgbImage, String> {
+pub fn draw(plot: &LinePlot, width: u32, height: u32) -> Result<image::RgbImage, PlotError> {
     if !font_registered() {
-        return Err("the plot font could not be loaded".into());
+        return Err(failed("the plot font could not be loaded"));
     }
     let mut buf = vec![255u8; (width * height * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE).map_err(failed)?;
         let all = || {
             plot.series
                 .iter()
@@ -75,7 +84,7 @@ pub fn draw(plot: &LinePlot, width: u32, height: u32) -> Result<image::RgbImage,
             .x_label_area_size(52)
             .y_label_area_size(86)
             .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| e.to_string())?;
+            .map_err(failed)?;
         chart
             .configure_mesh()
             .x_desc(plot.x_label)
@@ -83,22 +92,22 @@ pub fn draw(plot: &LinePlot, width: u32, height: u32) -> Result<image::RgbImage,
             .label_style((FONT, 16))
             .axis_desc_style((FONT, 18))
             .draw()
-            .map_err(|e| e.to_string())?;
+            .map_err(failed)?;
         for (k, s) in plot.series.iter().enumerate() {
             let c = COLOURS[k % COLOURS.len()];
             chart
                 .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(2)))
-                .map_err(|e| e.to_string())?
+                .map_err(failed)?
                 .label(s.name)
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
             chart
                 .draw_series(s.points.iter().map(|&p| Circle::new(p, 4, c.filled())))
-                .map_err(|e| e.to_string())?;
+                .map_err(failed)?;
         }
         if let Some((name, p)) = plot.marked {
             chart
                 .draw_series([Circle::new(p, 8, BLACK.stroke_width(2))])
-                .map_err(|e| e.to_string())?
+                .map_err(failed)?
                 .label(name)
                 .legend(|(x, y)| Circle::new((x + 10, y), 6, BLACK.stroke_width(2)));
         }
@@ -108,17 +117,17 @@ pub fn draw(plot: &LinePlot, width: u32, height: u32) -> Result<image::RgbImage,
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .draw()
-            .map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
+            .map_err(failed)?;
+        root.present().map_err(failed)?;
     }
-    image::RgbImage::from_raw(width, height, buf).ok_or_else(|| "plot buffer size".into())
+    image::RgbImage::from_raw(width, height, buf).ok_or_else(|| failed("the buffer size"))
 }
 
 /// Draws the plot and writes it as PNG.
 pub fn write(path: &Path, plot: &LinePlot, width: u32, height: u32) -> Result<(), WriteError> {
     let img = draw(plot, width, height).map_err(|e| WriteError {
         path: path.to_path_buf(),
-        source: std::io::Error::other(format!("drawing the plot: {e}")),
+        source: std::io::Error::other(e.to_string()),
     })?;
     write_png(path, &image::DynamicImage::ImageRgb8(img).to_rgba8())
 }
