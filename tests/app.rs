@@ -476,3 +476,25 @@ fn an_edit_while_the_optimum_runs_cancels_it_and_the_newer_one_lands() {
     );
     assert!(app.results.lap.lap_time_s <= limit);
 }
+
+#[test]
+fn the_strategy_tab_gives_the_splits_of_a_race() {
+    let mut settings = Settings {
+        laps: 2,
+        stops_text: "1200".into(),
+        ..Settings::default()
+    };
+    settings.tab = Tab::Strategy;
+    let mut h = harness(1400, 860, settings);
+    h.run_steps(3);
+    settle(&mut h);
+    let app = &h.state().session;
+    assert_eq!(app.results.scenario.race.laps, 2);
+    let splits = ecolap::sim::lap_splits(&app.results.lap_trace, 2312.0, 2);
+    assert_eq!(splits.len(), 2);
+    for row in ["lap 1", "lap 2", "energy (J)", "end (km/h)"] {
+        assert!(h.query_by_label(row).is_some(), "{row}");
+    }
+    let lap2 = format!("{:.0}", splits[1].energy_j);
+    assert!(h.query_by_label(&lap2).is_some(), "lap 2's energy {lap2}");
+}

@@ -115,7 +115,9 @@ impl EcolapApp {
             }
             Tab::Efficiency => panels::efficiency_ui(ui, &session.results),
             Tab::Strategy => {
-                if panels::strategy_ui(ui, &session.results, session.baseline.as_ref()) {
+                let cursor_s_m = session.playback_s_m;
+                if panels::strategy_ui(ui, &session.results, session.baseline.as_ref(), cursor_s_m)
+                {
                     self.export_briefing(std::path::Path::new("ecolap-briefing.png"));
                 }
             }

@@ -1,9 +1,10 @@
 //! The Strategy tab: speed and cumulative energy along the lap with the
 //! drive / coast / brake band (the paper's Figures 13–14), the pinned baseline's
-//! speed and energy dashed, and the briefing export.
+//! speed and energy dashed, lap and stop lines, the playback cursor, a readout
+//! under the pointer, and the briefing export.
 
 use egui::{Color32, Ui};
-use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints};
+use egui_plot::{HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
 
 use super::{BRAKE, COAST, DRIVE};
 use crate::model::Mode;
@@ -16,11 +17,13 @@ use crate::units::mps_to_kmh;
 
 /// Speed and cumulative energy along the lap with the drive/coast/brake band
 /// (the paper's Figures 13–14).
-pub fn strategy_ui(ui: &mut Ui, r: &Results, baseline: Option<&Baseline>) -> bool {
+pub fn strategy_ui(ui: &mut Ui, r: &Results, baseline: Option<&Baseline>, cursor_s_m: f64) -> bool {
     let export = ui
         .button("Export driver briefing (ecolap-briefing.png)")
         .clicked();
-    let h = ((ui.available_height() - 20.0) / 2.0).max(120.0);
+    let laps = r.scenario.race.laps;
+    let splits_h = if laps > 1 { 24.0 + 18.0 * laps as f32 } else { 0.0 };
+    let h = ((ui.available_height() - 20.0 - splits_h) / 2.0).max(120.0);
     let band = |m: Mode| -> Vec<[f64; 2]> {
         r.lap_trace
             .iter()
@@ -35,6 +38,7 @@ pub fn strategy_ui(ui: &mut Ui, r: &Results, baseline: Option<&Baseline>) -> boo
     Plot::new("speed_plot")
         .height(h)
         .legend(Legend::default())
+        .label_formatter(|pos| Some(readout(r, hover_x(pos))))
         .y_axis_label("speed (km/h)")
         .include_y(-2.0)
         .include_y(32.0)
@@ -57,6 +61,7 @@ pub fn strategy_ui(ui: &mut Ui, r: &Results, baseline: Option<&Baseline>) -> boo
                         .width(1.5),
                 );
             }
+            marks(p, r, cursor_s_m);
             for (m, c, name) in [
                 (Mode::Motor, DRIVE, "drive"),
                 (Mode::Coast, COAST, "coast"),
@@ -79,7 +84,9 @@ pub fn strategy_ui(ui: &mut Ui, r: &Results, baseline: Option<&Baseline>) -> boo
         .legend(Legend::default())
         .x_axis_label("distance (m)")
         .y_axis_label("cumulative energy (kJ)")
+        .label_formatter(|pos| Some(readout(r, hover_x(pos))))
         .show(ui, |p| {
+            marks(p, r, cursor_s_m);
             p.line(
                 Line::new("net electric energy", PlotPoints::from(energy))
                     .color(Color32::from_rgb(200, 90, 0))
@@ -99,5 +106,88 @@ pub fn strategy_ui(ui: &mut Ui, r: &Results, baseline: Option<&Baseline>) -> boo
                 );
             }
         });
+    if laps > 1 {
+        splits_ui(ui, r);
+    }
     export
+}
+
+/// Per-lap splits of a race: time, energy and the speeds at its lines.
+fn splits_ui(ui: &mut Ui, r: &Results) {
+    let sc = &r.scenario;
+    let splits = crate::sim::lap_splits(&r.lap_trace, sc.track.length_m(), sc.race.laps);
+    egui::Grid::new("splits").striped(true).show(ui, |ui| {
+        for h in ["lap", "time (s)", "energy (J)", "start (km/h)", "end (km/h)"] {
+            ui.strong(h);
+        }
+        ui.end_row();
+        for sp in &splits {
+            ui.label(format!("lap {}", sp.lap));
+            ui.label(format!("{:.1}", sp.time_s));
+            ui.label(format!("{:.0}", sp.energy_j));
+            ui.label(format!("{:.1}", sp.start_speed_kmh));
+            ui.label(format!("{:.1}", sp.end_speed_kmh));
+            ui.end_row();
+        }
+    });
+}
+
+/// The distance under the pointer.
+fn hover_x(pos: &HoverPosition<'_>) -> f64 {
+    match pos {
+        HoverPosition::NearDataPoint { position, .. } | HoverPosition::Elsewhere { position } => {
+            position.x
+        }
+    }
+}
+
+/// What the run does at a distance: "1234 m · 25.3 km/h · 12.3 kJ · coast".
+fn readout(r: &Results, s_m: f64) -> String {
+    let t = &r.lap_trace;
+    let Some(p) = t.get(
+        t.partition_point(|p| p.s_m < s_m)
+            .min(t.len().saturating_sub(1)),
+    ) else {
+        return String::new();
+    };
+    let action = match p.mode {
+        Mode::Motor => "drive",
+        Mode::Coast => "coast",
+        Mode::Generator => "brake",
+    };
+    format!(
+        "{:.0} m · {:.1} km/h · {:.2} kJ · {action} · {:.1} s",
+        p.s_m,
+        mps_to_kmh(p.speed_mps),
+        p.energy_j / 1000.0,
+        p.t_s
+    )
+}
+
+/// Lap lines (grey), stop lines (amber) and the playback cursor (white).
+fn marks(p: &mut egui_plot::PlotUi<'_>, r: &Results, cursor_s_m: f64) {
+    let sc = &r.scenario;
+    let length = sc.track.length_m();
+    for lap in 0..sc.race.laps {
+        let start = lap as f64 * length;
+        if lap > 0 {
+            p.vline(
+                VLine::new("lap line", start)
+                    .color(Color32::from_gray(150))
+                    .width(1.0),
+            );
+        }
+        for &stop in &sc.race.stops_m {
+            p.vline(
+                VLine::new("stop line", start + stop)
+                    .color(Color32::from_rgb(235, 170, 40))
+                    .width(1.0),
+            );
+        }
+    }
+    p.vline(
+        VLine::new("playback", cursor_s_m)
+            .color(Color32::WHITE)
+            .width(1.0),
+    );
 }
