@@ -22,7 +22,11 @@ pub fn strategy_ui(ui: &mut Ui, r: &Results, baseline: Option<&Baseline>, cursor
         .button("Export driver briefing (ecolap-briefing.png)")
         .clicked();
     let laps = r.scenario.race.laps;
-    let splits_h = if laps > 1 { 24.0 + 18.0 * laps as f32 } else { 0.0 };
+    let splits_h = if laps > 1 {
+        24.0 + 18.0 * laps as f32
+    } else {
+        0.0
+    };
     let h = ((ui.available_height() - 20.0 - splits_h) / 2.0).max(120.0);
     let band = |m: Mode| -> Vec<[f64; 2]> {
         r.lap_trace
@@ -117,7 +121,13 @@ fn splits_ui(ui: &mut Ui, r: &Results) {
     let sc = &r.scenario;
     let splits = crate::sim::lap_splits(&r.lap_trace, sc.track.length_m(), sc.race.laps);
     egui::Grid::new("splits").striped(true).show(ui, |ui| {
-        for h in ["lap", "time (s)", "energy (J)", "start (km/h)", "end (km/h)"] {
+        for h in [
+            "lap",
+            "time (s)",
+            "energy (J)",
+            "start (km/h)",
+            "end (km/h)",
+        ] {
             ui.strong(h);
         }
         ui.end_row();
