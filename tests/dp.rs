@@ -3,7 +3,7 @@
 //! answer is legal, a re-run of its strategy, and the same with any thread count;
 //! so is the braking GA's.
 
-use ecolap::model::{Race, Scenario};
+use ecolap::model::Scenario;
 use ecolap::opt::braking::optimize_braking;
 use ecolap::opt::dp::{DpOutcome, DpSettings, optimize_strategy_dp};
 use ecolap::opt::ga::GaSettings;
@@ -14,14 +14,10 @@ use ecolap::sim::{BrakeMode, BrakingSetup, Course, simulate_lap};
 const ONE_LAP_REFERENCE_J: f64 = 35_420.71;
 const SEVEN_LAPS_REFERENCE_J: f64 = 246_656.8;
 
+mod common;
+
 fn seven_laps() -> Scenario {
-    let mut s = Scenario::default_embedded();
-    s.race = Race {
-        laps: 7,
-        stops_m: vec![1200.0],
-        ..Race::default()
-    };
-    s
+    common::race(7, &[1200.0])
 }
 
 fn check(s: &Scenario, o: &DpOutcome, reference_j: f64) {
