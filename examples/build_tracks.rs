@@ -25,7 +25,10 @@ const CURVATURE_HALF_WINDOW: usize = 4;
 pub const SOURCE_CENTERLINE: &str = "tracks/source/assen_gp_centerline.csv";
 /// Where the built tracks go, relative to the crate root.
 pub const TRACKS_DIR: &str = "tracks";
-const ATTRIBUTION: &str = "TT Circuit Assen GP centreline from tracks/source (skeptrunedev/thunderhill-rl @4bbf2942); (c) OpenStreetMap contributors (ODbL 1.0); Beeldmateriaal Nederland / PDOK (CC BY 4.0); AHN / PDOK (CC0 1.0)";
+const ATTRIBUTION: &str = "TT Circuit Assen GP centreline from tracks/source \
+    (skeptrunedev/thunderhill-rl @4bbf2942); (c) OpenStreetMap \
+    contributors (ODbL 1.0); Beeldmateriaal Nederland / PDOK (CC BY 4.0); \
+    AHN / PDOK (CC0 1.0)";
 
 struct Source {
     s_m: Vec<f64>,

@@ -57,7 +57,12 @@ fn map_csv(p: &Params, generator: bool) -> String {
         "motor (driving, torque ≥ 0)"
     };
     writeln!(out, "# ecolap powertrain map, {mode}; surrogate from examples/gen_powertrain.rs (assets/powertrain/README.md)").unwrap();
-    writeln!(out, "# wheel-side speed and torque; efficiency empty where undefined (no power flow, or losses exceed braking power)").unwrap();
+    writeln!(
+        out,
+        "# wheel-side speed and torque; efficiency empty where undefined (no \
+        power flow, or losses exceed braking power)"
+    )
+    .unwrap();
     writeln!(out, "speed_rpm,torque_nm,power_loss_w,efficiency").unwrap();
     for i in 0..=33 {
         let rpm = i as f64 * 10.0;

@@ -266,16 +266,28 @@ fn sheet_ui(ui: &mut egui::Ui, st: &mut Sheet) {
                 let big = |t: String| RichText::new(t).size(30.0).strong().color(Color32::BLACK);
                 let what = if st.race.is_some() { "Race" } else { "Lap" };
                 ui.label(big(format!("{what} energy {:.0} J", s.energy_j)));
-                ui.label(big(format!("{:.0} km/kWh", s.distance_m / 1000.0 / j_to_kwh(s.energy_j.max(1e-9)))));
-                ui.label(RichText::new(format!("{what} time {:.1} s (limit {:.0} s, margin {:.1} s)", s.lap_time_s, st.limit_s, st.limit_s - s.lap_time_s)).size(24.0));
+                let km_per_kwh = s.distance_m / 1000.0 / j_to_kwh(s.energy_j.max(1e-9));
+                ui.label(big(format!("{km_per_kwh:.0} km/kWh")));
+                let margin_s = st.limit_s - s.lap_time_s;
+                let time = format!(
+                    "{what} time {:.1} s (limit {:.0} s, margin {margin_s:.1} s)",
+                    s.lap_time_s, st.limit_s
+                );
+                ui.label(RichText::new(time).size(24.0));
                 if let Some((k, laps, split)) = &st.race {
-                    ui.label(RichText::new(format!("This sheet: lap {k} of {laps}: {:.0} J, {:.1} s, from {:.1} km/h at the line", split.energy_j, split.time_s, split.start_speed_kmh)).size(24.0).strong());
+                    let this = format!(
+                        "This sheet: lap {k} of {laps}: {:.0} J, {:.1} s, from {:.1} km/h at the line",
+                        split.energy_j, split.time_s, split.start_speed_kmh
+                    );
+                    ui.label(RichText::new(this).size(24.0).strong());
                 }
-                ui.label(RichText::new(format!("Recovered {:.0} J by regenerative braking", s.recovered_energy_j)).size(24.0));
+                let recovered = format!("Recovered {:.0} J by regenerative braking", s.recovered_energy_j);
+                ui.label(RichText::new(recovered).size(24.0));
                 ui.add_space(12.0);
                 ui.label(RichText::new(" #   from (m)  action   speed (km/h)").size(20.0).monospace().strong().color(Color32::BLACK));
                 ui.label(RichText::new(if st.has_stops {
-                    "Colours on the map: green drive, blue coast, red brake; markers at each change of action; STOP: come to rest before the line."
+                    "Colours on the map: green drive, blue coast, red brake; markers at \
+                        each change of action; STOP: come to rest before the line."
                 } else {
                     "Colours on the map: green drive, blue coast, red brake; markers at each change of action."
                 }).size(18.0));
@@ -287,7 +299,14 @@ fn sheet_ui(ui: &mut egui::Ui, st: &mut Sheet) {
                         ui.vertical(|ui| {
                             for (i, c) in chunk.1.iter().enumerate() {
                                 let k = chunk.0 * rows + i + 1;
-                                ui.label(RichText::new(format!("{k:>2}  {:>7.0}   {:<6}  {:>6.1}", c.s_m, action_name(c.action), c.speed_kmh)).size(20.0).monospace().color(action_color(c.action).gamma_multiply(0.8)));
+                                let row = format!(
+                                    "{k:>2}  {:>7.0}   {:<6}  {:>6.1}",
+                                    c.s_m,
+                                    action_name(c.action),
+                                    c.speed_kmh
+                                );
+                                let colour = action_color(c.action).gamma_multiply(0.8);
+                                ui.label(RichText::new(row).size(20.0).monospace().color(colour));
                             }
                         });
                         ui.add_space(16.0);
@@ -295,7 +314,8 @@ fn sheet_ui(ui: &mut egui::Ui, st: &mut Sheet) {
                 });
                 let shown = rows * columns;
                 if st.changes.len() > shown {
-                    ui.label(RichText::new(format!("… and {} more changes: see `simulate lap --trace-csv` for the full list", st.changes.len() - shown)).size(20.0).strong());
+                    ui.label(RichText::new(format!("… and {} more changes: see `simulate lap --trace-csv` for the full \
+                        list", st.changes.len() - shown)).size(20.0).strong());
                 }
             });
         });
@@ -313,9 +333,13 @@ fn sheet_ui(ui: &mut egui::Ui, st: &mut Sheet) {
             .allow_zoom(false)
             .allow_scroll(false)
             .show(ui, |p| {
-                for w in marks.windows(2).chain(std::iter::once(&[*marks.last().unwrap_or(&(0.0, Mark::Act(Action::Coast))), (st.trace.last().map_or(0.0, |t| t.s_m), Mark::Act(Action::Coast))][..])) {
+                let last = *marks.last().unwrap_or(&(0.0, Mark::Act(Action::Coast)));
+                let end = (st.trace.last().map_or(0.0, |t| t.s_m), Mark::Act(Action::Coast));
+                let tail = [last, end];
+                for w in marks.windows(2).chain(std::iter::once(&tail[..])) {
                     let (a, b) = (w[0], w[1]);
-                    p.line(Line::new(action_name(a.1), PlotPoints::from(vec![[a.0, 0.5], [b.0, 0.5]])).color(action_color(a.1)).width(10.0));
+                    let band = PlotPoints::from(vec![[a.0, 0.5], [b.0, 0.5]]);
+                    p.line(Line::new(action_name(a.1), band).color(action_color(a.1)).width(10.0));
                 }
                 p.line(Line::new("speed", PlotPoints::from(speed)).color(Color32::BLACK).width(3.0));
             });

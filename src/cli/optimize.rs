@@ -253,7 +253,9 @@ fn infeasible(s: &ecolap::model::Scenario, sum: &ecolap::sim::LapSummary) -> any
         )
     };
     anyhow::anyhow!(
-        "infeasible: no strategy found that finishes {} within {:.0} s{stops} and stops within {} m of the line at ≤ 3 km/h (best attempt: {:.1} s, {:.1} m, {} of {} stops made); raise --lap-time-s or --race-time-s",
+        "infeasible: no strategy found that finishes {} within {:.0} s{stops} \
+            and stops within {} m of the line at ≤ 3 km/h (best attempt: {:.1} s, \
+            {:.1} m, {} of {} stops made); raise --lap-time-s or --race-time-s",
         if s.race.laps > 1 {
             format!("{} laps of {:.0} m", s.race.laps, s.track.length_m())
         } else {

@@ -95,7 +95,9 @@ pub fn braking(args: BrakingArgs) -> anyhow::Result<()> {
     let sum = simulate_braking(&s, BrakingSetup::paper(&s), Some(&mut tr));
     if !sum.stops {
         anyhow::bail!(
-            "the car never slows to 3 km/h: at some speed neither the braking torque nor the resistance decelerates it (zero torque with --resistance-ratio 0?)"
+            "the car never slows to 3 km/h: at some speed neither the braking \
+                torque nor the resistance decelerates it (zero torque with \
+                --resistance-ratio 0?)"
         );
     }
     if let Some(p) = &args.trace_csv {
@@ -394,7 +396,9 @@ pub fn save_scenario(args: ScenarioSaveArgs) -> anyhow::Result<()> {
     let s = scenario_from(&args.scenario)?;
     if args.scenario.powertrain_dir.is_some() {
         anyhow::bail!(
-            "--powertrain-dir: scenario files made by `scenario save` carry the embedded powertrain; write `powertrain_dir = \"…\"` into the file by hand"
+            "--powertrain-dir: scenario files made by `scenario save` carry the \
+                embedded powertrain; write `powertrain_dir = \"…\"` into the file by \
+                hand"
         );
     }
     let course = Course::new(&s);

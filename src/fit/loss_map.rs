@@ -182,7 +182,9 @@ pub fn fit_loss_map(
 /// A fitted map as the powertrain CSV format.
 pub fn loss_map_csv(fit: &LossFit, generator: bool, source: &str) -> String {
     let mut out = format!(
-        "# ecolap powertrain map ({}) fitted by `ecolap fit powertrain` from {source}\n# rms error {:.2} W over {} points; {} of {} cells had no data\nspeed_rpm,torque_nm,power_loss_w,efficiency\n",
+        "# ecolap powertrain map ({}) fitted by `ecolap fit powertrain` from \
+            {source}\n# rms error {:.2} W over {} points; {} of {} cells had no \
+            data\nspeed_rpm,torque_nm,power_loss_w,efficiency\n",
         if generator { "generator" } else { "motor" },
         fit.rms_error_w,
         fit.points,

@@ -79,7 +79,8 @@ impl LossMap {
                         name,
                         place("efficiency"),
                         format!(
-                            "efficiency {eff} disagrees with power_loss_w {loss_w} at this speed and torque (implies {implied:.4}); leave it empty where undefined"
+                            "efficiency {eff} disagrees with power_loss_w {loss_w} at this speed \
+                                and torque (implies {implied:.4}); leave it empty where undefined"
                         ),
                     ));
                 }

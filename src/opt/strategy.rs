@@ -8,7 +8,8 @@
 //! keeps them; the rest is the rules' one penalty ([`crate::sim::rules::cost_j`]): a
 //! legal strategy costs its net energy (J), an illegal one
 //! [`crate::sim::rules::INFEASIBLE_COST_J`] plus its penalty, so that every
-//! illegal strategy ranks below every legal one and nearer-legal ones rank higher. The answer is only ever reported as feasible when its own re-run
+//! illegal strategy ranks below every legal one and nearer-legal ones rank higher.
+//! The answer is only ever reported as feasible when its own re-run
 //! meets the rules.
 
 use std::sync::atomic::AtomicBool;

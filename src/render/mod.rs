@@ -20,7 +20,10 @@ pub use scene::{LapColoring, Scene, World, WorldInput};
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
     #[error(
-        "no graphics adapter found ({0}). For software rendering install Mesa's Vulkan driver (Debian/Ubuntu: `apt-get install mesa-vulkan-drivers libvulkan1`); on a real GPU install its Vulkan driver"
+        "no graphics adapter found ({0}). For software rendering install \
+            Mesa's Vulkan driver (Debian/Ubuntu: `apt-get install \
+            mesa-vulkan-drivers libvulkan1`); on a real GPU install its Vulkan \
+            driver"
     )]
     NoAdapter(String),
     #[error("the graphics device could not be opened: {0}")]

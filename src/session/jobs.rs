@@ -111,7 +111,10 @@ impl Session {
                 recovered_energy_j,
             } if self.job_rev != self.live.rev => {
                 let _ = (torque_nm, recovered_energy_j);
-                self.message = "The scenario changed while the optimiser ran: its torque function is for the old one and was not applied.".into();
+                self.message =
+                    "The scenario changed while the optimiser ran: its torque function is \
+                    for the old one and was not applied."
+                        .into();
             }
             Outcome::Torque {
                 torque_nm,
@@ -151,7 +154,10 @@ impl Session {
                     _ => None,
                 };
                 if z.len() != self.base.segment_count() || self.job_rev != self.live.rev {
-                    self.message = "The scenario changed while the optimiser ran: its strategy is for the old one and was not applied.".into();
+                    self.message =
+                        "The scenario changed while the optimiser ran: its strategy is for the \
+                        old one and was not applied."
+                            .into();
                 } else if feasible {
                     let old = Replaced::Strategy(self.settings.strategy.clone());
                     self.settings.strategy = z;

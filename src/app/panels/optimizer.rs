@@ -47,7 +47,8 @@ pub fn optimizer_ui(ui: &mut Ui, session: &mut Session) -> Option<JobKind> {
     }
     let dp = DpSettings::default();
     ui.small(format!(
-        "Braking GA: population {}, {} attempts · strategy GA: population {}, {} generations · seed {} · DP: speed grid {} m/s up to {:.0} km/h",
+        "Braking GA: population {}, {} attempts · strategy GA: population {}, \
+            {} generations · seed {} · DP: speed grid {} m/s up to {:.0} km/h",
         defaults::BRAKING_POPULATION,
         defaults::BRAKING_ATTEMPTS,
         defaults::STRATEGY_POPULATION,
