@@ -16,8 +16,9 @@ const SEVEN_LAPS_REFERENCE_J: f64 = 246_656.8;
 
 mod common;
 
+/// The reference figures are of the paper's problem: no drivability constraint.
 fn seven_laps() -> Scenario {
-    common::race(7, &[1200.0])
+    common::race(7, &[1200.0]).unconstrained()
 }
 
 fn check(s: &Scenario, o: &DpOutcome, reference_j: f64) {
@@ -46,7 +47,7 @@ fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
 
 #[test]
 fn one_lap_dp_is_legal_and_no_worse_than_the_reference_with_any_thread_count() {
-    let s = Scenario::default_embedded();
+    let s = Scenario::default_embedded().unconstrained();
     let solve = || optimize_strategy_dp(&s, BrakeMode::Regenerative, &DpSettings::default());
     let one = in_pool(1, solve);
     let two = in_pool(2, solve);

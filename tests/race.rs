@@ -4,7 +4,8 @@
 use ecolap::model::{Scenario, SegmentRule};
 use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
 use ecolap::opt::heuristic::best_pulse_and_glide;
-use ecolap::opt::strategy::{optimize_strategy_ga, strategy_settings};
+use ecolap::opt::strategy::{StrategyProblem, optimize_strategy_ga, strategy_settings};
+use ecolap::sim::drivable;
 use ecolap::sim::rules::Shortfalls;
 use ecolap::sim::{Action, BrakeMode, Course, LapEnd, TracePoint, lap_splits, simulate_lap};
 
@@ -159,13 +160,11 @@ fn ga_and_dp_solve_a_two_lap_race_with_a_stop() {
     let s = race(2, &[1200.0]);
     let brake = BrakeMode::Regenerative;
     let course = Course::new(&s);
-    let seed = simulate_lap(
-        &s,
-        &course,
-        &best_pulse_and_glide(&s, &course, brake).into_actions(),
-        brake,
-        None,
-    );
+    // The GA's seed, as its repair makes it drivable.
+    let mut seed_z = best_pulse_and_glide(&s, &course, brake).into_actions();
+    drivable::repair(&s, &s.segment_rules(), &mut seed_z);
+    let problem = StrategyProblem::new(&s, &course, brake);
+    let seed_cost = problem.cost_of(&simulate_lap(&s, &course, &seed_z, brake, None));
     let ga = optimize_strategy_ga(
         &s,
         brake,
@@ -184,10 +183,15 @@ fn ga_and_dp_solve_a_two_lap_race_with_a_stop() {
         assert!(v.is_legal(), "{name}: {v:?}");
         assert_eq!(r.stops_made, 2, "{name}");
         assert!(r.lap_time_s <= 684.0, "{name}");
+        let d = drivable::check(&s, z, r);
+        assert!(d.is_drivable(), "{name}: {:?}", d.faults());
         // The reported summary is the re-run of the strategy.
         assert_eq!(*r, simulate_lap(&s, &course, z, brake, None), "{name}");
     }
-    assert!(ga.summary.energy_j <= seed.energy_j, "GA keeps its seed");
+    assert!(
+        problem.cost_of(&ga.summary) <= seed_cost,
+        "GA keeps its seed"
+    );
     assert!(
         dp.summary.energy_j < ga.summary.energy_j,
         "DP {} vs GA {}",

@@ -321,6 +321,18 @@ pub struct ScenarioArgs {
     /// Race-time limit, s [default: laps × the lap-time limit].
     #[arg(long, allow_negative_numbers = true)]
     pub race_time_s: Option<f64>,
+    /// Drivability: plans finish at least this much under the time limit, s
+    /// [default: 3, or the scenario file's].
+    #[arg(long, allow_negative_numbers = true)]
+    pub time_margin_s: Option<f64>,
+    /// Drivability: every drive or coast the driver has to hold lasts at least this
+    /// many metres (rounded up to the 10 m grid; the drive-off and braking zones
+    /// stay as the rules fix them) [default: 30, or the scenario file's; 0: none].
+    #[arg(long, allow_negative_numbers = true)]
+    pub min_action_m: Option<f64>,
+    /// Drivability: at most this many drive pulses in each lap [default: no cap].
+    #[arg(long, alias = "max-switches-per-lap")]
+    pub max_pulses_per_lap: Option<usize>,
 }
 
 #[derive(Args, Debug)]

@@ -59,6 +59,20 @@ pub fn scenario_from(args: &ScenarioArgs) -> anyhow::Result<Scenario> {
     if let Some(t) = args.race_time_s {
         s.race.time_max_s = Some(t);
     }
+    if let Some(t) = args.time_margin_s {
+        s.drivability.time_margin_s = t;
+    }
+    if let Some(m) = args.min_action_m {
+        s.drivability.min_action_m = m;
+    }
+    if let Some(p) = args.max_pulses_per_lap {
+        s.drivability.max_pulses_per_lap = Some(p);
+    }
+    s.drivability.validate().map_err(|e| {
+        anyhow::anyhow!(
+            "drivability (--time-margin-s, --min-action-m, --max-pulses-per-lap or the scenario's [drivability]): {e}"
+        )
+    })?;
     s.race
         .validate(s.track.length_m(), s.track.closed, &s.limits)
         .map_err(|msg| {

@@ -5,7 +5,7 @@
 use crate::model::powertrain::{Envelope, LossMap, Mode, Powertrain};
 use crate::model::race::Race;
 use crate::model::scenario::{BrakingTorque, Scenario};
-use crate::model::{Limits, ModelError, Track, Vehicle};
+use crate::model::{Drivability, Limits, ModelError, Track, Vehicle};
 
 const VEHICLE_TOML: &str = include_str!("../../assets/vehicles/szemission.toml");
 const MOTOR_CSV: &str = include_str!("../../assets/powertrain/motor_map.csv");
@@ -67,6 +67,7 @@ impl Scenario {
             )?,
             limits: Limits::default(),
             race: Race::default(),
+            drivability: Drivability::default(),
         })
     }
 }

@@ -17,6 +17,10 @@
 //! stops_m = [1200.0]                   # mandatory stops in every lap, on the 10 m grid
 //! stop_dwell_s = 0.0                   # standing time at each stop
 //! time_max_s = 2394.0                  # default: laps × lap_time_max_s
+//! [drivability]                        # optional, each field optional
+//! time_margin_s = 3.0                  # plans finish this much under the limit
+//! min_action_m = 30.0                  # every free drive or coast run at least this long
+//! max_pulses_per_lap = 12              # default: no cap
 //! ```
 //! Unknown fields and unknown schema versions are refused with the field's name.
 
@@ -28,7 +32,7 @@ use super::input::read_text;
 use crate::model::powertrain::Powertrain;
 use crate::model::race::Race;
 use crate::model::scenario::{BrakingTorque, Scenario};
-use crate::model::{Action, Limits, ModelError, Track, Vehicle};
+use crate::model::{Action, Drivability, Limits, ModelError, Track, Vehicle};
 
 /// The schema version this build reads and writes.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -54,6 +58,14 @@ struct RaceFile {
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
+struct DrivabilityFile {
+    time_margin_s: Option<f64>,
+    min_action_m: Option<f64>,
+    max_pulses_per_lap: Option<usize>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct ScenarioFile {
     schema_version: u32,
     #[serde(default)]
@@ -74,6 +86,8 @@ struct ScenarioFile {
     limits: Option<LimitsFile>,
     #[serde(default)]
     race: Option<RaceFile>,
+    #[serde(default)]
+    drivability: Option<DrivabilityFile>,
 }
 
 /// A loaded scenario file: the scenario and the strategy it carries, if any.
@@ -192,6 +206,20 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
         };
         s.validate_race(&source)?;
     }
+    if let Some(d) = &f.drivability {
+        let def = Drivability::default();
+        s.drivability = Drivability {
+            time_margin_s: d.time_margin_s.unwrap_or(def.time_margin_s),
+            min_action_m: d.min_action_m.unwrap_or(def.min_action_m),
+            max_pulses_per_lap: d.max_pulses_per_lap.or(def.max_pulses_per_lap),
+        };
+        s.drivability.validate().map_err(|e| match e {
+            ModelError::Parameter { field, message } => {
+                ModelError::invalid(&source, format!("drivability.{field}"), message)
+            }
+            other => other,
+        })?;
+    }
     let mut strategy = None;
     if let Some(z) = &f.strategy {
         let actions = Action::list_from_values(z).map_err(|b| {
@@ -254,6 +282,11 @@ pub fn save(
             stops_m: Some(scenario.race.stops_m.clone()),
             stop_dwell_s: Some(scenario.race.stop_dwell_s),
             time_max_s: scenario.race.time_max_s,
+        }),
+        drivability: Some(DrivabilityFile {
+            time_margin_s: Some(scenario.drivability.time_margin_s),
+            min_action_m: Some(scenario.drivability.min_action_m),
+            max_pulses_per_lap: scenario.drivability.max_pulses_per_lap,
         }),
     };
     let text = toml::to_string_pretty(&f)

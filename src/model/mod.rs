@@ -3,6 +3,7 @@
 //! (those are in [`crate::io`]) and no GPU or UI code here.
 
 pub mod action;
+pub mod drivability;
 pub mod error;
 pub mod geometry;
 pub mod interp;
@@ -16,6 +17,7 @@ pub mod track;
 pub mod vehicle;
 
 pub use action::Action;
+pub use drivability::Drivability;
 pub use error::ModelError;
 pub use limits::Limits;
 pub use map_view::Machine;

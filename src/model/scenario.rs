@@ -2,6 +2,7 @@
 //! The default one (SZEmission at the Assen Eco-Marathon lap) is embedded in the
 //! binary, so ecolap runs with no files around it.
 
+use super::drivability::Drivability;
 use super::error::ModelError;
 use super::interp::Curve;
 use super::limits::Limits;
@@ -94,6 +95,8 @@ pub struct Scenario {
     pub limits: Limits,
     /// Laps, mandatory stops and the race-time limit (default: one lap, no stops).
     pub race: Race,
+    /// The team's drivability choices for plans (time margin, minimum action).
+    pub drivability: Drivability,
 }
 
 impl Scenario {
@@ -118,6 +121,31 @@ impl Scenario {
         self.race
             .time_max_s
             .unwrap_or(self.race.laps as f64 * self.limits.lap_time_max_s)
+    }
+
+    /// The time a plan may take, s: the race-time limit less the drivability
+    /// margin (never below zero).
+    pub fn plan_time_max_s(&self) -> f64 {
+        (self.race_time_max_s() - self.drivability.time_margin_s).max(0.0)
+    }
+
+    /// The scenario an optimiser plans on: the race-time limit is the plan's
+    /// ([`Scenario::plan_time_max_s`]), so the rules' one penalty keeps the margin;
+    /// the minimum action and pulse cap stay for the optimiser to keep.
+    pub fn planning(&self) -> Scenario {
+        let mut s = self.clone();
+        s.race.time_max_s = Some(self.plan_time_max_s());
+        s.drivability.time_margin_s = 0.0;
+        s
+    }
+
+    /// The same scenario with no drivability constraint (the paper's problem), for
+    /// the price of drivability.
+    pub fn unconstrained(&self) -> Scenario {
+        Scenario {
+            drivability: Drivability::NONE,
+            ..self.clone()
+        }
     }
 
     /// Race distance where race segment `k` starts, m.

@@ -27,6 +27,7 @@
 
 mod grid;
 mod rollout;
+mod runs;
 mod samples;
 mod search;
 mod table;
@@ -39,6 +40,7 @@ use super::ga::Progress;
 use crate::model::{RestLine, Scenario, SegmentRule};
 use crate::sim::{Action, BrakeMode, Course, LapStepper, LapSummary};
 use grid::Grid;
+use runs::Runs;
 use samples::Samples;
 use search::{Candidate, Found, Search};
 use table::Table;
@@ -98,8 +100,11 @@ pub(super) struct Ctx<'a> {
     pub brake: BrakeMode,
     pub rules: Vec<SegmentRule>,
     pub lines: Vec<RestLine>,
+    /// The action states that keep the drivability choices.
+    pub runs: Runs,
     /// Segments (stages) of the race.
     pub n: usize,
+    /// The time a plan may take (the limit less the drivability margin), s.
     pub t_max_s: f64,
 }
 
@@ -133,15 +138,17 @@ pub fn optimize_strategy_dp_observed(
     mut observe: impl FnMut(&Progress),
 ) -> Option<DpOutcome> {
     let course = Course::new(scenario);
+    let rules = scenario.segment_rules();
     let ctx = Ctx {
         scenario,
         course: &course,
         stepper: LapStepper::new(scenario, &course, brake),
         brake,
-        rules: scenario.segment_rules(),
+        runs: Runs::new(scenario, &rules),
+        rules,
         lines: scenario.rest_lines(),
         n: scenario.segment_count(),
-        t_max_s: scenario.race_time_max_s(),
+        t_max_s: scenario.plan_time_max_s(),
     };
     let samples = Samples::new(&ctx, settings.speed_max_mps, cancel)?;
     let mut step = 0;
@@ -158,6 +165,7 @@ pub fn optimize_strategy_dp_observed(
             hint,
             max_iterations: settings.bisection_iterations,
             cancel,
+            pool: Default::default(),
         };
         let found = search.run(&mut step, &mut observe)?;
         evaluations += found.evaluations;

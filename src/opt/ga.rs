@@ -62,6 +62,10 @@ pub trait Problem: Sync {
     fn genes(&self) -> &[Gene];
     /// Cost of a genome (lower is better; must be finite for comparison).
     fn cost(&self, genome: &[f64]) -> f64;
+    /// Makes a genome meet constraints its genes' domains cannot express (run after
+    /// every operator, and on the first generation); the default leaves it alone.
+    /// Must be deterministic, so that a seed gives one answer.
+    fn repair(&self, _genome: &mut [f64]) {}
 }
 
 /// Every operator setting, with MATLAB-like defaults.
@@ -159,6 +163,7 @@ pub fn run<P: Problem + ?Sized>(
     // generations with `next` and `children`: no allocation per genome.
     let len = genes.len();
     let mut pop = initial_population(genes, seeds, n, &mut rng);
+    repair_all(problem, &mut pop, len);
     let genome = |i: usize| i * len..(i + 1) * len;
     let mut next: Vec<f64> = Vec::with_capacity(n * len);
     let mut children: Vec<f64> = Vec::with_capacity(n * len);
@@ -199,6 +204,7 @@ pub fn run<P: Problem + ?Sized>(
             scale,
         }
         .breed(n_children, n_cross, &mut rng, &mut children);
+        repair_all(problem, &mut children, len);
         let child_cost = evaluate(problem, &children, len, n_children);
         evaluations += n_children;
         next.clear();
@@ -290,6 +296,14 @@ fn evaluate<P: Problem + ?Sized>(problem: &P, pop: &[f64], len: usize, count: us
             if c.is_nan() { f64::INFINITY } else { c }
         })
         .collect()
+}
+
+/// [`Problem::repair`] on every genome of `pop` (`len` values each), in parallel
+/// (each genome on its own, so the result does not depend on the thread count).
+fn repair_all<P: Problem + ?Sized>(problem: &P, pop: &mut [f64], len: usize) {
+    if len > 0 {
+        pop.par_chunks_mut(len).for_each(|g| problem.repair(g));
+    }
 }
 
 /// Indices sorted by cost (ties by index, so the order is deterministic).

@@ -5,7 +5,9 @@
 //! [`crate::model::race`] (braking zone and drive-off at each stop).
 //!
 //! Constraint handling: the segment rules are the genes' bounds, so every genome
-//! keeps them; the rest is the rules' one penalty ([`crate::sim::rules::cost_j`]): a
+//! keeps them; the drivability choices' minimum action and pulse cap are kept by a
+//! repair after every operator ([`crate::sim::drivable::repair`]), and the time
+//! margin by judging runs against the plan's limit ([`Scenario::planning`]); the rest is the rules' one penalty ([`crate::sim::rules::cost_j`]): a
 //! legal strategy costs its net energy (J), an illegal one
 //! [`crate::sim::rules::INFEASIBLE_COST_J`] plus its penalty, so that every
 //! illegal strategy ranks below every legal one and nearer-legal ones rank higher.
@@ -18,7 +20,8 @@ use serde::Serialize;
 
 use super::ga::{self, GaSettings, Gene, Problem, Progress};
 use super::heuristic::best_pulse_and_glide;
-use crate::model::Scenario;
+use crate::model::{Scenario, SegmentRule};
+use crate::sim::drivable;
 use crate::sim::rules::{Shortfalls, cost_j};
 use crate::sim::{Action, BrakeMode, Course, LapSummary, simulate_lap};
 
@@ -28,13 +31,19 @@ pub struct StrategyProblem<'a> {
     pub course: &'a Course,
     pub brake: BrakeMode,
     genes: Vec<Gene>,
+    /// The scenario with the plan's time limit ([`Scenario::planning`]): what the
+    /// penalty judges, so the GA keeps the drivability margin.
+    planning: Scenario,
+    rules: Vec<SegmentRule>,
+    /// Whether the drivability choices constrain the actions (else no repair).
+    repairs: bool,
 }
 
 impl<'a> StrategyProblem<'a> {
     /// The paper's bounds (Eq. 25) for the scenario's track and limits.
     pub fn new(scenario: &'a Scenario, course: &'a Course, brake: BrakeMode) -> Self {
-        let genes = scenario
-            .segment_rules()
+        let rules = scenario.segment_rules();
+        let genes = rules
             .iter()
             .map(|r| Gene::Discrete(r.actions().iter().map(|a| f64::from(a.z())).collect()))
             .collect();
@@ -43,6 +52,11 @@ impl<'a> StrategyProblem<'a> {
             course,
             brake,
             genes,
+            planning: scenario.planning(),
+            rules,
+            repairs: scenario
+                .drivability
+                .constrains_actions(scenario.limits.segment_m),
         }
     }
 
@@ -57,9 +71,9 @@ impl<'a> StrategyProblem<'a> {
         )
     }
 
-    /// The penalised cost of a lap run.
+    /// The penalised cost of a lap run (against the plan's time limit).
     pub fn cost_of(&self, run: &LapSummary) -> f64 {
-        cost_j(self.scenario, run)
+        cost_j(&self.planning, run)
     }
 }
 
@@ -69,6 +83,18 @@ impl Problem for StrategyProblem<'_> {
     }
     fn cost(&self, genome: &[f64]) -> f64 {
         self.cost_of(&self.run(genome))
+    }
+    /// The drivability repair ([`drivable::repair`]): short runs merged into their
+    /// neighbours, surplus pulses coasted.
+    fn repair(&self, genome: &mut [f64]) {
+        if !self.repairs {
+            return;
+        }
+        let mut z = actions(genome);
+        drivable::repair(self.scenario, &self.rules, &mut z);
+        for (g, a) in genome.iter_mut().zip(&z) {
+            *g = f64::from(a.z());
+        }
     }
 }
 

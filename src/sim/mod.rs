@@ -6,10 +6,12 @@
 //! - [`stepper`]: the lap integrator, one step at a time;
 //! - [`lap`]: a whole run from rest and its summary;
 //! - [`rules`]: whether a run is legal, which rules it broke, and the penalty;
+//! - [`drivable`]: whether a plan is drivable (time margin, minimum action, pulses);
 //! - [`splits`], [`trace`]: per-lap figures and the sampled trace.
 
 pub mod braking;
 pub mod course;
+pub mod drivable;
 pub mod lap;
 pub mod rules;
 pub mod splits;

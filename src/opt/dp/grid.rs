@@ -49,15 +49,6 @@ impl Grid {
         self.total() + 2
     }
 
-    /// A flat vector over all nodes (filled with `node`) and the sentinel cells.
-    pub fn store(&self, node: f64, done: f64, out: f64) -> Vec<f64> {
-        let mut v = vec![node; self.total() + 4];
-        let t = self.total();
-        v[t..t + 2].fill(done);
-        v[t + 2..].fill(out);
-        v
-    }
-
     /// Speed of node `j`, m/s.
     pub fn speed_mps(&self, j: usize) -> f64 {
         j as f64 * self.dv_mps

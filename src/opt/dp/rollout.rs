@@ -37,6 +37,8 @@ pub(super) struct Rolled {
 struct Choice {
     code: u32,
     state: LapState,
+    /// The action state after it ([`super::runs::Runs`]).
+    runs_state: usize,
     ended: bool,
     q: f64,
     projected_s: f64,
@@ -49,6 +51,7 @@ pub(super) fn rollout(ctx: &Ctx, grid: &Grid, main: &Policy, guard: Option<&Poli
     let mut z = Vec::with_capacity(n);
     let mut evaluations = 0;
     let mut k = 0;
+    let mut runs_state = ctx.runs.start();
     let mut choices = Vec::new();
     while k < n {
         let zone_last = (ctx.rules[k] == SegmentRule::BrakeZone)
@@ -68,12 +71,16 @@ pub(super) fn rollout(ctx: &Ctx, grid: &Grid, main: &Policy, guard: Option<&Poli
                 evaluations += choices.len();
             }
         }
+        keep_drivable(ctx, k, zone_last, runs_state, &mut choices);
         let score = |c: &mut Choice| {
             let next = judge(ctx.scenario, &st, &c.state, c.ended, last + 1 == n);
+            let s = c.runs_state;
             c.q = (c.state.energy_j() - st.energy_j())
                 + main.lambda * (c.state.t_s - st.t_s)
-                + continuation(grid, main, last, next);
-            c.projected_s = guard.map_or(0.0, |g| c.state.t_s + time_after(grid, g, last, next));
+                + continuation(grid, main.values(s), last, next);
+            c.projected_s = guard.map_or(0.0, |g| {
+                c.state.t_s + time_after(grid, g.time_to_go(s), last, next)
+            });
         };
         choices.iter_mut().for_each(score);
         // Ties keep the enumeration order.
@@ -101,6 +108,7 @@ pub(super) fn rollout(ctx: &Ctx, grid: &Grid, main: &Policy, guard: Option<&Poli
             a
         };
         st = c.state;
+        runs_state = c.runs_state;
         if c.ended {
             // The car is at rest: the remaining decisions do nothing; keep the action.
             z.resize(n, a);
@@ -120,6 +128,7 @@ fn choice(code: u32, state: LapState, ended: bool) -> Choice {
     Choice {
         code,
         state,
+        runs_state: 0,
         ended,
         q: 0.0,
         projected_s: 0.0,
@@ -174,18 +183,60 @@ fn enumerate_zone(ctx: &Ctx, st: &LapState, k: usize, len: usize, out: &mut Vec<
     walk(ctx, *st, k, 0, len, 0, out)
 }
 
-/// The value to go after a stage that ended at stage `last`.
-fn continuation(grid: &Grid, p: &Policy, last: usize, next: Next) -> f64 {
+/// Sets each choice's action state after the stage from `from` (the state before
+/// it, at stage `k`; `zone_last`: the zone's last stage when it is a whole braking
+/// zone) and drops the choices the drivability choices do not allow.
+/// Should none be allowed (a state the policy never leads to), all are kept, from
+/// the free state: the plan is then reported as not drivable, never lost.
+fn keep_drivable(
+    ctx: &Ctx,
+    k: usize,
+    zone_last: Option<usize>,
+    from: usize,
+    choices: &mut Vec<Choice>,
+) {
+    let runs = &ctx.runs;
+    let after = |code: u32, from: usize| -> Option<usize> {
+        let Some(last) = zone_last else {
+            let na = ctx.rules[k].actions().len();
+            return runs.next(k, from, code as usize, na);
+        };
+        let mut s = from;
+        for j in 0..=last - k {
+            let actions = ctx.rules[k + j].actions();
+            let a = zone_action(code, j);
+            let i = actions.iter().position(|&x| x == a)?;
+            s = runs.next(k + j, s, i, actions.len())?;
+        }
+        Some(s)
+    };
+    for c in choices.iter_mut() {
+        c.runs_state = after(c.code, from).map_or(usize::MAX, |s| s);
+    }
+    if choices.iter().all(|c| c.runs_state == usize::MAX) {
+        let free = runs.start();
+        for c in choices.iter_mut() {
+            c.runs_state = after(c.code, free).unwrap_or(free);
+        }
+        return;
+    }
+    choices.retain(|c| c.runs_state != usize::MAX);
+}
+
+/// The value to go (`values`: the policy's row of the next action state) after a
+/// stage that ended at stage `last`.
+fn continuation(grid: &Grid, values: &[f64], last: usize, next: Next) -> f64 {
     match next {
-        Next::Speed(v) => grid.value(&p.values, last + 1, v),
-        Next::Penalized(v, penalty) => grid.value(&p.values, last + 1, v) + penalty,
+        Next::Speed(v) => grid.value(values, last + 1, v),
+        Next::Penalized(v, penalty) => grid.value(values, last + 1, v) + penalty,
         Next::Done => 0.0,
         Next::Fail(penalty) => penalty,
     }
 }
 
-/// The time `p` still spends after a stage that ended at stage `last`, s.
-fn time_after(grid: &Grid, p: &Policy, last: usize, next: Next) -> f64 {
+/// The time a policy still spends (`time_to_go`: its row of the next action state)
+/// after a stage that ended at stage `last`, s.
+fn time_after(grid: &Grid, time_to_go: &[f64], last: usize, next: Next) -> f64 {
     next.speed_mps()
-        .map_or(0.0, |v| grid.clamped(&p.time_to_go, last + 1, v))
+        .map_or(0.0, |v| grid.clamped(time_to_go, last + 1, v))
 }

@@ -19,7 +19,7 @@ use rayon::prelude::*;
 use super::Ctx;
 use super::grid::Grid;
 use super::rollout::{Rolled, rollout};
-use super::table::Table;
+use super::table::{Policy, Pool, Table};
 use crate::opt::ga::Progress;
 use crate::sim::rules::Shortfalls;
 
@@ -83,6 +83,8 @@ pub(super) struct Search<'a> {
     pub hint: Option<f64>,
     pub max_iterations: usize,
     pub cancel: &'a AtomicBool,
+    /// Buffers for the backward passes.
+    pub pool: Pool,
 }
 
 impl Search<'_> {
@@ -110,11 +112,15 @@ impl Search<'_> {
 
     /// The unguarded roll-out of the λ policy.
     fn solve(&self, lambda: f64) -> Candidate {
-        let policy = self.table.backward(self.grid, lambda, false);
-        Candidate {
-            lambda,
-            rolled: rollout(self.ctx, self.grid, &policy, None),
-        }
+        let policy = self.backward(lambda, false);
+        let rolled = rollout(self.ctx, self.grid, &policy, None);
+        policy.recycle(&self.pool);
+        Candidate { lambda, rolled }
+    }
+
+    fn backward(&self, lambda: f64, with_time: bool) -> Policy {
+        self.table
+            .backward(self.grid, &self.ctx.runs, lambda, with_time, &self.pool)
     }
 
     /// Two unguarded roll-outs at once.
@@ -239,16 +245,17 @@ impl Search<'_> {
 
     /// The frugal policies' roll-outs under the guard of the λ = `hi` policy.
     fn guarded(&self, hi: f64) -> Vec<Candidate> {
-        let guard = self.table.backward(self.grid, hi, true);
-        GUARDED_LAMBDA_SHARES
+        let guard = self.backward(hi, true);
+        let found = GUARDED_LAMBDA_SHARES
             .par_iter()
             .map(|share| {
-                let main = self.table.backward(self.grid, share * hi, false);
-                Candidate {
-                    lambda: hi,
-                    rolled: rollout(self.ctx, self.grid, &main, Some(&guard)),
-                }
+                let main = self.backward(share * hi, false);
+                let rolled = rollout(self.ctx, self.grid, &main, Some(&guard));
+                main.recycle(&self.pool);
+                Candidate { lambda: hi, rolled }
             })
-            .collect()
+            .collect();
+        guard.recycle(&self.pool);
+        found
     }
 }

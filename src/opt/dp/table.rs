@@ -7,12 +7,14 @@
 //! resolved to the cell of the next stage it lands in, so a backward pass is a
 //! tight loop of loads and multiply-adds.
 
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
 use super::Ctx;
 use super::grid::{BIG, Grid, lerp};
+use super::runs::Runs;
 use super::samples::{Interpolated, Samples};
 use crate::model::Scenario;
 use crate::sim::LapState;
@@ -89,14 +91,58 @@ pub(super) fn judge(
     Next::Speed(after.speed_mps)
 }
 
-/// The policy for one λ: flat over the [`Bands`] nodes.
+/// The policy for one λ: one row per action state ([`Runs`]), each flat over the
+/// grid's nodes and sentinel cells.
 pub(super) struct Policy {
     pub lambda: f64,
+    /// Length of a row.
+    stride: usize,
     /// Least E + λ·T to go from each node.
-    pub values: Vec<f64>,
+    values: Vec<f64>,
     /// The race time that policy still spends from each node, s (empty unless
     /// asked for).
-    pub time_to_go: Vec<f64>,
+    time_to_go: Vec<f64>,
+}
+
+/// Buffers of finished policies, reused by the next backward passes: a race's
+/// value function is tens of MB, and fresh pages cost more than the pass.
+#[derive(Default)]
+pub(super) struct Pool(Mutex<Vec<Vec<f64>>>);
+
+impl Pool {
+    /// A buffer of `len` values (their contents are whatever a pass left).
+    fn take(&self, len: usize) -> Vec<f64> {
+        let found = self.0.lock().ok().and_then(|mut p| p.pop());
+        let mut v = found.unwrap_or_default();
+        v.resize(len, 0.0);
+        v
+    }
+
+    fn give(&self, v: Vec<f64>) {
+        if v.capacity() > 0
+            && let Ok(mut p) = self.0.lock()
+        {
+            p.push(v);
+        }
+    }
+}
+
+impl Policy {
+    /// Hands the policy's buffers back to `pool`.
+    pub fn recycle(self, pool: &Pool) {
+        pool.give(self.values);
+        pool.give(self.time_to_go);
+    }
+
+    /// The values to go in action state `s`.
+    pub fn values(&self, s: usize) -> &[f64] {
+        &self.values[s * self.stride..(s + 1) * self.stride]
+    }
+
+    /// The time to go in action state `s` (only for a policy built with time).
+    pub fn time_to_go(&self, s: usize) -> &[f64] {
+        &self.time_to_go[s * self.stride..(s + 1) * self.stride]
+    }
 }
 
 /// Every transition of one grid, struct of arrays: stage k's transitions start at
@@ -174,43 +220,89 @@ impl Table {
         self.runs
     }
 
-    /// The backward pass for one λ: at every node of every stage, the least
-    /// E + λ·T to go and, with `with_time`, the time to go of the action that
-    /// achieves it (only a guard needs it).
-    pub fn backward(&self, grid: &Grid, lambda: f64, with_time: bool) -> Policy {
-        let mut values = grid.store(BIG, 0.0, BIG);
-        let mut time_to_go = if with_time {
-            grid.store(BIG_TIME_S, 0.0, BIG_TIME_S)
-        } else {
-            Vec::new()
+    /// The backward pass for one λ: at every node of every stage, in every action
+    /// state of `runs`, the least E + λ·T to go and, with `with_time`, the time to
+    /// go of the action that achieves it (only a guard needs it).
+    pub fn backward(
+        &self,
+        grid: &Grid,
+        runs: &Runs,
+        lambda: f64,
+        with_time: bool,
+        pool: &Pool,
+    ) -> Policy {
+        let stride = grid.total() + 4;
+        let nodes = grid.nodes;
+        // Every node of every row is written below; only the sentinels need values.
+        let sentinels = |v: &mut Vec<f64>, done: f64, out: f64| {
+            for s in 0..runs.states {
+                let t = s * stride + grid.total();
+                v[t..t + 2].fill(done);
+                v[t + 2..t + 4].fill(out);
+            }
         };
+        let mut values = pool.take(runs.states * stride);
+        sentinels(&mut values, 0.0, BIG);
+        let mut time_to_go = Vec::new();
+        if with_time {
+            time_to_go = pool.take(runs.states * stride);
+            sentinels(&mut time_to_go, 0.0, BIG_TIME_S);
+        }
+        let most_pairs = (0..self.first.len())
+            .map(|k| runs.grouped(k).pairs.len())
+            .max()
+            .unwrap_or(0);
+        // E + λ·T to go of each (action, next state) pair of a stage, node by node.
+        let mut q = vec![0.0; most_pairs * nodes];
         for k in (0..self.first.len()).rev() {
             let na = self.actions[k];
             let first = self.first[k];
-            let start = k * grid.nodes;
-            for j in 0..grid.nodes {
-                let x = first + j * na;
-                let q = |y: usize| {
-                    self.cost_j[y]
+            let moves = runs.grouped(k);
+            for (p, &(i, ns)) in moves.pairs.iter().enumerate() {
+                let row = ns * stride;
+                for (j, qj) in q[p * nodes..(p + 1) * nodes].iter_mut().enumerate() {
+                    let y = first + j * na + i;
+                    *qj = self.cost_j[y]
                         + lambda * f64::from(self.time_s[y])
-                        + lerp(&values, self.cell[y] as usize, f64::from(self.frac[y]))
-                };
-                let (mut best, mut best_q) = (x, q(x));
-                for y in x + 1..x + na {
-                    let qy = q(y);
-                    if qy < best_q {
-                        (best, best_q) = (y, qy);
-                    }
+                        + lerp(
+                            &values,
+                            row + self.cell[y] as usize,
+                            f64::from(self.frac[y]),
+                        );
                 }
-                values[start + j] = best_q.min(BIG);
-                if with_time {
-                    let (i, f) = (self.cell[best] as usize, f64::from(self.frac[best]));
-                    time_to_go[start + j] = f64::from(self.time_s[best]) + lerp(&time_to_go, i, f);
+            }
+            for (s, pairs) in moves.of_state.iter().enumerate() {
+                let out = s * stride + k * nodes;
+                let Some((&p0, rest)) = pairs.split_first() else {
+                    // No action is allowed from this state here.
+                    values[out..out + nodes].fill(BIG);
+                    if with_time {
+                        time_to_go[out..out + nodes].fill(BIG_TIME_S);
+                    }
+                    continue;
+                };
+                for j in 0..nodes {
+                    let (mut best, mut best_q) = (p0, q[p0 * nodes + j]);
+                    for &p in rest {
+                        let qp = q[p * nodes + j];
+                        if qp < best_q {
+                            (best, best_q) = (p, qp);
+                        }
+                    }
+                    values[out + j] = best_q.min(BIG);
+                    if with_time {
+                        let (i, ns) = moves.pairs[best];
+                        let y = first + j * na + i;
+                        let cell = ns * stride + self.cell[y] as usize;
+                        time_to_go[out + j] = f64::from(self.time_s[y])
+                            + lerp(&time_to_go, cell, f64::from(self.frac[y]));
+                    }
                 }
             }
         }
         Policy {
             lambda,
+            stride,
             values,
             time_to_go,
         }
