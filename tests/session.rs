@@ -189,6 +189,7 @@ fn a_strategy_that_no_longer_fits_is_not_applied() {
         z: vec![Action::Drive; 10],
         energy_j: 1.0,
         feasible: true,
+        price: None,
     });
     assert!(s.message.contains("was not applied"), "{}", s.message);
     assert_eq!(s.settings.strategy, z);
@@ -196,6 +197,7 @@ fn a_strategy_that_no_longer_fits_is_not_applied() {
         z: vec![Action::Coast; z.len()],
         energy_j: 1.0,
         feasible: false,
+        price: None,
     });
     assert!(s.message.contains("No strategy meets"), "{}", s.message);
     assert_eq!(s.settings.strategy, z);
@@ -422,4 +424,68 @@ fn a_torque_for_a_vehicle_edited_meanwhile_is_not_applied_and_undo_is_per_scenar
     s.settings.torque_nm[3] -= 1.0;
     s.settings_edited();
     assert!(s.undo().is_none(), "not once the scenario changed");
+}
+
+#[test]
+fn a_drivability_edit_re_optimises_keeps_the_plan_drivable_and_shows_its_price() {
+    let mut s = session();
+    settle(&mut s);
+    assert!(
+        s.results.drivability.is_drivable(),
+        "{:?}",
+        s.results.drivability
+    );
+    let p = s.price().expect("the default asks for drivability");
+    let free = optimize_strategy_dp(
+        &s.settings.scenario(s.base()).unconstrained(),
+        s.settings.brake_mode(),
+        &DpSettings::default(),
+    );
+    assert!((p.unconstrained_j - free.summary.energy_j).abs() < 1e-6);
+    assert!((p.extra_j - (s.results.lap.energy_j - free.summary.energy_j)).abs() < 1e-6);
+    assert!(p.extra_j > 0.0, "drivability costs: {p:?}");
+    let e30 = s.results.lap.energy_j;
+    s.settings.min_action_m = 50.0;
+    s.settings.time_margin_s = 5.0;
+    s.settings_edited();
+    assert_eq!(s.live_state(), &LiveState::Pending);
+    assert!(
+        s.price().is_none(),
+        "no price for a plan of another scenario"
+    );
+    settle(&mut s);
+    let d = &s.results.drivability;
+    assert!(d.is_drivable(), "{:?}", d.faults());
+    assert!(d.shortest_free_run_m.unwrap() >= 50.0);
+    assert!(d.margin_s >= 5.0 - 1e-3);
+    assert!((s.results.lap.energy_j - dp_energy_j(&s)).abs() < 1e-6);
+    assert!(s.results.lap.energy_j > e30);
+    // A hand edit of the strategy (a 10 m flip inside a run) is not the priced
+    // plan any more, and is named as not drivable.
+    let mut z = s.settings.strategy.clone();
+    let rules = s.results.scenario.segment_rules();
+    let free = |k: usize| rules[k] == ecolap::model::SegmentRule::Free;
+    let k = (1..z.len() - 1)
+        .find(|&k| free(k - 1) && free(k) && free(k + 1) && z[k - 1] == z[k] && z[k] == z[k + 1])
+        .expect("a run of three free segments");
+    z[k] = if z[k] == Action::Drive {
+        Action::Coast
+    } else {
+        Action::Drive
+    };
+    s.set_follow(false);
+    s.settings.strategy = z;
+    s.resimulate();
+    assert!(s.price().is_none());
+    let at_m = s.results.scenario.segment_start_m(k);
+    assert!(
+        s.results
+            .drivability
+            .short_runs
+            .iter()
+            .any(|r| (r.from_m - at_m).abs() < 1e-9),
+        "{:?}",
+        s.results.drivability.short_runs
+    );
+    assert!(!s.results.drivability.is_drivable());
 }

@@ -15,9 +15,11 @@ use ecolap::opt::braking::{Attempt, optimize_braking};
 use ecolap::opt::defaults;
 use ecolap::opt::dp::DpSettings;
 use ecolap::opt::ga::{GaSettings, Progress};
+use ecolap::opt::price::{Price, price};
 use ecolap::opt::sensitivity::{cases, sensitivity as run_sensitivity};
 use ecolap::opt::solver::{Control, DpSolver, GaSolver, StrategySolver};
 use ecolap::opt::strategy::strategy_settings;
+use ecolap::sim::drivable;
 use ecolap::sim::{Action, BrakeMode, BrakingSetup, Course};
 
 fn ga_settings(ga: &GaArgs, population: usize) -> anyhow::Result<GaSettings> {
@@ -236,6 +238,11 @@ struct StrategyReport {
     /// DP only: energy change when the speed grid step is halved, J.
     #[serde(skip_serializing_if = "Option::is_none")]
     dp_resolution_j: Option<f64>,
+    /// How drivable the plan is (time margin, short runs, pulses per lap).
+    drivability: drivable::Report,
+    /// The plan's energy above the unconstrained DP optimum (None when the
+    /// scenario asks for no drivability).
+    price_of_drivability: Option<Price>,
 }
 
 fn infeasible(s: &ecolap::model::Scenario, sum: &ecolap::sim::LapSummary) -> anyhow::Error {
@@ -319,6 +326,8 @@ fn strategy_case(
         o.resolution_j,
     );
     let (run, _) = run_report(s, &Course::new(s), &z, brake);
+    let drivability = drivable::check(s, &z, &o.summary);
+    let price_of_drivability = price(s, brake, o.summary.energy_j);
     let elapsed_s = t0.elapsed().as_secs_f64();
     Ok(StrategyReport {
         method: if method == Method::Ga { "ga" } else { "dp" },
@@ -330,7 +339,43 @@ fn strategy_case(
         elapsed_s,
         lambda_j_per_s: lambda,
         dp_resolution_j: resolution,
+        drivability,
+        price_of_drivability,
     })
+}
+
+/// The plan's drivability and its price, in two lines.
+fn print_drivability(r: &StrategyReport) {
+    let d = &r.drivability;
+    let pulses = match (d.pulses_per_lap.iter().min(), d.pulses_per_lap.iter().max()) {
+        (Some(a), Some(b)) if a != b => format!("{a}–{b}"),
+        (Some(a), _) => a.to_string(),
+        _ => "-".into(),
+    };
+    let shortest = d
+        .shortest_free_run_m
+        .map_or("-".into(), |m| format!("{m:.0} m"));
+    println!(
+        "{} plan: {:.1} s under the limit ({:.1} s asked), {} actions, {} drive pulses per lap, shortest free run {} (≥ {:.0} m asked){}",
+        r.method.to_uppercase(),
+        d.margin_s,
+        d.required_margin_s,
+        d.actions,
+        pulses,
+        shortest,
+        d.min_action_m,
+        d.max_pulses_per_lap
+            .map_or(String::new(), |p| format!(", at most {p} pulses asked"))
+    );
+    if !d.is_drivable() {
+        println!("  NOT DRIVABLE as asked: {}", d.faults().join("; "));
+    }
+    if let Some(p) = r.price_of_drivability {
+        println!(
+            "  price of drivability: {:+.1} J ({:+.2} %) over the unconstrained DP optimum, {:.1} J in {:.1} s",
+            p.extra_j, p.extra_percent, p.unconstrained_j, p.unconstrained_time_s
+        );
+    }
 }
 
 pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
@@ -444,6 +489,9 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
     }
     if !args.compare && (s.race.laps > 1 || !s.race.stops_m.is_empty()) {
         print_lap(&first.run, &s);
+    }
+    for r in &reports {
+        print_drivability(r);
     }
     for r in reports.iter().filter(|r| r.method == "dp") {
         if let (Some(l), Some(d)) = (r.lambda_j_per_s, r.dp_resolution_j) {

@@ -7,6 +7,7 @@ pub mod dp;
 pub mod exact;
 pub mod ga;
 pub mod heuristic;
+pub mod price;
 pub mod regen;
 pub mod sensitivity;
 pub mod solver;

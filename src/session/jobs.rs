@@ -5,6 +5,7 @@
 
 use super::Session;
 use super::worker::{Job, JobKind, Message, Outcome};
+use crate::opt::price::Price;
 
 /// What applying a result replaced, to put it back: only that, and only while
 /// the scenario is the one it was applied to.
@@ -136,8 +137,12 @@ impl Session {
                 z,
                 energy_j,
                 feasible,
+                price,
             } => {
                 self.last_feasible = Some(feasible);
+                if feasible && self.job_rev == self.live.rev {
+                    self.price = price.map(|p| (self.job_rev, z.clone(), p));
+                }
                 if feasible && self.job_kind == Some(JobKind::StrategyDp) {
                     self.dp_energy = Some((self.job_rev, energy_j));
                 }
@@ -199,6 +204,15 @@ impl Session {
     /// it was applied to).
     pub fn undo(&self) -> Option<&Undo> {
         self.undo.as_ref().filter(|u| u.rev == self.live.rev)
+    }
+
+    /// The price of drivability of the strategy on screen, when an optimiser made
+    /// it for the scenario on screen and the scenario asks for drivability.
+    pub fn price(&self) -> Option<Price> {
+        self.price
+            .as_ref()
+            .filter(|(rev, z, _)| *rev == self.live.rev && *z == self.settings.strategy)
+            .map(|(_, _, p)| *p)
     }
 
     /// The GA's gap to the DP, if both solved the scenario on screen.

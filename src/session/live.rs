@@ -222,9 +222,10 @@ impl Session {
 
     fn land_optimum(&mut self, msg: Message, solve_s: f64) {
         self.live.state = match msg {
-            Message::Done(Outcome::Strategy { z, feasible, .. })
-                if feasible && z.len() == self.base.segment_count() =>
-            {
+            Message::Done(Outcome::Strategy {
+                z, feasible, price, ..
+            }) if feasible && z.len() == self.base.segment_count() => {
+                self.price = price.map(|p| (self.live.rev, z.clone(), p));
                 self.settings.strategy = z;
                 self.resimulate();
                 self.dp_energy = Some((self.live.rev, self.results.lap.energy_j));

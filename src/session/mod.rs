@@ -17,6 +17,7 @@ use std::sync::Arc;
 
 use crate::model::{Action, Scenario, Track};
 use crate::opt::heuristic::best_pulse_and_glide;
+use crate::opt::price::Price;
 use crate::opt::sensitivity::Case;
 use crate::sim::Course;
 use baseline::{Baseline, Difference, Figures};
@@ -59,6 +60,9 @@ pub struct Session {
     pub last_feasible: Option<bool>,
     /// The last DP optimum's energy and the revision it is for.
     dp_energy: Option<(u64, f64)>,
+    /// The price of drivability of the last optimum, the revision and the
+    /// strategy it is for.
+    price: Option<(u64, Vec<Action>, Price)>,
     /// The last GA strategy against the DP of the same scenario.
     ga_gap: Option<jobs::GaGap>,
     /// What the last applied result replaced.
@@ -114,6 +118,7 @@ impl Session {
             job_rev: 0,
             last_feasible: None,
             dp_energy: None,
+            price: None,
             ga_gap: None,
             undo: None,
             job_started: std::time::Instant::now(),
@@ -169,7 +174,8 @@ impl Session {
         let scenario = vehicle
             || s.lap_time_limit_s != before.lap_time_limit_s
             || s.regen != before.regen
-            || s.torque_nm != before.torque_nm;
+            || s.torque_nm != before.torque_nm
+            || s.drivability() != before.drivability();
         if scenario || s.strategy != before.strategy {
             self.resimulate();
         }
@@ -407,6 +413,7 @@ impl Session {
         self.settings.laps = s.race.laps;
         self.settings.stops_text = stops_text(&s.race.stops_m);
         self.settings.stop_dwell_s = s.race.stop_dwell_s;
+        self.settings.set_drivability(s.drivability);
         self.base.race = s.race.clone();
         match strategy.filter(|z| z.len() == self.base.segment_count()) {
             Some(z) => {

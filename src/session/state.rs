@@ -6,8 +6,9 @@ use serde::{Deserialize, Serialize};
 use super::SessionError;
 use crate::model::Scenario;
 use crate::model::scenario::BrakingTorque;
-use crate::model::{Action, Race};
+use crate::model::{Action, Drivability, Race};
 use crate::opt::heuristic::best_pulse_and_glide;
+use crate::sim::drivable;
 use crate::sim::{
     BrakeMode, BrakingSetup, BrakingSummary, Course, LapSummary, TracePoint, Verdict,
     simulate_braking, simulate_lap, verdict,
@@ -73,6 +74,11 @@ pub struct Settings {
     pub stop_dwell_s: f64,
     /// Whether every edit of the scenario brings its DP optimum (on by default).
     pub follow_optimum: bool,
+    /// Drivability of the plans the optimisers make ([`Drivability`]): margin under
+    /// the time limit (s), minimum action (m), drive pulses per lap (None: no cap).
+    pub time_margin_s: f64,
+    pub min_action_m: f64,
+    pub max_pulses_per_lap: Option<usize>,
 }
 
 impl Default for Settings {
@@ -103,6 +109,9 @@ impl Default for Settings {
             stops_text: String::new(),
             stop_dwell_s: 0.0,
             follow_optimum: true,
+            time_margin_s: s.drivability.time_margin_s,
+            min_action_m: s.drivability.min_action_m,
+            max_pulses_per_lap: s.drivability.max_pulses_per_lap,
         }
     }
 }
@@ -117,6 +126,8 @@ pub struct Results {
     pub lap_trace: Vec<TracePoint>,
     /// The rules the strategy and its run broke ([`crate::sim::rules::verdict`]).
     pub verdict: Verdict,
+    /// How drivable the strategy is ([`crate::sim::drivable::check`]).
+    pub drivability: drivable::Report,
     /// Wall time of the last re-simulation (lap + braking), s.
     pub resim_s: f64,
 }
@@ -131,7 +142,27 @@ impl Settings {
         if let Ok(t) = BrakingTorque::new(&self.torque_nm) {
             s.braking_torque = t;
         }
+        let d = self.drivability();
+        if d.validate().is_ok() {
+            s.drivability = d;
+        }
         s
+    }
+
+    /// The drivability the fields describe.
+    pub fn drivability(&self) -> Drivability {
+        Drivability {
+            time_margin_s: self.time_margin_s,
+            min_action_m: self.min_action_m,
+            max_pulses_per_lap: self.max_pulses_per_lap,
+        }
+    }
+
+    /// Takes the drivability fields from `d`.
+    pub fn set_drivability(&mut self, d: Drivability) {
+        self.time_margin_s = d.time_margin_s;
+        self.min_action_m = d.min_action_m;
+        self.max_pulses_per_lap = d.max_pulses_per_lap;
     }
 
     /// The race the race fields describe, checked against the track and limits.
@@ -190,6 +221,7 @@ impl Results {
             Some(&mut lap_trace),
         );
         let verdict = verdict(&scenario, &settings.strategy, &lap);
+        let drivability = drivable::check(&scenario, &settings.strategy, &lap);
         Self {
             scenario,
             course,
@@ -198,6 +230,7 @@ impl Results {
             lap,
             lap_trace,
             verdict,
+            drivability,
             resim_s: t0.elapsed().as_secs_f64(),
         }
     }

@@ -11,6 +11,7 @@ use crate::opt::braking::optimize_braking;
 use crate::opt::defaults;
 use crate::opt::dp::DpSettings;
 use crate::opt::ga::{GaSettings, Progress};
+use crate::opt::price::{Price, unconstrained_optimum};
 use crate::opt::regen::{RegenComparison, regen_comparison};
 use crate::opt::sensitivity::{Case, cases, race_energies, sensitivity};
 use crate::opt::solver::{Control, DpSolver, GaSolver, StrategySolver};
@@ -50,6 +51,9 @@ pub enum Outcome {
         z: Vec<crate::model::Action>,
         energy_j: f64,
         feasible: bool,
+        /// Its energy against the unconstrained DP optimum (None when the
+        /// scenario asks for no drivability, or the plan is not legal).
+        price: Option<Price>,
     },
     Sensitivity(Vec<Case>),
     Regen(RegenComparison),
@@ -247,13 +251,25 @@ fn run(
                 send(tx, msg, wake)
             };
             let mut control = Control::new(Some(cancel), &mut observe);
-            Ok(solver
-                .solve(s, brake, &mut control)
-                .map(|o| Outcome::Strategy {
-                    energy_j: o.summary.energy_j,
-                    feasible: o.feasible,
-                    z: o.z,
-                }))
+            let Some(o) = solver.solve(s, brake, &mut control) else {
+                return Ok(None);
+            };
+            // The price of drivability: the same scenario solved unconstrained.
+            let price = if o.feasible {
+                let reference = unconstrained_optimum(s, brake, cancel);
+                if cancel.load(Ordering::Relaxed) {
+                    return Ok(None);
+                }
+                reference.map(|(e, t)| Price::of(o.summary.energy_j, e, t))
+            } else {
+                None
+            };
+            Ok(Some(Outcome::Strategy {
+                energy_j: o.summary.energy_j,
+                feasible: o.feasible,
+                z: o.z,
+                price,
+            }))
         }
         JobKind::RegenComparison => {
             progress(0, f64::NAN, 0);

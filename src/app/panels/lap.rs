@@ -48,6 +48,7 @@ pub fn lap_ui(ui: &mut Ui, session: &mut Session) {
             ui.colored_label(BRAKE, format!("• {v}"));
         }
     }
+    drivability_ui(ui, session);
     ui.horizontal(|ui| {
         if ui
             .button("Pin as baseline")
@@ -169,6 +170,55 @@ fn figures_ui(ui: &mut Ui, session: &Session) {
             ui.end_row();
         }
     });
+}
+
+/// How drivable the plan is, and what drivability costs against the unconstrained
+/// optimum.
+fn drivability_ui(ui: &mut Ui, session: &Session) {
+    let d = &session.results.drivability;
+    let pulses = match (d.pulses_per_lap.iter().min(), d.pulses_per_lap.iter().max()) {
+        (Some(a), Some(b)) if a != b => format!("{a}–{b}"),
+        (Some(a), _) => a.to_string(),
+        _ => "-".into(),
+    };
+    egui::Grid::new("drivability")
+        .num_columns(2)
+        .show(ui, |ui| {
+            ui.label("Time margin");
+            let margin = format!(
+                "{:.1} s under the limit ({:.1} s asked)",
+                d.margin_s, d.required_margin_s
+            );
+            if d.margin_kept() {
+                ui.label(margin);
+            } else {
+                ui.colored_label(PENDING, margin);
+            }
+            ui.end_row();
+            ui.label("Actions");
+            ui.label(format!(
+                "{} in all, {pulses} drive pulses per lap, shortest free run {}",
+                d.actions,
+                d.shortest_free_run_m
+                    .map_or("-".into(), |m| format!("{m:.0} m"))
+            ));
+            ui.end_row();
+            if let Some(p) = session.price() {
+                ui.label("Price of drivability");
+                ui.label(format!("{:+.0} J ({:+.2} %)", p.extra_j, p.extra_percent))
+                    .on_hover_text(format!(
+                        "against the unconstrained DP optimum: {:.0} J in {:.1} s",
+                        p.unconstrained_j, p.unconstrained_time_s
+                    ));
+                ui.end_row();
+            }
+        });
+    if !d.is_drivable() {
+        ui.colored_label(
+            PENDING,
+            format!("not drivable as asked: {}", d.faults().join("; ")),
+        );
+    }
 }
 
 /// Regen on/off in one click: both optimised, and the regen strategy driven with

@@ -1,5 +1,6 @@
 //! The Vehicle & scenario panel: mass, resistance, lap-time limit, regen, track,
-//! race (laps, stops, dwell), and the 3D view's options.
+//! race (laps, stops, dwell), drivability (margin, minimum action, pulse cap), and
+//! the 3D view's options.
 
 use egui::Ui;
 
@@ -70,9 +71,47 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) {
             .fixed_decimals(0)
             .text("stop dwell"),
     );
+    drivability_ui(ui, s);
     if ui.button("Reset to defaults").clicked() {
         *s = Settings::default();
     }
+}
+
+/// What makes a plan drivable: margin, minimum action, pulse cap.
+fn drivability_ui(ui: &mut Ui, s: &mut Settings) {
+    ui.separator();
+    ui.heading("Drivability");
+    ui.add(
+        egui::Slider::new(&mut s.time_margin_s, 0.0..=30.0)
+            .suffix(" s")
+            .fixed_decimals(1)
+            .text("time margin"),
+    )
+    .on_hover_text("Plans finish at least this much under the time limit");
+    ui.add(
+        egui::Slider::new(&mut s.min_action_m, 0.0..=200.0)
+            .suffix(" m")
+            .step_by(10.0)
+            .fixed_decimals(0)
+            .text("minimum action"),
+    )
+    .on_hover_text(
+        "Every drive or coast the driver holds lasts at least this long (the drive-off \
+         and braking zones stay as the rules fix them)",
+    );
+    ui.horizontal(|ui| {
+        let mut capped = s.max_pulses_per_lap.is_some();
+        ui.checkbox(&mut capped, "cap pulses per lap");
+        let mut cap = s.max_pulses_per_lap.unwrap_or(12);
+        if capped {
+            ui.add(
+                egui::Slider::new(&mut cap, 1..=40)
+                    .clamping(egui::SliderClamping::Always)
+                    .text("pulses"),
+            );
+        }
+        s.max_pulses_per_lap = capped.then_some(cap);
+    });
 }
 
 /// The 3D view's options.
