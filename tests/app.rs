@@ -210,31 +210,97 @@ fn tabs_switch_and_match_their_reference_images() {
     }
 }
 
+/// The DP plan of a scenario (drivable by default).
+fn dp_plan(s: &ecolap::model::Scenario) -> Vec<ecolap::model::Action> {
+    use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
+    let o = optimize_strategy_dp(
+        s,
+        ecolap::sim::BrakeMode::Regenerative,
+        &DpSettings::default(),
+    );
+    assert!(o.feasible);
+    o.z
+}
+
+/// What every briefing must be: labels inside the map and on top of none other,
+/// one marker per instruction, every table column headed, every text readable.
+fn check_sheet(layout: &ecolap::app::briefing::SheetLayout, map_px: f32) {
+    use ecolap::app::briefing::layout::{LabelKind, overlaps};
+    use ecolap::app::briefing::texts_readable;
+    assert!(
+        overlaps(&layout.labels).is_empty(),
+        "overlapping labels: {:?}",
+        overlaps(&layout.labels)
+            .iter()
+            .map(|&(i, j)| (&layout.labels[i].text, &layout.labels[j].text))
+            .collect::<Vec<_>>()
+    );
+    let bounds = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(map_px, map_px));
+    assert!(layout.labels.iter().all(|l| bounds.contains_rect(l.rect)));
+    let markers = layout
+        .labels
+        .iter()
+        .filter(|l| matches!(l.kind, LabelKind::Instruction(_)))
+        .count();
+    assert_eq!(
+        markers,
+        layout.instruction_rows.len(),
+        "one marker per instruction"
+    );
+    assert!(layout.labels.iter().any(|l| l.kind == LabelKind::Start));
+    assert!(
+        layout
+            .labels
+            .iter()
+            .any(|l| matches!(l.kind, LabelKind::Turn(1)))
+    );
+    for (headers, rows) in [
+        (&layout.instruction_headers, &layout.instruction_rows),
+        (&layout.split_headers, &layout.split_rows),
+    ] {
+        assert!(headers.iter().all(|h| !h.trim().is_empty()));
+        for r in rows.iter() {
+            assert_eq!(r.len(), headers.len(), "every column headed: {r:?}");
+        }
+    }
+    assert!(!layout.texts.is_empty());
+    assert!(texts_readable(layout), "a text under 4.5:1 contrast");
+}
+
 #[test]
-fn the_briefing_sheet_is_a_full_page_with_every_change_of_action() {
-    use ecolap::app::briefing::{briefing, changes};
+fn the_briefing_reads_at_a_glance() {
+    use ecolap::app::briefing::{briefing, briefing_sheet};
     use ecolap::model::Scenario;
+    use ecolap::sim::instructions::{Kind, instructions};
     use ecolap::sim::{BrakeMode, Course, simulate_lap};
     let s = Scenario::default_embedded();
-    let z = Settings::default().strategy;
+    let z = dp_plan(&s);
+    let (img, layout) = briefing_sheet(&s, &z, BrakeMode::Regenerative, 0, 2400, 1700).unwrap();
+    assert_eq!(img.dimensions(), (2400, 1700));
+    check_sheet(&layout, (1700.0f32 * 0.62).floor());
+    // The plan as the driver says it: grouped, far fewer rows than action changes.
     let mut trace = Vec::new();
-    simulate_lap(
+    let run = simulate_lap(
         &s,
         &Course::new(&s),
         &z,
         BrakeMode::Regenerative,
         Some(&mut trace),
     );
-    let ch = changes(&z, &trace, s.limits.segment_m);
-    let transitions = 1 + z.windows(2).filter(|w| w[0] != w[1]).count();
-    assert_eq!(ch.len(), transitions);
-    assert_eq!(ch[0].s_m, 0.0);
+    let plan = instructions(&z, &s.segment_rules(), &trace, 10.0, &[]);
+    assert_eq!(layout.instruction_rows.len(), plan.len());
+    let changes = 1 + z.windows(2).filter(|w| w[0] != w[1]).count();
     assert!(
-        ch.windows(2)
-            .all(|w| w[0].action != w[1].action && w[1].s_m > w[0].s_m)
+        plan.len() * 2 < changes,
+        "{} rows for {changes} changes",
+        plan.len()
     );
-    let img = briefing(&s, &z, BrakeMode::Regenerative, 0, 2400, 1700).unwrap();
-    assert_eq!(img.dimensions(), (2400, 1700));
+    assert!(plan.iter().any(|i| i.kind == Kind::Pulse));
+    assert_eq!(plan.last().map(|i| i.kind), Some(Kind::Brake));
+    assert!(layout.instruction_rows[0][2].starts_with("drive off to"));
+    // The margin in large type, no warning with the default 3 s margin.
+    assert!((layout.margin_s - (s.race_time_max_s() - run.lap_time_s)).abs() < 1e-9);
+    assert!(layout.margin_s >= 3.0 - 1e-3 && !layout.margin_warning);
     // The sheet is mostly paper-white, with the map's ribbon colours on it.
     let white = img
         .pixels()
@@ -254,6 +320,39 @@ fn the_briefing_sheet_is_a_full_page_with_every_change_of_action() {
     assert!(
         briefing(&s, &z, BrakeMode::Regenerative, 1, 2400, 1700).is_err(),
         "a one-lap race has no lap 2"
+    );
+}
+
+#[test]
+fn a_race_briefing_has_its_splits_stops_and_a_thin_margin_warning() {
+    use ecolap::app::briefing::briefing_sheet;
+    use ecolap::app::briefing::layout::LabelKind;
+    use ecolap::model::{Drivability, Scenario};
+    use ecolap::sim::BrakeMode;
+    let mut s = Scenario::default_embedded();
+    s.race.laps = 3;
+    s.race.stops_m = vec![1200.0];
+    // No margin asked: the plan spends nearly all the time there is.
+    s.drivability = Drivability {
+        time_margin_s: 0.0,
+        ..Drivability::default()
+    };
+    let z = dp_plan(&s);
+    let (_, layout) = briefing_sheet(&s, &z, BrakeMode::Regenerative, 1, 2400, 1700).unwrap();
+    check_sheet(&layout, (1700.0f32 * 0.62).floor());
+    assert_eq!(layout.split_rows.len(), 3);
+    assert_eq!(layout.split_rows[1][0], "2");
+    assert!(layout.labels.iter().any(|l| l.kind == LabelKind::Stop));
+    assert!(
+        layout.margin_s < 2.0 && layout.margin_warning,
+        "margin {} s",
+        layout.margin_s
+    );
+    assert!(
+        layout
+            .instruction_rows
+            .iter()
+            .any(|r| r[2] == "stop at the 1200 m line")
     );
 }
 

@@ -7,6 +7,7 @@ pub mod drivability;
 pub mod error;
 pub mod geometry;
 pub mod interp;
+pub mod landmarks;
 pub mod limits;
 pub mod map_view;
 pub mod powertrain;

@@ -66,8 +66,9 @@ impl Camera {
                 (proj * view, eye)
             }
             CameraMode::Top => {
-                // Fit the lap's bounding box with an 8 % margin at any aspect ratio.
-                let (hx, hy) = (half_extent.0 * 1.08, half_extent.1 * 1.08);
+                // Fit the lap's bounding box with a 12 % margin at any aspect ratio
+                // (room for the ribbon and the labels drawn on a map).
+                let (hx, hy) = (half_extent.0 * 1.12, half_extent.1 * 1.12);
                 let (w, h) = if hx / hy > aspect {
                     (hx, hx / aspect)
                 } else {

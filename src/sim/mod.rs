@@ -7,11 +7,13 @@
 //! - [`lap`]: a whole run from rest and its summary;
 //! - [`rules`]: whether a run is legal, which rules it broke, and the penalty;
 //! - [`drivable`]: whether a plan is drivable (time margin, minimum action, pulses);
+//! - [`instructions`]: a lap plan grouped as a driver says it;
 //! - [`splits`], [`trace`]: per-lap figures and the sampled trace.
 
 pub mod braking;
 pub mod course;
 pub mod drivable;
+pub mod instructions;
 pub mod lap;
 pub mod rules;
 pub mod splits;

@@ -1,0 +1,201 @@
+//! The briefing's layout, worked out before anything is drawn, so that tests can
+//! read it: where every label on the map goes (never on another one: offset along
+//! a leader line where its anchor is crowded), and the contrast of every text
+//! colour against its background (WCAG 2.1).
+
+use egui::{Color32, Pos2, Rect, Vec2, pos2, vec2};
+
+/// What a label on the map marks.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum LabelKind {
+    /// An instruction's number.
+    Instruction(usize),
+    /// A turn's name (T1, …).
+    Turn(usize),
+    /// The start/finish line.
+    Start,
+    /// A stop line.
+    Stop,
+}
+
+/// A label placed on the map (coordinates of the map image, pixels).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Placed {
+    pub kind: LabelKind,
+    pub text: String,
+    /// The point it marks.
+    pub anchor: Pos2,
+    /// Where it is drawn.
+    pub rect: Rect,
+}
+
+impl Placed {
+    /// Whether it sits away from its anchor (and needs a leader line).
+    pub fn offset(&self) -> bool {
+        !self.rect.expand(2.0).contains(self.anchor)
+    }
+}
+
+/// A label to place: what, its size, and the point it marks.
+pub struct Wanted {
+    pub kind: LabelKind,
+    pub text: String,
+    pub size: Vec2,
+    pub anchor: Pos2,
+}
+
+/// Gap kept between labels, px.
+const GAP_PX: f32 = 4.0;
+
+/// Places `wanted` in order on a map of `bounds`, each at the first free spot of
+/// a spiral around its anchor (on it, then rings further out), never overlapping a
+/// label placed before it or `keep_clear` and never leaving `bounds`. A label that
+/// finds no free spot within the spiral goes to the free spot nearest its anchor
+/// on a coarse scan of the whole map; only a map too full for that leaves it where
+/// its spiral ended (the layout test would then fail).
+pub fn place(wanted: Vec<Wanted>, bounds: Rect, keep_clear: &[Rect]) -> Vec<Placed> {
+    let mut placed: Vec<Placed> = Vec::with_capacity(wanted.len());
+    for w in wanted {
+        let free = |r: &Rect, placed: &[Placed]| {
+            bounds.contains_rect(*r)
+                && placed.iter().all(|p| !p.rect.expand(GAP_PX).intersects(*r))
+                && keep_clear.iter().all(|k| !k.intersects(*r))
+        };
+        let at = |c: Pos2| Rect::from_center_size(c, w.size);
+        let step = w.size.max_elem().max(8.0);
+        let mut spot = None;
+        'rings: for ring in 0..10 {
+            let radius = ring as f32 * step * 0.75;
+            let around = if ring == 0 { 1 } else { 8 + 4 * ring };
+            for i in 0..around {
+                let a = std::f32::consts::TAU * i as f32 / around as f32;
+                let r = at(w.anchor + radius * vec2(a.cos(), a.sin()));
+                if free(&r, &placed) {
+                    spot = Some(r);
+                    break 'rings;
+                }
+            }
+        }
+        let rect = spot.unwrap_or_else(|| {
+            let mut best: Option<(f32, Rect)> = None;
+            let (nx, ny) = (
+                (bounds.width() / step) as usize,
+                (bounds.height() / step) as usize,
+            );
+            for ix in 0..=nx {
+                for iy in 0..=ny {
+                    let c = bounds.min + vec2(ix as f32, iy as f32) * step;
+                    let r = at(c);
+                    let d = c.distance(w.anchor);
+                    if free(&r, &placed) && best.is_none_or(|(bd, _)| d < bd) {
+                        best = Some((d, r));
+                    }
+                }
+            }
+            best.map_or(at(w.anchor), |(_, r)| r)
+        });
+        placed.push(Placed {
+            kind: w.kind,
+            text: w.text,
+            anchor: w.anchor,
+            rect,
+        });
+    }
+    placed
+}
+
+/// Whether any two labels overlap (the pairs, by index).
+pub fn overlaps(placed: &[Placed]) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    for i in 0..placed.len() {
+        for j in i + 1..placed.len() {
+            if placed[i].rect.intersects(placed[j].rect) {
+                out.push((i, j));
+            }
+        }
+    }
+    out
+}
+
+/// Relative luminance of an sRGB colour (WCAG 2.1).
+pub fn luminance(c: Color32) -> f64 {
+    let lin = |u: u8| {
+        let x = u as f64 / 255.0;
+        if x <= 0.040_45 {
+            x / 12.92
+        } else {
+            ((x + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    0.2126 * lin(c.r()) + 0.7152 * lin(c.g()) + 0.0722 * lin(c.b())
+}
+
+/// The contrast ratio of two colours, 1 to 21.
+pub fn contrast(a: Color32, b: Color32) -> f64 {
+    let (la, lb) = (luminance(a), luminance(b));
+    (la.max(lb) + 0.05) / (la.min(lb) + 0.05)
+}
+
+/// WCAG AA for normal text.
+pub const MIN_CONTRAST: f64 = 4.5;
+
+/// `c` darkened (towards black, keeping its hue) until it reads on `background`
+/// with at least [`MIN_CONTRAST`].
+pub fn readable_on(c: Color32, background: Color32) -> Color32 {
+    let mut k = 1.0f32;
+    let mut out = c;
+    while contrast(out, background) < MIN_CONTRAST && k > 0.0 {
+        k -= 0.05;
+        out = Color32::from_rgb(
+            (c.r() as f32 * k) as u8,
+            (c.g() as f32 * k) as u8,
+            (c.b() as f32 * k) as u8,
+        );
+    }
+    out
+}
+
+/// A point `len` px from `from` towards `to`.
+pub fn towards(from: Pos2, to: Pos2, len: f32) -> Pos2 {
+    let d = to - from;
+    let n = d.length();
+    if n <= 1e-6 {
+        from
+    } else {
+        from + d * (len / n)
+    }
+}
+
+/// The rectangle of a map image of `side` px at the origin.
+pub fn map_bounds(side: f32) -> Rect {
+    Rect::from_min_size(pos2(0.0, 0.0), vec2(side, side))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn crowded_labels_do_not_overlap() {
+        let wanted: Vec<Wanted> = (0..30)
+            .map(|i| Wanted {
+                kind: LabelKind::Instruction(i),
+                text: i.to_string(),
+                size: vec2(36.0, 36.0),
+                anchor: pos2(200.0 + i as f32, 200.0),
+            })
+            .collect();
+        let placed = place(wanted, map_bounds(600.0), &[]);
+        assert!(overlaps(&placed).is_empty());
+        assert!(!placed[0].offset(), "the first sits on its anchor");
+        assert!(placed[1].offset());
+    }
+
+    #[test]
+    fn contrast_follows_wcag() {
+        assert!((contrast(Color32::BLACK, Color32::WHITE) - 21.0).abs() < 1e-9);
+        let green = Color32::from_rgb(41, 199, 77);
+        assert!(contrast(green, Color32::WHITE) < MIN_CONTRAST);
+        assert!(contrast(readable_on(green, Color32::WHITE), Color32::WHITE) >= MIN_CONTRAST);
+    }
+}
