@@ -597,3 +597,69 @@ fn the_strategy_tab_gives_the_splits_of_a_race() {
     let lap2 = format!("{:.0}", splits[1].energy_j);
     assert!(h.query_by_label(&lap2).is_some(), "lap 2's energy {lap2}");
 }
+
+#[test]
+fn the_drivability_controls_reoptimise_and_the_view_frames_the_lap() {
+    let mut h = app();
+    // The first view framed the whole lap: every lap point lies in the view.
+    {
+        let app = h.state();
+        let s = &app.session.settings;
+        let (aspect, distance_m) = app.framed_view().expect("the first view was framed");
+        assert_eq!(s.distance_m, distance_m);
+        let mut cam = ecolap::render::Camera::new(ecolap::render::CameraMode::Orbit);
+        cam.yaw_rad = s.yaw_deg.to_radians();
+        cam.pitch_rad = s.pitch_deg.to_radians();
+        cam.distance_m = distance_m;
+        let pts: Vec<glam::Vec3> = app
+            .session
+            .results
+            .scenario
+            .track
+            .points
+            .iter()
+            .map(|p| glam::Vec3::new(p.x_m as f32, p.y_m as f32, 0.0))
+            .collect();
+        let (lo, hi) = pts
+            .iter()
+            .fold((pts[0], pts[0]), |(a, b), p| (a.min(*p), b.max(*p)));
+        let (vp, _) = cam.view_proj(
+            aspect,
+            glam::Vec3::ZERO,
+            (1.0, 1.0),
+            (glam::Vec3::ZERO, 0.0),
+        );
+        for p in &pts {
+            let q = vp * (*p - 0.5 * (lo + hi)).extend(1.0);
+            assert!(
+                (q.x / q.w).abs() < 0.9 && (q.y / q.w).abs() < 0.9,
+                "{p} outside the view"
+            );
+        }
+    }
+    // The minimum action: 50 m, through its slider's keyboard steps (10 m each).
+    h.get_by_role_and_label(Role::Slider, "minimum action")
+        .focus();
+    h.run();
+    for _ in 0..2 {
+        h.key_press(egui::Key::ArrowRight);
+        h.step();
+    }
+    settle(&mut h);
+    let session = &h.state().session;
+    assert_eq!(session.settings.min_action_m, 50.0);
+    let d = &session.results.drivability;
+    assert!(d.is_drivable(), "{:?}", d.faults());
+    assert!(d.shortest_free_run_m.unwrap() >= 50.0);
+    assert!(h.query_by_label_contains("Price of drivability").is_some());
+    // A pulse cap.
+    h.get_by_label("cap pulses per lap").click();
+    settle(&mut h);
+    let session = &h.state().session;
+    let cap = session.settings.max_pulses_per_lap.expect("capped");
+    assert!(session.results.drivability.pulses_per_lap[0] <= cap);
+    assert!(matches!(
+        session.live_state(),
+        ecolap::session::live::LiveState::Optimal { .. }
+    ));
+}

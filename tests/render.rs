@@ -105,6 +105,37 @@ fn the_car_shows_its_colour_where_it_projects_and_moves_with_the_distance() {
 }
 
 #[test]
+fn the_car_keeps_a_marker_of_minimum_size_in_the_map_views() {
+    let mut h = headless(LapColoring::Mode);
+    for mode in [CameraMode::Orbit, CameraMode::Top] {
+        let mut sc = scene(mode, 700.0, 20.0);
+        // A car far too small to see: a tenth of a pixel at this zoom.
+        sc.car_scale = 1.0;
+        sc.camera.distance_m = 4000.0;
+        let img = h.frame(&sc).unwrap();
+        let (pos, _) = h.renderer.world.car_pose(sc.car_s_m);
+        let c =
+            project(h.renderer.view_proj(&sc).0, pos + Vec3::Z * 0.35, W, H).expect("car in view");
+        // The marker's car-coloured ring, about 6 px out (7 px per 300 px of height).
+        let r = 7.0f32.max(7.0 * H as f32 / 300.0) - 0.9;
+        let on_ring = (0..24)
+            .filter(|i| {
+                let a = std::f32::consts::TAU * *i as f32 / 24.0;
+                is_car_color(px(&img, (c.0 + r * a.cos(), c.1 + r * a.sin())))
+            })
+            .count();
+        assert!(
+            on_ring >= 16,
+            "{mode:?}: {on_ring} of 24 ring samples are the car's colour"
+        );
+    }
+    // The chase view shows the car itself, without a ring.
+    let sc = scene(CameraMode::Chase, 700.0, 20.0);
+    let img = h.frame(&sc).unwrap();
+    assert!(car_near(&img, car_body_px(&h, &sc)));
+}
+
+#[test]
 fn the_top_camera_shows_the_whole_lap() {
     let mut h = headless(LapColoring::Mode);
     let sc = scene(CameraMode::Top, 0.0, 20.0);

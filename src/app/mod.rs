@@ -36,6 +36,13 @@ pub struct EcolapApp {
     has_3d: bool,
     /// Whether the session's waker (a repaint) is installed.
     waker_set: bool,
+    /// The track the orbit view was last framed for (None: frame it at the next
+    /// frame, if the view is the default one).
+    framed_track: Option<String>,
+    /// "Frame the lap" was clicked.
+    frame_request: bool,
+    /// The aspect ratio and distance of the last framing.
+    framed_view: Option<(f32, f32)>,
 }
 
 impl EcolapApp {
@@ -77,10 +84,18 @@ impl EcolapApp {
             braking_plot: None,
             playing: false,
             playback: (f64::NAN, f64::NAN),
+            framed_track: None,
+            frame_request: false,
+            framed_view: None,
             shown_lap: 0,
             has_3d: rs.is_some(),
             waker_set: false,
         }
+    }
+
+    /// The aspect ratio and orbit distance of the view's last framing of the lap.
+    pub fn framed_view(&self) -> Option<(f32, f32)> {
+        self.framed_view
     }
 
     /// The left panel: scenario and race settings, the lap result, the view.
@@ -90,7 +105,9 @@ impl EcolapApp {
         self.session.settings_edited();
         panels::lap_ui(ui, &mut self.session);
         let by_speed = self.session.settings.color_by_speed;
-        panels::view_ui(ui, &mut self.session.settings);
+        if panels::view_ui(ui, &mut self.session.settings) {
+            self.frame_request = true;
+        }
         if by_speed != self.session.settings.color_by_speed {
             self.session.trace_changed = true;
         }

@@ -6,7 +6,7 @@ use egui::Color32;
 use super::EcolapApp;
 use super::view3d::View3dCallback;
 use crate::render::{Camera, CameraMode, LapColoring, Scene};
-use crate::session::state::Results;
+use crate::session::state::{Results, Settings};
 use crate::units::mps_to_kmh;
 
 impl EcolapApp {
@@ -29,9 +29,97 @@ impl EcolapApp {
         }
     }
 
+    /// Frames the whole lap in the orbit view of `aspect`: looking across its long
+    /// axis, at the distance where it fills the view.
+    pub fn frame_lap(&mut self, aspect: f32) {
+        let track = &self.session.results.scenario.track;
+        let (lo, hi) = track.points.iter().fold(
+            (
+                glam::Vec2::splat(f32::INFINITY),
+                glam::Vec2::splat(f32::NEG_INFINITY),
+            ),
+            |(lo, hi), p| {
+                let v = glam::Vec2::new(p.x_m as f32, p.y_m as f32);
+                (lo.min(v), hi.max(v))
+            },
+        );
+        let c = 0.5 * (lo + hi);
+        let points: Vec<glam::Vec3> = track
+            .points
+            .iter()
+            .step_by(5)
+            .map(|p| glam::Vec3::new(p.x_m as f32 - c.x, p.y_m as f32 - c.y, 0.0))
+            .collect();
+        // Look across the lap's long axis (its principal axis), from the side
+        // nearer the default view, so a long lap spans the wide view.
+        let (mut sxx, mut syy, mut sxy) = (0.0f32, 0.0f32, 0.0f32);
+        for p in &points {
+            sxx += p.x * p.x;
+            syy += p.y * p.y;
+            sxy += p.x * p.y;
+        }
+        let axis_deg = (0.5 * (2.0 * sxy).atan2(sxx - syy)).to_degrees();
+        let default_yaw = Settings::default().yaw_deg;
+        let yaw = [
+            axis_deg - 90.0,
+            axis_deg + 90.0,
+            axis_deg - 270.0,
+            axis_deg + 270.0,
+        ]
+        .into_iter()
+        .min_by(|a, b| (a - default_yaw).abs().total_cmp(&(b - default_yaw).abs()))
+        .unwrap_or(default_yaw);
+        let s = &mut self.session.settings;
+        s.pan_east_m = 0.0;
+        s.pan_north_m = 0.0;
+        s.follow_car = false;
+        s.yaw_deg = yaw;
+        s.pitch_deg = 42.0;
+        let mut camera = Camera::new(CameraMode::Orbit);
+        camera.yaw_rad = s.yaw_deg.to_radians();
+        camera.pitch_rad = s.pitch_deg.to_radians();
+        s.distance_m = camera.fit_orbit_distance(&points, aspect, 0.86);
+        self.framed_track = Some(track.name.clone());
+        self.framed_view = Some((aspect, s.distance_m));
+    }
+
     pub(super) fn view3d_ui(&mut self, ui: &mut egui::Ui) {
         let size = ui.available_size();
         let (rect, resp) = ui.allocate_exact_size(size, egui::Sense::drag());
+        // The first view frames the whole lap (unless the saved view is not the
+        // default one), so does the first after a change of track (unless the
+        // view follows the car), and so does "Frame the lap".
+        let track = &self.session.results.scenario.track.name;
+        let s = &self.session.settings;
+        let aspect = rect.width() / rect.height().max(1.0);
+        // A framed view nobody has moved since follows the view's size.
+        let resized = self.framed_view.is_some_and(|(a, d)| {
+            (a - aspect).abs() > 0.01 * aspect
+                && s.distance_m == d
+                && s.pan_east_m == 0.0
+                && s.pan_north_m == 0.0
+                && !s.follow_car
+        });
+        let want = self.frame_request
+            || resized
+            || match &self.framed_track {
+                None => {
+                    let d = Settings::default();
+                    s.pan_east_m == 0.0
+                        && s.pan_north_m == 0.0
+                        && !s.follow_car
+                        && s.distance_m == d.distance_m
+                }
+                Some(t) => t != track && !s.follow_car,
+            };
+        if rect.height() > 1.0 {
+            if want {
+                self.frame_request = false;
+                self.frame_lap(aspect);
+            } else if self.framed_track.is_none() {
+                self.framed_track = Some(track.clone());
+            }
+        }
         let pan = resp.dragged_by(egui::PointerButton::Secondary)
             || (resp.dragged() && ui.input(|i| i.modifiers.shift));
         if pan {

@@ -60,14 +60,27 @@ pub fn briefing(args: BriefingArgs) -> anyhow::Result<()> {
     let s = scenario_from(&args.scenario)?;
     let lap = lap_index(&s, args.lap)?;
     let brake = BrakeMode::with_regen(args.regen == OnOff::On);
-    let z = strategy_for(
-        &s,
-        &Course::new(&s),
-        args.strategy.as_deref(),
-        scenario_strategy(&args.scenario)?,
-        brake,
-    )?
-    .into_actions();
+    let given = scenario_strategy(&args.scenario)?;
+    let z = if args.strategy.is_none() && given.is_none() {
+        // No plan given: brief the DP optimum, drivable as the scenario asks.
+        let o = ecolap::opt::dp::optimize_strategy_dp(
+            &s,
+            brake,
+            &ecolap::opt::dp::DpSettings::default(),
+        );
+        if !o.feasible {
+            anyhow::bail!(
+                "no plan meets the rules and the drivability asked for (raise --lap-time-s or lower --time-margin-s); give one with --strategy"
+            );
+        }
+        eprintln!(
+            "briefing the DP optimum: {:.0} J in {:.1} s",
+            o.summary.energy_j, o.summary.lap_time_s
+        );
+        o.z
+    } else {
+        strategy_for(&s, &Course::new(&s), args.strategy.as_deref(), given, brake)?.into_actions()
+    };
     let t0 = std::time::Instant::now();
     let img = ecolap::app::briefing::briefing(&s, &z, brake, lap, args.width, args.height)?;
     write_timed(&args.out, &img, t0)

@@ -92,6 +92,45 @@ impl Camera {
     }
 }
 
+impl Camera {
+    /// The orbit distance, m, at which every point of `points` (relative to the
+    /// look-at point) lies within `fill` of the view's half-width and half-height
+    /// (e.g. 0.9), for this yaw, pitch and field of view at `aspect`; clamped to
+    /// the zoom's range, 30 to 5000 m.
+    pub fn fit_orbit_distance(&self, points: &[Vec3], aspect: f32, fill: f32) -> f32 {
+        let fits = |d: f32| {
+            let cam = Camera {
+                mode: CameraMode::Orbit,
+                distance_m: d,
+                pan_m: Vec3::ZERO,
+                follow_car: false,
+                ..*self
+            };
+            let (vp, _) = cam.view_proj(aspect, Vec3::ZERO, (1.0, 1.0), (Vec3::ZERO, 0.0));
+            points.iter().all(|p| {
+                let c = vp * p.extend(1.0);
+                c.w > 0.0 && (c.x / c.w).abs() <= fill && (c.y / c.w).abs() <= fill
+            })
+        };
+        let (mut lo, mut hi) = (30.0f32, 5000.0f32);
+        if fits(lo) {
+            return lo;
+        }
+        if !fits(hi) {
+            return hi;
+        }
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if fits(mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        hi
+    }
+}
+
 /// Projects a world point to pixel coordinates (origin top-left); None if behind
 /// the camera or outside the depth range.
 pub fn project(view_proj: Mat4, world: Vec3, width: u32, height: u32) -> Option<(f32, f32)> {
@@ -107,4 +146,35 @@ pub fn project(view_proj: Mat4, world: Vec3, width: u32, height: u32) -> Option<
         (ndc.x * 0.5 + 0.5) * width as f32,
         (0.5 - ndc.y * 0.5) * height as f32,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_fitted_orbit_frames_every_point() {
+        let cam = Camera::new(CameraMode::Orbit);
+        let pts: Vec<Vec3> = (0..40)
+            .map(|i| {
+                let a = i as f32 * 0.157;
+                Vec3::new(600.0 * a.cos(), 350.0 * a.sin(), 0.0)
+            })
+            .collect();
+        let aspect = 16.0 / 9.0;
+        let d = cam.fit_orbit_distance(&pts, aspect, 0.9);
+        let within = |d: f32, fill: f32| {
+            let c = Camera {
+                distance_m: d,
+                ..cam
+            };
+            let (vp, _) = c.view_proj(aspect, Vec3::ZERO, (1.0, 1.0), (Vec3::ZERO, 0.0));
+            pts.iter().all(|p| {
+                let q = vp * p.extend(1.0);
+                (q.x / q.w).abs() <= fill && (q.y / q.w).abs() <= fill
+            })
+        };
+        assert!(within(d, 0.9 + 1e-4));
+        assert!(!within(0.97 * d, 0.9), "the tightest such distance");
+    }
 }

@@ -310,11 +310,12 @@ impl Renderer {
             bytemuck::cast_slice(&[w as f32, h as f32, 0.0, 0.0]),
         );
         let car = GpuMesh::new(&self.device, &self.world.car_mesh(scene), "car");
-        let overlay = if scene.legend {
+        let mut overlay = if scene.legend {
             legend(&self.world, scene, w, h)
         } else {
             Overlay::default()
         };
+        car_markers(&self.world, scene, view_proj, (w, h), &mut overlay);
         let overlay_buf = (!overlay.vertices.is_empty()).then(|| {
             self.device
                 .create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -410,6 +411,52 @@ fn rgba(c: [f32; 3], a: f32) -> [f32; 4] {
 
 /// The legend: an elevation bar in metres (with the exaggeration), and the lap's
 /// colour key (drive / coast / brake, or speed in km/h).
+/// Smallest on-screen radius of the car's marker, px per 300 px of height.
+const CAR_MARKER_MIN_PX: f32 = 7.0;
+
+/// In the map views (orbit and top), a ring around the car (and the baseline's
+/// ghost) that keeps a minimum size on screen, so the car is found at any zoom;
+/// the chase view shows the car itself.
+fn car_markers(world: &World, scene: &Scene, vp: Mat4, size: (u32, u32), o: &mut Overlay) {
+    if scene.camera.mode == super::CameraMode::Chase || scene.car_scale <= 0.0 {
+        return;
+    }
+    let px = (size.1 as f32 / 300.0).max(1.0);
+    let r = CAR_MARKER_MIN_PX * px;
+    let mut ring = |s_m: f64, color: [f32; 3]| {
+        let (pos, _) = world.car_pose(s_m);
+        if let Some((x, y)) = project(vp, pos + Vec3::Z * 0.35 * scene.car_scale, size.0, size.1) {
+            let white = [1.0, 1.0, 1.0, 1.0];
+            let c = [color[0], color[1], color[2], 1.0];
+            annulus(o, (x, y), r + 1.5 * px, r + 2.6 * px, [0.0, 0.0, 0.0, 0.8]);
+            annulus(o, (x, y), r, r + 1.5 * px, white);
+            annulus(o, (x, y), r - 1.8 * px, r, c);
+        }
+    };
+    if let Some(g) = scene.ghost_s_m {
+        ring(g, super::mesh::GHOST_COLOR);
+    }
+    ring(scene.car_s_m, super::mesh::CAR_COLOR);
+}
+
+/// A ring of quads between radii `r0` and `r1` around `c`, px.
+fn annulus(o: &mut Overlay, c: (f32, f32), r0: f32, r1: f32, color: [f32; 4]) {
+    const SEGMENTS: usize = 28;
+    let at = |r: f32, i: usize| {
+        let a = std::f32::consts::TAU * i as f32 / SEGMENTS as f32;
+        [c.0 + r * a.cos(), c.1 + r * a.sin()]
+    };
+    for i in 0..SEGMENTS {
+        o.quad(
+            at(r0, i),
+            at(r1, i),
+            at(r1, i + 1),
+            at(r0, i + 1),
+            [color; 4],
+        );
+    }
+}
+
 fn legend(world: &World, scene: &Scene, width: u32, height: u32) -> Overlay {
     let mut o = Overlay::default();
     let px = (height as f32 / 300.0).round().max(1.0);

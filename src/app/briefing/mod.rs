@@ -20,6 +20,7 @@ use crate::model::{Action, Scenario};
 use crate::palette;
 use crate::render::camera::project;
 use crate::render::{CameraMode, LapColoring};
+use crate::sim::drivable;
 use crate::sim::instructions::{Instruction, Kind, instructions};
 use crate::sim::{
     BrakeMode, Course, LapSplit, LapSummary, TracePoint, lap_splits, lap_trace, simulate_lap,
@@ -122,6 +123,8 @@ struct Sheet {
     /// For a race: the lap shown (1-based) and every lap's split.
     race: Option<(usize, Vec<LapSplit>)>,
     stops_per_lap: usize,
+    /// The plan's drivability ([`crate::sim::drivable::check`]).
+    drivability: drivable::Report,
     layout: SheetLayout,
 }
 
@@ -305,6 +308,7 @@ pub fn briefing_sheet(
                 v
             });
     let race = (laps > 1).then(|| (lap + 1, lap_splits(&race_trace, length, laps)));
+    let drivability = drivable::check(scenario, z, &summary);
     let map = egui::ColorImage::from_rgba_unmultiplied(
         [img.width() as usize, img.height() as usize],
         img.as_raw(),
@@ -340,6 +344,7 @@ pub fn briefing_sheet(
         title,
         race,
         stops_per_lap: scenario.race.stops_m.len(),
+        drivability,
         layout: SheetLayout {
             labels,
             ..SheetLayout::default()
@@ -610,6 +615,33 @@ fn instructions_ui(ui: &mut egui::Ui, st: &mut Sheet, bottom: f32) {
                 ),
                 22.0,
                 INK,
+                PAPER,
+            )
+            .strong(),
+        );
+    }
+    let d = &st.drivability;
+    if d.is_drivable() {
+        let cap = d
+            .max_pulses_per_lap
+            .map_or(String::new(), |p| format!(", at most {p} pulses a lap"));
+        ui.label(ink(
+            l,
+            format!(
+                "Drivable plan: at least {:.0} s to spare, every action at least {:.0} m{cap}",
+                d.required_margin_s, d.min_action_m
+            ),
+            22.0,
+            INK,
+            PAPER,
+        ));
+    } else {
+        ui.label(
+            ink(
+                l,
+                format!("NOT DRIVABLE as asked: {}", d.faults().join("; ")),
+                22.0,
+                WARNING_BG,
                 PAPER,
             )
             .strong(),

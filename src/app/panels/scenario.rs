@@ -114,12 +114,18 @@ fn drivability_ui(ui: &mut Ui, s: &mut Settings) {
     });
 }
 
-/// The 3D view's options.
-pub fn view_ui(ui: &mut Ui, s: &mut Settings) {
+/// The 3D view's options; returns whether "Frame the lap" was clicked (the 3D view
+/// does it at its next frame, at its own aspect ratio).
+pub fn view_ui(ui: &mut Ui, s: &mut Settings) -> bool {
     ui.separator();
     ui.heading("3D view");
     ui.add(egui::Slider::new(&mut s.exaggeration, 1.0..=60.0).text("height ×"));
     ui.checkbox(&mut s.color_by_speed, "colour lap by speed");
     ui.checkbox(&mut s.follow_car, "follow car");
+    let frame = ui
+        .button("Frame the lap")
+        .on_hover_text("Zoom and centre the 3D view on the whole lap")
+        .clicked();
     ui.small("drag: orbit · right-drag or shift-drag: pan · scroll: zoom");
+    frame
 }
