@@ -89,12 +89,22 @@ fn optimisation(c: &mut Criterion) {
             )
         })
     });
+    // The default scenario asks for drivable plans (3 s margin, 30 m actions); the
+    // unconstrained runs are the paper's problem.
+    let free = s.unconstrained();
     g.bench_function("strategy_dp_speed_step_0_01", |b| {
         b.iter(|| optimize_strategy_dp(&s, BrakeMode::Regenerative, &DpSettings::default()))
     });
+    g.bench_function("strategy_dp_unconstrained", |b| {
+        b.iter(|| optimize_strategy_dp(&free, BrakeMode::Regenerative, &DpSettings::default()))
+    });
     let r = race_7_laps();
+    let r_free = r.unconstrained();
     g.bench_function("race_dp_7_laps_1_stop", |b| {
         b.iter(|| optimize_strategy_dp(&r, BrakeMode::Regenerative, &DpSettings::default()))
+    });
+    g.bench_function("race_dp_7_laps_1_stop_unconstrained", |b| {
+        b.iter(|| optimize_strategy_dp(&r_free, BrakeMode::Regenerative, &DpSettings::default()))
     });
     g.finish();
 }

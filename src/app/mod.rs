@@ -43,6 +43,8 @@ pub struct EcolapApp {
     frame_request: bool,
     /// The aspect ratio and distance of the last framing.
     framed_view: Option<(f32, f32)>,
+    /// The ribbon the 3D view shows (revision 0: the one it was installed with).
+    ribbon: std::sync::Arc<view3d::Ribbon>,
 }
 
 impl EcolapApp {
@@ -87,6 +89,12 @@ impl EcolapApp {
             framed_track: None,
             frame_request: false,
             framed_view: None,
+            ribbon: std::sync::Arc::new(view3d::Ribbon {
+                rev: 0,
+                lap: crate::model::Track::default_track(),
+                trace: Vec::new(),
+                coloring: LapColoring::Mode,
+            }),
             shown_lap: 0,
             has_3d: rs.is_some(),
             waker_set: false,

@@ -14,6 +14,19 @@ pub struct View3d {
     sampler: wgpu::Sampler,
     pipeline: wgpu::RenderPipeline,
     device: wgpu::Device,
+    /// The revision of the ribbon the renderer shows ([`Ribbon::rev`]).
+    ribbon_rev: u64,
+}
+
+/// The lap the ribbon shows and what colours it, with a revision: every frame's
+/// callback carries the latest (shared, not copied), and `prepare` recolours when
+/// the revision is new. A frame that is laid out but never painted (an offscreen
+/// harness stepping without rendering) then loses nothing.
+pub struct Ribbon {
+    pub rev: u64,
+    pub lap: crate::model::Track,
+    pub trace: Vec<TracePoint>,
+    pub coloring: LapColoring,
 }
 
 impl View3d {
@@ -117,6 +130,7 @@ impl View3d {
             sampler,
             pipeline,
             device: device.clone(),
+            ribbon_rev: 0,
         });
     }
 
@@ -158,11 +172,11 @@ impl View3d {
     }
 }
 
-/// One frame's request: the scene, the pixel size, and a new lap trace to colour by.
+/// One frame's request: the scene, the pixel size, and the ribbon to show.
 pub struct View3dCallback {
     pub scene: Scene,
     pub size_px: (u32, u32),
-    pub recolor: Option<(crate::model::Track, Vec<TracePoint>, LapColoring)>,
+    pub ribbon: std::sync::Arc<Ribbon>,
 }
 
 impl egui_wgpu::CallbackTrait for View3dCallback {
@@ -177,8 +191,10 @@ impl egui_wgpu::CallbackTrait for View3dCallback {
         let Some(view) = resources.get_mut::<View3d>() else {
             return Vec::new();
         };
-        if let Some((lap, trace, coloring)) = &self.recolor {
-            view.renderer.set_lap_trace(lap, trace, *coloring);
+        if view.ribbon_rev != self.ribbon.rev {
+            let r = &self.ribbon;
+            view.renderer.set_lap_trace(&r.lap, &r.trace, r.coloring);
+            view.ribbon_rev = r.rev;
         }
         let size = (self.size_px.0.max(16), self.size_px.1.max(16));
         let target = view.target(size).create_view(&Default::default());

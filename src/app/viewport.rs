@@ -4,7 +4,7 @@
 use egui::Color32;
 
 use super::EcolapApp;
-use super::view3d::View3dCallback;
+use super::view3d::{Ribbon, View3dCallback};
 use crate::render::{Camera, CameraMode, LapColoring, Scene};
 use crate::session::state::{Results, Settings};
 use crate::units::mps_to_kmh;
@@ -170,17 +170,18 @@ impl EcolapApp {
             self.shown_lap = lap;
             self.session.trace_changed = true;
         }
-        let recolor = std::mem::take(&mut self.session.trace_changed).then(|| {
-            (
-                self.session.results.scenario.track.clone(),
-                crate::sim::lap_trace(&self.session.results.lap_trace, lap, length),
+        if std::mem::take(&mut self.session.trace_changed) {
+            self.ribbon = std::sync::Arc::new(Ribbon {
+                rev: self.ribbon.rev + 1,
+                lap: self.session.results.scenario.track.clone(),
+                trace: crate::sim::lap_trace(&self.session.results.lap_trace, lap, length),
                 coloring,
-            )
-        });
+            });
+        }
         let cb = View3dCallback {
             scene,
             size_px: ((rect.width() * ppp) as u32, (rect.height() * ppp) as u32),
-            recolor,
+            ribbon: self.ribbon.clone(),
         };
         ui.painter()
             .add(egui_wgpu::Callback::new_paint_callback(rect, cb));

@@ -66,6 +66,13 @@ pub trait Problem: Sync {
     /// every operator, and on the first generation); the default leaves it alone.
     /// Must be deterministic, so that a seed gives one answer.
     fn repair(&self, _genome: &mut [f64]) {}
+    /// The problem's own mutation of `parent` into `child` (same length, a copy
+    /// of the parent on entry), for constraints the generic operators would break
+    /// at every step; returns `false` (the default) to use the generic mutation.
+    /// Must draw only from `rng`, so that a seed gives one answer.
+    fn mutate(&self, _parent: &[f64], _child: &mut [f64], _rng: &mut ChaCha8Rng) -> bool {
+        false
+    }
 }
 
 /// Every operator setting, with MATLAB-like defaults.
@@ -203,7 +210,7 @@ pub fn run<P: Problem + ?Sized>(
             settings,
             scale,
         }
-        .breed(n_children, n_cross, &mut rng, &mut children);
+        .breed(problem, n_children, n_cross, &mut rng, &mut children);
         repair_all(problem, &mut children, len);
         let child_cost = evaluate(problem, &children, len, n_children);
         evaluations += n_children;
@@ -263,7 +270,14 @@ struct Parents<'a> {
 impl Parents<'_> {
     /// Replaces `children` with `count` children: the first `n_cross` by
     /// crossover of two tournament winners, the rest by mutation of one.
-    fn breed(&self, count: usize, n_cross: usize, rng: &mut ChaCha8Rng, children: &mut Vec<f64>) {
+    fn breed<P: Problem + ?Sized>(
+        &self,
+        problem: &P,
+        count: usize,
+        n_cross: usize,
+        rng: &mut ChaCha8Rng,
+        children: &mut Vec<f64>,
+    ) {
         let len = self.genes.len();
         let pick = |rng: &mut ChaCha8Rng| {
             let i = tournament(self.cost, self.settings.tournament_size, rng);
@@ -280,7 +294,12 @@ impl Parents<'_> {
                         .map(|(x, y)| if rng.random::<bool>() { *x } else { *y }),
                 );
             } else {
-                mutate_into(a, self.genes, self.scale, self.settings, rng, children);
+                let start = children.len();
+                children.extend_from_slice(a);
+                if !problem.mutate(a, &mut children[start..], rng) {
+                    children.truncate(start);
+                    mutate_into(a, self.genes, self.scale, self.settings, rng, children);
+                }
             }
         }
     }

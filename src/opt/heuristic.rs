@@ -31,6 +31,13 @@ pub fn pulse_and_glide(
     // The state at the start of each segment so far (for backing off before a zone).
     let mut states: Vec<LapState> = Vec::with_capacity(n);
     let mut driving = true;
+    // The drivability's minimum run: a free run shorter than it is not switched
+    // out of ([`crate::model::drivability`]); `run` counts the current run's
+    // segments, `run_free` whether all of them are free.
+    let min = scenario
+        .drivability
+        .min_run_segments(scenario.limits.segment_m);
+    let (mut run, mut run_free) = (0usize, false);
     let mut k = 0;
     while k < n {
         states.push(st);
@@ -41,13 +48,29 @@ pub fn pulse_and_glide(
                     Action::Drive
                 } else {
                     let v = st.speed_mps;
-                    driving = if driving { v < hi } else { v < lo };
+                    let want = if driving { v < hi } else { v < lo };
+                    // Nor is a run begun that the next zone would cut short.
+                    let free_left = rules[k..]
+                        .iter()
+                        .take(min)
+                        .take_while(|r| **r == SegmentRule::Free)
+                        .count();
+                    let held = (run_free && run < min) || (free_left < min && want);
+                    if want != driving && !held {
+                        driving = want;
+                    }
                     if driving {
                         Action::Drive
                     } else {
                         Action::Coast
                     }
                 };
+                if k > 0 && z[k - 1] == a {
+                    run += 1;
+                    run_free &= rules[k] == SegmentRule::Free;
+                } else {
+                    (run, run_free) = (1, rules[k] == SegmentRule::Free);
+                }
                 z[k] = a;
                 if stepper.segment(&mut st, k, a) {
                     z[k..].fill(a);
@@ -63,9 +86,27 @@ pub fn pulse_and_glide(
                 // free segments before the zone one by one until the stop works.
                 let mut chosen = None;
                 for back in 0..=MAX_BACK_OFF_SEGMENTS.min(k) {
-                    let from = k - back;
+                    let mut from = k - back;
                     if back > 0 && rules[from] != SegmentRule::Free {
                         break;
+                    }
+                    // A coast shorter than the minimum before a zone that may
+                    // brake at once would be a run too short to drive.
+                    if (1..min).contains(&back) {
+                        continue;
+                    }
+                    // Coasting from here must not leave a drive run shorter than the
+                    // minimum before it: coast that run too.
+                    let mut start = from;
+                    while start > 0
+                        && z[start - 1] == Action::Drive
+                        && rules[start - 1] == SegmentRule::Free
+                    {
+                        start -= 1;
+                    }
+                    let whole = start == 0 || rules[start - 1] == SegmentRule::Free;
+                    if start < from && from - start < min && whole {
+                        from = start;
                     }
                     let mut trial = states[from];
                     if (from..k).any(|j| stepper.segment(&mut trial, j, Action::Coast)) {

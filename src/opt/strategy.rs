@@ -18,6 +18,9 @@ use std::sync::atomic::AtomicBool;
 
 use serde::Serialize;
 
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
 use super::ga::{self, GaSettings, Gene, Problem, Progress};
 use super::heuristic::best_pulse_and_glide;
 use crate::model::{Scenario, SegmentRule};
@@ -35,8 +38,11 @@ pub struct StrategyProblem<'a> {
     /// penalty judges, so the GA keeps the drivability margin.
     planning: Scenario,
     rules: Vec<SegmentRule>,
-    /// Whether the drivability choices constrain the actions (else no repair).
+    /// Whether the drivability choices constrain the actions (else no repair, and
+    /// the generic operators).
     repairs: bool,
+    /// The minimum run, segments.
+    min_run: usize,
 }
 
 impl<'a> StrategyProblem<'a> {
@@ -57,6 +63,9 @@ impl<'a> StrategyProblem<'a> {
             repairs: scenario
                 .drivability
                 .constrains_actions(scenario.limits.segment_m),
+            min_run: scenario
+                .drivability
+                .min_run_segments(scenario.limits.segment_m),
         }
     }
 
@@ -95,6 +104,65 @@ impl Problem for StrategyProblem<'_> {
         for (g, a) in genome.iter_mut().zip(&z) {
             *g = f64::from(a.z());
         }
+    }
+    /// With drivability, a mutation moves whole runs instead of flipping single
+    /// segments (which the repair would merge straight back): it shifts a switch
+    /// by up to the minimum run (60 %), inserts a run of one to two minimum runs
+    /// (20 %) or removes a free run (20 %), once or twice, then repairs.
+    fn mutate(&self, parent: &[f64], child: &mut [f64], rng: &mut ChaCha8Rng) -> bool {
+        if !self.repairs {
+            return false;
+        }
+        let mut z = actions(parent);
+        let free = |k: usize| self.rules.get(k) == Some(&SegmentRule::Free);
+        let other = |a: Action| {
+            if a == Action::Drive {
+                Action::Coast
+            } else {
+                Action::Drive
+            }
+        };
+        let min = self.min_run.max(1);
+        for _ in 0..rng.random_range(1..=2) {
+            let all = drivable::runs(&self.rules, &z);
+            let u: f64 = rng.random();
+            if u < 0.6 && all.len() > 1 {
+                let i = rng.random_range(1..all.len());
+                let b = all[i].first_segment;
+                let d = rng.random_range(1..=min);
+                let (range, a) = if rng.random::<bool>() {
+                    // The run before grows into this one.
+                    (b..(b + d).min(z.len()), all[i - 1].action)
+                } else {
+                    (b.saturating_sub(d)..b, all[i].action)
+                };
+                if SegmentRule::Free.allows(a) {
+                    for k in range.filter(|&k| free(k)) {
+                        z[k] = a;
+                    }
+                }
+            } else if u < 0.8 {
+                let k = rng.random_range(0..z.len());
+                if free(k) {
+                    let a = other(z[k]);
+                    let len = rng.random_range(min..=2 * min);
+                    for j in (k..(k + len).min(z.len())).filter(|&j| free(j)) {
+                        z[j] = a;
+                    }
+                }
+            } else {
+                let frees: Vec<&drivable::Run> = all.iter().filter(|r| r.free).collect();
+                if !frees.is_empty() {
+                    let r = frees[rng.random_range(0..frees.len())];
+                    z[r.first_segment..=r.last_segment].fill(other(r.action));
+                }
+            }
+        }
+        drivable::repair(self.scenario, &self.rules, &mut z);
+        for (g, a) in child.iter_mut().zip(&z) {
+            *g = f64::from(a.z());
+        }
+        true
     }
 }
 
@@ -139,13 +207,19 @@ pub fn optimize_strategy_ga(
 ) -> StrategyOutcome {
     let course = Course::new(scenario);
     let problem = StrategyProblem::new(scenario, &course, brake);
-    let seed = best_pulse_and_glide(scenario, &course, brake);
-    let seeds = vec![
-        seed.actions()
-            .iter()
-            .map(|a| f64::from(a.z()))
-            .collect::<Vec<f64>>(),
-    ];
+    // Seeds that meet the plan's time limit (the margin), so they rank as legal:
+    // the best pulse and glide that keeps the minimum action and, with
+    // drivability, the paper's pulse and glide as the repair makes it drivable.
+    let planning = scenario.planning();
+    let genome = |z: &[Action]| z.iter().map(|a| f64::from(a.z())).collect::<Vec<f64>>();
+    let mut seeds = vec![genome(
+        best_pulse_and_glide(&planning, &course, brake).actions(),
+    )];
+    if problem.repairs {
+        let mut z = best_pulse_and_glide(&planning.unconstrained(), &course, brake).into_actions();
+        drivable::repair(scenario, &problem.rules, &mut z);
+        seeds.push(genome(&z));
+    }
     let r = ga::run(&problem, settings, &seeds, cancel, observe);
     let z = actions(&r.best);
     let summary = simulate_lap(scenario, &course, &z, brake, None);

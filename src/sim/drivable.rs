@@ -181,15 +181,18 @@ pub fn check(scenario: &Scenario, z: &[Action], run: &LapSummary) -> Report {
 }
 
 /// Makes `z` meet the minimum action and the pulse cap of `scenario` (the segment
-/// rules stay met): every free run shorter than the minimum takes the action of
-/// the run before it (merging the two), then, in each lap over the cap, the
+/// rules stay met). From the start on, every free run shorter than the minimum is
+/// lengthened over the segments after it (so a short pulse stays a pulse, long
+/// enough to drive); where a zone leaves no room after it, it takes the action of
+/// the run before it instead (merging the two). Then, in each lap over the cap, the
 /// shortest pulses become coasts. Deterministic; a strategy that already meets
 /// the rules is left as it is.
 pub fn repair(scenario: &Scenario, rules: &[SegmentRule], z: &mut [Action]) {
     let d = scenario.drivability;
     let min = d.min_run_segments(scenario.limits.segment_m);
     if min > 1 {
-        // Each pass merges a short run into a neighbour; the cap is a guard only.
+        // Runs before the one mended are never touched again, so this ends; the
+        // cap is a guard only.
         for _ in 0..z.len() {
             let Some(r) = runs(rules, z)
                 .into_iter()
@@ -197,21 +200,22 @@ pub fn repair(scenario: &Scenario, rules: &[SegmentRule], z: &mut [Action]) {
             else {
                 break;
             };
-            let fill = if r.first_segment > 0 {
-                z[r.first_segment - 1]
-            } else {
-                z.get(r.last_segment + 1).copied().unwrap_or(r.action)
-            };
-            let fill = if fill == r.action || !SegmentRule::Free.allows(fill) {
-                // The run before it is a zone of the other kind (a braking zone
-                // cannot precede a free run): take the other free action.
-                if r.action == Action::Drive {
-                    Action::Coast
-                } else {
-                    Action::Drive
-                }
-            } else {
-                fill
+            let end = r.first_segment + min;
+            let room = end <= z.len()
+                && rules[r.last_segment + 1..end]
+                    .iter()
+                    .all(|x| *x == SegmentRule::Free);
+            if room {
+                z[r.last_segment + 1..end].fill(r.action);
+                continue;
+            }
+            let before = r.first_segment.checked_sub(1).map(|k| z[k]);
+            let fill = match before {
+                Some(a) if a != r.action && SegmentRule::Free.allows(a) => a,
+                // A zone of the other kind before it (or the race start): the other
+                // free action, merging it into the run after.
+                _ if r.action == Action::Drive => Action::Coast,
+                _ => Action::Drive,
             };
             z[r.first_segment..=r.last_segment].fill(fill);
         }

@@ -197,7 +197,7 @@ fn drivability_ui(ui: &mut Ui, session: &Session) {
             ui.end_row();
             ui.label("Actions");
             ui.label(format!(
-                "{} in all, {pulses} drive pulses per lap, shortest free run {}",
+                "{} · {pulses} pulses a lap · shortest {}",
                 d.actions,
                 d.shortest_free_run_m
                     .map_or("-".into(), |m| format!("{m:.0} m"))
