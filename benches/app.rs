@@ -8,7 +8,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use ecolap::app::harness;
 use ecolap::model::Scenario;
 use ecolap::session::Session;
-use ecolap::session::live::DEBOUNCE;
+use ecolap::session::live::{DEBOUNCE, LiveState};
 use ecolap::session::state::{Results, Settings};
 use ecolap::sim::Course;
 use std::time::{Duration, Instant};
@@ -36,6 +36,29 @@ fn app(c: &mut Criterion) {
             session.settings_edited();
             session.tick(Instant::now() + DEBOUNCE);
             assert!(session.wait_for_optimum(Duration::from_secs(60)));
+        })
+    });
+    // The same, until the optimal strategy alone is on screen (its price of
+    // drivability and the braking optimum may still be on their way).
+    g.bench_function("edit_to_strategy_on_screen", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                let m = session.settings.mass_kg;
+                session.settings.mass_kg = if m > 165.0 { 164.5 } else { 169.5 };
+                session.settings_edited();
+                let t0 = Instant::now();
+                session.tick(t0 + DEBOUNCE);
+                while !matches!(session.live_state(), LiveState::Optimal { .. }) {
+                    assert!(t0.elapsed() < Duration::from_secs(60));
+                    std::thread::sleep(Duration::from_millis(1));
+                    session.tick(Instant::now() + DEBOUNCE);
+                }
+                total += t0.elapsed();
+                // Let the rest land before the next edit (not timed).
+                assert!(session.wait_for_optimum(Duration::from_secs(60)));
+            }
+            total
         })
     });
     g.finish();

@@ -189,7 +189,6 @@ fn a_strategy_that_no_longer_fits_is_not_applied() {
         z: vec![Action::Drive; 10],
         energy_j: 1.0,
         feasible: true,
-        price: None,
     });
     assert!(s.message.contains("was not applied"), "{}", s.message);
     assert_eq!(s.settings.strategy, z);
@@ -197,7 +196,6 @@ fn a_strategy_that_no_longer_fits_is_not_applied() {
         z: vec![Action::Coast; z.len()],
         energy_j: 1.0,
         feasible: false,
-        price: None,
     });
     assert!(s.message.contains("No strategy meets"), "{}", s.message);
     assert_eq!(s.settings.strategy, z);

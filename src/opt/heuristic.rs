@@ -55,7 +55,7 @@ pub fn pulse_and_glide(
                         .take(min)
                         .take_while(|r| **r == SegmentRule::Free)
                         .count();
-                    let held = (run_free && run < min) || (free_left < min && want);
+                    let held = (run_free && run < min) || free_left < min;
                     if want != driving && !held {
                         driving = want;
                     }

@@ -137,12 +137,8 @@ impl Session {
                 z,
                 energy_j,
                 feasible,
-                price,
             } => {
                 self.last_feasible = Some(feasible);
-                if feasible && self.job_rev == self.live.rev {
-                    self.price = price.map(|p| (self.job_rev, z.clone(), p));
-                }
                 if feasible && self.job_kind == Some(JobKind::StrategyDp) {
                     self.dp_energy = Some((self.job_rev, energy_j));
                 }
@@ -173,6 +169,7 @@ impl Session {
                     };
                     self.message = format!("Applied the optimal strategy: {energy_j:.0} J {per}.");
                     self.resimulate();
+                    self.price_plan();
                     if self.job_kind == Some(JobKind::StrategyDp) {
                         // The same DP as the live one: the optimum of this scenario.
                         self.strategy_is_optimal(self.job_started.elapsed().as_secs_f64());
@@ -187,6 +184,8 @@ impl Session {
                     self.message = "No strategy meets the lap rules with these settings (raise the lap time limit).".into();
                 }
             }
+            // Only the live price job brings these.
+            Outcome::Unconstrained(_) => {}
             Outcome::Regen(c) => {
                 self.message = "Regen on/off compared.".into();
                 self.regen = Some((self.job_rev, c));

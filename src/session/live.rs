@@ -8,6 +8,7 @@ use std::time::{Duration, Instant};
 
 use super::Session;
 use super::worker::{Job, JobKind, Message, Outcome};
+use crate::opt::price::Price;
 
 /// How long an edit waits for the next one before the DP starts (a slider drag
 /// sends an edit every frame).
@@ -54,6 +55,9 @@ pub(super) struct Live {
     pub dp: Option<(u64, Job, Instant)>,
     /// The running braking GA and the revision it solves.
     pub braking: Option<(u64, Job)>,
+    /// The running price of a plan: the revision, the job (the unconstrained
+    /// optimum), the plan and its energy, J.
+    pub price: Option<(u64, Job, Vec<crate::model::Action>, f64)>,
     pub state: LiveState,
 }
 
@@ -65,6 +69,7 @@ impl Live {
             braking_due: true,
             dp: None,
             braking: None,
+            price: None,
             state: if follow {
                 LiveState::Pending
             } else {
@@ -92,6 +97,7 @@ impl Session {
             || self.live.dp.is_some()
             || self.live.braking.is_some()
             || self.live.braking_due
+            || self.live.price.is_some()
     }
 
     /// Turns "follow the optimum" on (the DP runs for the scenario on screen) or
@@ -113,6 +119,10 @@ impl Session {
     /// braking optimum) after the debounce.
     pub(super) fn scenario_changed(&mut self, vehicle: bool) {
         self.live.rev += 1;
+        // A price for the old scenario is of no use any more.
+        if let Some((_, job, _, _)) = self.live.price.take() {
+            job.cancel();
+        }
         self.live.braking_due |= vehicle;
         if vehicle {
             self.braking_optimum = None;
@@ -189,7 +199,43 @@ impl Session {
         }
     }
 
+    /// Starts pricing the strategy on screen (an optimiser's plan for the
+    /// scenario on screen): the unconstrained optimum of the same scenario, on the
+    /// worker, after the plan itself is on screen. Nothing to price when the
+    /// scenario asks for no drivability.
+    pub(super) fn price_plan(&mut self) {
+        if let Some((_, job, _, _)) = self.live.price.take() {
+            job.cancel();
+        }
+        let scenario = self.settings.scenario(&self.base);
+        if scenario.drivability == crate::model::Drivability::NONE {
+            return;
+        }
+        match Job::start(
+            JobKind::Unconstrained,
+            scenario,
+            self.settings.brake_mode(),
+            crate::opt::defaults::SEED,
+            self.wake.clone(),
+        ) {
+            Ok(job) => {
+                let plan = self.settings.strategy.clone();
+                self.live.price = Some((self.live.rev, job, plan, self.results.lap.energy_j));
+            }
+            Err(e) => self.message = format!("The price of drivability could not start: {e}"),
+        }
+    }
+
     fn poll_live(&mut self) {
+        if let Some((rev, job, plan, energy_j)) = self.live.price.as_mut()
+            && let Some(msg) = job.poll()
+        {
+            let (rev, plan, energy_j) = (*rev, std::mem::take(plan), *energy_j);
+            self.live.price = None;
+            if let Message::Done(Outcome::Unconstrained(Some((e, t)))) = msg {
+                self.price = Some((rev, plan, Price::of(energy_j, e, t)));
+            }
+        }
         if let Some((rev, job, started)) = self.live.dp.as_mut() {
             let (rev, solve_s) = (*rev, started.elapsed().as_secs_f64());
             if let Some(msg) = job.poll() {
@@ -222,13 +268,13 @@ impl Session {
 
     fn land_optimum(&mut self, msg: Message, solve_s: f64) {
         self.live.state = match msg {
-            Message::Done(Outcome::Strategy {
-                z, feasible, price, ..
-            }) if feasible && z.len() == self.base.segment_count() => {
-                self.price = price.map(|p| (self.live.rev, z.clone(), p));
+            Message::Done(Outcome::Strategy { z, feasible, .. })
+                if feasible && z.len() == self.base.segment_count() =>
+            {
                 self.settings.strategy = z;
                 self.resimulate();
                 self.dp_energy = Some((self.live.rev, self.results.lap.energy_j));
+                self.price_plan();
                 self.saw();
                 LiveState::Optimal { solve_s }
             }

@@ -11,7 +11,7 @@ use crate::opt::braking::optimize_braking;
 use crate::opt::defaults;
 use crate::opt::dp::DpSettings;
 use crate::opt::ga::{GaSettings, Progress};
-use crate::opt::price::{Price, unconstrained_optimum};
+use crate::opt::price::unconstrained_optimum;
 use crate::opt::regen::{RegenComparison, regen_comparison};
 use crate::opt::sensitivity::{Case, cases, race_energies, sensitivity};
 use crate::opt::solver::{Control, DpSolver, GaSolver, StrategySolver};
@@ -26,6 +26,8 @@ pub enum JobKind {
     StrategyDp,
     Sensitivity,
     RegenComparison,
+    /// The unconstrained DP optimum, to price a drivable plan.
+    Unconstrained,
 }
 
 impl JobKind {
@@ -36,6 +38,7 @@ impl JobKind {
             JobKind::StrategyDp => "Strategy DP",
             JobKind::Sensitivity => "Sensitivity",
             JobKind::RegenComparison => "Regen on/off",
+            JobKind::Unconstrained => "Unconstrained DP",
         }
     }
 }
@@ -51,10 +54,9 @@ pub enum Outcome {
         z: Vec<crate::model::Action>,
         energy_j: f64,
         feasible: bool,
-        /// Its energy against the unconstrained DP optimum (None when the
-        /// scenario asks for no drivability, or the plan is not legal).
-        price: Option<Price>,
     },
+    /// The unconstrained optimum (energy J, time s), if feasible.
+    Unconstrained(Option<(f64, f64)>),
     Sensitivity(Vec<Case>),
     Regen(RegenComparison),
 }
@@ -251,25 +253,17 @@ fn run(
                 send(tx, msg, wake)
             };
             let mut control = Control::new(Some(cancel), &mut observe);
-            let Some(o) = solver.solve(s, brake, &mut control) else {
-                return Ok(None);
-            };
-            // The price of drivability: the same scenario solved unconstrained.
-            let price = if o.feasible {
-                let reference = unconstrained_optimum(s, brake, cancel);
-                if cancel.load(Ordering::Relaxed) {
-                    return Ok(None);
-                }
-                reference.map(|(e, t)| Price::of(o.summary.energy_j, e, t))
-            } else {
-                None
-            };
-            Ok(Some(Outcome::Strategy {
-                energy_j: o.summary.energy_j,
-                feasible: o.feasible,
-                z: o.z,
-                price,
-            }))
+            Ok(solver
+                .solve(s, brake, &mut control)
+                .map(|o| Outcome::Strategy {
+                    energy_j: o.summary.energy_j,
+                    feasible: o.feasible,
+                    z: o.z,
+                }))
+        }
+        JobKind::Unconstrained => {
+            let found = unconstrained_optimum(s, brake, cancel);
+            Ok((!cancel.load(Ordering::Relaxed)).then_some(Outcome::Unconstrained(found)))
         }
         JobKind::RegenComparison => {
             progress(0, f64::NAN, 0);
