@@ -385,6 +385,14 @@ impl<'a> BrakingQuadrature<'a> {
     pub fn run(&self, torque_nm: &[f64; BRAKE_NODES]) -> BrakingSummary {
         match self.braking_inv_step {
             Some(inv_step) if torque_nm.iter().all(|t| t.is_finite() && *t <= 0.0) => {
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU has AVX2, checked just above (the check is
+                    // cached by std). The code is the same; only the vector width
+                    // changes, and no sum is reordered (explicit lanes), so the
+                    // result is the same to the bit.
+                    return unsafe { self.run_braking_avx2(torque_nm, inv_step) };
+                }
                 self.run_braking(torque_nm, inv_step)
             }
             _ => self.run_general(torque_nm),
@@ -429,10 +437,23 @@ impl<'a> BrakingQuadrature<'a> {
         self.summary(stops, [t, s, e_rec, w_b, w_r])
     }
 
+    /// [`BrakingQuadrature::run_braking`] compiled for AVX2 (4 f64 per vector
+    /// instead of 2), chosen at run time where the CPU has it.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run_braking_avx2(
+        &self,
+        torque_nm: &[f64; BRAKE_NODES],
+        inv_step: f64,
+    ) -> BrakingSummary {
+        self.run_braking(torque_nm, inv_step)
+    }
+
     /// [`BrakingQuadrature::run`] for braking torques (finite, ≤ 0) and a uniform
     /// |torque| axis (1 / step `inv_step`), in passes over the node arrays: the
     /// clamped torque and where it sits on the generator map, its loss, then the
     /// rates and their sums (in `LANES` partial sums).
+    #[inline(always)]
     fn run_braking(&self, torque_nm: &[f64; BRAKE_NODES], inv_step: f64) -> BrakingSummary {
         let a = &*self.arrays;
         // Filled in place (a returned `Points` would be copied).
