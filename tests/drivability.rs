@@ -180,3 +180,16 @@ fn a_race_plan_keeps_the_margin_and_every_stop() {
     legal_and_drivable(&s, &dp.z, &dp.summary, "DP race");
     assert_eq!(dp.summary.stops_made, 2);
 }
+
+#[test]
+fn the_pulse_cap_counts_each_lap_afresh() {
+    let mut s = common::race(2, &[1200.0]);
+    s.drivability.max_pulses_per_lap = Some(4);
+    let dp = optimize_strategy_dp(&s, BRAKE, &DpSettings::default());
+    assert!(!dp.drivability_relaxed);
+    legal_and_drivable(&s, &dp.z, &dp.summary, "DP, 4 pulses a lap");
+    let pulses = drivable::pulses_per_lap(&s, &s.segment_rules(), &dp.z);
+    assert!(pulses.iter().all(|&n| n <= 4), "{pulses:?}");
+    // Had the count not restarted at the lap line, the race would have 4 in all.
+    assert!(pulses.iter().sum::<usize>() > 4, "{pulses:?}");
+}

@@ -41,8 +41,8 @@ pub struct EcolapApp {
     framed_track: Option<String>,
     /// "Frame the lap" was clicked.
     frame_request: bool,
-    /// The aspect ratio and distance of the last framing.
-    framed_view: Option<(f32, f32)>,
+    /// The aspect ratio, distance, yaw and pitch of the last framing.
+    framed_view: Option<(f32, f32, f32, f32)>,
     /// The ribbon the 3D view shows (revision 0: the one it was installed with).
     ribbon: std::sync::Arc<view3d::Ribbon>,
 }
@@ -103,7 +103,7 @@ impl EcolapApp {
 
     /// The aspect ratio and orbit distance of the view's last framing of the lap.
     pub fn framed_view(&self) -> Option<(f32, f32)> {
-        self.framed_view
+        self.framed_view.map(|(a, d, _, _)| (a, d))
     }
 
     /// The left panel: scenario and race settings, the lap result, the view.

@@ -80,7 +80,7 @@ impl EcolapApp {
         camera.pitch_rad = s.pitch_deg.to_radians();
         s.distance_m = camera.fit_orbit_distance(&points, aspect, 0.86);
         self.framed_track = Some(track.name.clone());
-        self.framed_view = Some((aspect, s.distance_m));
+        self.framed_view = Some((aspect, s.distance_m, s.yaw_deg, s.pitch_deg));
     }
 
     pub(super) fn view3d_ui(&mut self, ui: &mut egui::Ui) {
@@ -93,9 +93,9 @@ impl EcolapApp {
         let s = &self.session.settings;
         let aspect = rect.width() / rect.height().max(1.0);
         // A framed view nobody has moved since follows the view's size.
-        let resized = self.framed_view.is_some_and(|(a, d)| {
+        let resized = self.framed_view.is_some_and(|(a, d, yaw, pitch)| {
             (a - aspect).abs() > 0.01 * aspect
-                && s.distance_m == d
+                && (s.distance_m, s.yaw_deg, s.pitch_deg) == (d, yaw, pitch)
                 && s.pan_east_m == 0.0
                 && s.pan_north_m == 0.0
                 && !s.follow_car
@@ -108,7 +108,8 @@ impl EcolapApp {
                     s.pan_east_m == 0.0
                         && s.pan_north_m == 0.0
                         && !s.follow_car
-                        && s.distance_m == d.distance_m
+                        && (s.distance_m, s.yaw_deg, s.pitch_deg)
+                            == (d.distance_m, d.yaw_deg, d.pitch_deg)
                 }
                 Some(t) => t != track && !s.follow_car,
             };

@@ -326,8 +326,9 @@ pub struct ScenarioArgs {
     #[arg(long, allow_negative_numbers = true)]
     pub time_margin_s: Option<f64>,
     /// Drivability: every drive or coast the driver has to hold lasts at least this
-    /// many metres (rounded up to the 10 m grid; the drive-off and braking zones
-    /// stay as the rules fix them) [default: 30, or the scenario file's; 0: none].
+    /// many metres (rounded up to whole strategy segments, 10 m by default; the
+    /// drive-off and braking zones stay as the rules fix them) [default: 30, or the
+    /// scenario file's; 0: none].
     #[arg(long, allow_negative_numbers = true)]
     pub min_action_m: Option<f64>,
     /// Drivability: at most this many drive pulses in each lap [default: no cap].

@@ -15,7 +15,7 @@ use ecolap::opt::braking::{Attempt, optimize_braking};
 use ecolap::opt::defaults;
 use ecolap::opt::dp::DpSettings;
 use ecolap::opt::ga::{GaSettings, Progress};
-use ecolap::opt::price::{Price, price};
+use ecolap::opt::price::{Price, unconstrained_optimum};
 use ecolap::opt::sensitivity::{cases, sensitivity as run_sensitivity};
 use ecolap::opt::solver::{Control, DpSolver, GaSolver, StrategySolver};
 use ecolap::opt::strategy::strategy_settings;
@@ -284,6 +284,7 @@ fn strategy_case(
     regen: bool,
     settings: &GaSettings,
     dp_step_mps: f64,
+    unconstrained: &mut Vec<(bool, Option<(f64, f64)>)>,
 ) -> anyhow::Result<StrategyReport> {
     let brake = BrakeMode::with_regen(regen);
     let t0 = Instant::now();
@@ -327,7 +328,17 @@ fn strategy_case(
     );
     let (run, _) = run_report(s, &Course::new(s), &z, brake);
     let drivability = drivable::check(s, &z, &o.summary);
-    let price_of_drivability = price(s, brake, o.summary.energy_j);
+    // The unconstrained optimum, solved once per brake mode.
+    let reference = match unconstrained.iter().find(|(r, _)| *r == regen) {
+        Some((_, found)) => *found,
+        None => {
+            let never = std::sync::atomic::AtomicBool::new(false);
+            let found = unconstrained_optimum(s, brake, &never);
+            unconstrained.push((regen, found));
+            found
+        }
+    };
+    let price_of_drivability = reference.map(|(e, t)| Price::of(o.summary.energy_j, e, t));
     let elapsed_s = t0.elapsed().as_secs_f64();
     Ok(StrategyReport {
         method: if method == Method::Ga { "ga" } else { "dp" },
@@ -416,6 +427,7 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
         vec![(args.method, args.regen == OnOff::On)]
     };
     let mut reports = Vec::new();
+    let mut unconstrained = Vec::new();
     for (method, regen) in cases {
         reports.push(strategy_case(
             &s,
@@ -423,6 +435,7 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
             regen,
             &settings,
             args.dp_speed_step_mps,
+            &mut unconstrained,
         )?);
     }
     if !args.compare {

@@ -23,7 +23,7 @@ pub struct Drivability {
     /// The plan finishes at least this much under the time limit, s.
     pub time_margin_s: f64,
     /// Every run wholly in free segments is at least this long, m (rounded up to
-    /// whole segments).
+    /// whole strategy segments).
     pub min_action_m: f64,
     /// At most this many drive pulses per lap (None: no cap).
     pub max_pulses_per_lap: Option<usize>,
@@ -89,6 +89,12 @@ impl Drivability {
     /// The minimum run in whole segments of `segment_m` (at least 1).
     pub fn min_run_segments(&self, segment_m: f64) -> usize {
         ((self.min_action_m / segment_m) - 1e-9).ceil().max(1.0) as usize
+    }
+
+    /// Whether anything is asked beyond the paper's problem (a margin, or a
+    /// constraint on the actions): only then is there a price to pay.
+    pub fn constrains(&self, segment_m: f64) -> bool {
+        self.time_margin_s > 0.0 || self.constrains_actions(segment_m)
     }
 
     /// Whether the strategy's actions are constrained beyond the paper's rules.

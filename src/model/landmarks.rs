@@ -1,7 +1,7 @@
 //! Landmarks a driver knows a lap by: the turns of the circuit, found from the
-//! centreline's curvature and numbered from the start line (T1, T2, …), and the
-//! straights between them. The briefing names every instruction by them and numbers
-//! the turns on its map.
+//! centreline's curvature and numbered from the start line (T1, T2, …); a place
+//! between two turns is named by the turn before it ("after T3"). The briefing
+//! names every instruction by them and numbers the turns on its map.
 //!
 //! A turn is where the curvature, averaged over [`SMOOTHING_M`] either side, bends
 //! tighter than [`TURN_RADIUS_M`]; bends closer than [`MERGE_GAP_M`] are one turn
@@ -107,8 +107,8 @@ pub fn turns(track: &Track) -> Vec<Turn> {
         .collect()
 }
 
-/// Where `s_m` (within the lap) is, in a driver's words: "T3", "straight after T3",
-/// "straight before T1".
+/// Where `s_m` (within the lap) is, in a driver's words: "T3" (in it), "after T3",
+/// "before T1" (on the way to the first turn); "straight" on a track with no turn.
 pub fn place(turns: &[Turn], s_m: f64) -> String {
     if let Some(t) = turns.iter().find(|t| (t.from_m..=t.to_m).contains(&s_m)) {
         return format!("T{}", t.number);

@@ -45,6 +45,11 @@ use samples::Samples;
 use search::{Candidate, Found, Search};
 use table::Table;
 
+/// The most memory one policy's value function may take, bytes (a few are in
+/// flight at once); drivability constraints whose state space would not fit are
+/// relaxed ([`DpOutcome::drivability_relaxed`]).
+const MAX_POLICY_BYTES: usize = 512 << 20;
+
 /// DP settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct DpSettings {
@@ -89,6 +94,10 @@ pub struct DpOutcome {
     /// With [`DpSettings::resolution_check`]: the energy this answer spends above
     /// the answer at half the speed step, J (when both are feasible).
     pub resolution_j: Option<f64>,
+    /// Whether the drivability constraints were too many states for memory and
+    /// were relaxed (the pulse cap dropped, the minimum run shortened): the plan
+    /// is then only checked ([`crate::sim::drivable::check`]), not guaranteed.
+    pub drivability_relaxed: bool,
 }
 
 /// What every part of the DP reads: the scenario, its course and integrator, the
@@ -139,12 +148,21 @@ pub fn optimize_strategy_dp_observed(
 ) -> Option<DpOutcome> {
     let course = Course::new(scenario);
     let rules = scenario.segment_rules();
+    // The value functions in flight (a guard and the roll-outs beside it) must fit
+    // in memory: at most MAX_POLICY_BYTES each on the finest grid solved.
+    let finest_mps = if settings.resolution_check {
+        0.5 * settings.speed_step_mps
+    } else {
+        settings.speed_step_mps
+    };
+    let row_bytes = scenario.segment_count() * Grid::nodes(finest_mps, settings.speed_max_mps) * 8;
+    let max_states = (MAX_POLICY_BYTES / row_bytes.max(1)).max(1);
     let ctx = Ctx {
         scenario,
         course: &course,
         stepper: LapStepper::new(scenario, &course, brake),
         brake,
-        runs: Runs::new(scenario, &rules),
+        runs: Runs::new(scenario, &rules, max_states),
         rules,
         lines: scenario.rest_lines(),
         n: scenario.segment_count(),
@@ -193,5 +211,6 @@ pub fn optimize_strategy_dp_observed(
         speed_nodes: grid.nodes,
         evaluations,
         resolution_j,
+        drivability_relaxed: ctx.runs.relaxed,
     })
 }

@@ -7,7 +7,7 @@ use std::sync::atomic::AtomicBool;
 use serde::Serialize;
 
 use super::dp::{DpSettings, optimize_strategy_dp_observed};
-use crate::model::{Drivability, Scenario};
+use crate::model::Scenario;
 use crate::sim::BrakeMode;
 
 /// A plan's energy against the unconstrained optimum.
@@ -42,7 +42,7 @@ pub fn unconstrained_optimum(
     brake: BrakeMode,
     cancel: &AtomicBool,
 ) -> Option<(f64, f64)> {
-    if scenario.drivability == Drivability::NONE {
+    if !scenario.drivability.constrains(scenario.limits.segment_m) {
         return None;
     }
     let o = optimize_strategy_dp_observed(
@@ -54,11 +54,4 @@ pub fn unconstrained_optimum(
     )?;
     o.feasible
         .then_some((o.summary.energy_j, o.summary.lap_time_s))
-}
-
-/// The price of a plan that spends `energy_j` on `scenario` (see
-/// [`unconstrained_optimum`]).
-pub fn price(scenario: &Scenario, brake: BrakeMode, energy_j: f64) -> Option<Price> {
-    let never = AtomicBool::new(false);
-    unconstrained_optimum(scenario, brake, &never).map(|(e, t)| Price::of(energy_j, e, t))
 }

@@ -409,8 +409,6 @@ fn rgba(c: [f32; 3], a: f32) -> [f32; 4] {
     [c[0], c[1], c[2], a]
 }
 
-/// The legend: an elevation bar in metres (with the exaggeration), and the lap's
-/// colour key (drive / coast / brake, or speed in km/h).
 /// Smallest on-screen radius of the car's marker, px per 300 px of height.
 const CAR_MARKER_MIN_PX: f32 = 7.0;
 
@@ -457,6 +455,8 @@ fn annulus(o: &mut Overlay, c: (f32, f32), r0: f32, r1: f32, color: [f32; 4]) {
     }
 }
 
+/// The legend: an elevation bar in metres (with the exaggeration), and the lap's
+/// colour key (drive / coast / brake, or speed in km/h).
 fn legend(world: &World, scene: &Scene, width: u32, height: u32) -> Overlay {
     let mut o = Overlay::default();
     let px = (height as f32 / 300.0).round().max(1.0);

@@ -208,7 +208,7 @@ impl Session {
             job.cancel();
         }
         let scenario = self.settings.scenario(&self.base);
-        if scenario.drivability == crate::model::Drivability::NONE {
+        if !scenario.drivability.constrains(scenario.limits.segment_m) {
             return;
         }
         match Job::start(

@@ -647,4 +647,37 @@ mod tests {
             }
         }
     }
+
+    /// The AVX2 build of the braking path gives the plain build's result to the
+    /// bit (where the CPU has AVX2; elsewhere there is only the plain one).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx2_path_matches_the_plain_one_to_the_bit() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 on this CPU: only the plain path runs here");
+            return;
+        }
+        let s = Scenario::default_embedded();
+        let q = BrakingQuadrature::new(&s.vehicle, &s.powertrain, BrakingSetup::paper(&s));
+        let inv = q
+            .braking_inv_step
+            .expect("the default maps take the fast path");
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for _ in 0..200 {
+            let torque: [f64; BRAKE_NODES] =
+                std::array::from_fn(|_| rng.random_range(-120.0..=0.0));
+            let plain = q.run_braking(&torque, inv);
+            // SAFETY: AVX2 is present (checked above).
+            let wide = unsafe { q.run_braking_avx2(&torque, inv) };
+            for (a, b) in [
+                (plain.recovered_energy_j, wide.recovered_energy_j),
+                (plain.braking_work_j, wide.braking_work_j),
+                (plain.resistance_work_j, wide.resistance_work_j),
+                (plain.braking_distance_m, wide.braking_distance_m),
+                (plain.braking_time_s, wide.braking_time_s),
+            ] {
+                assert_eq!(a.to_bits(), b.to_bits());
+            }
+        }
+    }
 }

@@ -191,15 +191,16 @@ pub fn repair(scenario: &Scenario, rules: &[SegmentRule], z: &mut [Action]) {
     let d = scenario.drivability;
     let min = d.min_run_segments(scenario.limits.segment_m);
     if min > 1 {
-        // Runs before the one mended are never touched again, so this ends; the
-        // cap is a guard only.
-        for _ in 0..z.len() {
-            let Some(r) = runs(rules, z)
-                .into_iter()
-                .find(|r| r.free && r.segments() < min)
-            else {
-                break;
-            };
+        // Short runs are mended from the start on; the search resumes after each
+        // one mended, so this ends after at most one pass over the race. A run
+        // that cannot be mended (a free gap shorter than the minimum between two
+        // zones that both brake at once) is left as it is.
+        let mut cursor = 0;
+        while let Some(r) = runs(rules, z)
+            .into_iter()
+            .find(|r| r.first_segment >= cursor && r.free && r.segments() < min)
+        {
+            cursor = r.first_segment + 1;
             let end = r.first_segment + min;
             let room = end <= z.len()
                 && rules[r.last_segment + 1..end]

@@ -100,7 +100,7 @@ pub fn instructions(
         to_kmh: v(to_m),
         low_kmh: v(from_m),
         high_kmh: v(to_m),
-        drives: usize::from(kind != Kind::Coast),
+        drives: usize::from(matches!(kind, Kind::DriveOff | Kind::Drive | Kind::Pulse)),
     };
     let mut out: Vec<Instruction> = Vec::new();
     let all = runs(rules, z);

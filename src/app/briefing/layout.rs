@@ -155,17 +155,6 @@ pub fn readable_on(c: Color32, background: Color32) -> Color32 {
     out
 }
 
-/// A point `len` px from `from` towards `to`.
-pub fn towards(from: Pos2, to: Pos2, len: f32) -> Pos2 {
-    let d = to - from;
-    let n = d.length();
-    if n <= 1e-6 {
-        from
-    } else {
-        from + d * (len / n)
-    }
-}
-
 /// The rectangle of a map image of `side` px at the origin.
 pub fn map_bounds(side: f32) -> Rect {
     Rect::from_min_size(pos2(0.0, 0.0), vec2(side, side))

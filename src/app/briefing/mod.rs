@@ -515,8 +515,8 @@ fn map_ui(ui: &mut egui::Ui, st: &mut Sheet, tex: &egui::TextureHandle, rect: Re
         let r = p.rect.translate(o);
         let anchor = p.anchor + o;
         if p.offset() {
-            let from = layout::towards(r.center(), anchor, 0.0);
-            painter.line_segment([from, anchor], Stroke::new(2.0, INK));
+            // From the label's centre: the label, drawn after, covers its part.
+            painter.line_segment([r.center(), anchor], Stroke::new(2.0, INK));
             painter.circle_filled(anchor, 4.0, INK);
         }
         match p.kind {
@@ -695,7 +695,7 @@ fn instructions_ui(ui: &mut egui::Ui, st: &mut Sheet, bottom: f32) {
         ui.label(ink(
             l,
             format!(
-                "… and {} more: see `simulate lap --trace-csv` for the whole plan",
+                "… and {} more: a larger sheet (--width, --height) shows them all",
                 st.instructions.len() - shown
             ),
             20.0,

@@ -38,6 +38,8 @@ pub(in crate::opt) struct Runs {
     cap: Option<usize>,
     /// States: (cap + 1) × (2·L + 1), or 1 without any constraint.
     pub states: usize,
+    /// Whether the constraints had to be relaxed to fit the memory budget.
+    pub relaxed: bool,
     /// Per stage: index into `moves`.
     kind: Vec<usize>,
     /// Per stage kind: the next state of (state, the stage rule's action index),
@@ -90,12 +92,28 @@ struct StageKind {
 }
 
 impl Runs {
-    /// The state space of `scenario`'s drivability over its stages.
-    pub fn new(scenario: &Scenario, rules: &[SegmentRule]) -> Self {
+    /// The state space of `scenario`'s drivability over its stages, with at most
+    /// `max_states` states (the DP's memory grows with them). A pulse cap above
+    /// what a lap can hold is no constraint and is dropped; if the states still
+    /// do not fit, the cap is dropped, then the minimum run shortened until they
+    /// do (`relaxed` says so: the plan is then checked, not guaranteed).
+    pub fn new(scenario: &Scenario, rules: &[SegmentRule], max_states: usize) -> Self {
         let d = scenario.drivability;
-        let constrained = d.constrains_actions(scenario.limits.segment_m);
-        let min = d.min_run_segments(scenario.limits.segment_m);
-        let cap = d.max_pulses_per_lap;
+        let mut min = d.min_run_segments(scenario.limits.segment_m);
+        // Each pulse is a free run of at least `min` with a segment after it.
+        let most_pulses = scenario.segments_per_lap() / (min + 1) + 2;
+        let mut cap = d.max_pulses_per_lap.filter(|&p| p < most_pulses);
+        let mut relaxed = false;
+        let count = |min: usize, cap: Option<usize>| (cap.unwrap_or(0) + 1) * (2 * min + 1);
+        if count(min, cap) > max_states && cap.is_some() {
+            cap = None;
+            relaxed = true;
+        }
+        while count(min, cap) > max_states && min > 1 {
+            min -= 1;
+            relaxed = true;
+        }
+        let constrained = min > 1 || cap.is_some();
         let per = 2 * min + 1;
         let states = if constrained {
             (cap.unwrap_or(0) + 1) * per
@@ -106,6 +124,7 @@ impl Runs {
             min,
             cap,
             states,
+            relaxed,
             kind: Vec::with_capacity(rules.len()),
             moves: Vec::new(),
             grouped: Vec::new(),
@@ -228,7 +247,7 @@ mod tests {
             ..Drivability::NONE
         };
         let rules = s.segment_rules();
-        let runs = Runs::new(&s, &rules);
+        let runs = Runs::new(&s, &rules, usize::MAX);
         assert_eq!(runs.states, 2 * 7);
         let free = rules.iter().position(|r| *r == SegmentRule::Free).unwrap();
         // Free actions are [coast, drive].
@@ -253,10 +272,36 @@ mod tests {
     }
 
     #[test]
+    fn a_vacuous_cap_is_dropped_and_a_tight_budget_relaxes() {
+        let mut s = Scenario::default_embedded();
+        s.drivability = Drivability {
+            min_action_m: 30.0,
+            max_pulses_per_lap: Some(100),
+            ..Drivability::NONE
+        };
+        let rules = s.segment_rules();
+        let runs = Runs::new(&s, &rules, usize::MAX);
+        assert_eq!(
+            (runs.states, runs.relaxed),
+            (7, false),
+            "100 pulses do not fit a lap"
+        );
+        s.drivability.max_pulses_per_lap = Some(6);
+        let runs = Runs::new(&s, &rules, 20);
+        assert_eq!((runs.states, runs.relaxed), (7, true), "the cap goes first");
+        let runs = Runs::new(&s, &rules, 5);
+        assert_eq!(
+            (runs.states, runs.relaxed),
+            (5, true),
+            "then the minimum run"
+        );
+    }
+
+    #[test]
     fn no_constraint_is_one_state() {
         let mut s = Scenario::default_embedded();
         s.drivability = Drivability::NONE;
-        let runs = Runs::new(&s, &s.segment_rules());
+        let runs = Runs::new(&s, &s.segment_rules(), usize::MAX);
         assert_eq!(runs.states, 1);
         assert_eq!(runs.next(10, 0, 1, 2), Some(0));
     }

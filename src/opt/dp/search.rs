@@ -100,12 +100,13 @@ impl Search<'_> {
         self.cancel.load(Ordering::Relaxed)
     }
 
-    /// Keeps `c` in `best` if it is legal and spends less.
+    /// Keeps `c` in `best` if it meets the plan's time limit (the race's less the
+    /// drivability margin) and the rules, and spends less.
     fn consider(&self, c: &Candidate, best: &mut Option<Candidate>) {
         let better = best
             .as_ref()
             .is_none_or(|b| c.rolled.summary.energy_j < b.rolled.summary.energy_j);
-        if better && self.legal(c) {
+        if better && self.fast_enough(c) && self.legal(c) {
             *best = Some(c.clone());
         }
     }
