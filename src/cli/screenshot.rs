@@ -70,7 +70,8 @@ pub fn briefing(args: BriefingArgs) -> anyhow::Result<()> {
         );
         if !o.feasible {
             anyhow::bail!(
-                "no plan meets the rules and the drivability asked for (raise --lap-time-s or lower --time-margin-s); give one with --strategy"
+                "no plan meets the rules and the drivability asked for (raise \
+                 --race-time-s or lower --time-margin-s); give one with --strategy"
             );
         }
         eprintln!(

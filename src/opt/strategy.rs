@@ -6,13 +6,14 @@
 //!
 //! Constraint handling: the segment rules are the genes' bounds, so every genome
 //! keeps them; the drivability choices' minimum action and pulse cap are kept by a
-//! repair after every operator ([`crate::sim::drivable::repair`]), and the time
-//! margin by judging runs against the plan's limit ([`Scenario::planning`]); the rest is the rules' one penalty ([`crate::sim::rules::cost_j`]): a
-//! legal strategy costs its net energy (J), an illegal one
-//! [`crate::sim::rules::INFEASIBLE_COST_J`] plus its penalty, so that every
-//! illegal strategy ranks below every legal one and nearer-legal ones rank higher.
-//! The answer is only ever reported as feasible when its own re-run
-//! meets the rules.
+//! repair after every operator ([`crate::sim::drivable::repair`]) and a mutation
+//! that moves whole runs, and the time margin by judging runs against the plan's
+//! limit ([`Scenario::planning`]). The rest is the rules' one penalty
+//! ([`crate::sim::rules::cost_j`]): a legal strategy costs its net energy (J), an
+//! illegal one [`crate::sim::rules::INFEASIBLE_COST_J`] plus its penalty, so that
+//! every illegal strategy ranks below every legal one and nearer-legal ones rank
+//! higher. The answer is only ever reported as feasible when its own re-run meets
+//! the rules.
 
 use std::sync::atomic::AtomicBool;
 
