@@ -261,6 +261,10 @@ pub struct TrackImportArgs {
     /// Largest allowed distance between the ends of a closed track, m.
     #[arg(long, default_value_t = 25.0)]
     pub closure_tolerance_m: f64,
+    /// Keep the horizontal path as measured (by default it is smoothed, the amount
+    /// chosen from the data, so GPS jitter does not lengthen the lap).
+    #[arg(long)]
+    pub no_path_smoothing: bool,
     #[command(flatten)]
     pub output: OutputArgs,
 }

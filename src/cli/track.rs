@@ -79,8 +79,10 @@ pub fn import(args: TrackImportArgs) -> anyhow::Result<()> {
         curvature_smoothing_m: args.curvature_smoothing_m,
         max_gap_m: args.max_gap_m,
         closure_tolerance_m: args.closure_tolerance_m,
+        smooth_path: !args.no_path_smoothing,
     };
-    let (track, format) = import_track(&args.input, &name, &opt)?;
+    let imported = import_track(&args.input, &name, &opt)?;
+    let (track, format) = (&imported.track, imported.format);
     write_atomic(&args.out, track.to_csv().as_bytes())?;
     let (lo, hi) = track.elevation_range_m();
     #[derive(Serialize)]
@@ -93,6 +95,8 @@ pub fn import(args: TrackImportArgs) -> anyhow::Result<()> {
         closed: bool,
         elevation_min_m: f64,
         elevation_max_m: f64,
+        /// The horizontal path's smoothing (noise found, m; raw length, m).
+        path_smoothing: Option<ecolap::io::import::PathSmoothing>,
     }
     let r = Report {
         name: &track.name,
@@ -103,6 +107,7 @@ pub fn import(args: TrackImportArgs) -> anyhow::Result<()> {
         closed: track.closed,
         elevation_min_m: lo,
         elevation_max_m: hi,
+        path_smoothing: imported.path,
     };
     if args.output.json {
         return print_json(&r);
@@ -118,5 +123,15 @@ pub fn import(args: TrackImportArgs) -> anyhow::Result<()> {
         lo,
         hi
     );
+    if let Some(p) = imported.path {
+        println!(
+            "  path smoothed: GPS noise about {:.2} m (raw length {:.1} m, {:+.2} %; λ {:.3e}, {:.0} degrees of freedom)",
+            p.noise_m,
+            p.raw_length_m,
+            100.0 * (p.raw_length_m - r.length_m) / r.length_m,
+            p.lambda,
+            p.dof
+        );
+    }
     Ok(())
 }

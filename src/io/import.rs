@@ -10,6 +10,10 @@
 //! - Elevation is smoothed by a centred moving average over ±`elevation_smoothing_m`
 //!   (default 15 m: GPS heights are noisy); curvature over ±`curvature_smoothing_m`
 //!   (default 4 m).
+//! - The horizontal path is smoothed before anything is measured on it
+//!   ([`crate::model::path_smoothing`]: a Whittaker smoother, the amount chosen by
+//!   cross-validation and the GPS noise it finds reported), so metre-level jitter
+//!   does not lengthen the lap; `smooth_path: false` keeps the points as they are.
 //! - Checks: no gap between raw points over `max_gap_m` (default 50 m); a closed
 //!   track's ends within `closure_tolerance_m` (default 25 m), then joined; no
 //!   self-intersection; at least 10 m long.
@@ -21,6 +25,7 @@ use serde::Serialize;
 use super::input::{Table, read_text};
 use crate::model::ModelError;
 use crate::model::geometry::{Vertex, resample, self_intersection, smooth, track_points};
+use crate::model::path_smoothing::smooth_path;
 use crate::model::track::Track;
 
 /// Import parameters.
@@ -33,6 +38,8 @@ pub struct ImportOptions {
     pub curvature_smoothing_m: f64,
     pub max_gap_m: f64,
     pub closure_tolerance_m: f64,
+    /// Smooth the horizontal path (GPS jitter) before measuring it.
+    pub smooth_path: bool,
 }
 
 impl Default for ImportOptions {
@@ -44,6 +51,7 @@ impl Default for ImportOptions {
             curvature_smoothing_m: 4.0,
             max_gap_m: 50.0,
             closure_tolerance_m: 25.0,
+            smooth_path: true,
         }
     }
 }
@@ -198,12 +206,29 @@ pub fn detect(path: &Path, text: &str) -> SourceFormat {
     }
 }
 
+/// An imported track and what the import found.
+#[derive(Debug, Clone)]
+pub struct Imported {
+    pub track: Track,
+    pub format: SourceFormat,
+    /// The horizontal path's smoothing, when it was smoothed.
+    pub path: Option<PathSmoothing>,
+}
+
+/// How the horizontal path was smoothed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PathSmoothing {
+    /// The position noise the residuals estimate, m (one standard deviation).
+    pub noise_m: f64,
+    /// The smoothing parameter (cross-validated) and the degrees of freedom left.
+    pub lambda: f64,
+    pub dof: f64,
+    /// The raw path's length, m (point to point, jitter included).
+    pub raw_length_m: f64,
+}
+
 /// Imports a file into a validated track named `name`.
-pub fn import(
-    path: &Path,
-    name: &str,
-    opt: &ImportOptions,
-) -> Result<(Track, SourceFormat), ModelError> {
+pub fn import(path: &Path, name: &str, opt: &ImportOptions) -> Result<Imported, ModelError> {
     let text = read_text(path)?;
     let source = path.display().to_string();
     let format = detect(path, &text);
@@ -212,16 +237,21 @@ pub fn import(
         SourceFormat::CompetitionCsv => from_competition_csv(&Table::parse(&source, &text)?, opt)?,
         SourceFormat::CentrelineCsv => from_centreline_csv(&Table::parse(&source, &text)?, opt)?,
     };
-    Ok((build(&source, name, raw, opt)?, format))
+    let (track, path) = build(&source, name, raw, opt)?;
+    Ok(Imported {
+        track,
+        format,
+        path,
+    })
 }
 
-/// Checks, resamples and smooths raw vertices into a track.
+/// Checks, smooths and resamples raw vertices into a track.
 pub fn build(
     source: &str,
     name: &str,
     mut raw: Vec<Vertex>,
     opt: &ImportOptions,
-) -> Result<Track, ModelError> {
+) -> Result<(Track, Option<PathSmoothing>), ModelError> {
     // Drop repeated points (GPS loggers repeat positions while standing).
     raw.dedup_by(|b, a| (a.x_m - b.x_m).hypot(a.y_m - b.y_m) < 1e-3);
     if raw.len() < 3 {
@@ -257,12 +287,13 @@ pub fn build(
                 ),
             ));
         }
-        if gap > 1e-3 {
-            raw.push(a);
-        } else {
-            let last = raw.len() - 1;
-            raw[last] = a;
+        if gap <= 1e-3 {
+            raw.pop();
         }
+    }
+    let path = opt.smooth_path.then(|| smooth_raw(&mut raw, opt.closed));
+    if opt.closed {
+        raw.push(raw[0]);
     }
     let mut v = resample(&raw, 1.0);
     let length: f64 = v
@@ -309,7 +340,34 @@ pub fn build(
         points,
     };
     // Round trip through the validated format.
-    Track::from_csv(name, &track.to_csv())
+    Ok((Track::from_csv(name, &track.to_csv())?, path))
+}
+
+/// Smooths the raw path's horizontal positions in place (a closed path without
+/// its repeated end point).
+fn smooth_raw(raw: &mut [Vertex], closed: bool) -> PathSmoothing {
+    let xy: Vec<(f64, f64)> = raw.iter().map(|v| (v.x_m, v.y_m)).collect();
+    let length = |p: &[(f64, f64)]| -> f64 {
+        let open: f64 = p
+            .windows(2)
+            .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
+            .sum();
+        let close = match (closed, p.first(), p.last()) {
+            (true, Some(a), Some(b)) => (a.0 - b.0).hypot(a.1 - b.1),
+            _ => 0.0,
+        };
+        open + close
+    };
+    let s = smooth_path(&xy, closed);
+    for (v, p) in raw.iter_mut().zip(&s.points) {
+        (v.x_m, v.y_m) = *p;
+    }
+    PathSmoothing {
+        noise_m: s.noise_m,
+        lambda: s.lambda,
+        dof: s.dof,
+        raw_length_m: length(&xy),
+    }
 }
 
 #[cfg(test)]
@@ -343,7 +401,11 @@ mod tests {
     #[test]
     fn centreline_circle_imports_closed() {
         let p = write("circle.csv", &circle_csv(100.0, 200, true));
-        let (t, f) = import(
+        let Imported {
+            track: t,
+            format: f,
+            ..
+        } = import(
             &p,
             "ring",
             &ImportOptions {
@@ -364,6 +426,67 @@ mod tests {
                 .iter()
                 .all(|p| (p.curvature_1pm - 0.01).abs() < 5e-4)
         );
+    }
+
+    /// A GPX walk round a 300 m circle with metre-level jitter: the raw polyline
+    /// is far too long, the smoothed track within 0.5 % of the circle, and the
+    /// noise found is the noise put in.
+    #[test]
+    fn a_noisy_gpx_loop_keeps_its_length() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        let (lat0, lon0) = (52.96f64, 6.52f64);
+        let m_per_deg_lat = 111_250.0;
+        let m_per_deg_lon = m_per_deg_lat * lat0.to_radians().cos();
+        for (sigma, seed) in [(0.5, 1), (1.0, 2), (2.0, 3)] {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let noise = Normal::new(0.0, sigma).unwrap();
+            let mut gpx = String::from(
+                r#"<?xml version="1.0"?><gpx version="1.1" creator="test" xmlns="http://www.topografix.com/GPX/1/1"><trk><trkseg>"#,
+            );
+            let n = 380; // about 5 m apart
+            for k in 0..n {
+                let a = std::f64::consts::TAU * k as f64 / n as f64;
+                let (x, y) = (
+                    300.0 * a.cos() + noise.sample(&mut rng),
+                    300.0 * a.sin() + noise.sample(&mut rng),
+                );
+                gpx.push_str(&format!(
+                    r#"<trkpt lat="{}" lon="{}"><ele>13.0</ele></trkpt>"#,
+                    lat0 + y / m_per_deg_lat,
+                    lon0 + x / m_per_deg_lon
+                ));
+            }
+            gpx.push_str("</trkseg></trk></gpx>");
+            let path = write(&format!("noisy-{seed}.gpx"), &gpx);
+            let opt = ImportOptions {
+                closed: true,
+                ..Default::default()
+            };
+            let truth = std::f64::consts::TAU * 300.0;
+            let got = import(&path, "noisy", &opt).unwrap();
+            let err = (got.track.length_m() - truth) / truth;
+            assert!(err.abs() < 0.005, "σ {sigma}: {:+.3} %", 100.0 * err);
+            let p = got.path.expect("smoothed");
+            assert!(
+                (0.6 * sigma..1.5 * sigma).contains(&p.noise_m),
+                "σ {sigma}: {p:?}"
+            );
+            let raw = import(
+                &path,
+                "raw",
+                &ImportOptions {
+                    smooth_path: false,
+                    ..opt
+                },
+            )
+            .unwrap();
+            assert!(raw.path.is_none());
+            assert!(
+                raw.track.length_m() > got.track.length_m(),
+                "jitter lengthens the raw path"
+            );
+        }
     }
 
     #[test]
@@ -389,7 +512,11 @@ mod tests {
                 553_000.0
             ));
         }
-        let (t, f) = import(
+        let Imported {
+            track: t,
+            format: f,
+            ..
+        } = import(
             &write("comp.csv", &csv),
             "straight",
             &ImportOptions::default(),
@@ -409,7 +536,11 @@ mod tests {
             ));
         }
         gpx.push_str("</trkseg></trk></gpx>");
-        let (t, f) = import(&write("walk.gpx", &gpx), "walk", &ImportOptions::default()).unwrap();
+        let Imported {
+            track: t,
+            format: f,
+            ..
+        } = import(&write("walk.gpx", &gpx), "walk", &ImportOptions::default()).unwrap();
         assert_eq!(f, SourceFormat::Gpx);
         assert!((t.length_m() - 556.2).abs() < 1.0, "{}", t.length_m());
     }

@@ -10,6 +10,7 @@ pub mod interp;
 pub mod landmarks;
 pub mod limits;
 pub mod map_view;
+pub mod path_smoothing;
 pub mod powertrain;
 pub mod race;
 pub mod resistance;
