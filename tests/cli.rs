@@ -514,3 +514,56 @@ fn whatif_reports_each_case_against_the_baseline_and_plots_a_sweep() {
         assert!(err.contains(says), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn a_logged_lap_is_read_and_bad_logs_are_refused_with_reasons() {
+    // The example log is the default drivable DP plan, sampled at 1 Hz.
+    let r = common::json(&["log", "import", "assets/logs/example_lap.csv", "--json"]);
+    let laps = r["laps"].as_array().unwrap();
+    assert_eq!(laps.len(), 1);
+    let s = ecolap::model::Scenario::default_embedded();
+    let dp = ecolap::opt::dp::optimize_strategy_dp(
+        &s,
+        ecolap::sim::BrakeMode::Regenerative,
+        &ecolap::opt::dp::DpSettings::default(),
+    );
+    let e = laps[0]["energy_j"].as_f64().unwrap();
+    assert!(
+        (e - dp.summary.energy_j).abs() < 0.5,
+        "{e} J vs {}",
+        dp.summary.energy_j
+    );
+    let t = laps[0]["time_s"].as_f64().unwrap();
+    assert!((t - dp.summary.lap_time_s).abs() < 0.2, "{t} s");
+    assert_eq!(r["power_from"], "energy");
+    let dir = common::tmp_dir("logs");
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let half = write(
+        "half.csv",
+        "time_s,speed_mps,distance_m,power_w\n0,0,0,0\n1,5,5,900\n2,5,10,0\n",
+    );
+    let err = common::fails(&["log", "import", &half]);
+    assert!(
+        err.contains("no complete lap") && err.contains("half.csv"),
+        "{err}"
+    );
+    let gps = write(
+        "gps.csv",
+        "time_s,speed_mps,latitude_deg,longitude_deg,power_w\n0,0,52.96,6.52,0\n1,5,52.96,6.5201,900\n",
+    );
+    let err = common::fails(&["log", "import", &gps]);
+    assert!(
+        err.contains("geographic coordinates") && err.contains("distance_m"),
+        "{err}"
+    );
+    let back = write(
+        "back.csv",
+        "time_s,speed_mps,distance_m,power_w\n0,0,0,0\n2,5,5,900\n1,5,10,0\n",
+    );
+    let err = common::fails(&["log", "import", &back]);
+    assert!(err.contains("line 4, column time_s"), "{err}");
+}

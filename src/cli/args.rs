@@ -58,6 +58,29 @@ pub enum Command {
         #[command(subcommand)]
         command: TrackCommand,
     },
+    /// Logged runs from the car's logger.
+    Log {
+        #[command(subcommand)]
+        command: LogCommand,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+pub enum LogCommand {
+    /// Read a logger CSV (time_s; speed_kmh or speed_mps; distance_m and/or
+    /// latitude_deg + longitude_deg; power_w, voltage_v + current_a, or energy_j) and
+    /// cut it into laps of the track: each lap's measured time, energy and speeds.
+    Import(LogImportArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct LogImportArgs {
+    /// The logger's CSV file.
+    pub input: PathBuf,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 #[derive(Subcommand, Debug)]

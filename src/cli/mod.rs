@@ -3,6 +3,7 @@
 
 mod args;
 mod fit;
+mod log;
 mod optimize;
 mod progress;
 #[cfg(feature = "render")]
@@ -14,7 +15,10 @@ mod track;
 mod whatif;
 
 pub use args::Cli;
-use args::{Command, FitCommand, OptimizeCommand, ScenarioCommand, SimulateCommand, TrackCommand};
+use args::{
+    Command, FitCommand, LogCommand, OptimizeCommand, ScenarioCommand, SimulateCommand,
+    TrackCommand,
+};
 
 /// Runs one parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
@@ -51,6 +55,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Track { command }) => match command {
             TrackCommand::Info(a) => track::info(a),
             TrackCommand::Import(a) => track::import(a),
+        },
+        Some(Command::Log { command }) => match command {
+            LogCommand::Import(a) => log::import(a),
         },
     }
 }

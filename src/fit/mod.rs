@@ -1,8 +1,10 @@
 //! System identification: the model's parameters fitted to measurements (nalgebra
 //! least squares): the road-load curve from coast-down runs and the powertrain's
-//! loss maps from scattered test-bench points.
+//! loss maps from scattered test-bench points; and logged runs cut into laps, the
+//! measurements the model is held against.
 
 pub mod coastdown;
+pub mod log_laps;
 pub mod loss_map;
 
 pub use coastdown::{CoastSample, CoastdownFit, fit_coastdown, read_coastdown};

@@ -9,6 +9,7 @@ pub mod embedded;
 pub mod import;
 pub mod input;
 pub mod json_files;
+pub mod log_csv;
 pub mod plot_png;
 pub mod powertrain_csv;
 pub mod scenario_file;

@@ -1,0 +1,65 @@
+//! `ecolap log import`: a logger CSV cut into laps of the track.
+
+use serde::Serialize;
+
+use super::args::LogImportArgs;
+use super::print_json;
+use super::simulate::scenario_from;
+use ecolap::fit::log_laps::{LoggedLap, laps};
+use ecolap::io::log_csv::{Log, PowerColumn};
+use ecolap::units::j_to_kwh;
+
+#[derive(Serialize)]
+struct Report<'a> {
+    file: String,
+    track: &'a str,
+    track_length_m: f64,
+    samples: usize,
+    duration_s: f64,
+    power_from: PowerColumn,
+    laps: Vec<LoggedLap>,
+}
+
+pub fn import(args: LogImportArgs) -> anyhow::Result<()> {
+    let s = scenario_from(&args.scenario)?;
+    let log = Log::load(&args.input)?;
+    let laps = laps(&log, &s.track, s.limits.distance_tolerance_m)?;
+    let samples = &log.samples;
+    let r = Report {
+        file: args.input.display().to_string(),
+        track: &s.track.name,
+        track_length_m: s.track.length_m(),
+        samples: samples.len(),
+        duration_s: samples[samples.len() - 1].t_s - samples[0].t_s,
+        power_from: log.power,
+        laps,
+    };
+    if args.output.json {
+        return print_json(&r);
+    }
+    println!(
+        "{}: {} samples over {:.1} s on {} ({:.0} m laps), {} complete lap(s)",
+        r.file,
+        r.samples,
+        r.duration_s,
+        r.track,
+        r.track_length_m,
+        r.laps.len()
+    );
+    println!(
+        "{:>4} {:>10} {:>11} {:>8} {:>11} {:>11}",
+        "lap", "time s", "energy J", "km/kWh", "start km/h", "end km/h"
+    );
+    for l in &r.laps {
+        println!(
+            "{:>4} {:>10.1} {:>11.1} {:>8.0} {:>11.1} {:>11.1}",
+            l.lap,
+            l.time_s,
+            l.energy_j,
+            l.distance_m / 1000.0 / j_to_kwh(l.energy_j.max(1e-9)),
+            l.start_speed_kmh,
+            l.end_speed_kmh
+        );
+    }
+    Ok(())
+}

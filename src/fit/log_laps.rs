@@ -1,0 +1,149 @@
+//! A logged run cut into laps on a track: each lap's measured time, energy and
+//! distance, from the log's distance along the race (`distance_m`, from the start
+//! line). The laps are cut where the distance crosses each multiple of the lap
+//! length, the time and energy there interpolated between samples; only complete
+//! laps are kept (a finish at rest within the rules' distance tolerance of the
+//! line completes its lap).
+//!
+//! Logs with GPS positions only need a geo-referenced track to be matched on
+//! (not yet: the built-in tracks carry local metres, see tracks/README.md); such a
+//! log is refused with that reason.
+
+use serde::Serialize;
+
+use crate::io::log_csv::Log;
+use crate::model::Track;
+
+/// One complete logged lap.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LoggedLap {
+    /// 1-based.
+    pub lap: usize,
+    /// Log time at its start and end, s.
+    pub start_s: f64,
+    pub end_s: f64,
+    pub time_s: f64,
+    /// Electric energy drawn over it, J (net of what was recovered).
+    pub energy_j: f64,
+    pub distance_m: f64,
+    /// Speed at its start and end lines, km/h.
+    pub start_speed_kmh: f64,
+    pub end_speed_kmh: f64,
+}
+
+/// Why a log could not be cut into laps.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LogError {
+    #[error(
+        "{file}: the log has positions only as latitude/longitude, and the track '{track}' \
+         carries no geographic coordinates to match them on; log distance_m (along the race \
+         from the start line)"
+    )]
+    NeedsDistance { file: String, track: String },
+    #[error(
+        "{file}: no complete lap of the {length_m:.0} m track '{track}': the log covers \
+         {covered_m:.0} m from its first sample"
+    )]
+    NoCompleteLap {
+        file: String,
+        track: String,
+        length_m: f64,
+        covered_m: f64,
+    },
+    #[error(
+        "{file}: distance_m goes backwards at {t_s} s ({from_m:.1} m → {to_m:.1} m); \
+         it must count along the race"
+    )]
+    DistanceBackwards {
+        file: String,
+        t_s: f64,
+        from_m: f64,
+        to_m: f64,
+    },
+}
+
+/// The complete laps of `log` on `track`. A run that ends at rest (below
+/// 0.5 km/h) within `tolerance_m` before a lap line, as a finish in the rules
+/// does, completes that lap at its last sample.
+pub fn laps(log: &Log, track: &Track, tolerance_m: f64) -> Result<Vec<LoggedLap>, LogError> {
+    let s = &log.samples;
+    let Some(d0) = s[0].distance_m else {
+        return Err(LogError::NeedsDistance {
+            file: log.source.clone(),
+            track: track.name.clone(),
+        });
+    };
+    let d: Vec<f64> = s.iter().map(|p| p.distance_m.unwrap_or(d0) - d0).collect();
+    // A logger's odometer may jitter by a few centimetres; more is a fault.
+    for (i, w) in d.windows(2).enumerate() {
+        if w[1] < w[0] - 0.5 {
+            return Err(LogError::DistanceBackwards {
+                file: log.source.clone(),
+                t_s: s[i + 1].t_s,
+                from_m: w[0],
+                to_m: w[1],
+            });
+        }
+    }
+    let energy = log.cumulative_energy_j();
+    let length = track.length_m();
+    // Time, energy and speed where the run passes distance `x` (first crossing).
+    let at = |x: f64| -> Option<(f64, f64, f64)> {
+        let i = d.iter().position(|&v| v >= x)?;
+        if i == 0 {
+            return Some((s[0].t_s, energy[0], s[0].speed_mps));
+        }
+        let f = if d[i] > d[i - 1] {
+            (x - d[i - 1]) / (d[i] - d[i - 1])
+        } else {
+            1.0
+        };
+        let mix = |a: f64, b: f64| a + (b - a) * f;
+        Some((
+            mix(s[i - 1].t_s, s[i].t_s),
+            mix(energy[i - 1], energy[i]),
+            mix(s[i - 1].speed_mps, s[i].speed_mps),
+        ))
+    };
+    let covered = d.last().copied().unwrap_or(0.0);
+    let last = s[s.len() - 1];
+    let at_rest = last.speed_mps < 0.5 / 3.6;
+    let finished =
+        at_rest && ((covered + tolerance_m) / length).floor() > (covered / length).floor();
+    let complete = (covered / length + 1e-9).floor() as usize + usize::from(finished);
+    let end_of_log = (last.t_s, energy[energy.len() - 1], last.speed_mps);
+    let mut out = Vec::with_capacity(complete);
+    for k in 0..complete {
+        let end = if finished && k + 1 == complete {
+            Some(end_of_log)
+        } else {
+            at((k + 1) as f64 * length)
+        };
+        let (Some(a), Some(b)) = (at(k as f64 * length), end) else {
+            break;
+        };
+        out.push(LoggedLap {
+            lap: k + 1,
+            start_s: a.0,
+            end_s: b.0,
+            time_s: b.0 - a.0,
+            energy_j: b.1 - a.1,
+            distance_m: if finished && k + 1 == complete {
+                covered - k as f64 * length
+            } else {
+                length
+            },
+            start_speed_kmh: 3.6 * a.2,
+            end_speed_kmh: 3.6 * b.2,
+        });
+    }
+    if out.is_empty() {
+        return Err(LogError::NoCompleteLap {
+            file: log.source.clone(),
+            track: track.name.clone(),
+            length_m: length,
+            covered_m: covered,
+        });
+    }
+    Ok(out)
+}

@@ -1,0 +1,270 @@
+//! Logged laps: a logger's CSV, with a header naming its columns. Read (any order,
+//! other columns ignored):
+//!
+//! - `time_s` (required, strictly increasing, no gap over [`MAX_GAP_S`]);
+//! - speed: `speed_kmh` or `speed_mps` (required);
+//! - position: `distance_m` (along the race from the start line) and/or
+//!   `latitude_deg` with `longitude_deg` (at least one of the two);
+//! - electric power: the cumulative `energy_j` (used when present), or `power_w`,
+//!   or `voltage_v` and `current_a` (integrated by the trapezoid rule); positive
+//!   is drawn from the battery.
+//!
+//! ```text
+//! time_s,speed_kmh,distance_m,power_w
+//! 0.0,0.0,0.0,0.0
+//! 1.0,4.1,0.6,2110.4
+//! ```
+//! Every refusal names the file, the line and column, and what was expected.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use super::input::{Table, read_text};
+use crate::model::ModelError;
+
+/// The longest gap between two samples, s: more is missing data.
+pub const MAX_GAP_S: f64 = 5.0;
+
+/// One logged sample.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LogSample {
+    pub t_s: f64,
+    pub speed_mps: f64,
+    pub distance_m: Option<f64>,
+    pub lat_lon_deg: Option<(f64, f64)>,
+    /// Electric power drawn, W (negative: recovered); from `power_w` or voltage ×
+    /// current, or from the cumulative energy's slope.
+    pub power_w: Option<f64>,
+    /// Cumulative electric energy, J (when logged).
+    pub energy_j: Option<f64>,
+}
+
+/// Where a log's electric power comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PowerColumn {
+    Power,
+    VoltageCurrent,
+    Energy,
+}
+
+/// A logged run: its samples in time order.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Log {
+    pub source: String,
+    pub samples: Vec<LogSample>,
+    pub power: PowerColumn,
+}
+
+impl Log {
+    /// Reads a log file.
+    pub fn load(path: &Path) -> Result<Self, ModelError> {
+        let text = read_text(path)?;
+        Self::parse(&path.display().to_string(), &text)
+    }
+
+    /// Parses a log's text; `source` names it in messages.
+    pub fn parse(source: &str, text: &str) -> Result<Self, ModelError> {
+        let table = Table::parse(source, text)?;
+        let expected = "time_s, speed_kmh or speed_mps, distance_m and/or latitude_deg + \
+                        longitude_deg, and power_w, voltage_v + current_a or energy_j";
+        let time = table.column("time_s", expected)?;
+        let speed = match (
+            table.optional_column("speed_kmh"),
+            table.optional_column("speed_mps"),
+        ) {
+            (Some(c), _) => (c, "speed_kmh", 1.0 / 3.6),
+            (None, Some(c)) => (c, "speed_mps", 1.0),
+            (None, None) => {
+                return Err(ModelError::invalid(
+                    source,
+                    "header",
+                    format!("missing a speed column: speed_kmh or speed_mps (expected {expected})"),
+                ));
+            }
+        };
+        let distance = table.optional_column("distance_m");
+        let lat_lon = match (
+            table.optional_column("latitude_deg"),
+            table.optional_column("longitude_deg"),
+        ) {
+            (Some(a), Some(b)) => Some((a, b)),
+            (None, None) => None,
+            _ => {
+                return Err(ModelError::invalid(
+                    source,
+                    "header",
+                    "latitude_deg and longitude_deg come together: found only one",
+                ));
+            }
+        };
+        if distance.is_none() && lat_lon.is_none() {
+            return Err(ModelError::invalid(
+                source,
+                "header",
+                format!(
+                    "missing a position: distance_m or latitude_deg + longitude_deg (expected {expected})"
+                ),
+            ));
+        }
+        let power_col = table.optional_column("power_w");
+        let vi = table
+            .optional_column("voltage_v")
+            .zip(table.optional_column("current_a"));
+        let energy_col = table.optional_column("energy_j");
+        // A cumulative energy counter, where logged, is the measurement itself;
+        // power must be integrated between samples.
+        let power = match (energy_col, power_col, vi) {
+            (Some(_), _, _) => PowerColumn::Energy,
+            (None, Some(_), _) => PowerColumn::Power,
+            (None, None, Some(_)) => PowerColumn::VoltageCurrent,
+            _ => {
+                return Err(ModelError::invalid(
+                    source,
+                    "header",
+                    format!(
+                        "missing the electric power: power_w, voltage_v + current_a, or energy_j (expected {expected})"
+                    ),
+                ));
+            }
+        };
+        let mut samples: Vec<LogSample> = Vec::new();
+        let mut last_line = 0;
+        for row in table.rows() {
+            let t_s = row.number(time, "time_s")?;
+            let v = row.number(speed.0, speed.1)? * speed.2;
+            if v < 0.0 {
+                return Err(ModelError::invalid(
+                    source,
+                    row.place(speed.1),
+                    format!("expected a speed ≥ 0, found {}", row.raw(speed.0)),
+                ));
+            }
+            if let Some(prev) = samples.last() {
+                if t_s <= prev.t_s {
+                    return Err(ModelError::invalid(
+                        source,
+                        row.place("time_s"),
+                        format!(
+                            "time goes backwards or stands still: {t_s} s after {} s on line {last_line}",
+                            prev.t_s
+                        ),
+                    ));
+                }
+                if t_s - prev.t_s > MAX_GAP_S {
+                    return Err(ModelError::invalid(
+                        source,
+                        row.place("time_s"),
+                        format!(
+                            "a gap of {:.1} s after line {last_line} (more than {MAX_GAP_S} s): missing data?",
+                            t_s - prev.t_s
+                        ),
+                    ));
+                }
+            }
+            let distance_m = distance.map(|c| row.number(c, "distance_m")).transpose()?;
+            let lat_lon_deg = lat_lon
+                .map(|(a, b)| -> Result<(f64, f64), ModelError> {
+                    Ok((
+                        row.number(a, "latitude_deg")?,
+                        row.number(b, "longitude_deg")?,
+                    ))
+                })
+                .transpose()?;
+            let power_w = match (power_col, vi) {
+                (Some(c), _) => Some(row.number(c, "power_w")?),
+                (None, Some((cv, ci))) => {
+                    Some(row.number(cv, "voltage_v")? * row.number(ci, "current_a")?)
+                }
+                (None, None) => None,
+            };
+            let energy_j = energy_col.map(|c| row.number(c, "energy_j")).transpose()?;
+            samples.push(LogSample {
+                t_s,
+                speed_mps: v,
+                distance_m,
+                lat_lon_deg,
+                power_w,
+                energy_j,
+            });
+            last_line = row.line;
+        }
+        if samples.len() < 2 {
+            return Err(ModelError::invalid(
+                source,
+                "rows",
+                format!("expected at least 2 samples, found {}", samples.len()),
+            ));
+        }
+        Ok(Self {
+            source: source.to_string(),
+            samples,
+            power,
+        })
+    }
+
+    /// The electric energy drawn from sample 0 to each sample, J: the cumulative
+    /// column as logged (from its first value), or the power integrated by the
+    /// trapezoid rule.
+    pub fn cumulative_energy_j(&self) -> Vec<f64> {
+        let s = &self.samples;
+        if self.power == PowerColumn::Energy {
+            let e0 = s[0].energy_j.unwrap_or(0.0);
+            return s.iter().map(|p| p.energy_j.unwrap_or(e0) - e0).collect();
+        }
+        let mut out = Vec::with_capacity(s.len());
+        let mut e = 0.0;
+        out.push(0.0);
+        for w in s.windows(2) {
+            let (a, b) = (w[0].power_w.unwrap_or(0.0), w[1].power_w.unwrap_or(0.0));
+            e += 0.5 * (a + b) * (w[1].t_s - w[0].t_s);
+            out.push(e);
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_log_reads_and_bad_ones_are_named() {
+        let ok = "time_s,speed_kmh,distance_m,voltage_v,current_a,extra\n\
+                  0,0,0,48,0,x\n1,3.6,0.5,48,10,y\n2,7.2,2.0,48,10,z\n";
+        let log = Log::parse("ok.csv", ok).unwrap();
+        assert_eq!(log.samples.len(), 3);
+        assert_eq!(log.power, PowerColumn::VoltageCurrent);
+        assert!((log.samples[2].speed_mps - 2.0).abs() < 1e-12);
+        let e = log.cumulative_energy_j();
+        assert!((e[2] - (240.0 + 480.0)).abs() < 1e-9, "{e:?}");
+        for (text, wanted) in [
+            ("time_s,distance_m,power_w\n0,0,0\n1,1,1\n", "speed"),
+            ("time_s,speed_kmh,power_w\n0,0,0\n1,1,1\n", "position"),
+            (
+                "time_s,speed_kmh,distance_m\n0,0,0\n1,1,1\n",
+                "electric power",
+            ),
+            (
+                "time_s,speed_kmh,distance_m,power_w\n0,0,0,0\n2,1,1,1\n1,1,2,1\n",
+                "line 4, column time_s",
+            ),
+            (
+                "time_s,speed_kmh,distance_m,power_w\n0,0,0,0\n9,1,1,1\n",
+                "a gap of 9.0 s",
+            ),
+            (
+                "time_s,speed_kmh,distance_m,power_w\n0,0,0,0\n1,-1,1,1\n",
+                "speed ≥ 0",
+            ),
+            (
+                "time_s,speed_kmh,latitude_deg,power_w\n0,0,0,0\n",
+                "come together",
+            ),
+        ] {
+            let e = Log::parse("bad.csv", text).unwrap_err().to_string();
+            assert!(e.contains("bad.csv") && e.contains(wanted), "{e}");
+        }
+    }
+}
