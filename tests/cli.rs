@@ -567,3 +567,27 @@ fn a_logged_lap_is_read_and_bad_logs_are_refused_with_reasons() {
     let err = common::fails(&["log", "import", &back]);
     assert!(err.contains("line 4, column time_s"), "{err}");
 }
+
+#[test]
+fn compare_reports_each_lap_and_writes_its_plot() {
+    let dir = common::tmp_dir("compare");
+    let png = dir.join("compare.png");
+    let r = common::json(&[
+        "compare",
+        "--log",
+        "assets/logs/example_lap.csv",
+        "--out",
+        png.to_str().unwrap(),
+        "--json",
+    ]);
+    let lap = &r["laps"][0];
+    // The example log is the default plan, driven exactly: nothing differs.
+    let (m, p) = (
+        lap["measured_energy_j"].as_f64().unwrap(),
+        lap["planned_energy_j"].as_f64().unwrap(),
+    );
+    assert!((m - p).abs() < 0.5, "{m} vs {p}");
+    assert!(lap["deviations"].as_array().unwrap().is_empty());
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (1400, 600));
+}

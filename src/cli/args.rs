@@ -58,6 +58,10 @@ pub enum Command {
         #[command(subcommand)]
         command: TrackCommand,
     },
+    /// Plan against reality: a logged run beside the plan, lap by lap (measured,
+    /// the driver's actions replayed through the model, the plan), with the speed
+    /// residual and where the driver's action differed from the plan.
+    Compare(CompareArgs),
     /// Logged runs from the car's logger.
     Log {
         #[command(subcommand)]
@@ -71,6 +75,27 @@ pub enum LogCommand {
     /// latitude_deg + longitude_deg; power_w, voltage_v + current_a, or energy_j) and
     /// cut it into laps of the track: each lap's measured time, energy and speeds.
     Import(LogImportArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// The logger's CSV file (see `log import`).
+    #[arg(long)]
+    pub log: PathBuf,
+    /// The plan (JSON with `z`) [default: the scenario's strategy, else its DP
+    /// optimum].
+    #[arg(long)]
+    pub strategy: Option<PathBuf>,
+    /// Write a plot of logged and planned speed by distance, deviations shaded.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Regenerative braking in the model (off: the hydraulic-brake reference).
+    #[arg(long, value_enum, default_value = "on")]
+    pub regen: OnOff,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 #[derive(Args, Debug)]

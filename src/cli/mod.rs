@@ -2,6 +2,7 @@
 //! `--json`, readable text otherwise; errors go to stderr with a non-zero exit.
 
 mod args;
+mod compare;
 mod fit;
 mod log;
 mod optimize;
@@ -56,6 +57,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             TrackCommand::Info(a) => track::info(a),
             TrackCommand::Import(a) => track::import(a),
         },
+        Some(Command::Compare(a)) => compare::compare(a),
         Some(Command::Log { command }) => match command {
             LogCommand::Import(a) => log::import(a),
         },

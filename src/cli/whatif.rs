@@ -148,11 +148,13 @@ fn write_plot(
         series: vec![Series {
             name: "optimum (legal cases)",
             points,
+            dots: true,
         }],
         // The baseline lies on the curve only when the sweep changes nothing else.
         marked: base_x
             .filter(|_| cases.iter().all(|c| c.len() == 1))
             .map(|x| ("baseline", (x, r.baseline.race_energy_j))),
+        shaded: None,
     };
     plot_png::write(path, &plot, 1000, 640)?;
     Ok(())

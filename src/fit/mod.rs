@@ -4,6 +4,7 @@
 //! measurements the model is held against.
 
 pub mod coastdown;
+pub mod compare;
 pub mod log_laps;
 pub mod loss_map;
 

@@ -12,6 +12,8 @@ use super::atomic::{WriteError, write_png};
 pub struct Series<'a> {
     pub name: &'a str,
     pub points: Vec<(f64, f64)>,
+    /// Draw each point as a dot too (for a few points; not for a trace).
+    pub dots: bool,
 }
 
 /// What a plot shows.
@@ -22,6 +24,8 @@ pub struct LinePlot<'a> {
     pub series: Vec<Series<'a>>,
     /// A point drawn as a ring and named in the legend (e.g. the baseline).
     pub marked: Option<(&'a str, (f64, f64))>,
+    /// Ranges of x shaded over the whole height, and their name in the legend.
+    pub shaded: Option<(&'a str, Vec<(f64, f64)>)>,
 }
 
 const FONT: &str = "ecolap-sans";
@@ -93,6 +97,20 @@ pub fn draw(plot: &LinePlot, width: u32, height: u32) -> Result<image::RgbImage,
             .axis_desc_style((FONT, 18))
             .draw()
             .map_err(failed)?;
+        if let Some((name, ranges)) = &plot.shaded {
+            let shade = RGBColor(250, 200, 120).mix(0.45);
+            chart
+                .draw_series(
+                    ranges
+                        .iter()
+                        .map(|&(a, b)| Rectangle::new([(a, y0), (b, y1)], shade.filled())),
+                )
+                .map_err(failed)?
+                .label(*name)
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 6), (x + 20, y + 6)], shade.filled())
+                });
+        }
         for (k, s) in plot.series.iter().enumerate() {
             let c = COLOURS[k % COLOURS.len()];
             chart
@@ -100,9 +118,11 @@ pub fn draw(plot: &LinePlot, width: u32, height: u32) -> Result<image::RgbImage,
                 .map_err(failed)?
                 .label(s.name)
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
-            chart
-                .draw_series(s.points.iter().map(|&p| Circle::new(p, 4, c.filled())))
-                .map_err(failed)?;
+            if s.dots {
+                chart
+                    .draw_series(s.points.iter().map(|&p| Circle::new(p, 4, c.filled())))
+                    .map_err(failed)?;
+            }
         }
         if let Some((name, p)) = plot.marked {
             chart
