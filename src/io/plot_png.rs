@@ -165,8 +165,10 @@ mod tests {
             series: vec![Series {
                 name: "optimum",
                 points: vec![(155.0, 35_000.0), (165.0, 35_400.0), (175.0, 35_900.0)],
+                dots: true,
             }],
             marked: Some(("baseline", (164.5, 35_420.0))),
+            shaded: Some(("a range", vec![(158.0, 160.0)])),
         };
         let img = draw(&plot, 640, 420).unwrap();
         let orange = img.pixels().filter(|p| p.0 == [200, 90, 0]).count();
