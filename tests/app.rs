@@ -663,3 +663,51 @@ fn the_drivability_controls_reoptimise_and_the_view_frames_the_lap() {
         ecolap::session::live::LiveState::Optimal { .. }
     ));
 }
+
+#[test]
+fn a_log_opens_over_the_plan_with_its_ghost_and_comparison() {
+    let mut h = app();
+    h.state_mut().session.settings.log_path = "assets/logs/example_lap.csv".into();
+    h.get_by_label("Open log").click();
+    h.run();
+    let session = &h.state().session;
+    let logged = session.logged.as_ref().expect("the log opened");
+    let c = logged.comparison.as_ref().expect("it fits the scenario");
+    // The example log is the default plan driven exactly, which is on screen.
+    assert_eq!(c.laps.len(), 1);
+    assert!(
+        c.laps[0].deviations.is_empty(),
+        "{:?}",
+        c.laps[0].deviations
+    );
+    // Its ghost runs with the race clock: where the log was 100 s in.
+    let at_100 = session.log_ghost_s_m(Some(100.0)).unwrap();
+    let plan_at_100 = {
+        let tr = &session.results.lap_trace;
+        tr[tr.partition_point(|p| p.t_s < 100.0)].s_m
+    };
+    assert!(
+        (at_100 - plan_at_100).abs() < 2.0,
+        "{at_100} m vs {plan_at_100} m"
+    );
+    h.get_by_label("Strategy").click();
+    h.run();
+    assert!(
+        h.query_by_label_contains("log lap 1: measured 35636 J")
+            .is_some()
+    );
+    assert!(h.query_by_label("Close log").is_some());
+    h.get_by_label("Close log").click();
+    h.run();
+    assert!(h.state().session.logged.is_none());
+    // A bad file is named, and nothing is opened.
+    h.state_mut().session.settings.log_path = "no-such-log.csv".into();
+    h.get_by_label("Open log").click();
+    h.run();
+    assert!(h.state().session.logged.is_none());
+    assert!(
+        h.state().session.message.contains("no-such-log.csv"),
+        "{}",
+        h.state().session.message
+    );
+}

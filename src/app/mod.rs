@@ -141,8 +141,13 @@ impl EcolapApp {
             Tab::Efficiency => panels::efficiency_ui(ui, &session.results),
             Tab::Strategy => {
                 let cursor_s_m = session.playback_s_m;
-                if panels::strategy_ui(ui, &session.results, session.baseline.as_ref(), cursor_s_m)
-                {
+                if panels::strategy_ui(
+                    ui,
+                    &session.results,
+                    session.baseline.as_ref(),
+                    session.logged.as_ref(),
+                    cursor_s_m,
+                ) {
                     self.export_briefing(std::path::Path::new("ecolap-briefing.png"));
                 }
             }
@@ -223,6 +228,24 @@ impl eframe::App for EcolapApp {
                 if ui.button("Open scenario").clicked() {
                     self.session.open_scenario(&path);
                 }
+                ui.separator();
+                let label = ui.label("log file");
+                ui.add(
+                    egui::TextEdit::singleline(&mut self.session.settings.log_path)
+                        .desired_width(200.0),
+                )
+                .labelled_by(label.id);
+                if ui
+                    .button("Open log")
+                    .on_hover_text("A logger CSV (see the README): drawn over the plan, its car a ghost in playback")
+                    .clicked()
+                {
+                    let path = std::path::PathBuf::from(&self.session.settings.log_path);
+                    self.session.open_log(&path);
+                }
+                if self.session.logged.is_some() && ui.button("Close log").clicked() {
+                    self.session.logged = None;
+                }
                 if !self.session.message.is_empty() {
                     ui.label(&self.session.message);
                 }
@@ -283,7 +306,8 @@ pub fn harness(
 }
 
 /// The whole app showing `tab`, as an image: on the default scenario, or on
-/// `scenario` as [`Session::apply_scenario`] takes it over. With a strategy given,
+/// `scenario` as [`Session::apply_scenario`] takes it over, with `log` opened
+/// over the plan if given. With a strategy given,
 /// that strategy is shown ("follow the optimum" off); without one, the app's
 /// optimum of the scenario, as a user would see it once the DP has landed.
 pub fn screenshot(
@@ -291,6 +315,7 @@ pub fn screenshot(
     height: u32,
     tab: Tab,
     scenario: Option<(&Scenario, Option<Vec<crate::model::Action>>)>,
+    log: Option<&std::path::Path>,
 ) -> Result<image::RgbaImage, ScreenshotError> {
     // Say what to install rather than fail inside the harness.
     crate::render::Gpu::headless()?;
@@ -318,6 +343,13 @@ pub fn screenshot(
             "the optimum did not arrive within 120 s".into(),
         ));
     }
+    if let Some(path) = log {
+        let session = &mut h.state_mut().session;
+        session.open_log(path);
+        if session.logged.is_none() {
+            return Err(ScreenshotError::Log(session.message.clone()));
+        }
+    }
     // A new window is invisible on its first frame; let the layout settle.
     h.run_steps(4);
     h.render().map_err(ScreenshotError::Render)
@@ -332,4 +364,6 @@ pub enum ScreenshotError {
     Scenario(crate::session::SessionError),
     #[error("the app could not be rendered: {0}")]
     Render(String),
+    #[error("{0}")]
+    Log(String),
 }

@@ -23,9 +23,13 @@ impl EcolapApp {
             exaggeration: s.exaggeration,
             car_scale: if s.follow_car { 4.0 } else { 20.0 },
             legend: true,
-            ghost_s_m: self
-                .session
-                .ghost_s_m(self.playing.then_some(self.playback.1)),
+            // The logged car, if a log is open; else the baseline's.
+            ghost_s_m: {
+                let t = self.playing.then_some(self.playback.1);
+                self.session
+                    .log_ghost_s_m(t)
+                    .or_else(|| self.session.ghost_s_m(t))
+            },
         }
     }
 

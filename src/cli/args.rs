@@ -531,6 +531,9 @@ pub struct ScreenshotArgs {
     /// The tab to show.
     #[arg(long, value_enum, default_value = "braking")]
     pub tab: TabArg,
+    /// A logger CSV to open over the plan (as "Open log" does).
+    #[arg(long)]
+    pub log: Option<PathBuf>,
 }
 
 #[cfg(feature = "gui")]

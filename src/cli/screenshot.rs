@@ -52,7 +52,13 @@ pub fn screenshot(args: ScreenshotArgs) -> anyhow::Result<()> {
         None
     };
     let t0 = std::time::Instant::now();
-    let img = ecolap::app::screenshot(args.width, args.height, tab, Some((&s, z)))?;
+    let img = ecolap::app::screenshot(
+        args.width,
+        args.height,
+        tab,
+        Some((&s, z)),
+        args.log.as_deref(),
+    )?;
     write_timed(&args.out, &img, t0)
 }
 

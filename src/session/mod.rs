@@ -9,6 +9,7 @@ pub mod baseline;
 pub mod error;
 pub mod jobs;
 pub mod live;
+pub mod logged;
 pub mod state;
 pub mod worker;
 
@@ -47,6 +48,8 @@ pub struct Session {
     pub braking_optimum: Option<BrakingOptimum>,
     /// The pinned baseline, if any.
     pub baseline: Option<Baseline>,
+    /// An opened log, drawn over the plan ([`logged`]).
+    pub logged: Option<logged::LoggedRun>,
     /// Called when a worker has a message (the app asks for a repaint).
     wake: Arc<dyn Fn() + Send + Sync>,
     /// The settings as the session last saw them: what differs is a user's edit.
@@ -112,6 +115,7 @@ impl Session {
             live,
             braking_optimum: None,
             baseline: None,
+            logged: None,
             wake: Arc::new(|| {}),
             sensitivity_started: false,
             job_kind: None,
@@ -333,6 +337,7 @@ impl Session {
         let course = std::mem::replace(&mut self.results.course, Course::new(&self.base));
         self.results = Results::compute(&self.settings, &self.base, Some(course));
         self.trace_changed = true;
+        self.compare_log();
     }
 
     /// A pulse-and-glide strategy for the current track and race, and its runs
@@ -346,6 +351,7 @@ impl Session {
         self.results = Results::compute(&self.settings, &self.base, None);
         self.playback_s_m = self.playback_s_m.min(self.base.race_length_m());
         self.trace_changed = true;
+        self.compare_log();
     }
 
     /// Saves the scenario (vehicle, torque function, race, strategy, limits).

@@ -68,6 +68,8 @@ pub struct Settings {
     pub playback_speed: f32,
     /// Scenario file for Save/Open.
     pub scenario_path: String,
+    /// Logger CSV for Open log.
+    pub log_path: String,
     /// Race: laps, mandatory stop lines (m, comma-separated as typed), dwell time.
     pub laps: usize,
     pub stops_text: String,
@@ -105,6 +107,7 @@ impl Default for Settings {
             pan_north_m: 0.0,
             playback_speed: 10.0,
             scenario_path: "ecolap-scenario.toml".into(),
+            log_path: "ecolap-log.csv".into(),
             laps: 1,
             stops_text: String::new(),
             stop_dwell_s: 0.0,

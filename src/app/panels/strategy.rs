@@ -9,18 +9,53 @@ use egui_plot::{HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints, VLine}
 use super::{BRAKE, COAST, DRIVE};
 use crate::model::Mode;
 use crate::session::baseline::Baseline;
+use crate::session::logged::LoggedRun;
 use crate::session::state::Results;
 
 /// The baseline's lines.
 const BASELINE: Color32 = Color32::from_rgb(120, 190, 255);
+/// The logged run's line.
+const LOGGED: Color32 = Color32::from_rgb(255, 170, 60);
 use crate::units::mps_to_kmh;
 
 /// Speed and cumulative energy along the lap with the drive/coast/brake band
 /// (the paper's Figures 13–14).
-pub fn strategy_ui(ui: &mut Ui, r: &Results, baseline: Option<&Baseline>, cursor_s_m: f64) -> bool {
+pub fn strategy_ui(
+    ui: &mut Ui,
+    r: &Results,
+    baseline: Option<&Baseline>,
+    logged: Option<&LoggedRun>,
+    cursor_s_m: f64,
+) -> bool {
     let export = ui
         .button("Export driver briefing (ecolap-briefing.png)")
         .clicked();
+    if let Some(l) = logged {
+        match &l.comparison {
+            Ok(c) => {
+                for lap in &c.laps {
+                    ui.colored_label(
+                        LOGGED,
+                        format!(
+                            "log lap {}: measured {:.0} J in {:.1} s · as driven, in the model {:.0} J · \
+                             plan {:.0} J in {:.1} s · speed RMS {:.1} km/h · {} stretch(es) off the plan",
+                            lap.lap,
+                            lap.measured_energy_j,
+                            lap.measured_time_s,
+                            lap.replayed_energy_j,
+                            lap.planned_energy_j,
+                            lap.planned_time_s,
+                            lap.speed_rms_kmh,
+                            lap.deviations.len()
+                        ),
+                    );
+                }
+            }
+            Err(e) => {
+                ui.colored_label(LOGGED, format!("log {}: {e}", l.name));
+            }
+        }
+    }
     let laps = r.scenario.race.laps;
     let splits_h = if laps > 1 {
         24.0 + 18.0 * laps as f32
@@ -62,6 +97,13 @@ pub fn strategy_ui(ui: &mut Ui, r: &Results, baseline: Option<&Baseline>, cursor
                     Line::new("baseline speed", PlotPoints::from(pts))
                         .color(BASELINE)
                         .style(LineStyle::dashed_loose())
+                        .width(1.5),
+                );
+            }
+            if let Some(l) = logged {
+                p.line(
+                    Line::new("logged speed", PlotPoints::from(l.speed_by_distance()))
+                        .color(LOGGED)
                         .width(1.5),
                 );
             }

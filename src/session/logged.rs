@@ -1,0 +1,102 @@
+//! A logged run opened in the session: drawn over the plan in the Strategy plots,
+//! its car a ghost at the logged position during playback, and compared with the
+//! strategy on screen lap by lap ([`crate::fit::compare`]), again after every
+//! re-simulation.
+
+use std::path::Path;
+
+use super::Session;
+use crate::fit::compare::{Comparison, compare};
+use crate::io::log_csv::Log;
+
+/// The opened log and its comparison with the strategy on screen.
+pub struct LoggedRun {
+    pub name: String,
+    pub log: Log,
+    /// None when the log no longer fits the scenario (another track, say), with
+    /// the reason.
+    pub comparison: Result<Comparison, String>,
+}
+
+impl LoggedRun {
+    /// (race distance m, speed km/h) of every sample that has a distance.
+    pub fn speed_by_distance(&self) -> Vec<[f64; 2]> {
+        let d0 = self.log.samples[0].distance_m.unwrap_or(0.0);
+        self.log
+            .samples
+            .iter()
+            .filter_map(|p| p.distance_m.map(|d| [d - d0, 3.6 * p.speed_mps]))
+            .collect()
+    }
+
+    /// The logged car's race distance at `t_s` after the log's first sample, m.
+    pub fn distance_at(&self, t_s: f64) -> Option<f64> {
+        let s = &self.log.samples;
+        let (t0, d0) = (s[0].t_s, s[0].distance_m?);
+        let t = t0 + t_s;
+        let i = s.partition_point(|p| p.t_s < t);
+        let (a, b) = (
+            s.get(i.checked_sub(1)?)?,
+            s.get(i).unwrap_or(&s[s.len() - 1]),
+        );
+        let (da, db) = (a.distance_m?, b.distance_m?);
+        let f = if b.t_s > a.t_s {
+            ((t - a.t_s) / (b.t_s - a.t_s)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        Some(da + (db - da) * f - d0)
+    }
+}
+
+impl Session {
+    /// Opens a logger CSV and compares it with the strategy on screen; the outcome
+    /// is said in the message.
+    pub fn open_log(&mut self, path: &Path) {
+        match Log::load(path) {
+            Ok(log) => {
+                self.logged = Some(LoggedRun {
+                    name: path.display().to_string(),
+                    log,
+                    comparison: Err(String::new()),
+                });
+                self.compare_log();
+                self.message = match self.logged.as_ref().map(|l| &l.comparison) {
+                    Some(Ok(c)) => format!(
+                        "Opened log {}: {} complete lap(s); drawn over the plan",
+                        path.display(),
+                        c.logged.len()
+                    ),
+                    Some(Err(e)) => format!("Opened log {}, but {e}", path.display()),
+                    None => String::new(),
+                };
+            }
+            Err(e) => self.message = format!("Log not opened: {e}"),
+        }
+    }
+
+    /// Compares the opened log (if any) with the strategy on screen.
+    pub(super) fn compare_log(&mut self) {
+        let Some(l) = self.logged.as_mut() else {
+            return;
+        };
+        l.comparison = compare(
+            &self.results.scenario,
+            self.settings.brake_mode(),
+            &l.log,
+            &self.settings.strategy,
+        )
+        .map_err(|e| e.to_string());
+    }
+
+    /// Where the logged car is at race time `t_s` (the playback clock), m.
+    pub fn log_ghost_s_m(&self, t_s: Option<f64>) -> Option<f64> {
+        let l = self.logged.as_ref()?;
+        let t = t_s.filter(|t| t.is_finite()).or_else(|| {
+            let trace = &self.results.lap_trace;
+            let i = trace.partition_point(|p| p.s_m < self.playback_s_m);
+            trace.get(i.min(trace.len().checked_sub(1)?)).map(|p| p.t_s)
+        })?;
+        l.distance_at(t)
+    }
+}
