@@ -566,6 +566,12 @@ fn a_logged_lap_is_read_and_bad_logs_are_refused_with_reasons() {
     );
     let err = common::fails(&["log", "import", &back]);
     assert!(err.contains("line 4, column time_s"), "{err}");
+    let odo = write(
+        "odo.csv",
+        "time_s,speed_mps,distance_m,power_w\n0,0,0,0\n1,5,5,900\n2,5,3,0\n",
+    );
+    let err = common::fails(&["log", "import", &odo]);
+    assert!(err.contains("line 4, column distance_m"), "{err}");
 }
 
 #[test]

@@ -35,11 +35,10 @@ pub fn compare(args: CompareArgs) -> anyhow::Result<()> {
         );
     }
     if let Some(out) = &args.out {
-        let d0 = log.samples[0].distance_m.unwrap_or(0.0);
         let logged: Vec<(f64, f64)> = log
             .samples
             .iter()
-            .filter_map(|p| p.distance_m.map(|d| (d - d0, 3.6 * p.speed_mps)))
+            .filter_map(|p| p.distance_m.map(|d| (d, 3.6 * p.speed_mps)))
             .collect();
         let end = logged.last().map_or(0.0, |p| p.0);
         let planned: Vec<(f64, f64)> = c

@@ -51,14 +51,15 @@ pub fn import(args: LogImportArgs) -> anyhow::Result<()> {
         "lap", "time s", "energy J", "km/kWh", "start km/h", "end km/h"
     );
     for l in &r.laps {
+        // A lap that drew nothing (or recovered more) has no km/kWh.
+        let km_per_kwh = if l.energy_j > 0.0 {
+            format!("{:.0}", l.distance_m / 1000.0 / j_to_kwh(l.energy_j))
+        } else {
+            "-".into()
+        };
         println!(
-            "{:>4} {:>10.1} {:>11.1} {:>8.0} {:>11.1} {:>11.1}",
-            l.lap,
-            l.time_s,
-            l.energy_j,
-            l.distance_m / 1000.0 / j_to_kwh(l.energy_j.max(1e-9)),
-            l.start_speed_kmh,
-            l.end_speed_kmh
+            "{:>4} {:>10.1} {:>11.1} {:>8} {:>11.1} {:>11.1}",
+            l.lap, l.time_s, l.energy_j, km_per_kwh, l.start_speed_kmh, l.end_speed_kmh
         );
     }
     Ok(())

@@ -6,7 +6,8 @@
 //! stretches where the driver's action differed from the plan's.
 //!
 //! Phases: a sample draws power above [`PHASE_THRESHOLD_W`] (drive), returns more
-//! than it (brake), or neither (coast); a segment takes the phase most of its
+//! than it or slows faster than [`FRICTION_BRAKE_MPS2`] (brake, regenerative or
+//! friction), or neither (coast); a segment takes the phase most of its
 //! samples have (a segment with none keeps the one before), and an action its rule
 //! does not allow becomes the nearest one it does (a brake outside a braking zone
 //! is a coast, a coast in a drive-off a drive).
@@ -20,6 +21,9 @@ use crate::sim::{BrakeMode, Course, TracePoint, lap_splits, simulate_lap};
 
 /// Electric power that separates a phase from coasting, W.
 pub const PHASE_THRESHOLD_W: f64 = 20.0;
+/// Deceleration above which a sample that draws or returns no power is braking
+/// (with the friction brake), m/s²: coasting slows the car by a tenth of this.
+pub const FRICTION_BRAKE_MPS2: f64 = 0.5;
 
 /// A stretch where the driver's action differed from the plan's (lap distance).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -40,7 +44,8 @@ pub struct LapComparison {
     pub replayed_time_s: f64,
     pub planned_energy_j: f64,
     pub planned_time_s: f64,
-    /// RMS of logged − planned speed over the lap's samples, km/h.
+    /// RMS of logged − planned speed (at the same distance) over the lap's moving
+    /// samples, km/h.
     pub speed_rms_kmh: f64,
     pub deviations: Vec<Deviation>,
 }
@@ -69,9 +74,16 @@ fn phases(log: &Log) -> Vec<Action> {
                 let dt = s[b].t_s - s[a].t_s;
                 if dt > 0.0 { (e[b] - e[a]) / dt } else { 0.0 }
             });
+            let (a, b) = (i.saturating_sub(1), (i + 1).min(s.len() - 1));
+            let dt = s[b].t_s - s[a].t_s;
+            let decel = if dt > 0.0 {
+                (s[a].speed_mps - s[b].speed_mps) / dt
+            } else {
+                0.0
+            };
             if p > PHASE_THRESHOLD_W {
                 Action::Drive
-            } else if p < -PHASE_THRESHOLD_W {
+            } else if p < -PHASE_THRESHOLD_W || decel > FRICTION_BRAKE_MPS2 {
                 Action::Brake
             } else {
                 Action::Coast
@@ -105,8 +117,15 @@ pub fn compare(
     let seg = scenario.limits.segment_m;
     let rules = scenario.segment_rules();
     let n = rules.len();
+    if plan.len() != n {
+        return Err(LogError::PlanLength {
+            found: plan.len(),
+            expected: n,
+        });
+    }
     let phase = phases(log);
-    let d0 = log.samples[0].distance_m.unwrap_or(0.0);
+    // Distances as logged, along the race from the start line.
+    let d0 = 0.0;
     let length = scenario.track.length_m();
     let per_lap = scenario.segments_per_lap();
     // The race segment at race distance `d` (the grid restarts at every lap line).
@@ -171,7 +190,8 @@ pub fn compare(
         let mut count = 0usize;
         for smp in &log.samples {
             let d = smp.distance_m.unwrap_or(d0) - d0;
-            if d < lo || d >= hi {
+            // Moving samples only: time at rest would flatter the residual.
+            if d < lo || d >= hi || smp.speed_mps < 0.5 / 3.6 {
                 continue;
             }
             let i = planned_trace
@@ -182,6 +202,8 @@ pub fn compare(
             count += 1;
         }
         let mut deviations: Vec<Deviation> = Vec::new();
+        // Merged by segment: the last segment of the stretch so far.
+        let mut last_j = usize::MAX;
         for j in 0..per_lap {
             let g = k * per_lap + j;
             if g >= n || actual[g] == plan[g] {
@@ -190,9 +212,7 @@ pub fn compare(
             let from_m = scenario.segment_start_m(j);
             let to_m = (from_m + seg).min(length);
             match deviations.last_mut() {
-                Some(dv)
-                    if dv.to_m == from_m && dv.planned == plan[g] && dv.actual == actual[g] =>
-                {
+                Some(dv) if last_j + 1 == j && dv.planned == plan[g] && dv.actual == actual[g] => {
                     dv.to_m = to_m;
                 }
                 _ => deviations.push(Deviation {
@@ -202,6 +222,7 @@ pub fn compare(
                     actual: actual[g],
                 }),
             }
+            last_j = j;
         }
         out.push(LapComparison {
             lap: l.lap,

@@ -1,6 +1,6 @@
 //! A logged run cut into laps on a track: each lap's measured time, energy and
 //! distance, from the log's distance along the race (`distance_m`, from the start
-//! line). The laps are cut where the distance crosses each multiple of the lap
+//! line, as logged: an odometer that drifts cuts later laps off their lines). The laps are cut where the distance crosses each multiple of the lap
 //! length, the time and energy there interpolated between samples; only complete
 //! laps are kept (a finish at rest within the rules' distance tolerance of the
 //! line completes its lap).
@@ -51,15 +51,18 @@ pub enum LogError {
         covered_m: f64,
     },
     #[error(
-        "{file}: distance_m goes backwards at {t_s} s ({from_m:.1} m → {to_m:.1} m); \
-         it must count along the race"
+        "{file}: line {line}, column distance_m: goes backwards at {t_s} s ({from_m:.1} m → \
+         {to_m:.1} m); it must count along the race"
     )]
     DistanceBackwards {
         file: String,
+        line: u64,
         t_s: f64,
         from_m: f64,
         to_m: f64,
     },
+    #[error("the plan has {found} values, the race needs {expected}")]
+    PlanLength { found: usize, expected: usize },
 }
 
 /// The complete laps of `log` on `track`. A run that ends at rest (below
@@ -67,18 +70,21 @@ pub enum LogError {
 /// does, completes that lap at its last sample.
 pub fn laps(log: &Log, track: &Track, tolerance_m: f64) -> Result<Vec<LoggedLap>, LogError> {
     let s = &log.samples;
-    let Some(d0) = s[0].distance_m else {
+    if s[0].distance_m.is_none() {
         return Err(LogError::NeedsDistance {
             file: log.source.clone(),
             track: track.name.clone(),
         });
-    };
-    let d: Vec<f64> = s.iter().map(|p| p.distance_m.unwrap_or(d0) - d0).collect();
+    }
+    // Along the race from the start line, as logged (a log that starts before
+    // the line starts below 0).
+    let d: Vec<f64> = s.iter().map(|p| p.distance_m.unwrap_or(0.0)).collect();
     // A logger's odometer may jitter by a few centimetres; more is a fault.
     for (i, w) in d.windows(2).enumerate() {
         if w[1] < w[0] - 0.5 {
             return Err(LogError::DistanceBackwards {
                 file: log.source.clone(),
+                line: s[i + 1].line,
                 t_s: s[i + 1].t_s,
                 from_m: w[0],
                 to_m: w[1],
@@ -89,7 +95,8 @@ pub fn laps(log: &Log, track: &Track, tolerance_m: f64) -> Result<Vec<LoggedLap>
     let length = track.length_m();
     // Time, energy and speed where the run passes distance `x` (first crossing).
     let at = |x: f64| -> Option<(f64, f64, f64)> {
-        let i = d.iter().position(|&v| v >= x)?;
+        // (The same tolerance as the count of complete laps below.)
+        let i = d.iter().position(|&v| v >= x - 1e-9)?;
         if i == 0 {
             return Some((s[0].t_s, energy[0], s[0].speed_mps));
         }

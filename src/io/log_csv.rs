@@ -29,6 +29,8 @@ pub const MAX_GAP_S: f64 = 5.0;
 /// One logged sample.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LogSample {
+    /// The file's line it was read from.
+    pub line: u64,
     pub t_s: f64,
     pub speed_mps: f64,
     pub distance_m: Option<f64>,
@@ -181,6 +183,7 @@ impl Log {
             };
             let energy_j = energy_col.map(|c| row.number(c, "energy_j")).transpose()?;
             samples.push(LogSample {
+                line: row.line,
                 t_s,
                 speed_mps: v,
                 distance_m,

@@ -9,9 +9,12 @@
 //! The system (I + λ DᵀD) z = x is pentadiagonal, solved by a banded Cholesky
 //! factorisation in O(n). A closed path is smoothed as periodic: it is wrapped
 //! around itself by enough points that its ends do not feel the cut. The trace of
-//! the smoother (its degrees of freedom) is that of the periodic smoother,
-//! Σ 1 / (1 + λ (2 − 2 cos 2πk/n)²), exact for a closed path and close for an open
-//! one of more than a few dozen points.
+//! the smoother (its degrees of freedom) is taken as that of the periodic
+//! smoother, Σ 1 / (1 + λ (2 − 2 cos 2πk/n)²): close for a closed path and for an
+//! open one of more than a few dozen points. The smoother works per sample (it
+//! assumes roughly even spacing), and GCV and the noise figure assume independent
+//! errors: GPS errors correlated over seconds are under-smoothed and their noise
+//! under-reported.
 
 /// A smoothed path and how much it was smoothed.
 #[derive(Debug, Clone, PartialEq)]
@@ -264,6 +267,40 @@ mod tests {
                 (0.6 * sigma..1.5 * sigma).contains(&s.noise_m),
                 "σ {sigma}: estimated {}",
                 s.noise_m
+            );
+        }
+    }
+
+    /// The Assen lap, sampled every 5 m with 1 and 2 m of noise: within 0.5 %.
+    #[test]
+    fn the_assen_lap_keeps_its_length_through_gps_noise() {
+        let t = crate::model::Track::default_track();
+        let base: Vec<(f64, f64)> = t.points[..t.points.len() - 1]
+            .iter()
+            .step_by(5)
+            .map(|p| (p.x_m, p.y_m))
+            .collect();
+        let length = |p: &[(f64, f64)]| -> f64 {
+            (0..p.len())
+                .map(|i| {
+                    let (a, b) = (p[i], p[(i + 1) % p.len()]);
+                    (a.0 - b.0).hypot(a.1 - b.1)
+                })
+                .sum()
+        };
+        for sigma in [1.0, 2.0] {
+            let mut rng = ChaCha8Rng::seed_from_u64(5);
+            let noise = Normal::new(0.0, sigma).unwrap();
+            let pts: Vec<(f64, f64)> = base
+                .iter()
+                .map(|p| (p.0 + noise.sample(&mut rng), p.1 + noise.sample(&mut rng)))
+                .collect();
+            let s = smooth_path(&pts, true);
+            let err = (length(&s.points) - t.length_m()) / t.length_m();
+            assert!(err.abs() < 0.005, "σ {sigma}: {:+.3} %", 100.0 * err);
+            assert!(
+                (length(&pts) - t.length_m()) / t.length_m() > 0.04,
+                "raw is too long"
             );
         }
     }

@@ -21,19 +21,21 @@ pub struct LoggedRun {
 impl LoggedRun {
     /// (race distance m, speed km/h) of every sample that has a distance.
     pub fn speed_by_distance(&self) -> Vec<[f64; 2]> {
-        let d0 = self.log.samples[0].distance_m.unwrap_or(0.0);
         self.log
             .samples
             .iter()
-            .filter_map(|p| p.distance_m.map(|d| [d - d0, 3.6 * p.speed_mps]))
+            .filter_map(|p| p.distance_m.map(|d| [d, 3.6 * p.speed_mps]))
             .collect()
     }
 
-    /// The logged car's race distance at `t_s` after the log's first sample, m.
+    /// The logged car's race distance (as logged) at `t_s` after the log's first
+    /// sample, m.
     pub fn distance_at(&self, t_s: f64) -> Option<f64> {
         let s = &self.log.samples;
-        let (t0, d0) = (s[0].t_s, s[0].distance_m?);
-        let t = t0 + t_s;
+        let t = s[0].t_s + t_s;
+        if t <= s[0].t_s {
+            return s[0].distance_m;
+        }
         let i = s.partition_point(|p| p.t_s < t);
         let (a, b) = (
             s.get(i.checked_sub(1)?)?,
@@ -45,7 +47,7 @@ impl LoggedRun {
         } else {
             1.0
         };
-        Some(da + (db - da) * f - d0)
+        Some(da + (db - da) * f)
     }
 }
 
