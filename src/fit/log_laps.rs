@@ -1,8 +1,9 @@
 //! A logged run cut into laps on a track: each lap's measured time, energy and
 //! distance, from the log's distance along the race (`distance_m`, from the start
-//! line, as logged: an odometer that drifts cuts later laps off their lines). The laps are cut where the distance crosses each multiple of the lap
-//! length, the time and energy there interpolated between samples; only complete
-//! laps are kept (a finish at rest within the rules' distance tolerance of the
+//! line, as logged: an odometer that drifts cuts later laps off their lines).
+//! The laps are cut where the distance crosses each multiple of the lap length,
+//! the time and energy there interpolated between samples; only complete laps
+//! are kept (a finish at rest within the rules' distance tolerance of the
 //! line completes its lap).
 //!
 //! Logs with GPS positions only need a geo-referenced track to be matched on

@@ -7,15 +7,16 @@ use std::path::Path;
 
 use super::Session;
 use crate::fit::compare::{Comparison, compare};
+use crate::fit::log_laps::LogError;
 use crate::io::log_csv::Log;
 
 /// The opened log and its comparison with the strategy on screen.
 pub struct LoggedRun {
     pub name: String,
     pub log: Log,
-    /// None when the log no longer fits the scenario (another track, say), with
-    /// the reason.
-    pub comparison: Result<Comparison, String>,
+    /// The reason instead, when the log does not fit the scenario on screen
+    /// (another track, say).
+    pub comparison: Result<Comparison, LogError>,
 }
 
 impl LoggedRun {
@@ -57,38 +58,41 @@ impl Session {
     pub fn open_log(&mut self, path: &Path) {
         match Log::load(path) {
             Ok(log) => {
-                self.logged = Some(LoggedRun {
-                    name: path.display().to_string(),
-                    log,
-                    comparison: Err(String::new()),
-                });
-                self.compare_log();
-                self.message = match self.logged.as_ref().map(|l| &l.comparison) {
-                    Some(Ok(c)) => format!(
+                let comparison = self.compare_with_screen(&log);
+                self.message = match &comparison {
+                    Ok(c) => format!(
                         "Opened log {}: {} complete lap(s); drawn over the plan",
                         path.display(),
                         c.logged.len()
                     ),
-                    Some(Err(e)) => format!("Opened log {}, but {e}", path.display()),
-                    None => String::new(),
+                    Err(e) => format!("Opened log {}, but {e}", path.display()),
                 };
+                self.logged = Some(LoggedRun {
+                    name: path.display().to_string(),
+                    log,
+                    comparison,
+                });
             }
             Err(e) => self.message = format!("Log not opened: {e}"),
         }
     }
 
-    /// Compares the opened log (if any) with the strategy on screen.
-    pub(super) fn compare_log(&mut self) {
-        let Some(l) = self.logged.as_mut() else {
-            return;
-        };
-        l.comparison = compare(
+    /// `log` against the strategy on screen.
+    fn compare_with_screen(&self, log: &Log) -> Result<Comparison, LogError> {
+        compare(
             &self.results.scenario,
             self.settings.brake_mode(),
-            &l.log,
+            log,
             &self.settings.strategy,
         )
-        .map_err(|e| e.to_string());
+    }
+
+    /// Compares the opened log (if any) with the strategy on screen again.
+    pub(super) fn compare_log(&mut self) {
+        if let Some(l) = self.logged.take() {
+            let comparison = self.compare_with_screen(&l.log);
+            self.logged = Some(LoggedRun { comparison, ..l });
+        }
     }
 
     /// Where the logged car is at race time `t_s` (the playback clock), m.
