@@ -358,11 +358,7 @@ fn strategy_case(
 /// The plan's drivability and its price, in two lines.
 fn print_drivability(r: &StrategyReport) {
     let d = &r.drivability;
-    let pulses = match (d.pulses_per_lap.iter().min(), d.pulses_per_lap.iter().max()) {
-        (Some(a), Some(b)) if a != b => format!("{a}–{b}"),
-        (Some(a), _) => a.to_string(),
-        _ => "-".into(),
-    };
+    let pulses = d.pulses_range();
     let shortest = d
         .shortest_free_run_m
         .map_or("-".into(), |m| format!("{m:.0} m"));

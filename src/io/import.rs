@@ -25,7 +25,7 @@ use serde::Serialize;
 use super::input::{Table, read_text};
 use crate::model::ModelError;
 use crate::model::geometry::{Vertex, resample, self_intersection, smooth, track_points};
-use crate::model::path_smoothing::smooth_path;
+use crate::model::path_smoothing::{path_length, smooth_path};
 use crate::model::track::Track;
 
 /// Import parameters.
@@ -347,17 +347,6 @@ pub fn build(
 /// its repeated end point).
 fn smooth_raw(raw: &mut [Vertex], closed: bool) -> PathSmoothing {
     let xy: Vec<(f64, f64)> = raw.iter().map(|v| (v.x_m, v.y_m)).collect();
-    let length = |p: &[(f64, f64)]| -> f64 {
-        let open: f64 = p
-            .windows(2)
-            .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
-            .sum();
-        let close = match (closed, p.first(), p.last()) {
-            (true, Some(a), Some(b)) => (a.0 - b.0).hypot(a.1 - b.1),
-            _ => 0.0,
-        };
-        open + close
-    };
     let s = smooth_path(&xy, closed);
     for (v, p) in raw.iter_mut().zip(&s.points) {
         (v.x_m, v.y_m) = *p;
@@ -366,7 +355,7 @@ fn smooth_raw(raw: &mut [Vertex], closed: bool) -> PathSmoothing {
         noise_m: s.noise_m,
         lambda: s.lambda,
         dof: s.dof,
-        raw_length_m: length(&xy),
+        raw_length_m: path_length(&xy, closed),
     }
 }
 

@@ -28,6 +28,20 @@ pub struct Smoothed {
     pub dof: f64,
 }
 
+/// The length of a polyline, m; `closed`: with the segment from the last point
+/// back to the first.
+pub fn path_length(xy: &[(f64, f64)], closed: bool) -> f64 {
+    let open: f64 = xy
+        .windows(2)
+        .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
+        .sum();
+    let close = match (closed, xy.first(), xy.last()) {
+        (true, Some(a), Some(b)) => (a.0 - b.0).hypot(a.1 - b.1),
+        _ => 0.0,
+    };
+    open + close
+}
+
 /// log10 λ searched over this range.
 const LOG_LAMBDA_RANGE: (f64, f64) = (-2.0, 8.0);
 
@@ -244,14 +258,7 @@ mod tests {
                     )
                 })
                 .collect();
-            let length = |p: &[(f64, f64)]| -> f64 {
-                (0..p.len())
-                    .map(|i| {
-                        let (a, b) = (p[i], p[(i + 1) % p.len()]);
-                        (a.0 - b.0).hypot(a.1 - b.1)
-                    })
-                    .sum()
-            };
+            let length = |p: &[(f64, f64)]| path_length(p, true);
             // The polygon's own length, noise-free: what smoothing should give.
             let truth = n as f64 * 2.0 * r * (std::f64::consts::PI / n as f64).sin();
             let raw = length(&pts);
@@ -280,14 +287,7 @@ mod tests {
             .step_by(5)
             .map(|p| (p.x_m, p.y_m))
             .collect();
-        let length = |p: &[(f64, f64)]| -> f64 {
-            (0..p.len())
-                .map(|i| {
-                    let (a, b) = (p[i], p[(i + 1) % p.len()]);
-                    (a.0 - b.0).hypot(a.1 - b.1)
-                })
-                .sum()
-        };
+        let length = |p: &[(f64, f64)]| path_length(p, true);
         for sigma in [1.0, 2.0] {
             let mut rng = ChaCha8Rng::seed_from_u64(5);
             let noise = Normal::new(0.0, sigma).unwrap();

@@ -174,16 +174,29 @@ pub fn integrate_braking(
         prev = end;
         record(&mut trace, vb, t, s, e_rec);
     }
-    let kinetic = 0.5 * mass_kg * (v0 * v0 - v1 * v1);
-    BrakingSummary {
-        recovered_energy_j: e_rec,
-        braking_work_j: w_b,
-        resistance_work_j: w_r,
-        kinetic_energy_j: kinetic,
-        recovery_efficiency: if w_b > 0.0 { e_rec / w_b } else { 0.0 },
-        braking_distance_m: s,
-        braking_time_s: t,
-        stops,
+    BrakingSummary::from_integrals(mass_kg, (v0, v1), stops, [t, s, e_rec, w_b, w_r])
+}
+
+impl BrakingSummary {
+    /// The summary of a braking run from `v0` to `v1` (m/s) from its five
+    /// integrals: time, distance, recovered energy, braking work and resistance
+    /// work.
+    fn from_integrals(
+        mass_kg: f64,
+        (v0, v1): (f64, f64),
+        stops: bool,
+        [t, s, e_rec, w_b, w_r]: [f64; 5],
+    ) -> Self {
+        Self {
+            recovered_energy_j: e_rec,
+            braking_work_j: w_b,
+            resistance_work_j: w_r,
+            kinetic_energy_j: 0.5 * mass_kg * (v0 * v0 - v1 * v1),
+            recovery_efficiency: if w_b > 0.0 { e_rec / w_b } else { 0.0 },
+            braking_distance_m: s,
+            braking_time_s: t,
+            stops,
+        }
     }
 }
 
@@ -541,19 +554,9 @@ impl<'a> BrakingQuadrature<'a> {
 
     /// The summary from the five sums: time, distance, recovered energy, braking
     /// work and resistance work.
-    fn summary(&self, stops: bool, [t, s, e_rec, w_b, w_r]: [f64; 5]) -> BrakingSummary {
+    fn summary(&self, stops: bool, sums: [f64; 5]) -> BrakingSummary {
         let (v0, v1) = (self.setup.start_speed_mps, self.setup.end_speed_mps);
-        let kinetic = 0.5 * self.mass_kg * (v0 * v0 - v1 * v1);
-        BrakingSummary {
-            recovered_energy_j: e_rec,
-            braking_work_j: w_b,
-            resistance_work_j: w_r,
-            kinetic_energy_j: kinetic,
-            recovery_efficiency: if w_b > 0.0 { e_rec / w_b } else { 0.0 },
-            braking_distance_m: s,
-            braking_time_s: t,
-            stops: stops && v0 > v1,
-        }
+        BrakingSummary::from_integrals(self.mass_kg, (v0, v1), stops && v0 > v1, sums)
     }
 }
 

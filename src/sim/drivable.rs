@@ -97,6 +97,18 @@ impl Report {
         self.margin_kept() && self.short_runs.is_empty() && self.pulses_kept()
     }
 
+    /// The drive pulses per lap, in words: "12", or "10–14" over a race's laps.
+    pub fn pulses_range(&self) -> String {
+        match (
+            self.pulses_per_lap.iter().min(),
+            self.pulses_per_lap.iter().max(),
+        ) {
+            (Some(a), Some(b)) if a != b => format!("{a}–{b}"),
+            (Some(a), _) => a.to_string(),
+            _ => "-".into(),
+        }
+    }
+
     /// What is not kept, in words (empty when drivable).
     pub fn faults(&self) -> Vec<String> {
         let mut out = Vec::new();

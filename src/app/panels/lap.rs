@@ -176,11 +176,7 @@ fn figures_ui(ui: &mut Ui, session: &Session) {
 /// optimum.
 fn drivability_ui(ui: &mut Ui, session: &Session) {
     let d = &session.results.drivability;
-    let pulses = match (d.pulses_per_lap.iter().min(), d.pulses_per_lap.iter().max()) {
-        (Some(a), Some(b)) if a != b => format!("{a}–{b}"),
-        (Some(a), _) => a.to_string(),
-        _ => "-".into(),
-    };
+    let pulses = d.pulses_range();
     egui::Grid::new("drivability")
         .num_columns(2)
         .show(ui, |ui| {
