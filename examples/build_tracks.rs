@@ -12,8 +12,13 @@ use std::f64::consts::TAU;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
+use ecolap::model::geo::{Georef, RD_NEW_PROJ};
 use ecolap::model::geometry::{Vertex, resample, self_intersection, track_points, wrap_pi};
 use ecolap::model::track::Track;
+
+/// RD New (EPSG:28992) easting and northing of the source's local origin
+/// (tracks/source/README.md).
+const RD_ORIGIN_M: (f64, f64) = (231_390.0, 553_413.0);
 
 /// Target length of the Eco-Marathon lap, m (paper: 2312 m at Assen 2022).
 const ECO_LAP_M: f64 = 2312.0;
@@ -164,11 +169,18 @@ fn build_track(name: &str, source: String, vertices: &[Vertex]) -> Result<(Strin
     if let Some((i, j)) = self_intersection(&xy, true) {
         bail!("{name}: the centreline crosses itself at samples {i} and {j}");
     }
+    let geo = Georef::new(
+        "EPSG:28992",
+        RD_NEW_PROJ,
+        RD_ORIGIN_M,
+        points.iter().map(|p| (p.x_m, p.y_m)),
+    )?;
     let track = Track {
         name: name.to_string(),
         closed: true,
         source,
         points,
+        geo: Some(geo),
     };
     let file = format!("{name}.csv");
     let text = track.to_csv();

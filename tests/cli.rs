@@ -142,7 +142,7 @@ fn bad_track_files_name_file_line_and_expectation() {
     let p = write(
         "nan.csv",
         format!(
-            "{head}\n{}\n0.5,1,NaN,13,0,0,0,12\n{}",
+            "{head}\n{}\n0.5,1,NaN,13,0,0,0,12,52.96,6.52\n{}",
             body(0..1),
             body(2..20)
         ),
@@ -557,9 +557,18 @@ fn a_logged_lap_is_read_and_bad_logs_are_refused_with_reasons() {
     );
     let err = common::fails(&["log", "import", &gps]);
     assert!(
-        err.contains("geographic coordinates") && err.contains("distance_m"),
+        err.contains("gps.csv") && err.contains("line 2") && err.contains("off the track"),
         "{err}"
     );
+    // The GPS example (the same lap, positions as latitude/longitude with 2 m of
+    // noise) is matched onto the track and gives the same lap.
+    let g = common::json(&["log", "import", "assets/logs/example_lap_gps.csv", "--json"]);
+    let lap = &g["laps"][0];
+    assert!((lap["energy_j"].as_f64().unwrap() - e).abs() < 0.5, "{lap}");
+    assert!((lap["time_s"].as_f64().unwrap() - t).abs() < 0.2, "{lap}");
+    let rms = g["gps"]["lateral_rms_m"].as_f64().unwrap();
+    assert!((1.0..3.0).contains(&rms), "{rms}");
+    assert!(r["gps"].is_null());
     let back = write(
         "back.csv",
         "time_s,speed_mps,distance_m,power_w\n0,0,0,0\n2,5,5,900\n1,5,10,0\n",

@@ -4,6 +4,7 @@
 //! the two differ.
 
 use ecolap::fit::compare::compare;
+use ecolap::fit::gps_match::place_on_track;
 use ecolap::fit::log_laps::laps;
 use ecolap::io::log_csv::Log;
 use ecolap::model::Action;
@@ -19,9 +20,21 @@ fn log_of(
     z: &[Action],
     hz: f64,
 ) -> (Log, Vec<ecolap::sim::TracePoint>) {
+    let (csv, tr) = log_csv(s, z, hz, |t, v, d, w| format!("{t},{v},{d},{w}\n"));
+    (Log::parse("simulated.csv", &csv).unwrap(), tr)
+}
+
+/// The simulator's trace as CSV rows written by `row(time, speed, distance, power)`
+/// at `hz` (and at the finish), with its header.
+fn log_csv(
+    s: &ecolap::model::Scenario,
+    z: &[Action],
+    hz: f64,
+    mut row: impl FnMut(f64, f64, f64, f64) -> String,
+) -> (String, Vec<ecolap::sim::TracePoint>) {
     let mut tr = Vec::new();
     simulate_lap(s, &Course::new(s), z, BRAKE, Some(&mut tr));
-    let mut csv = String::from("time_s,speed_mps,distance_m,power_w\n");
+    let mut csv = String::new();
     let end = tr.last().unwrap().t_s;
     let mut t = 0.0;
     while t < end {
@@ -33,17 +46,18 @@ fn log_of(
             0.0
         };
         let mix = |x: f64, y: f64| x + (y - x) * f;
-        csv.push_str(&format!(
-            "{t},{},{},{}\n",
+        csv.push_str(&row(
+            t,
             mix(a.speed_mps, b.speed_mps),
             mix(a.s_m, b.s_m),
-            b.electric_power_w
+            b.electric_power_w,
         ));
         t += 1.0 / hz;
     }
     let p = tr.last().unwrap();
-    csv.push_str(&format!("{end},{},{},0\n", p.speed_mps, p.s_m));
-    (Log::parse("simulated.csv", &csv).unwrap(), tr)
+    csv.push_str(&row(end, p.speed_mps, p.s_m, 0.0));
+    let header = "time_s,speed_mps,distance_m,power_w\n";
+    (format!("{header}{csv}"), tr)
 }
 
 #[test]
@@ -90,4 +104,83 @@ fn a_simulated_race_log_gives_back_its_laps_and_its_actions() {
         }
         assert!(l.speed_rms_kmh > 0.5, "the plans differ in speed: {l:?}");
     }
+}
+
+/// A log with GPS positions only (σ 2 m in each direction, and a lateral line 1.5 m
+/// right of the centreline) on the geo-referenced Assen lap: matched onto the
+/// track, it gives back the same laps as the logged distance does.
+#[test]
+fn a_gps_only_log_is_matched_onto_the_track() {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+    let s = common::race(2, &[1200.0]);
+    let z = common::pulse_and_glide(&s);
+    let proj = s
+        .track
+        .geo
+        .as_ref()
+        .expect("built-in tracks are geo-referenced")
+        .projector()
+        .unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(14);
+    let noise = Normal::new(0.0, 2.0).unwrap();
+    let length = s.track.length_m();
+    let (csv, tr) = log_csv(&s, &z, 5.0, |t, v, d, w| {
+        let p = s.track.sample_at(d.min(2.0 * length - 1e-6));
+        // 1.5 m to the right of the direction of travel.
+        let (x, y) = (
+            p.x_m + 1.5 * p.heading_rad.sin() + noise.sample(&mut rng),
+            p.y_m - 1.5 * p.heading_rad.cos() + noise.sample(&mut rng),
+        );
+        let (lat, lon) = proj.to_geographic(x, y).unwrap();
+        format!("{t},{v},{lat:.8},{lon:.8},{w}\n")
+    });
+    let csv = csv.replacen("distance_m", "latitude_deg,longitude_deg", 1);
+    let mut log = Log::parse("gps.csv", &csv).unwrap();
+    let m = place_on_track(&mut log, &s.track)
+        .unwrap()
+        .expect("matched");
+    // 1.5 m off and 2 m of noise across: √(1.5² + 2²) = 2.5 m RMS.
+    assert!((m.lateral_rms_m - 2.5).abs() < 0.4, "{m:?}");
+    assert!(m.along_rms_m < 3.0, "{m:?}");
+    let logged = laps(&log, &s.track, s.limits.distance_tolerance_m).unwrap();
+    let splits = lap_splits(&tr, length, 2);
+    assert_eq!(logged.len(), 2, "{logged:?}");
+    for (l, sp) in logged.iter().zip(&splits) {
+        assert!(
+            (l.energy_j - sp.energy_j).abs() < 0.02 * sp.energy_j,
+            "{l:?} {sp:?}"
+        );
+        assert!((l.time_s - sp.time_s).abs() < 1.0, "{l:?} {sp:?}");
+    }
+    // Every matched distance within a few metres of the truth.
+    for (smp, line) in log.samples.iter().zip(csv.lines().skip(1)) {
+        let t: f64 = line.split(',').next().unwrap().parse().unwrap();
+        let i = tr.partition_point(|p| p.t_s < t).min(tr.len() - 1);
+        let err = smp.distance_m.unwrap() - tr[i].s_m;
+        assert!(err.abs() < 6.0, "at {t} s: {err:.1} m off");
+    }
+    let c = compare(&s, BRAKE, &log, &z).unwrap();
+    assert_eq!(c.laps.len(), 2);
+
+    // A position 60 m off the road is named by its line; a track with no
+    // geographic reference cannot match GPS at all.
+    let mut lines: Vec<String> = csv.lines().map(str::to_string).collect();
+    let k = 400;
+    let f: Vec<&str> = lines[k].split(',').collect();
+    let lat: f64 = f[2].parse::<f64>().unwrap() + 60.0 / 111_250.0;
+    lines[k] = format!("{},{},{lat},{},{}", f[0], f[1], f[3], f[4]);
+    let mut bad = Log::parse("gps.csv", &lines.join("\n")).unwrap();
+    let e = place_on_track(&mut bad, &s.track).unwrap_err().to_string();
+    assert!(
+        e.contains("gps.csv")
+            && e.contains(&format!("line {}", k + 1))
+            && e.contains("off the track"),
+        "{e}"
+    );
+    let mut local = s.track.clone();
+    local.geo = None;
+    let mut again = Log::parse("gps.csv", &csv).unwrap();
+    let e = place_on_track(&mut again, &local).unwrap_err().to_string();
+    assert!(e.contains("no geographic coordinates"), "{e}");
 }

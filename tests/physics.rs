@@ -116,6 +116,7 @@ fn straight_track(length_m: usize, grade: f64) -> Track {
         closed: false,
         source: "test".into(),
         points,
+        geo: None,
     }
 }
 

@@ -6,6 +6,7 @@ use super::args::{CompareArgs, OnOff};
 use super::print_json;
 use super::simulate::{scenario_from, scenario_strategy, strategy_for};
 use ecolap::fit::compare::compare as run_compare;
+use ecolap::fit::gps_match::place_on_track;
 use ecolap::io::log_csv::Log;
 use ecolap::io::plot_png::{self, LinePlot, Series};
 use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
@@ -14,7 +15,8 @@ use ecolap::sim::{BrakeMode, Course};
 pub fn compare(args: CompareArgs) -> anyhow::Result<()> {
     let s = scenario_from(&args.scenario)?;
     let brake = BrakeMode::with_regen(args.regen == OnOff::On);
-    let log = Log::load(&args.log)?;
+    let mut log = Log::load(&args.log)?;
+    place_on_track(&mut log, &s.track)?;
     let given = scenario_strategy(&args.scenario)?;
     let plan = if args.strategy.is_none() && given.is_none() {
         let o = optimize_strategy_dp(&s, brake, &DpSettings::default());

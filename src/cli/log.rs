@@ -5,6 +5,7 @@ use serde::Serialize;
 use super::args::LogImportArgs;
 use super::print_json;
 use super::simulate::scenario_from;
+use ecolap::fit::gps_match::{GpsMatch, place_on_track};
 use ecolap::fit::log_laps::{LoggedLap, laps};
 use ecolap::io::log_csv::{Log, PowerColumn};
 use ecolap::units::j_to_kwh;
@@ -17,12 +18,16 @@ struct Report<'a> {
     samples: usize,
     duration_s: f64,
     power_from: PowerColumn,
+    /// How GPS positions were matched onto the track (`null`: the log's own
+    /// `distance_m` was used).
+    gps: Option<GpsMatch>,
     laps: Vec<LoggedLap>,
 }
 
 pub fn import(args: LogImportArgs) -> anyhow::Result<()> {
     let s = scenario_from(&args.scenario)?;
-    let log = Log::load(&args.input)?;
+    let mut log = Log::load(&args.input)?;
+    let gps = place_on_track(&mut log, &s.track)?;
     let laps = laps(&log, &s.track, s.limits.distance_tolerance_m)?;
     let samples = &log.samples;
     let r = Report {
@@ -32,6 +37,7 @@ pub fn import(args: LogImportArgs) -> anyhow::Result<()> {
         samples: samples.len(),
         duration_s: samples[samples.len() - 1].t_s - samples[0].t_s,
         power_from: log.power,
+        gps,
         laps,
     };
     if args.output.json {
@@ -46,6 +52,13 @@ pub fn import(args: LogImportArgs) -> anyhow::Result<()> {
         r.track_length_m,
         r.laps.len()
     );
+    if let Some(g) = &r.gps {
+        println!(
+            "positions from GPS, matched onto the track: {:.1} m RMS off the centreline \
+             (at most {:.1} m), {:.1} m RMS along it about the distance used",
+            g.lateral_rms_m, g.lateral_max_m, g.along_rms_m
+        );
+    }
     println!(
         "{:>4} {:>10} {:>11} {:>8} {:>11} {:>11}",
         "lap", "time s", "energy J", "km/kWh", "start km/h", "end km/h"

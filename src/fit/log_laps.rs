@@ -6,9 +6,9 @@
 //! are kept (a finish at rest within the rules' distance tolerance of the
 //! line completes its lap).
 //!
-//! Logs with GPS positions only need a geo-referenced track to be matched on
-//! (not yet: the built-in tracks carry local metres, see tracks/README.md); such a
-//! log is refused with that reason.
+//! A log with GPS positions only is first matched onto the track
+//! ([`super::gps_match::place_on_track`]), which needs a geo-referenced track
+//! (the built-in ones and GPX imports are).
 
 use serde::Serialize;
 
@@ -37,10 +37,31 @@ pub struct LoggedLap {
 pub enum LogError {
     #[error(
         "{file}: the log has positions only as latitude/longitude, and the track '{track}' \
-         carries no geographic coordinates to match them on; log distance_m (along the race \
-         from the start line)"
+         carries no geographic coordinates to match them on (import it from GPX, or log \
+         distance_m along the race from the start line)"
     )]
     NeedsDistance { file: String, track: String },
+    #[error("{file}: line {line}, columns latitude_deg/longitude_deg: {message}")]
+    Projection {
+        file: String,
+        line: u64,
+        message: String,
+    },
+    #[error("{file}: line {line}: no position (latitude_deg/longitude_deg is empty)")]
+    MissingPosition { file: String, line: u64 },
+    #[error(
+        "{file}: line {line}, columns latitude_deg/longitude_deg: at {t_s} s the position is \
+         {offset_m:.1} m from the centreline (near {near_m:.0} m), more than the {limit_m:.1} m \
+         the road and the GPS allow: off the track, or a log of another track?"
+    )]
+    OffTrack {
+        file: String,
+        line: u64,
+        t_s: f64,
+        offset_m: f64,
+        near_m: f64,
+        limit_m: f64,
+    },
     #[error(
         "{file}: no complete lap of the {length_m:.0} m track '{track}': the log covers \
          {covered_m:.0} m from its first sample"

@@ -1,10 +1,11 @@
 //! System identification: the model's parameters fitted to measurements (nalgebra
 //! least squares): the road-load curve from coast-down runs and the powertrain's
 //! loss maps from scattered test-bench points; and logged runs cut into laps, the
-//! measurements the model is held against.
+//! measurements the model is held against (GPS positions matched onto the track).
 
 pub mod coastdown;
 pub mod compare;
+pub mod gps_match;
 pub mod log_laps;
 pub mod loss_map;
 

@@ -3,10 +3,12 @@
 //! format (projection to local metres, resampling to 1 m, smoothing, checks).
 //!
 //! Choices (documented in tracks/README.md):
-//! - GPX latitude/longitude are projected onto the local tangent plane at the
-//!   track's mean position (equirectangular on the WGS84 radii of curvature; under
-//!   1 cm error per km at circuit scale). The competition CSV's UTM metres are used
-//!   as they are, relative to the first point.
+//! - GPX latitude/longitude are projected by a transverse Mercator projection
+//!   (scale 1, WGS84) centred on the track's mean position, through `proj4rs`;
+//!   the track keeps it and every resampled point's latitude and longitude
+//!   ([`crate::model::geo`]). The competition CSV's UTM metres are used as they
+//!   are, relative to the first point (it names no zone, so it has no geographic
+//!   reference).
 //! - Elevation is smoothed by a centred moving average over ±`elevation_smoothing_m`
 //!   (default 15 m: GPS heights are noisy); curvature over ±`curvature_smoothing_m`
 //!   (default 4 m).
@@ -24,9 +26,13 @@ use serde::Serialize;
 
 use super::input::{Table, read_text};
 use crate::model::ModelError;
+use crate::model::geo::{Georef, Projector, tmerc_proj};
 use crate::model::geometry::{Vertex, resample, self_intersection, smooth, track_points};
 use crate::model::path_smoothing::{path_length, smooth_path};
 use crate::model::track::Track;
+
+/// The name a GPX track's projection is recorded under.
+pub const GPX_CRS: &str = "local transverse Mercator (WGS84)";
 
 /// Import parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -73,7 +79,13 @@ const COMPETITION_COLUMNS: [&str; 4] = [
 ];
 
 /// Reads a GPX file's track points (all segments, in order) as local metres.
-fn from_gpx(name: &str, text: &str, opt: &ImportOptions) -> Result<Vec<Vertex>, ModelError> {
+/// Also returns the PROJ definition of the projection used: a transverse Mercator
+/// centred on the points' mean position.
+fn from_gpx(
+    name: &str,
+    text: &str,
+    opt: &ImportOptions,
+) -> Result<(Vec<Vertex>, String), ModelError> {
     let g =
         gpx::read(text.as_bytes()).map_err(|e| ModelError::invalid(name, "GPX", e.to_string()))?;
     let pts: Vec<(f64, f64, Option<f64>)> = g
@@ -101,20 +113,24 @@ fn from_gpx(name: &str, text: &str, opt: &ImportOptions) -> Result<Vec<Vertex>, 
     }
     let lat0 = pts.iter().map(|p| p.0).sum::<f64>() / pts.len() as f64;
     let lon0 = pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64;
-    // WGS84 radii of curvature at lat0.
-    let (a, e2) = (6_378_137.0f64, 6.694_379_990_14e-3f64);
-    let phi = lat0.to_radians();
-    let w = (1.0 - e2 * phi.sin().powi(2)).sqrt();
-    let (r_north, r_east) = (a * (1.0 - e2) / w.powi(3), a / w * phi.cos());
-    Ok(pts
+    let proj = tmerc_proj(lat0, lon0);
+    let frame = Projector::new(&proj, (0.0, 0.0))?;
+    let vertices = pts
         .iter()
-        .map(|&(lat, lon, ele)| Vertex {
-            x_m: (lon - lon0).to_radians() * r_east,
-            y_m: (lat - lat0).to_radians() * r_north,
-            elevation_m: ele.unwrap_or(0.0),
-            width_m: opt.default_width_m,
+        .enumerate()
+        .map(|(i, &(lat, lon, ele))| {
+            let (x_m, y_m) = frame.to_local(lat, lon).map_err(|e| {
+                ModelError::invalid(name, format!("track point {}", i + 1), e.to_string())
+            })?;
+            Ok(Vertex {
+                x_m,
+                y_m,
+                elevation_m: ele.unwrap_or(0.0),
+                width_m: opt.default_width_m,
+            })
         })
-        .collect())
+        .collect::<Result<_, ModelError>>()?;
+    Ok((vertices, proj))
 }
 
 fn from_competition_csv(table: &Table, opt: &ImportOptions) -> Result<Vec<Vertex>, ModelError> {
@@ -232,12 +248,29 @@ pub fn import(path: &Path, name: &str, opt: &ImportOptions) -> Result<Imported, 
     let text = read_text(path)?;
     let source = path.display().to_string();
     let format = detect(path, &text);
-    let raw = match format {
-        SourceFormat::Gpx => from_gpx(&source, &text, opt)?,
-        SourceFormat::CompetitionCsv => from_competition_csv(&Table::parse(&source, &text)?, opt)?,
-        SourceFormat::CentrelineCsv => from_centreline_csv(&Table::parse(&source, &text)?, opt)?,
+    let (raw, proj) = match format {
+        SourceFormat::Gpx => {
+            let (raw, proj) = from_gpx(&source, &text, opt)?;
+            (raw, Some(proj))
+        }
+        SourceFormat::CompetitionCsv => (
+            from_competition_csv(&Table::parse(&source, &text)?, opt)?,
+            None,
+        ),
+        SourceFormat::CentrelineCsv => (
+            from_centreline_csv(&Table::parse(&source, &text)?, opt)?,
+            None,
+        ),
     };
-    let (track, path) = build(&source, name, raw, opt)?;
+    let (mut track, path) = build(&source, name, raw, opt)?;
+    if let Some(proj) = proj {
+        // A GPX track keeps its latitudes and longitudes: each resampled point's,
+        // through the same projection.
+        let xy = track.points.iter().map(|p| (p.x_m, p.y_m));
+        track.geo = Some(Georef::new(GPX_CRS, &proj, (0.0, 0.0), xy)?);
+        // What is returned is what the file holds (8 decimals of a degree).
+        track = Track::from_csv(name, &track.to_csv())?;
+    }
     Ok(Imported {
         track,
         format,
@@ -338,6 +371,7 @@ pub fn build(
         closed: opt.closed,
         source: format!("imported from {source}"),
         points,
+        geo: None,
     };
     // Round trip through the validated format.
     Ok((Track::from_csv(name, &track.to_csv())?, path))
@@ -532,6 +566,28 @@ mod tests {
         } = import(&write("walk.gpx", &gpx), "walk", &ImportOptions::default()).unwrap();
         assert_eq!(f, SourceFormat::Gpx);
         assert!((t.length_m() - 556.2).abs() < 1.0, "{}", t.length_m());
+        // It keeps its latitudes and longitudes: the ends of the walk, and the
+        // file written keeps them too.
+        assert!(t.geo.as_ref().is_some_and(|g| g.crs == GPX_CRS));
+        let (lat0, lon0) = t.lat_lon_at(0.0).unwrap();
+        let (lat1, lon1) = t.lat_lon_at(t.length_m()).unwrap();
+        assert!(
+            (lat0 - 52.96).abs() < 2e-6 && (lon0 - 6.52).abs() < 2e-6,
+            "{lat0} {lon0}"
+        );
+        assert!(
+            (lat1 - 52.965).abs() < 2e-6 && (lon1 - 6.52).abs() < 2e-6,
+            "{lat1} {lon1}"
+        );
+        assert!(Track::from_csv("walk", &t.to_csv()).unwrap() == t);
+        // The competition CSV names no UTM zone: no geographic reference.
+        assert!(
+            import(&write("comp.csv", &csv), "s", &ImportOptions::default())
+                .unwrap()
+                .track
+                .geo
+                .is_none()
+        );
     }
 
     #[test]

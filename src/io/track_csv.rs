@@ -1,11 +1,23 @@
 //! The track file format: CSV with `# key: value` metadata lines (`name`, `closed`,
 //! `source`) and the columns [`TRACK_COLUMNS`], 1 m or finer spacing, checked on read.
+//! A geo-referenced track adds the lines `crs` (a name), `proj` (its PROJ
+//! definition) and `origin_m` (the easting and northing of x = y = 0), and the
+//! columns [`GEO_COLUMNS`]; every 100th sample's latitude and longitude is checked
+//! against the projection of its x and y on read.
 
 use std::path::Path;
 
 use super::input::{Table, read_text};
 use crate::model::ModelError;
+use crate::model::geo::Georef;
 use crate::model::track::{MAX_SPACING_M, MIN_POINTS, Track, TrackPoint};
+
+/// The extra columns of a geo-referenced track, after [`TRACK_COLUMNS`].
+pub const GEO_COLUMNS: [&str; 2] = ["latitude_deg", "longitude_deg"];
+
+/// How far a sample's stored latitude/longitude may lie from its projected x/y, m
+/// (the files keep 8 decimals of a degree, about 1 mm).
+const GEO_CHECK_TOLERANCE_M: f64 = 0.05;
 
 /// The columns of a track file, in order.
 pub const TRACK_COLUMNS: [&str; 8] = [
@@ -41,6 +53,7 @@ impl Track {
         let mut name = None;
         let mut closed = None;
         let mut source = String::new();
+        let (mut crs, mut proj, mut origin) = (None, None, None);
         for (k, line) in text.lines().enumerate() {
             let Some(meta) = line.strip_prefix('#') else {
                 continue;
@@ -65,6 +78,26 @@ impl Track {
                     })
                 }
                 "source" => source = value.to_string(),
+                "crs" => crs = Some(value.to_string()),
+                "proj" => proj = Some(value.to_string()),
+                "origin_m" => {
+                    let v: Vec<Option<f64>> = value
+                        .split_whitespace()
+                        .map(|t| t.parse().ok().filter(|x: &f64| x.is_finite()))
+                        .collect();
+                    origin = match v[..] {
+                        [Some(e), Some(n)] => Some((e, n)),
+                        _ => {
+                            return Err(ModelError::invalid(
+                                source_name,
+                                format!("line {}", k + 1),
+                                format!(
+                                    "'origin_m' must be two numbers (easting northing), found '{value}'"
+                                ),
+                            ));
+                        }
+                    };
+                }
                 _ => {}
             }
         }
@@ -73,8 +106,35 @@ impl Track {
         for (k, wanted) in TRACK_COLUMNS.iter().enumerate() {
             cols[k] = table.column(wanted, &TRACK_COLUMNS.join(", "))?;
         }
+        let geo_cols = match (
+            table.optional_column(GEO_COLUMNS[0]),
+            table.optional_column(GEO_COLUMNS[1]),
+        ) {
+            (Some(a), Some(b)) => Some((a, b)),
+            (None, None) => None,
+            _ => {
+                return Err(ModelError::invalid(
+                    source_name,
+                    "header",
+                    "latitude_deg and longitude_deg come together: found only one",
+                ));
+            }
+        };
+        let mut lat_lon_deg = Vec::new();
         let mut points = Vec::new();
         for row in table.rows() {
+            if let Some((a, b)) = geo_cols {
+                let lat = row.number(a, GEO_COLUMNS[0])?;
+                let lon = row.number(b, GEO_COLUMNS[1])?;
+                if lat.abs() > 90.0 || lon.abs() > 180.0 {
+                    return Err(ModelError::invalid(
+                        source_name,
+                        row.place(GEO_COLUMNS[0]),
+                        format!("({lat}, {lon}) is not a latitude/longitude in degrees"),
+                    ));
+                }
+                lat_lon_deg.push((lat, lon));
+            }
             let mut v = [0.0; 8];
             for k in 0..8 {
                 v[k] = row.number(cols[k], TRACK_COLUMNS[k])?;
@@ -152,26 +212,56 @@ impl Track {
                 ));
             }
         }
+        let geo = match (geo_cols, crs, proj, origin) {
+            (None, None, None, None) => None,
+            (Some(_), Some(crs), Some(proj), Some(origin)) => {
+                let georef = Georef {
+                    crs,
+                    proj,
+                    origin_east_m: origin.0,
+                    origin_north_m: origin.1,
+                    lat_lon_deg,
+                };
+                check_geo(source_name, &points, &georef)?;
+                Some(georef)
+            }
+            _ => {
+                return Err(ModelError::invalid(
+                    source_name,
+                    "metadata",
+                    "a geo-referenced track needs the lines '# crs:', '# proj:' and \
+                     '# origin_m:' and the columns latitude_deg, longitude_deg together",
+                ));
+            }
+        };
         Ok(Self {
             name: name.unwrap_or_else(|| source_name.to_string()),
             closed,
             source,
             points,
+            geo,
         })
     }
 
     /// Writes the track in the validated format.
     pub fn to_csv(&self) -> String {
         let mut out = format!(
-            "# ecolap track v1\n# name: {}\n# closed: {}\n# source: {}\n{}\n",
-            self.name,
-            self.closed,
-            self.source,
-            TRACK_COLUMNS.join(",")
+            "# ecolap track v1\n# name: {}\n# closed: {}\n# source: {}\n",
+            self.name, self.closed, self.source,
         );
-        for p in &self.points {
+        let mut header = TRACK_COLUMNS.join(",");
+        if let Some(g) = &self.geo {
             out.push_str(&format!(
-                "{:.3},{:.4},{:.4},{:.4},{:.6},{:.6},{:.6},{:.3}\n",
+                "# crs: {}\n# proj: {}\n# origin_m: {} {}\n",
+                g.crs, g.proj, g.origin_east_m, g.origin_north_m
+            ));
+            header = format!("{header},{}", GEO_COLUMNS.join(","));
+        }
+        out.push_str(&header);
+        out.push('\n');
+        for (k, p) in self.points.iter().enumerate() {
+            out.push_str(&format!(
+                "{:.3},{:.4},{:.4},{:.4},{:.6},{:.6},{:.6},{:.3}",
                 p.s_m,
                 p.x_m,
                 p.y_m,
@@ -181,7 +271,89 @@ impl Track {
                 p.grade,
                 p.width_m
             ));
+            if let Some((lat, lon)) = self.geo.as_ref().map(|g| g.lat_lon_deg[k]) {
+                out.push_str(&format!(",{lat:.8},{lon:.8}"));
+            }
+            out.push('\n');
         }
         out
+    }
+}
+
+/// Checks the projection and every 100th sample's (and the last) latitude and
+/// longitude against its x and y.
+fn check_geo(source_name: &str, points: &[TrackPoint], geo: &Georef) -> Result<(), ModelError> {
+    let p = geo
+        .projector()
+        .map_err(|e| ModelError::invalid(source_name, "metadata 'proj'", e.to_string()))?;
+    let last = points.len() - 1;
+    for k in (0..points.len()).step_by(100).chain([last]) {
+        let (lat, lon) = geo.lat_lon_deg[k];
+        let (x, y) = p
+            .to_local(lat, lon)
+            .map_err(|e| ModelError::invalid(source_name, format!("sample {k}"), e.to_string()))?;
+        let off_m = (x - points[k].x_m).hypot(y - points[k].y_m);
+        if off_m > GEO_CHECK_TOLERANCE_M {
+            return Err(ModelError::invalid(
+                source_name,
+                format!("sample {k} (s = {:.1} m)", points[k].s_m),
+                format!(
+                    "its latitude/longitude project {off_m:.2} m from its x/y in {}: \
+                     the columns and the '# proj:' line disagree",
+                    geo.crs
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The built-in tracks carry RD New and every sample's latitude/longitude; the
+    /// start line is where the source puts it (lon/lat 6.5241084, 52.9623164, to
+    /// RD New's metre); the file round-trips; and a latitude that disagrees with
+    /// its x/y is refused by the sample it is in.
+    #[test]
+    fn built_in_tracks_are_geo_referenced() {
+        for name in Track::builtin_names() {
+            let t = Track::builtin(name).unwrap().unwrap();
+            let g = t.geo.as_ref().expect("geo-referenced");
+            assert_eq!(g.crs, "EPSG:28992");
+            assert_eq!(g.lat_lon_deg.len(), t.points.len());
+            let (lat, lon) = t.lat_lon_at(0.0).unwrap();
+            let off_m = ((lat - 52.962_316_4) * 111_250.0)
+                .hypot((lon - 6.524_108_4) * 111_250.0 * lat.to_radians().cos());
+            assert!(off_m < 1.0, "{name}: start line {off_m:.2} m off");
+            assert!(
+                Track::from_csv(name, &t.to_csv()).unwrap() == t,
+                "{name} round trip"
+            );
+        }
+        let text = Track::builtin("assen_eco").unwrap().unwrap().to_csv();
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let header = lines.iter().position(|l| l.starts_with("s_m")).unwrap();
+        let row = &mut lines[header + 1 + 200];
+        let mut f: Vec<String> = row.split(',').map(str::to_string).collect();
+        f[8] = format!("{:.8}", f[8].parse::<f64>().unwrap() + 1e-4);
+        *row = f.join(",");
+        let e = Track::from_csv("edited.csv", &lines.join("\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("edited.csv") && e.contains("sample 200") && e.contains("disagree"),
+            "{e}"
+        );
+        let no_proj: String = text
+            .lines()
+            .filter(|l| !l.starts_with("# proj:"))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let e = Track::from_csv("edited.csv", &no_proj)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("'# proj:'"), "{e}");
     }
 }

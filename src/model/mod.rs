@@ -5,6 +5,7 @@
 pub mod action;
 pub mod drivability;
 pub mod error;
+pub mod geo;
 pub mod geometry;
 pub mod interp;
 pub mod landmarks;

@@ -6,6 +6,8 @@
 
 use serde::Serialize;
 
+use super::geo::Georef;
+
 /// Largest allowed spacing between samples, m.
 pub const MAX_SPACING_M: f64 = 1.0 + 1e-6;
 
@@ -42,6 +44,9 @@ pub struct Track {
     /// Free-text provenance from the file's metadata.
     pub source: String,
     pub points: Vec<TrackPoint>,
+    /// Where the local frame sits on the Earth, with every sample's latitude and
+    /// longitude (built-in and GPX-imported tracks; `None` for local-only data).
+    pub geo: Option<Georef>,
 }
 
 impl Track {
@@ -57,6 +62,21 @@ impl Track {
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
                 (lo.min(p.elevation_m), hi.max(p.elevation_m))
             })
+    }
+
+    /// WGS84 latitude and longitude, deg, at distance `s_m` (interpolated between
+    /// samples; `None` on a track without a geographic reference).
+    pub fn lat_lon_at(&self, s_m: f64) -> Option<(f64, f64)> {
+        let geo = self.geo.as_ref()?;
+        let p = self.sample_at(s_m);
+        let i = self
+            .points
+            .partition_point(|q| q.s_m <= p.s_m)
+            .clamp(1, self.points.len() - 1);
+        let (a, b) = (self.points[i - 1].s_m, self.points[i].s_m);
+        let f = ((p.s_m - a) / (b - a)).clamp(0.0, 1.0);
+        let (la, lb) = (geo.lat_lon_deg[i - 1], geo.lat_lon_deg[i]);
+        Some((la.0 + (lb.0 - la.0) * f, la.1 + (lb.1 - la.1) * f))
     }
 
     /// The centreline sample interpolated at distance `s_m` (wrapped on closed tracks,

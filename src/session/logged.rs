@@ -7,6 +7,7 @@ use std::path::Path;
 
 use super::Session;
 use crate::fit::compare::{Comparison, compare};
+use crate::fit::gps_match::place_on_track;
 use crate::fit::log_laps::LogError;
 use crate::io::log_csv::Log;
 
@@ -57,8 +58,10 @@ impl Session {
     /// is said in the message.
     pub fn open_log(&mut self, path: &Path) {
         match Log::load(path) {
-            Ok(log) => {
-                let comparison = self.compare_with_screen(&log);
+            Ok(mut log) => {
+                // GPS positions are matched onto the track on screen when opened.
+                let comparison = place_on_track(&mut log, &self.results.scenario.track)
+                    .and_then(|_| self.compare_with_screen(&log));
                 self.message = match &comparison {
                     Ok(c) => format!(
                         "Opened log {}: {} complete lap(s); drawn over the plan",

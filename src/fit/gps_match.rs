@@ -1,0 +1,203 @@
+//! GPS positions of a logged run matched onto a geo-referenced track: each sample's
+//! latitude/longitude projected into the track's frame ([`crate::model::geo`]),
+//! its nearest point on the centreline found (distance along the lap and lateral
+//! offset), and the lap distances unwrapped into a distance along the race.
+//!
+//! Matching searches a window around where the car should be (the previous match
+//! plus speed × time), so the places where a circuit passes close to itself do not
+//! swap; a sample outside the window's reach is searched on the whole lap. A
+//! sample more than [`OFF_TRACK_MARGIN_M`] beyond the road's edge is refused.
+//!
+//! Metre-level GPS noise along the track would make the matched distance jitter
+//! backwards; the race distance is therefore the logged speed integrated (smooth,
+//! but drifting with the wheel's calibration) plus the GPS's correction to it,
+//! averaged over ±[`CORRECTION_HALF_WINDOW_S`].
+
+use serde::Serialize;
+
+use super::log_laps::LogError;
+use crate::io::log_csv::Log;
+use crate::model::Track;
+
+/// How far beyond the road's edge a GPS position may lie before it is not on the
+/// track, m (GPS error of a few metres, with margin).
+pub const OFF_TRACK_MARGIN_M: f64 = 10.0;
+
+/// Half-width of the time window over which the GPS correction to the speed
+/// integral is averaged, s.
+pub const CORRECTION_HALF_WINDOW_S: f64 = 15.0;
+
+/// How the log's positions were matched.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GpsMatch {
+    pub samples: usize,
+    /// Lateral offset from the centreline, RMS and largest, m.
+    pub lateral_rms_m: f64,
+    pub lateral_max_m: f64,
+    /// The RMS of the matched lap distance about the race distance used, m (about
+    /// the GPS noise along the track).
+    pub along_rms_m: f64,
+}
+
+/// The nearest point of the centreline segment `i` (points i and i + 1) to `p`:
+/// (distance along the lap, squared distance, signed lateral offset, + left).
+fn on_segment(track: &Track, i: usize, p: (f64, f64)) -> (f64, f64, f64) {
+    let (a, b) = (track.points[i], track.points[i + 1]);
+    let (dx, dy) = (b.x_m - a.x_m, b.y_m - a.y_m);
+    let len2 = dx * dx + dy * dy;
+    let f = if len2 > 0.0 {
+        (((p.0 - a.x_m) * dx + (p.1 - a.y_m) * dy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let (qx, qy) = (a.x_m + f * dx, a.y_m + f * dy);
+    let (ex, ey) = (p.0 - qx, p.1 - qy);
+    let side = if dx * ey - dy * ex >= 0.0 { 1.0 } else { -1.0 };
+    let d2 = ex * ex + ey * ey;
+    (a.s_m + f * (b.s_m - a.s_m), d2, side * d2.sqrt())
+}
+
+/// The nearest centreline point among segments `range` (wrapped on a closed track):
+/// (segment, distance along, squared distance, lateral offset).
+fn nearest(track: &Track, p: (f64, f64), range: Option<(f64, f64)>) -> (usize, f64, f64, f64) {
+    let n = track.points.len() - 1;
+    let mut best = (0, 0.0, f64::INFINITY, 0.0);
+    let mut visit = |i: usize| {
+        let (s, d2, lat) = on_segment(track, i, p);
+        if d2 < best.2 {
+            best = (i, s, d2, lat);
+        }
+    };
+    match range {
+        None => (0..n).for_each(&mut visit),
+        Some((from_m, to_m)) => {
+            // 1 m samples: segment k spans about [k, k + 1) m.
+            let (a, b) = (from_m.floor() as i64, to_m.ceil() as i64);
+            for k in a..=b {
+                let i = if track.closed {
+                    k.rem_euclid(n as i64) as usize
+                } else if (0..n as i64).contains(&k) {
+                    k as usize
+                } else {
+                    continue;
+                };
+                visit(i);
+            }
+        }
+    }
+    best
+}
+
+/// Fills the race distance (`distance_m`) of a log that has only GPS positions,
+/// by matching them onto `track`. A log with a logged distance is left as it is
+/// (`Ok(None)`); one with positions only and a track without a geographic
+/// reference is refused.
+pub fn place_on_track(log: &mut Log, track: &Track) -> Result<Option<GpsMatch>, LogError> {
+    if log.samples[0].distance_m.is_some() {
+        return Ok(None);
+    }
+    let file = log.source.clone();
+    let Some(geo) = &track.geo else {
+        return Err(LogError::NeedsDistance {
+            file,
+            track: track.name.clone(),
+        });
+    };
+    let proj = geo.projector().map_err(|e| LogError::Projection {
+        file: file.clone(),
+        line: 0,
+        message: e.to_string(),
+    })?;
+    let length = track.length_m();
+    let mut lap_s = Vec::with_capacity(log.samples.len());
+    let mut lateral = Vec::with_capacity(log.samples.len());
+    let mut prev: Option<(f64, f64)> = None;
+    for smp in &log.samples {
+        let Some((lat, lon)) = smp.lat_lon_deg else {
+            return Err(LogError::MissingPosition {
+                file,
+                line: smp.line,
+            });
+        };
+        let p = proj.to_local(lat, lon).map_err(|e| LogError::Projection {
+            file: file.clone(),
+            line: smp.line,
+            message: e.to_string(),
+        })?;
+        let window = prev.map(|(s0, t0)| {
+            let ahead_m = smp.speed_mps * (smp.t_s - t0);
+            (s0 - 30.0, s0 + ahead_m + 30.0)
+        });
+        let mut m = nearest(track, p, window);
+        let limit =
+            |m: &(usize, f64, f64, f64)| 0.5 * track.sample_at(m.1).width_m + OFF_TRACK_MARGIN_M;
+        if window.is_some() && m.3.abs() > limit(&m) {
+            m = nearest(track, p, None);
+        }
+        if m.3.abs() > limit(&m) {
+            return Err(LogError::OffTrack {
+                file,
+                line: smp.line,
+                t_s: smp.t_s,
+                offset_m: m.3.abs(),
+                near_m: m.1,
+                limit_m: limit(&m),
+            });
+        }
+        lap_s.push(m.1);
+        lateral.push(m.3);
+        prev = Some((m.1, smp.t_s));
+    }
+    // Unwrapped along the race: a closed lap's distance steps back by a lap at the
+    // line; a log that starts in the second half of a lap starts before the line.
+    let mut gps_d = Vec::with_capacity(lap_s.len());
+    for (k, &s) in lap_s.iter().enumerate() {
+        let d = match gps_d.last() {
+            None if track.closed && s > 0.5 * length => s - length,
+            None => s,
+            Some(&d0) if track.closed => {
+                let prev_s = lap_s[k - 1];
+                let step = (s - prev_s + 0.5 * length).rem_euclid(length) - 0.5 * length;
+                d0 + step
+            }
+            Some(_) => s,
+        };
+        gps_d.push(d);
+    }
+    // The speed integral, corrected by the GPS over a moving window.
+    let s = &log.samples;
+    let mut odo = vec![0.0; s.len()];
+    for k in 1..s.len() {
+        odo[k] =
+            odo[k - 1] + 0.5 * (s[k].speed_mps + s[k - 1].speed_mps) * (s[k].t_s - s[k - 1].t_s);
+    }
+    let r: Vec<f64> = gps_d.iter().zip(&odo).map(|(g, o)| g - o).collect();
+    let (mut lo, mut hi, mut sum) = (0usize, 0usize, 0.0);
+    let mut race = Vec::with_capacity(s.len());
+    for k in 0..s.len() {
+        while hi < s.len() && s[hi].t_s <= s[k].t_s + CORRECTION_HALF_WINDOW_S {
+            sum += r[hi];
+            hi += 1;
+        }
+        while s[lo].t_s < s[k].t_s - CORRECTION_HALF_WINDOW_S {
+            sum -= r[lo];
+            lo += 1;
+        }
+        let d: f64 = odo[k] + sum / (hi - lo) as f64;
+        // Never backwards: the correction may not undo the car's own motion.
+        race.push(race.last().map_or(d, |&p: &f64| p.max(d)));
+    }
+    let n = s.len() as f64;
+    let rms = |v: &mut dyn Iterator<Item = f64>| (v.map(|x| x * x).sum::<f64>() / n).sqrt();
+    let along_rms_m = rms(&mut race.iter().zip(&gps_d).map(|(a, b)| a - b));
+    let placed = GpsMatch {
+        samples: s.len(),
+        lateral_rms_m: rms(&mut lateral.iter().copied()),
+        lateral_max_m: lateral.iter().fold(0.0, |a: f64, b| a.max(b.abs())),
+        along_rms_m,
+    };
+    for (smp, d) in log.samples.iter_mut().zip(race) {
+        smp.distance_m = Some(d);
+    }
+    Ok(Some(placed))
+}
