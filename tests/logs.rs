@@ -8,7 +8,7 @@ use ecolap::fit::gps_match::place_on_track;
 use ecolap::fit::log_laps::laps;
 use ecolap::io::log_csv::Log;
 use ecolap::model::Action;
-use ecolap::sim::{BrakeMode, Course, lap_splits, simulate_lap};
+use ecolap::sim::{BrakeMode, lap_splits};
 
 mod common;
 
@@ -20,44 +20,8 @@ fn log_of(
     z: &[Action],
     hz: f64,
 ) -> (Log, Vec<ecolap::sim::TracePoint>) {
-    let (csv, tr) = log_csv(s, z, hz, |t, v, d, w| format!("{t},{v},{d},{w}\n"));
+    let (csv, tr) = common::log_csv(s, z, hz, |t, v, d, w| format!("{t},{v},{d},{w}\n"));
     (Log::parse("simulated.csv", &csv).unwrap(), tr)
-}
-
-/// The simulator's trace as CSV rows written by `row(time, speed, distance, power)`
-/// at `hz` (and at the finish), with its header.
-fn log_csv(
-    s: &ecolap::model::Scenario,
-    z: &[Action],
-    hz: f64,
-    mut row: impl FnMut(f64, f64, f64, f64) -> String,
-) -> (String, Vec<ecolap::sim::TracePoint>) {
-    let mut tr = Vec::new();
-    simulate_lap(s, &Course::new(s), z, BRAKE, Some(&mut tr));
-    let mut csv = String::new();
-    let end = tr.last().unwrap().t_s;
-    let mut t = 0.0;
-    while t < end {
-        let i = tr.partition_point(|p| p.t_s < t).min(tr.len() - 1);
-        let (a, b) = (tr[i.saturating_sub(1)], tr[i]);
-        let f = if b.t_s > a.t_s {
-            (t - a.t_s) / (b.t_s - a.t_s)
-        } else {
-            0.0
-        };
-        let mix = |x: f64, y: f64| x + (y - x) * f;
-        csv.push_str(&row(
-            t,
-            mix(a.speed_mps, b.speed_mps),
-            mix(a.s_m, b.s_m),
-            b.electric_power_w,
-        ));
-        t += 1.0 / hz;
-    }
-    let p = tr.last().unwrap();
-    csv.push_str(&row(end, p.speed_mps, p.s_m, 0.0));
-    let header = "time_s,speed_mps,distance_m,power_w\n";
-    (format!("{header}{csv}"), tr)
 }
 
 #[test]
@@ -125,7 +89,7 @@ fn a_gps_only_log_is_matched_onto_the_track() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(14);
     let noise = Normal::new(0.0, 2.0).unwrap();
     let length = s.track.length_m();
-    let (csv, tr) = log_csv(&s, &z, 5.0, |t, v, d, w| {
+    let (csv, tr) = common::log_csv(&s, &z, 5.0, |t, v, d, w| {
         let p = s.track.sample_at(d.min(2.0 * length - 1e-6));
         // 1.5 m to the right of the direction of travel.
         let (x, y) = (

@@ -241,6 +241,25 @@ pub enum FitCommand {
     /// Gridded motor and generator loss maps from scattered test-bench points
     /// (speed_rpm, torque_nm signed, electric_power_w or efficiency).
     Powertrain(FitPowertrainArgs),
+    /// Recalibrate from a logged run: the road load A, B, C from its coasting
+    /// phases and the drive's efficiency scale from its drive phases, with standard
+    /// errors; --out writes a vehicle file that --vehicle reads.
+    Lap(Box<FitLapArgs>),
+}
+
+#[derive(Args, Debug)]
+pub struct FitLapArgs {
+    /// The logger's CSV file (the format of `ecolap log import`).
+    pub log: PathBuf,
+    /// Write the recalibrated vehicle (TOML) here: the scenario's vehicle with the
+    /// fitted A, B, C, drive efficiency scale and mass.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// The car, track and mass during the run (--mass-kg: with the driver).
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 #[derive(Args, Debug)]

@@ -1,9 +1,13 @@
-//! `ecolap fit coastdown`.
+//! `ecolap fit coastdown`, `fit powertrain` and `fit lap`.
 
-use super::args::{FitCoastdownArgs, FitPowertrainArgs};
+use super::args::{FitCoastdownArgs, FitLapArgs, FitPowertrainArgs};
+use super::simulate::scenario_from;
 use super::{print_json, write_atomic};
+use ecolap::fit::gps_match::place_on_track;
+use ecolap::fit::lap_fit::fit_lap;
 use ecolap::fit::{fit_coastdown, fit_loss_map, loss_map_csv, read_bench, read_coastdown};
 use ecolap::io::input::read_text;
+use ecolap::io::log_csv::Log;
 use ecolap::model::Scenario;
 
 pub fn coastdown(args: FitCoastdownArgs) -> anyhow::Result<()> {
@@ -94,3 +98,119 @@ pub fn powertrain(args: FitPowertrainArgs) -> anyhow::Result<()> {
     );
     Ok(())
 }
+
+pub fn lap(args: FitLapArgs) -> anyhow::Result<()> {
+    let s = scenario_from(&args.scenario)?;
+    let mut log = Log::load(&args.log)?;
+    place_on_track(&mut log, &s.track)?;
+    let fit = fit_lap(&log, &s)?;
+    if let Some(out) = &args.out {
+        let vehicle = fit.vehicle(&s.vehicle)?;
+        let body = toml::to_string(&vehicle)?;
+        let text = format!(
+            "# {} recalibrated by `ecolap fit lap` from {}, at {:.1} kg:\n\
+             #   A = {:.3} ± {:.3} N, B = {:.4} ± {:.4} N/(m/s), C = {:.5} ± {:.5} N/(m/s)²\n\
+             #   (from {} coasting phases, {:.1}–{:.1} km/h), drive efficiency scale\n\
+             #   {:.4} ± {:.4} (from {} drive samples). Every other field is the vehicle's\n\
+             #   as it was; the cornering drag is kept (ratio folded into its stiffness).\n\n{body}",
+            vehicle.name,
+            fit.file,
+            fit.mass_kg,
+            fit.a_n,
+            fit.a_stderr_n,
+            fit.b_n_per_mps,
+            fit.b_stderr_n_per_mps,
+            fit.c_n_per_mps2,
+            fit.c_stderr_n_per_mps2,
+            fit.coast_phases,
+            fit.coast_speed_min_kmh,
+            fit.coast_speed_max_kmh,
+            fit.drive_efficiency_scale,
+            fit.drive_efficiency_stderr,
+            fit.drive_samples,
+        );
+        // What is written must read back.
+        ecolap::model::Vehicle::from_toml(&out.display().to_string(), &text)?;
+        write_atomic(out, text.as_bytes())?;
+    }
+    if args.output.json {
+        return print_json(&fit);
+    }
+    println!(
+        "{}: recalibrated at {:.1} kg on {} ({} coasting phases over {:.0} s, {:.1}–{:.1} km/h; {} drive samples)",
+        fit.file,
+        fit.mass_kg,
+        s.track.name,
+        fit.coast_phases,
+        fit.coast_time_s,
+        fit.coast_speed_min_kmh,
+        fit.coast_speed_max_kmh,
+        fit.drive_samples
+    );
+    let r = &s.vehicle.resistance;
+    println!("  {:<24} {:>18} {:>12}", "", "fitted", "was");
+    println!(
+        "  {:<24} {:>9.3} ± {:<6.3} {:>12.3}",
+        "A, N",
+        fit.a_n,
+        fit.a_stderr_n,
+        r.ratio * r.a_n
+    );
+    println!(
+        "  {:<24} {:>9.4} ± {:<6.4} {:>12.4}",
+        "B, N/(m/s)",
+        fit.b_n_per_mps,
+        fit.b_stderr_n_per_mps,
+        r.ratio * r.b_n_per_mps
+    );
+    println!(
+        "  {:<24} {:>9.5} ± {:<6.5} {:>12.5}",
+        "C, N/(m/s)²",
+        fit.c_n_per_mps2,
+        fit.c_stderr_n_per_mps2,
+        r.ratio * r.c_n_per_mps2
+    );
+    println!(
+        "  {:<24} {:>9.4} ± {:<6.4} {:>12.4}",
+        "drive efficiency scale",
+        fit.drive_efficiency_scale,
+        fit.drive_efficiency_stderr,
+        s.vehicle.drive_efficiency_scale
+    );
+    println!(
+        "  coasting residual {:.1} J RMS of kinetic energy{}",
+        fit.residual_rms_j,
+        if fit.coast_outliers > 0 {
+            format!(", {} phase(s) dropped as outliers", fit.coast_outliers)
+        } else {
+            String::new()
+        }
+    );
+    let loose: Vec<String> = [
+        ("A", fit.a_stderr_n / fit.a_n),
+        ("B", fit.b_stderr_n_per_mps / fit.b_n_per_mps),
+        ("C", fit.c_stderr_n_per_mps2 / fit.c_n_per_mps2),
+    ]
+    .iter()
+    .filter(|(_, rel)| rel.is_nan() || rel.abs() > LOOSE_SHARE)
+    .map(|(what, rel)| format!("{what} ±{:.0} %", 100.0 * rel.abs()))
+    .collect();
+    if !loose.is_empty() {
+        println!(
+            "  note: {} — this log does not tell A, B and C apart well (they trade off over \
+             {:.0}–{:.0} km/h); the road load they make together there is well determined. \
+             Coast from top speed down to walking pace, over more laps, to pin them down.",
+            loose.join(", "),
+            fit.coast_speed_min_kmh,
+            fit.coast_speed_max_kmh
+        );
+    }
+    if let Some(out) = &args.out {
+        println!("wrote {} (use it with --vehicle)", out.display());
+    }
+    Ok(())
+}
+
+/// A fitted coefficient whose standard error is over this share of it is
+/// pointed out.
+const LOOSE_SHARE: f64 = 0.05;

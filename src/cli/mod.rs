@@ -52,6 +52,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Fit { command }) => match command {
             FitCommand::Coastdown(a) => fit::coastdown(a),
             FitCommand::Powertrain(a) => fit::powertrain(a),
+            FitCommand::Lap(a) => fit::lap(*a),
         },
         Some(Command::Track { command }) => match command {
             TrackCommand::Info(a) => track::info(a),

@@ -38,6 +38,20 @@ pub struct OperatingPoint {
     pub electric_power_w: f64,
 }
 
+impl OperatingPoint {
+    /// The same point with the drive's efficiency scaled (η → `scale`·η): a motor
+    /// point draws its electric power ÷ `scale`, the difference counted as loss.
+    /// Other modes are unchanged.
+    #[inline]
+    pub fn with_drive_efficiency_scale(mut self, scale: f64) -> Self {
+        if self.mode == Mode::Motor && scale != 1.0 {
+            self.electric_power_w /= scale;
+            self.loss_w = self.electric_power_w - self.mech_power_w;
+        }
+        self
+    }
+}
+
 /// A power-loss map over wheel speed (rad/s) and torque magnitude (Nm).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LossMap {

@@ -29,8 +29,21 @@ pub struct Vehicle {
     pub brake_handover_speed_kmh: f64,
     /// Constant deceleration of the hydraulic (friction) brake, m/s².
     pub hydraulic_decel_mps2: f64,
+    /// Scale of the drive's efficiency against the motor map (η → scale·η, so the
+    /// battery gives the map's electric power ÷ scale when driving); 1.0 is the
+    /// map as it is. Fitted to a logged lap by `ecolap fit lap`.
+    #[serde(default = "one")]
+    pub drive_efficiency_scale: f64,
     /// Driving resistance.
     pub resistance: Resistance,
+}
+
+/// The largest drive-efficiency scale accepted: more would put the map's best
+/// efficiencies over 1.
+pub const MAX_DRIVE_EFFICIENCY_SCALE: f64 = 1.5;
+
+fn one() -> f64 {
+    1.0
 }
 
 impl Vehicle {
@@ -52,6 +65,14 @@ impl Vehicle {
             "hydraulic_decel_mps2",
             self.hydraulic_decel_mps2,
         )?;
+        let k = self.drive_efficiency_scale;
+        if !(k.is_finite() && k > 0.0 && k <= MAX_DRIVE_EFFICIENCY_SCALE) {
+            return Err(ModelError::invalid(
+                source_name,
+                "drive_efficiency_scale",
+                format!("expected a number in (0, {MAX_DRIVE_EFFICIENCY_SCALE}], found {k}"),
+            ));
+        }
         self.resistance.validate(source_name)
     }
 

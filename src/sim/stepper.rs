@@ -174,7 +174,8 @@ impl<'a> LapStepper<'a> {
         let omega = v * self.inv_r;
         let (op, hyd_n) = match action {
             Action::Drive => (
-                pt.point(Mode::Motor, omega, pt.max_drive_torque_nm(omega)),
+                pt.point(Mode::Motor, omega, pt.max_drive_torque_nm(omega))
+                    .with_drive_efficiency_scale(self.scenario.vehicle.drive_efficiency_scale),
                 0.0,
             ),
             Action::Brake => match self.brake {

@@ -71,3 +71,45 @@ pub fn race(laps: usize, stops_m: &[f64]) -> Scenario {
 pub fn pulse_and_glide(s: &Scenario) -> Vec<Action> {
     best_pulse_and_glide(s, &Course::new(s), BrakeMode::Regenerative).into_actions()
 }
+
+/// The simulator's trace as CSV rows written by `row(time, speed, distance, power)`
+/// at `hz` (and at the finish), with its header.
+pub fn log_csv(
+    s: &Scenario,
+    z: &[Action],
+    hz: f64,
+    mut row: impl FnMut(f64, f64, f64, f64) -> String,
+) -> (String, Vec<ecolap::sim::TracePoint>) {
+    let mut tr = Vec::new();
+    ecolap::sim::simulate_lap(
+        s,
+        &Course::new(s),
+        z,
+        BrakeMode::Regenerative,
+        Some(&mut tr),
+    );
+    let mut csv = String::new();
+    let end = tr.last().unwrap().t_s;
+    let mut t = 0.0;
+    while t < end {
+        let i = tr.partition_point(|p| p.t_s < t).min(tr.len() - 1);
+        let (a, b) = (tr[i.saturating_sub(1)], tr[i]);
+        let f = if b.t_s > a.t_s {
+            (t - a.t_s) / (b.t_s - a.t_s)
+        } else {
+            0.0
+        };
+        let mix = |x: f64, y: f64| x + (y - x) * f;
+        csv.push_str(&row(
+            t,
+            mix(a.speed_mps, b.speed_mps),
+            mix(a.s_m, b.s_m),
+            b.electric_power_w,
+        ));
+        t += 1.0 / hz;
+    }
+    let p = tr.last().unwrap();
+    csv.push_str(&row(end, p.speed_mps, p.s_m, 0.0));
+    let header = "time_s,speed_mps,distance_m,power_w\n";
+    (format!("{header}{csv}"), tr)
+}
