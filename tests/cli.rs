@@ -606,3 +606,45 @@ fn compare_reports_each_lap_and_writes_its_plot() {
     let img = image::open(&png).unwrap();
     assert_eq!((img.width(), img.height()), (1400, 600));
 }
+
+/// `optimize strategy --compare` reports both regen comparisons (issue 15): the
+/// regen optimum against itself on the friction brake, and best against best;
+/// each is the figure it names, recomputed here from its parts.
+#[test]
+fn compare_reports_both_regen_savings() {
+    let r = common::json(&[
+        "optimize",
+        "strategy",
+        "--compare",
+        "--generations",
+        "5",
+        "--population",
+        "40",
+        "--json",
+    ]);
+    let cases = r["cases"].as_array().unwrap();
+    let e = |i: usize| cases[i]["energy_j"].as_f64().unwrap();
+    for (name, regen_case, plain_case) in [("ga", 0, 1), ("dp", 2, 3)] {
+        let same = &r["regen_saving_same_strategy"][name];
+        let friction = same["friction_energy_j"].as_f64().unwrap();
+        assert_eq!(same["regen_energy_j"].as_f64().unwrap(), e(regen_case));
+        assert!(friction > e(regen_case), "{same}");
+        let pct = same["percent"].as_f64().unwrap();
+        assert!((pct - 100.0 * (friction - e(regen_case)) / friction).abs() < 1e-9);
+        // Marked when the friction replay breaks the rules, with the reason.
+        assert_eq!(
+            same["friction_legal"].as_bool().unwrap(),
+            same["friction_violations"].as_array().unwrap().is_empty()
+        );
+        let re = r["regen_saving_reoptimised"][name].as_f64().unwrap();
+        let want = 100.0 * (e(plain_case) - e(regen_case)) / e(plain_case);
+        assert!((re - want).abs() < 1e-9, "{re} vs {want}");
+    }
+    // The DP's: the same driving with recovery saves more than re-optimising
+    // without it, which gets back part of what friction braking loses.
+    let dp_same = r["regen_saving_same_strategy"]["dp"]["percent"]
+        .as_f64()
+        .unwrap();
+    let dp_re = r["regen_saving_reoptimised"]["dp"].as_f64().unwrap();
+    assert!(dp_same > dp_re && dp_re > 0.0, "{dp_same} {dp_re}");
+}

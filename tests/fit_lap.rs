@@ -201,14 +201,21 @@ fn fit_lap_writes_a_vehicle_file_the_simulator_reads() {
         "--json",
     ]);
     assert!(sim["energy_j"].as_f64().unwrap() > 0.0, "{sim}");
-    // A log that only pulses and glides over a few km/h cannot separate A, B and C.
+    // A log with hardly any coasting is refused, and no file is written.
     let narrow = dir.join("narrow.csv");
     std::fs::write(
         &narrow,
         "time_s,speed_kmh,distance_m,power_w\n0,20,0,0\n1,20,5.6,0\n",
     )
     .unwrap();
-    let e = common::fails(&["fit", "lap", narrow.to_str().unwrap()]);
+    let never = dir.join("never.toml");
+    let e = common::fails(&[
+        "fit",
+        "lap",
+        narrow.to_str().unwrap(),
+        "--out",
+        never.to_str().unwrap(),
+    ]);
     assert!(e.contains("narrow.csv") && e.contains("coasting"), "{e}");
-    assert!(!dir.join("never.toml").exists());
+    assert!(!never.exists());
 }

@@ -192,8 +192,14 @@ pub fn lap(args: FitLapArgs) -> anyhow::Result<()> {
         ("C", fit.c_stderr_n_per_mps2 / fit.c_n_per_mps2),
     ]
     .iter()
-    .filter(|(_, rel)| rel.is_nan() || rel.abs() > LOOSE_SHARE)
-    .map(|(what, rel)| format!("{what} ±{:.0} %", 100.0 * rel.abs()))
+    .filter(|(_, rel)| !rel.is_finite() || rel.abs() > LOOSE_SHARE)
+    .map(|(what, rel)| {
+        if rel.is_finite() {
+            format!("{what} ±{:.0} %", 100.0 * rel.abs())
+        } else {
+            format!("{what} undetermined")
+        }
+    })
     .collect();
     if !loose.is_empty() {
         println!(

@@ -355,6 +355,22 @@ fn strategy_case(
     })
 }
 
+/// The paper's regen comparison: one plan with and without recovery.
+#[derive(serde::Serialize)]
+struct SameStrategy {
+    /// (friction − regen) / friction, %.
+    percent: f64,
+    friction_energy_j: f64,
+    regen_energy_j: f64,
+    /// Whether the plan still keeps the rules on the friction brake (its stop
+    /// moves with the brake).
+    friction_legal: bool,
+    /// Why not, when not: the friction brake stops harder than the regen torque,
+    /// so the plan's stop moves, and the 10 m grid cannot put it back in the 3 m
+    /// finish window.
+    friction_violations: Vec<String>,
+}
+
 /// The plan's drivability and its price, in two lines.
 fn print_drivability(r: &StrategyReport) {
     let d = &r.drivability;
@@ -449,13 +465,38 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
         write_atomic(p, &buf)?;
     }
     let pct = |worse: f64, better: f64| 100.0 * (worse - better) / worse;
+    // The paper's comparison: the regen optimum driven again with the friction
+    // brake (the same driving, without recovery), for GA (case 0) and DP (case 2).
+    let same: Vec<SameStrategy> = if args.compare {
+        [0, 2]
+            .iter()
+            .map(|&i| {
+                let r = &reports[i];
+                let (friction, _) = run_report(&s, &Course::new(&s), &r.z, BrakeMode::Hydraulic);
+                SameStrategy {
+                    percent: pct(friction.energy_j, r.run.energy_j),
+                    friction_energy_j: friction.energy_j,
+                    regen_energy_j: r.run.energy_j,
+                    friction_legal: friction.violations.is_empty(),
+                    friction_violations: friction
+                        .violations
+                        .iter()
+                        .map(|v| v.to_string())
+                        .collect(),
+                }
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
     if args.output.json {
         if args.compare {
             let e = |i: usize| reports[i].run.energy_j;
             return print_json(&serde_json::json!({
                 "cases": reports,
                 "elapsed_s": t_command.elapsed().as_secs_f64(),
-                "regen_improvement_percent": { "ga": pct(e(1), e(0)), "dp": pct(e(3), e(2)) },
+                "regen_saving_same_strategy": { "ga": same[0], "dp": same[1] },
+                "regen_saving_reoptimised": { "ga": pct(e(1), e(0)), "dp": pct(e(3), e(2)) },
                 "ga_gap_to_dp_percent": { "regen": 100.0 * (e(0) - e(2)) / e(2), "no_regen": 100.0 * (e(1) - e(3)) / e(3) },
             }));
         }
@@ -513,7 +554,25 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
     if reports.len() == 4 {
         let e = |i: usize| reports[i].run.energy_j;
         println!(
-            "regenerative braking saves {:.2} % (GA) and {:.2} % (DP) per lap",
+            "regen saving, same strategy (the regen optimum driven again on the friction brake): \
+             {:.2} % (GA, {:.1} J → {:.1} J) and {:.2} % (DP, {:.1} J → {:.1} J)",
+            same[0].percent,
+            same[0].friction_energy_j,
+            same[0].regen_energy_j,
+            same[1].percent,
+            same[1].friction_energy_j,
+            same[1].regen_energy_j
+        );
+        for (name, x) in ["GA", "DP"].iter().zip(&same) {
+            if !x.friction_legal {
+                println!(
+                    "  (not legal on the friction brake, an energy comparison only: the {name} plan {})",
+                    x.friction_violations.join("; ")
+                );
+            }
+        }
+        println!(
+            "regen saving, re-optimised (the best plan without regen against the best with): {:.2} % (GA) and {:.2} % (DP)",
             pct(e(1), e(0)),
             pct(e(3), e(2))
         );

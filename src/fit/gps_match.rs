@@ -61,7 +61,7 @@ fn on_segment(track: &Track, i: usize, p: (f64, f64)) -> (f64, f64, f64) {
 /// (segment, distance along, squared distance, lateral offset).
 fn nearest(track: &Track, p: (f64, f64), range: Option<(f64, f64)>) -> (usize, f64, f64, f64) {
     let n = track.points.len() - 1;
-    let mut best = (0, 0.0, f64::INFINITY, 0.0);
+    let mut best = (0, 0.0, f64::INFINITY, f64::INFINITY);
     let mut visit = |i: usize| {
         let (s, d2, lat) = on_segment(track, i, p);
         if d2 < best.2 {
@@ -71,17 +71,26 @@ fn nearest(track: &Track, p: (f64, f64), range: Option<(f64, f64)>) -> (usize, f
     match range {
         None => (0..n).for_each(&mut visit),
         Some((from_m, to_m)) => {
-            // 1 m samples: segment k spans about [k, k + 1) m.
-            let (a, b) = (from_m.floor() as i64, to_m.ceil() as i64);
-            for k in a..=b {
-                let i = if track.closed {
-                    k.rem_euclid(n as i64) as usize
-                } else if (0..n as i64).contains(&k) {
-                    k as usize
+            // Segments whose start lies in [from, to], wrapped on a closed track.
+            let length = track.length_m();
+            let span = |a: f64, b: f64, visit: &mut dyn FnMut(usize)| {
+                let lo = track
+                    .points
+                    .partition_point(|q| q.s_m < a)
+                    .saturating_sub(1);
+                let hi = track.points.partition_point(|q| q.s_m <= b).min(n);
+                (lo..hi).for_each(visit);
+            };
+            if !track.closed || to_m - from_m >= length {
+                span(from_m.max(0.0), to_m.min(length), &mut visit);
+            } else {
+                let (a, b) = (from_m.rem_euclid(length), to_m.rem_euclid(length));
+                if a <= b {
+                    span(a, b, &mut visit);
                 } else {
-                    continue;
-                };
-                visit(i);
+                    span(a, length, &mut visit);
+                    span(0.0, b, &mut visit);
+                }
             }
         }
     }

@@ -31,7 +31,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use crate::io::log_csv::Log;
+use crate::io::log_csv::{Log, PowerColumn};
 use crate::model::{Mode, Scenario, Vehicle};
 use crate::units::GRAVITY_MPS2;
 
@@ -130,7 +130,7 @@ enum Phase {
 /// cumulative energy (central differences).
 fn power_w(log: &Log) -> Vec<f64> {
     let s = &log.samples;
-    if s.iter().all(|p| p.power_w.is_some()) {
+    if log.power != PowerColumn::Energy && s.iter().all(|p| p.power_w.is_some()) {
         return s.iter().map(|p| p.power_w.unwrap_or(0.0)).collect();
     }
     let e = log.cumulative_energy_j();
@@ -369,7 +369,6 @@ pub fn fit_lap(log: &Log, s: &Scenario) -> Result<LapFit, LapFitError> {
         drive_samples: n_drive,
         cornering_stiffness_n_per_rad: res.cornering_stiffness_n_per_rad / res.ratio.max(1e-12),
     };
-    fit.vehicle(&s.vehicle)?;
     Ok(fit)
 }
 

@@ -38,9 +38,9 @@ pub struct Vehicle {
     pub resistance: Resistance,
 }
 
-/// The largest drive-efficiency scale accepted: more would put the map's best
-/// efficiencies over 1.
-pub const MAX_DRIVE_EFFICIENCY_SCALE: f64 = 1.5;
+/// The largest drive-efficiency scale accepted: the embedded motor map's best
+/// efficiency is 0.92, and 1/0.92 = 1.087 would take it to 1.
+pub const MAX_DRIVE_EFFICIENCY_SCALE: f64 = 1.08;
 
 fn one() -> f64 {
     1.0
