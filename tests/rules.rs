@@ -259,3 +259,36 @@ fn the_app_state_gives_the_same_verdict_as_the_cli() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The finish as the paper states it (issue 15): the distance driven lies within
+/// the 3 m *short of* the race length, never past it. A stop that rolls past the
+/// line breaks the rule by the metres past it, and so does reaching the line still
+/// moving (it rolls on by v²/2a on the friction brake); every optimiser's plan,
+/// with regen and without, ends inside the window.
+#[test]
+fn no_run_may_come_to_rest_past_the_finish_line() {
+    use ecolap::sim::LapEnd;
+    use ecolap::sim::rules::past_finish_m;
+    let s = lap();
+    let line = s.race_length_m();
+    let a = s.vehicle.hydraulic_decel_mps2;
+    assert_eq!(past_finish_m(&s, LapEnd::Stopped, line - 1.0, 0.0), 0.0);
+    assert_eq!(past_finish_m(&s, LapEnd::Stopped, line, 0.0), 0.0);
+    assert!((past_finish_m(&s, LapEnd::Stopped, line + 0.3, 0.0) - 0.3).abs() < 1e-12);
+    let v = 0.8;
+    assert!((past_finish_m(&s, LapEnd::Finished, line, v) - v * v / (2.0 * a)).abs() < 1e-12);
+    assert_eq!(past_finish_m(&s, LapEnd::Finished, line, 0.0), 0.0);
+    for method in ["ga", "dp"] {
+        for regen in ["on", "off"] {
+            let r = common::json(&[
+                "optimize", "strategy", "--method", method, "--regen", regen, "--json",
+            ]);
+            let d = r["distance_m"].as_f64().unwrap();
+            assert!(
+                d <= line + 1e-9 && d >= line - s.limits.distance_tolerance_m,
+                "{method}, regen {regen}: ends at {d} m"
+            );
+            assert!(r["violations"].as_array().unwrap().is_empty(), "{r}");
+        }
+    }
+}

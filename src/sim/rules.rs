@@ -65,6 +65,12 @@ pub enum Violation {
         required_m: f64,
         short_m: f64,
     },
+    /// The car came to rest past the finish line (or crossed it still moving).
+    PastFinish {
+        distance_m: f64,
+        line_m: f64,
+        past_m: f64,
+    },
     /// The car crossed the finish line faster than the hand-over speed.
     TooFastAtFinish { speed_kmh: f64, limit_kmh: f64 },
     /// A stop line crossed without stopping.
@@ -104,6 +110,7 @@ impl Violation {
             Violation::Stalled { .. } => "stalled",
             Violation::TimeOver { .. } => "time_over",
             Violation::ShortOfFinish { .. } => "short_of_finish",
+            Violation::PastFinish { .. } => "past_finish",
             Violation::TooFastAtFinish { .. } => "too_fast_at_finish",
             Violation::StopMissed { .. } => "stop_missed",
             Violation::StopShortOfBox { .. } => "stop_short_of_box",
@@ -153,6 +160,15 @@ impl std::fmt::Display for Violation {
             } => write!(
                 f,
                 "ended at {distance_m:.1} m, {short_m:.1} m short of the finish window (≥ {required_m:.1} m)"
+            ),
+            Violation::PastFinish {
+                distance_m,
+                line_m,
+                past_m,
+            } => write!(
+                f,
+                "comes to rest at {distance_m:.2} m, {past_m:.2} m past the finish line at \
+                 {line_m:.1} m (a run ends short of the line, never past it)"
             ),
             Violation::TooFastAtFinish {
                 speed_kmh,
@@ -228,6 +244,8 @@ pub struct Shortfalls {
     pub stall_short_m: f64,
     pub time_over_s: f64,
     pub distance_short_m: f64,
+    /// Where the car comes to rest past the finish line, m.
+    pub distance_past_m: f64,
     pub final_speed_over_kmh: f64,
     /// Mandatory stops not made (missed, or not reached).
     pub stops_missing: u32,
@@ -254,6 +272,7 @@ impl Shortfalls {
             time_over_s: (run.lap_time_s - scenario.race_time_max_s()).max(0.0),
             distance_short_m: ((length - scenario.limits.distance_tolerance_m) - run.distance_m)
                 .max(0.0),
+            distance_past_m: past_finish_m(scenario, run.end, run.distance_m, run.final_speed_mps),
             final_speed_over_kmh: 3.6 * (run.final_speed_mps - v_max - 1e-9).max(0.0),
             stops_missing: required.saturating_sub(run.stops_made),
             stop_outside_m: run.stop_position_error_m,
@@ -275,7 +294,7 @@ impl Shortfalls {
         };
         stall
             + PENALTY_J_PER_S * self.time_over_s
-            + PENALTY_J_PER_M * (self.distance_short_m + self.stop_outside_m)
+            + PENALTY_J_PER_M * (self.distance_short_m + self.distance_past_m + self.stop_outside_m)
             + PENALTY_J_PER_KMH * (self.final_speed_over_kmh + self.stop_missed_speed_kmh)
             + PENALTY_J_PER_MISSED_STOP * self.stops_missing as f64
     }
@@ -358,6 +377,13 @@ pub fn verdict(scenario: &Scenario, z: &[Action], run: &LapSummary) -> Verdict {
             short_m: s.distance_short_m,
         });
     }
+    if s.distance_past_m > 0.0 {
+        violations.push(Violation::PastFinish {
+            distance_m: scenario.race_length_m() + s.distance_past_m,
+            line_m: scenario.race_length_m(),
+            past_m: s.distance_past_m,
+        });
+    }
     if s.final_speed_over_kmh > 0.0 {
         violations.push(Violation::TooFastAtFinish {
             speed_kmh: mps_to_kmh(run.final_speed_mps),
@@ -423,20 +449,45 @@ pub fn finish_penalty_j(scenario: &Scenario, st: &LapState, ended: bool) -> f64 
     let length = scenario.race_length_m();
     if ended {
         return match st.end {
-            // A stop begins at the hand-over speed, so the car crossed the line no
-            // faster than that: past the line is within the rules.
+            // At rest: within the window before the line, never past it.
             Some(LapEnd::Stopped) => {
                 let short_m = (length - scenario.limits.distance_tolerance_m) - st.s_m;
-                PENALTY_J_PER_M * short_m.max(0.0)
+                PENALTY_J_PER_M
+                    * (short_m.max(0.0)
+                        + past_finish_m(scenario, LapEnd::Stopped, st.s_m, st.speed_mps))
             }
             // Stalled: the metres left, and 10 m more so it never looks cheap.
             _ => PENALTY_J_PER_M * (10.0 + length - st.s_m),
         };
     }
+    // At the line, still moving: it rolls past.
+    let past_j = PENALTY_J_PER_M * past_finish_m(scenario, LapEnd::Finished, length, st.speed_mps);
     let over_kmh = 3.6 * (st.speed_mps - scenario.vehicle.brake_handover_speed_mps());
-    if over_kmh <= 1e-9 {
-        0.0
-    } else {
-        PENALTY_J_PER_KMH * over_kmh
+    past_j
+        + if over_kmh <= 1e-9 {
+            0.0
+        } else {
+            PENALTY_J_PER_KMH * over_kmh
+        }
+}
+
+/// How far past the finish line a run that ended with `end` at `distance_m` with
+/// `speed_mps` comes to rest, m (0 when it rests before or on the line). The paper:
+/// the distance driven lies within the tolerance *short of* the race length, never
+/// past it. A run that reaches the line still moving (within the hand-over speed:
+/// faster is [`Violation::TooFastAtFinish`]) rolls on, on the friction brake, by
+/// v²/(2·a).
+pub fn past_finish_m(scenario: &Scenario, end: LapEnd, distance_m: f64, speed_mps: f64) -> f64 {
+    let line_m = scenario.race_length_m();
+    let within = speed_mps <= scenario.vehicle.brake_handover_speed_mps() + 1e-9;
+    let roll_m = match end {
+        LapEnd::Finished if speed_mps > 1e-9 && within => {
+            speed_mps * speed_mps / (2.0 * scenario.vehicle.hydraulic_decel_mps2)
+        }
+        _ => 0.0,
+    };
+    match end {
+        LapEnd::Stalled { .. } => 0.0,
+        _ => (distance_m - line_m).max(0.0) + roll_m,
     }
 }
