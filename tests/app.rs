@@ -690,12 +690,10 @@ fn a_log_opens_over_the_plan_with_its_ghost_and_comparison() {
         (at_100 - plan_at_100).abs() < 2.0,
         "{at_100} m vs {plan_at_100} m"
     );
+    let measured = format!("log lap 1: measured {:.0} J", c.laps[0].measured_energy_j);
     h.get_by_label("Strategy").click();
     h.run();
-    assert!(
-        h.query_by_label_contains("log lap 1: measured 35636 J")
-            .is_some()
-    );
+    assert!(h.query_by_label_contains(&measured).is_some(), "{measured}");
     assert!(h.query_by_label("Close log").is_some());
     h.get_by_label("Close log").click();
     h.run();

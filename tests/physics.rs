@@ -261,3 +261,76 @@ fn lap_integration_is_converged() {
     assert!(rel(coarse.lap_time_s, fine.lap_time_s) < 5e-3);
     assert!((coarse.distance_m - fine.distance_m).abs() < 0.2);
 }
+
+/// The energy ledger (issue 15): its eight loss terms, each computed on its own
+/// from the trace and the track, close on the simulator's net energy within 0.1 %,
+/// with and without regen, on a lap, a race with a stop, the GP course and a
+/// drive-efficiency scale; per lap and per segment they add up to the whole; the
+/// recovered term is the simulator's.
+#[test]
+fn the_energy_ledger_closes_on_the_net_energy() {
+    use ecolap::sim::ledger::{lap_ledgers, ledger, segment_ledgers};
+    let mut scaled = Scenario::default_embedded();
+    scaled.vehicle.drive_efficiency_scale = 0.9;
+    let mut gp = Scenario::default_embedded();
+    gp.track = ecolap::model::Track::builtin("assen_gp").unwrap().unwrap();
+    let cases = [
+        ("lap", Scenario::default_embedded()),
+        ("race with a stop", {
+            let mut r = Scenario::default_embedded();
+            r.race.laps = 3;
+            r.race.stops_m = vec![1200.0];
+            r
+        }),
+        ("GP course", gp),
+        ("drive efficiency 0.9", scaled),
+    ];
+    for (name, s) in cases {
+        for brake in [BrakeMode::Regenerative, BrakeMode::Hydraulic] {
+            let z = best_pulse_and_glide(&s, &Course::new(&s), brake).into_actions();
+            let mut tr = Vec::new();
+            let sum = simulate_lap(&s, &Course::new(&s), &z, brake, Some(&mut tr));
+            let l = ledger(&s, &tr);
+            let gap = (l.net_j() - sum.energy_j).abs() / sum.energy_j;
+            assert!(
+                gap < 1e-3,
+                "{name}, {brake:?}: {} J vs {} J",
+                l.net_j(),
+                sum.energy_j
+            );
+            assert!((l.recovered_j - sum.recovered_energy_j).abs() < 1e-6 * sum.drive_energy_j);
+            assert!(
+                (l.net_j() + l.recovered_j - sum.drive_energy_j).abs() < 1e-3 * sum.drive_energy_j,
+                "{name}: the terms and the recovered energy make the drive energy"
+            );
+            if brake == BrakeMode::Hydraulic {
+                assert_eq!(l.generator_loss_j, 0.0);
+                assert_eq!(l.recovered_j, 0.0);
+                assert!(l.friction_brake_j > 0.0);
+            } else {
+                assert!(
+                    l.generator_loss_j > 0.0 && l.recovered_j > 0.0,
+                    "{name}: {l:?}"
+                );
+            }
+            // Every term a loss (the climb aside), the road load the largest.
+            for (term, j) in l.terms() {
+                assert!(term == "net climb" || j >= -1e-6, "{name}: {term} {j}");
+            }
+            assert!(l.rolling_j > l.aerodynamic_j && l.aerodynamic_j > 0.0);
+            let laps: f64 = lap_ledgers(&s, &tr).iter().map(|x| x.net_j()).sum();
+            assert!(
+                (laps - l.net_j()).abs() < 1e-6 * l.net_j().abs(),
+                "{name}: per lap"
+            );
+            let segs = segment_ledgers(&s, &z, &tr);
+            let by_seg: f64 = segs.iter().map(|g| g.ledger.net_j()).sum();
+            let drawn: f64 = segs.iter().map(|g| g.net_electric_j).sum();
+            assert!(
+                (by_seg - l.net_j()).abs() < 1e-6 * l.net_j().abs(),
+                "{name}: per segment"
+            );
+            assert!((drawn - sum.energy_j).abs() < 1e-6 * sum.energy_j.abs());
+        }
+    }
+}

@@ -446,6 +446,13 @@ pub struct LapArgs {
     /// Write the trace to this CSV file.
     #[arg(long)]
     pub trace_csv: Option<PathBuf>,
+    /// Print where the energy goes: road load, climb, losses, friction brake,
+    /// kinetic energy and what was recovered (in JSON always, as `ledger`).
+    #[arg(long)]
+    pub ledger: bool,
+    /// Write the energy ledger of every 10 m strategy segment to this CSV file.
+    #[arg(long)]
+    pub ledger_csv: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]

@@ -8,6 +8,7 @@ use super::{print_json, write_atomic};
 use ecolap::model::scenario::{BrakingTorque, brake_node_speeds_kmh};
 use ecolap::model::{Powertrain, Scenario, Track, Vehicle};
 use ecolap::opt::heuristic::best_pulse_and_glide;
+use ecolap::sim::ledger::{Ledger, lap_ledgers, ledger, segment_ledgers};
 use ecolap::sim::{
     Action, BrakeMode, BrakingSetup, Course, LapEnd, LapSplit, LapSummary, Strategy, TracePoint,
     Violation, lap_splits, simulate_braking, simulate_lap, trace, verdict,
@@ -196,6 +197,9 @@ pub struct LapReport {
     pub violations: Vec<Violation>,
     /// One entry per lap reached (time, energy, speeds at the lap lines).
     pub splits: Vec<LapSplit>,
+    /// Where the energy went (`ecolap::sim::ledger`), over the run and per lap.
+    pub ledger: Ledger,
+    pub lap_ledgers: Vec<Ledger>,
 }
 
 /// The report of a run of strategy `z`: its summary, the splits read off its
@@ -227,6 +231,8 @@ pub fn lap_report(s: &Scenario, sum: &LapSummary, trace: &[TracePoint], z: &[Act
         stop_position_error_m: sum.stop_position_error_m,
         violations: verdict.violations,
         splits: lap_splits(trace, s.track.length_m(), s.race.laps),
+        ledger: ledger(s, trace),
+        lap_ledgers: lap_ledgers(s, trace),
     }
 }
 
@@ -257,11 +263,40 @@ pub fn lap(args: LapArgs) -> anyhow::Result<()> {
     if let Some(p) = &args.trace_csv {
         write_trace(p, &tr)?;
     }
+    if let Some(p) = &args.ledger_csv {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        for row in segment_ledgers(&s, strategy.actions(), &tr) {
+            w.serialize(row)?;
+        }
+        write_atomic(p, &w.into_inner()?)?;
+    }
     if args.output.json {
         return print_json(&report);
     }
     print_lap(&report, &s);
+    if args.ledger {
+        print_ledger(&report);
+    }
     Ok(())
+}
+
+/// The energy ledger as a table: each term, J and share of the drive energy.
+fn print_ledger(r: &LapReport) {
+    let l = &r.ledger;
+    println!("where the energy goes            J   of drive");
+    for (name, j) in l.terms() {
+        println!(
+            "  {name:<27} {j:>9.1} {:>8.2} %",
+            100.0 * j / r.drive_energy_j.max(1e-9)
+        );
+    }
+    println!(
+        "  {:<27} {:>9.1}   (net {:.1} J: the loss terms close on it to {:.3} %)",
+        "sum of the loss terms",
+        l.net_j(),
+        r.energy_j,
+        100.0 * (l.net_j() - r.energy_j).abs() / r.energy_j.abs().max(1.0)
+    );
 }
 
 /// The lines of a braking report after the energies: efficiency, distance, time.

@@ -11,7 +11,8 @@
 //! Metre-level GPS noise along the track would make the matched distance jitter
 //! backwards; the race distance is therefore the logged speed integrated (smooth,
 //! but drifting with the wheel's calibration) plus the GPS's correction to it,
-//! averaged over ±[`CORRECTION_HALF_WINDOW_S`].
+//! averaged over ±[`CORRECTION_HALF_WINDOW_S`]. A log that starts at rest within
+//! [`START_SNAP_M`] of the start line starts on it.
 
 use serde::Serialize;
 
@@ -26,6 +27,12 @@ pub const OFF_TRACK_MARGIN_M: f64 = 10.0;
 /// Half-width of the time window over which the GPS correction to the speed
 /// integral is averaged, s.
 pub const CORRECTION_HALF_WINDOW_S: f64 = 15.0;
+
+/// A log that starts at rest (below [`REST_MPS`]) this close to the start line,
+/// either side, starts on it, m.
+pub const START_SNAP_M: f64 = 3.0;
+/// At rest, m/s (0.5 km/h).
+pub const REST_MPS: f64 = 0.5 / 3.6;
 
 /// How the log's positions were matched.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -195,6 +202,13 @@ pub fn place_on_track(log: &mut Log, track: &Track) -> Result<Option<GpsMatch>, 
         let d: f64 = odo[k] + sum / (hi - lo) as f64;
         // Never backwards: the correction may not undo the car's own motion.
         race.push(race.last().map_or(d, |&p: &f64| p.max(d)));
+    }
+    // A run that starts at rest within a few metres of the start line starts on
+    // it (the GPS cannot place a standing car to better than its noise, and the
+    // lap's drive-off energy would be cut at the wrong place).
+    if s[0].speed_mps < REST_MPS && race[0].abs() <= START_SNAP_M {
+        let d0 = race[0];
+        race.iter_mut().for_each(|d| *d -= d0);
     }
     let n = s.len() as f64;
     let rms = |v: &mut dyn Iterator<Item = f64>| (v.map(|x| x * x).sum::<f64>() / n).sqrt();

@@ -155,6 +155,9 @@ pub fn integrate_braking(
                 electric_power_w: op.electric_power_w,
                 loss_w: op.loss_w,
                 energy_j: -e_rec,
+                friction_brake_j: 0.0,
+                motor_loss_j: 0.0,
+                generator_loss_j: 0.0,
                 mode: op.mode,
             });
         }

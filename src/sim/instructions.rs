@@ -201,6 +201,9 @@ mod tests {
                 electric_power_w: 0.0,
                 loss_w: 0.0,
                 energy_j: 0.0,
+                friction_brake_j: 0.0,
+                motor_loss_j: 0.0,
+                generator_loss_j: 0.0,
                 mode: Mode::Motor,
             })
             .collect()

@@ -15,6 +15,7 @@ pub mod course;
 pub mod drivable;
 pub mod instructions;
 pub mod lap;
+pub mod ledger;
 pub mod rules;
 pub mod splits;
 pub mod stepper;

@@ -111,6 +111,9 @@ mod tests {
             electric_power_w: 0.0,
             loss_w: 0.0,
             energy_j: 10.0 * s_m,
+            friction_brake_j: 0.0,
+            motor_loss_j: 0.0,
+            generator_loss_j: 0.0,
             mode: Mode::Coast,
         }
     }

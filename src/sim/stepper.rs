@@ -38,6 +38,9 @@ pub struct LapState {
     w_trac: f64,
     w_res: f64,
     w_hyd: f64,
+    /// Powertrain losses booked so far, J: motoring and generating.
+    loss_motor_j: f64,
+    loss_generator_j: f64,
     pe: f64,
     /// The previous step's midpoint acceleration (action, accel, grade force): it
     /// predicts the next step's start acceleration to O(ds), which keeps the scheme
@@ -79,6 +82,8 @@ impl LapState {
             w_trac: 0.0,
             w_res: 0.0,
             w_hyd: 0.0,
+            loss_motor_j: 0.0,
+            loss_generator_j: 0.0,
             pe: 0.0,
             prev: None,
             brake_start: None,
@@ -287,8 +292,10 @@ impl<'a> LapStepper<'a> {
                 0.0
             };
             st.t_s += dt;
-            st.drive_j += op.electric_power_w.max(0.0) * dt;
-            st.recovered_j += (-op.electric_power_w).max(0.0) * dt;
+            let e_j = electric_j(&op, trac_n, dsp, dt);
+            book_loss(st, &op, dt);
+            st.drive_j += e_j.max(0.0);
+            st.recovered_j += (-e_j).max(0.0);
             st.w_trac += trac_n * dsp;
             st.w_res += res_n * dsp;
             st.w_hyd += hyd_n * dsp;
@@ -313,11 +320,12 @@ impl<'a> LapStepper<'a> {
         let v1 = (2.0 * e1.max(0.0)).sqrt();
         let dt = 2.0 * ds / (v0 + v1);
         st.t_s += dt;
-        // Battery energy: the midpoint operating point over the step's duration.
-        if op.electric_power_w >= 0.0 {
-            st.drive_j += op.electric_power_w * dt;
+        let e_j = electric_j(&op, trac_n, ds, dt);
+        book_loss(st, &op, dt);
+        if e_j >= 0.0 {
+            st.drive_j += e_j;
         } else {
-            st.recovered_j -= op.electric_power_w * dt;
+            st.recovered_j -= e_j;
         }
         st.w_trac += trac_n * ds;
         st.w_res += res_n * ds;
@@ -432,6 +440,30 @@ impl<'a> LapStepper<'a> {
     }
 }
 
+/// The battery energy of a step, J: the traction force's work over the step's
+/// distance (exact for the constant torque of the step; the midpoint power times
+/// the step's time would overstate it where the speed changes fast, by 40 % in
+/// the first 2 m from rest) plus the powertrain loss at the midpoint over the
+/// step's time.
+#[inline]
+fn electric_j(op: &OperatingPoint, trac_n: f64, ds: f64, dt: f64) -> f64 {
+    if op.mode == Mode::Coast {
+        return 0.0;
+    }
+    // (With a drive-efficiency scale the loss includes the scaled share.)
+    trac_n * ds + op.loss_w * dt
+}
+
+/// Books the step's powertrain loss by mode.
+#[inline]
+fn book_loss(st: &mut LapState, op: &OperatingPoint, dt: f64) {
+    match op.mode {
+        Mode::Motor => st.loss_motor_j += op.loss_w * dt,
+        Mode::Generator => st.loss_generator_j += op.loss_w * dt,
+        Mode::Coast => {}
+    }
+}
+
 #[inline]
 pub(super) fn push(
     trace: &mut Option<&mut Vec<TracePoint>>,
@@ -450,6 +482,9 @@ pub(super) fn push(
             electric_power_w: op.electric_power_w,
             loss_w: op.loss_w,
             energy_j: st.energy_j(),
+            friction_brake_j: st.w_hyd,
+            motor_loss_j: st.loss_motor_j,
+            generator_loss_j: st.loss_generator_j,
             mode: op.mode,
         });
     }

@@ -22,6 +22,11 @@ pub struct TracePoint {
     pub loss_w: f64,
     /// Net electric energy drawn so far, J (drive minus recovered).
     pub energy_j: f64,
+    /// Work done by the friction (hydraulic) brake so far, J.
+    pub friction_brake_j: f64,
+    /// Powertrain losses so far while motoring and while generating, J.
+    pub motor_loss_j: f64,
+    pub generator_loss_j: f64,
     pub mode: Mode,
 }
 
