@@ -121,6 +121,27 @@ fn a_mass_edit_lands_its_legal_optimum_beside_the_pinned_baseline() {
         h.query_by_label(&shown).is_some(),
         "the difference {shown} is shown"
     );
+    // The Strategy tab's ledger: the key of its terms, and the baseline's bars
+    // beside the lap's, each closing on its own energy.
+    h.get_by_label("Strategy").click();
+    h.run();
+    for term in [
+        "rolling resistance (A, B)",
+        "motor losses",
+        "(paler: the baseline)",
+    ] {
+        assert!(h.query_by_label(term).is_some(), "{term}");
+    }
+    let app = &h.state().session;
+    let base = app.baseline.as_ref().unwrap();
+    let mine = ecolap::sim::ledger::ledger(&app.results.scenario, &app.results.lap_trace);
+    let theirs = ecolap::sim::ledger::ledger(&base.scenario, &base.lap_trace);
+    assert!((mine.net_j() - now_j).abs() < 1e-3 * now_j);
+    assert!((theirs.net_j() - base_j).abs() < 1e-3 * base_j);
+    assert!(
+        mine.rolling_j > theirs.rolling_j,
+        "heavier: more rolling resistance"
+    );
 }
 
 #[test]

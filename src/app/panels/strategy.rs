@@ -1,10 +1,12 @@
 //! The Strategy tab: speed and cumulative energy along the lap with the
 //! drive / coast / brake band (the paper's Figures 13–14), the pinned baseline's
 //! speed and energy dashed, lap and stop lines, the playback cursor, a readout
-//! under the pointer, and the briefing export.
+//! under the pointer, the briefing export, and where the energy goes: a stacked
+//! bar per lap of the energy ledger ([`crate::sim::ledger`]), the pinned
+//! baseline's beside it.
 
 use egui::{Color32, Ui};
-use egui_plot::{HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
+use egui_plot::{Bar, BarChart, HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
 
 use super::{BRAKE, COAST, DRIVE};
 use crate::model::Mode;
@@ -62,7 +64,9 @@ pub fn strategy_ui(
     } else {
         0.0
     };
-    let h = ((ui.available_height() - 20.0 - splits_h) / 2.0).max(120.0);
+    let rows = laps.max(1) * if baseline.is_some() { 2 } else { 1 };
+    let ledger_h = (40.0 + 18.0 * rows as f32).min(200.0);
+    let h = ((ui.available_height() - 50.0 - splits_h - ledger_h) / 2.0).max(110.0);
     let band = |m: Mode| -> Vec<[f64; 2]> {
         r.lap_trace
             .iter()
@@ -152,10 +156,105 @@ pub fn strategy_ui(
                 );
             }
         });
+    ledger_ui(ui, r, baseline, ledger_h);
     if laps > 1 {
         splits_ui(ui, r);
     }
     export
+}
+
+/// The ledger's colours, one per loss term, in [`crate::sim::ledger::Ledger::terms`] order.
+const LEDGER_COLOURS: [Color32; 8] = [
+    Color32::from_rgb(120, 200, 255),
+    Color32::from_rgb(150, 150, 150),
+    Color32::from_rgb(190, 140, 255),
+    Color32::from_rgb(140, 110, 70),
+    Color32::from_rgb(255, 140, 40),
+    Color32::from_rgb(255, 210, 60),
+    Color32::from_rgb(235, 31, 36),
+    Color32::from_rgb(90, 220, 160),
+];
+
+/// A horizontal stacked bar per lap: what its net energy was spent on (kJ), with
+/// the pinned baseline's lap beside it, paler.
+fn ledger_ui(ui: &mut Ui, r: &Results, baseline: Option<&Baseline>, h: f32) {
+    use crate::sim::ledger::lap_ledgers;
+    let mine = lap_ledgers(&r.scenario, &r.lap_trace);
+    let theirs = baseline.map(|b| lap_ledgers(&b.scenario, &b.lap_trace));
+    let laps = mine.len();
+    // Rows from the top: lap 1 (and its baseline), lap 2, …
+    let row = |lap: usize, base: bool| -> f64 {
+        let per = if theirs.is_some() { 2.0 } else { 1.0 };
+        -((lap as f64) * per + if base { 1.0 } else { 0.0 })
+    };
+    let mut charts: Vec<BarChart> = Vec::new();
+    for (t, colour) in LEDGER_COLOURS.iter().enumerate() {
+        let mut bars = Vec::new();
+        for (k, l) in mine.iter().enumerate() {
+            let (name, j) = l.terms()[t];
+            bars.push(
+                Bar::new(row(k, false), j.max(0.0) / 1000.0)
+                    .name(format!("lap {}: {name} {j:.0} J", k + 1))
+                    .fill(*colour),
+            );
+        }
+        for (k, l) in theirs.iter().flatten().enumerate().take(laps) {
+            let (name, j) = l.terms()[t];
+            bars.push(
+                Bar::new(row(k, true), j.max(0.0) / 1000.0)
+                    .name(format!("baseline lap {}: {name} {j:.0} J", k + 1))
+                    .fill(colour.gamma_multiply(0.45)),
+            );
+        }
+        let name = mine.first().map_or("", |l| l.terms()[t].0).to_string();
+        let mut chart = BarChart::new(name, bars)
+            .color(*colour)
+            .width(0.8)
+            .horizontal();
+        let below: Vec<&BarChart> = charts.iter().collect();
+        chart = chart.stack_on(&below);
+        charts.push(chart);
+    }
+    let has_base = theirs.is_some();
+    // The key in one row above the bars (a legend inside would cover them).
+    ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().item_spacing.x = 10.0;
+        for (t, colour) in LEDGER_COLOURS.iter().enumerate() {
+            let (name, _) = crate::sim::ledger::Ledger::default().terms()[t];
+            let (rect, _) = ui.allocate_exact_size(egui::vec2(10.0, 10.0), egui::Sense::hover());
+            ui.painter().rect_filled(rect, 2.0, *colour);
+            ui.label(name);
+        }
+        if has_base {
+            ui.weak("(paler: the baseline)");
+        }
+    });
+    Plot::new("ledger_plot")
+        .height(h)
+        .x_axis_label("where the net energy goes (kJ per lap)")
+        .show_axes([true, true])
+        .allow_drag(false)
+        .allow_zoom(false)
+        .allow_scroll(false)
+        .y_axis_formatter(move |mark, _| {
+            let per = if has_base { 2.0 } else { 1.0 };
+            let v = -mark.value;
+            if v < -0.25 || (v - v.round()).abs() > 0.01 {
+                return String::new();
+            }
+            let i = v.round();
+            let lap = (i / per).floor() as usize + 1;
+            if has_base && (i as usize) % 2 == 1 {
+                format!("base {lap}")
+            } else {
+                format!("lap {lap}")
+            }
+        })
+        .show(ui, |p| {
+            for c in charts {
+                p.bar_chart(c);
+            }
+        });
 }
 
 /// Per-lap splits of a race: time, energy and the speeds at its lines.
