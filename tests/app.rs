@@ -730,3 +730,32 @@ fn a_log_opens_over_the_plan_with_its_ghost_and_comparison() {
         h.state().session.message
     );
 }
+
+/// The wind control (issue 15): a westerly set on the slider lands in the
+/// scenario on screen, and its DP optimum costs more than calm air's.
+#[test]
+fn the_wind_control_changes_the_scenario_and_its_optimum() {
+    let mut h = app();
+    let calm_j = h.state().session.results.lap.energy_j;
+    let wind = h
+        .get_all_by_role(Role::Slider)
+        .nth(3)
+        .expect("the wind slider");
+    wind.focus();
+    h.run();
+    for _ in 0..30 {
+        h.key_press(egui::Key::ArrowRight);
+        h.step();
+    }
+    settle(&mut h);
+    let app = &h.state().session;
+    let w = app.results.scenario.weather;
+    assert!(w.wind_speed_mps > 0.5, "{w:?}");
+    assert_eq!(w.wind_from_deg, 270.0);
+    assert!(app.results.verdict.is_legal());
+    assert!(
+        app.results.lap.energy_j > calm_j,
+        "{} J in the wind against {calm_j} J calm",
+        app.results.lap.energy_j
+    );
+}

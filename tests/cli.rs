@@ -648,3 +648,53 @@ fn compare_reports_both_regen_savings() {
     let dp_re = r["regen_saving_reoptimised"]["dp"].as_f64().unwrap();
     assert!(dp_same > dp_re && dp_re > 0.0, "{dp_same} {dp_re}");
 }
+
+/// The wind travels through a scenario file (`[weather]`) and the options, and a
+/// bad one is refused by name.
+#[test]
+fn wind_is_saved_in_the_scenario_and_refused_when_bad() {
+    let dir = common::tmp_dir("wind");
+    let f = dir.join("windy.toml");
+    let f = f.to_str().unwrap();
+    common::ecolap(&[
+        "scenario",
+        "save",
+        "--wind-mps",
+        "3",
+        "--wind-from-deg",
+        "200",
+        "--out",
+        f,
+    ]);
+    let text = std::fs::read_to_string(f).unwrap();
+    assert!(
+        text.contains("[weather]") && text.contains("wind_speed_mps = 3"),
+        "{text}"
+    );
+    let from_file = common::json(&["simulate", "lap", "--scenario", f, "--json"]);
+    let from_flags = common::json(&[
+        "simulate",
+        "lap",
+        "--wind-mps",
+        "3",
+        "--wind-from-deg",
+        "200",
+        "--json",
+    ]);
+    let calm = common::json(&["simulate", "lap", "--json"]);
+    assert_eq!(from_file["energy_j"], from_flags["energy_j"]);
+    assert_ne!(from_file["energy_j"], calm["energy_j"]);
+    let e = common::fails(&["simulate", "lap", "--wind-mps", "-2"]);
+    assert!(e.contains("wind") && e.contains("-2"), "{e}");
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        text.replace("wind_speed_mps = 3.0", "wind_speed_mps = 99.0"),
+    )
+    .unwrap();
+    let e = common::fails(&["simulate", "lap", "--scenario", bad.to_str().unwrap()]);
+    assert!(
+        e.contains("bad.toml") && e.contains("weather.wind_speed_mps"),
+        "{e}"
+    );
+}

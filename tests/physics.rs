@@ -334,3 +334,110 @@ fn the_energy_ledger_closes_on_the_net_energy() {
         }
     }
 }
+
+/// Wind (issue 15): calm air is today's model to the bit; a headwind along the
+/// longest straight costs more aerodynamic work there than the same wind behind;
+/// a steady wind over the closed lap costs more than calm air, from every
+/// direction, for the same plan and for the DP's optimum.
+#[test]
+fn wind_acts_on_the_air_speed_along_the_heading() {
+    use ecolap::model::Weather;
+    use ecolap::sim::ledger::segment_ledgers;
+    let calm = Scenario::default_embedded();
+    let z =
+        best_pulse_and_glide(&calm, &Course::new(&calm), BrakeMode::Regenerative).into_actions();
+    let run = |s: &Scenario| {
+        let mut tr = Vec::new();
+        let sum = simulate_lap(
+            s,
+            &Course::new(s),
+            &z,
+            BrakeMode::Regenerative,
+            Some(&mut tr),
+        );
+        (sum, tr)
+    };
+    let (calm_run, _) = run(&calm);
+    let mut still = calm.clone();
+    still.weather = Weather {
+        wind_speed_mps: 0.0,
+        wind_from_deg: 123.0,
+    };
+    assert_eq!(
+        run(&still).0.energy_j.to_bits(),
+        calm_run.energy_j.to_bits()
+    );
+    assert!(Course::new(&still).headwind_mps.iter().all(|&w| w == 0.0));
+
+    // The longest straight: the longest stretch whose heading stays within 3°.
+    let pts = &calm.track.points;
+    let (mut best, mut start) = ((0, 0), 0);
+    for i in 1..pts.len() {
+        let turn = (pts[i].heading_rad - pts[start].heading_rad + std::f64::consts::PI)
+            .rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI;
+        if turn.abs() > 3f64.to_radians() {
+            start = i;
+        }
+        if i - start > best.1 - best.0 {
+            best = (start, i);
+        }
+    }
+    let (a_m, b_m) = (pts[best.0].s_m, pts[best.1].s_m);
+    assert!(b_m - a_m > 200.0, "{a_m}..{b_m}");
+    let heading = pts[(best.0 + best.1) / 2].heading_rad;
+    // Meteorological direction the car drives into: the wind from ahead.
+    let ahead_deg = (90.0 - heading.to_degrees()).rem_euclid(360.0);
+    let aero_on_straight = |from_deg: f64| {
+        let mut s = calm.clone();
+        s.weather = Weather {
+            wind_speed_mps: 3.0,
+            wind_from_deg: from_deg,
+        };
+        let (_, tr) = run(&s);
+        segment_ledgers(&s, &z, &tr)
+            .iter()
+            .filter(|g| g.from_m >= a_m && g.to_m <= b_m)
+            .map(|g| g.ledger.aerodynamic_j)
+            .sum::<f64>()
+    };
+    let (head, tail) = (
+        aero_on_straight(ahead_deg),
+        aero_on_straight(ahead_deg + 180.0),
+    );
+    assert!(
+        head > 1.5 * tail,
+        "on the straight {a_m:.0}–{b_m:.0} m: {head:.1} J against {tail:.1} J"
+    );
+
+    // A steady wind over the closed lap, from every direction.
+    let dp_calm =
+        ecolap::opt::dp::optimize_strategy_dp(&calm, BrakeMode::Regenerative, &Default::default());
+    for k in 0..8 {
+        let mut s = calm.clone();
+        s.weather = Weather {
+            wind_speed_mps: 3.0,
+            wind_from_deg: 45.0 * k as f64,
+        };
+        let e = run(&s).0.energy_j;
+        assert!(
+            e > calm_run.energy_j,
+            "from {}°: {e} J against {} J calm",
+            45 * k,
+            calm_run.energy_j
+        );
+        if k % 2 == 0 {
+            let dp = ecolap::opt::dp::optimize_strategy_dp(
+                &s,
+                BrakeMode::Regenerative,
+                &Default::default(),
+            );
+            assert!(dp.feasible);
+            assert!(
+                dp.summary.energy_j > dp_calm.summary.energy_j,
+                "DP from {}°",
+                45 * k
+            );
+        }
+    }
+}

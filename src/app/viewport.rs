@@ -158,6 +158,7 @@ impl EcolapApp {
                 egui::FontId::proportional(16.0),
                 Color32::WHITE,
             );
+            self.wind_ui(ui, rect);
             return;
         }
         let mut scene = self.scene();
@@ -224,6 +225,50 @@ impl EcolapApp {
             Color32::from_black_alpha(170),
         );
         ui.painter().galley(pos, galley, Color32::WHITE);
+        self.wind_ui(ui, rect);
+    }
+
+    /// The wind, top right of the 3D view: an arrow the way it blows as seen by
+    /// the camera, its speed and where it comes from.
+    fn wind_ui(&self, ui: &mut egui::Ui, rect: egui::Rect) {
+        let s = &self.session.settings;
+        let w = self.session.results.scenario.weather;
+        if w.wind_speed_mps <= 0.0 {
+            return;
+        }
+        // Towards where it blows, (east, north); the camera's right and forward on
+        // the ground, as the pan uses them; forward foreshortened by the pitch.
+        let theta = w.wind_from_deg.to_radians() as f32;
+        let to = (-theta.sin(), -theta.cos());
+        let yaw = s.yaw_deg.to_radians();
+        let (right, forward) = ((-yaw.sin(), yaw.cos()), (-yaw.cos(), -yaw.sin()));
+        let sx = to.0 * right.0 + to.1 * right.1;
+        let sy = (to.0 * forward.0 + to.1 * forward.1) * s.pitch_deg.to_radians().sin();
+        let dir = egui::vec2(sx, -sy);
+        let dir = if dir.length() > 1e-3 {
+            dir.normalized()
+        } else {
+            egui::vec2(0.0, 1.0)
+        };
+        let centre = rect.right_top() + egui::vec2(-46.0, 46.0);
+        let p = ui.painter();
+        p.circle_filled(centre, 34.0, Color32::from_black_alpha(150));
+        let (a, b) = (centre - dir * 22.0, centre + dir * 22.0);
+        let stroke = egui::Stroke::new(3.0, Color32::WHITE);
+        p.line_segment([a, b], stroke);
+        let side = egui::vec2(-dir.y, dir.x);
+        p.line_segment([b, b - dir * 9.0 + side * 6.0], stroke);
+        p.line_segment([b, b - dir * 9.0 - side * 6.0], stroke);
+        p.text(
+            egui::pos2(rect.right() - 8.0, centre.y + 40.0),
+            egui::Align2::RIGHT_TOP,
+            format!(
+                "wind {:.1} m/s from {:.0}°",
+                w.wind_speed_mps, w.wind_from_deg
+            ),
+            egui::FontId::proportional(13.0),
+            Color32::WHITE,
+        );
     }
 
     pub(super) fn playback_ui(&mut self, ui: &mut egui::Ui) {

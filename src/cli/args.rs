@@ -405,6 +405,13 @@ pub struct ScenarioArgs {
     /// Drivability: at most this many drive pulses in each lap [default: no cap].
     #[arg(long, alias = "max-switches-per-lap")]
     pub max_pulses_per_lap: Option<usize>,
+    /// A steady wind, m/s [default: calm, or the scenario file's].
+    #[arg(long, allow_negative_numbers = true)]
+    pub wind_mps: Option<f64>,
+    /// Where the wind blows from, degrees clockwise from north (270: a westerly)
+    /// [default: 270, or the scenario file's].
+    #[arg(long, allow_negative_numbers = true)]
+    pub wind_from_deg: Option<f64>,
 }
 
 #[derive(Args, Debug)]

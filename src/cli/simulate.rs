@@ -16,6 +16,10 @@ use ecolap::sim::{
 use ecolap::units::{j_to_kwh, mps_to_kmh};
 
 /// The default scenario with the command line's changes applied.
+/// The wind's direction when only its speed is given: a westerly, Assen's
+/// dominant wind.
+const DEFAULT_WIND_FROM_DEG: f64 = 270.0;
+
 pub fn scenario_from(args: &ScenarioArgs) -> anyhow::Result<Scenario> {
     let mut s = match &args.scenario {
         Some(p) => ecolap::io::scenario_file::load(p)?.scenario,
@@ -69,6 +73,18 @@ pub fn scenario_from(args: &ScenarioArgs) -> anyhow::Result<Scenario> {
     if let Some(p) = args.max_pulses_per_lap {
         s.drivability.max_pulses_per_lap = Some(p);
     }
+    if let Some(w) = args.wind_mps {
+        s.weather.wind_speed_mps = w;
+        if args.wind_from_deg.is_none() && s.weather.wind_from_deg == 0.0 {
+            s.weather.wind_from_deg = DEFAULT_WIND_FROM_DEG;
+        }
+    }
+    if let Some(d) = args.wind_from_deg {
+        s.weather.wind_from_deg = d;
+    }
+    s.weather.validate().map_err(|e| {
+        anyhow::anyhow!("wind (--wind-mps, --wind-from-deg or the scenario's [weather]): {e}")
+    })?;
     s.drivability.validate().map_err(|e| {
         anyhow::anyhow!(
             "drivability (--time-margin-s, --min-action-m, --max-pulses-per-lap or the scenario's [drivability]): {e}"

@@ -68,6 +68,7 @@ impl Scenario {
             limits: Limits::default(),
             race: Race::default(),
             drivability: Drivability::default(),
+            weather: crate::model::Weather::default(),
         })
     }
 }

@@ -21,6 +21,9 @@
 //! time_margin_s = 3.0                  # plans finish this much under the limit
 //! min_action_m = 30.0                  # every free drive or coast run at least this long
 //! max_pulses_per_lap = 12              # default: no cap
+//! [weather]                            # optional, each field optional
+//! wind_speed_mps = 2.0                 # a steady wind (default calm)
+//! wind_from_deg = 270.0                # where it blows from, clockwise from north
 //! ```
 //! Unknown fields and unknown schema versions are refused with the field's name.
 
@@ -32,7 +35,7 @@ use super::input::read_text;
 use crate::model::powertrain::Powertrain;
 use crate::model::race::Race;
 use crate::model::scenario::{BrakingTorque, Scenario};
-use crate::model::{Action, Drivability, Limits, ModelError, Track, Vehicle};
+use crate::model::{Action, Drivability, Limits, ModelError, Track, Vehicle, Weather};
 
 /// The schema version this build reads and writes.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -88,6 +91,8 @@ struct ScenarioFile {
     race: Option<RaceFile>,
     #[serde(default)]
     drivability: Option<DrivabilityFile>,
+    #[serde(default)]
+    weather: Option<Weather>,
 }
 
 /// A loaded scenario file: the scenario and the strategy it carries, if any.
@@ -220,6 +225,15 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
             other => other,
         })?;
     }
+    if let Some(w) = f.weather {
+        w.validate().map_err(|e| match e {
+            ModelError::Parameter { field, message } => {
+                ModelError::invalid(&source, format!("weather.{field}"), message)
+            }
+            other => other,
+        })?;
+        s.weather = w;
+    }
     let mut strategy = None;
     if let Some(z) = &f.strategy {
         let actions = Action::list_from_values(z).map_err(|b| {
@@ -288,6 +302,7 @@ pub fn save(
             min_action_m: Some(scenario.drivability.min_action_m),
             max_pulses_per_lap: scenario.drivability.max_pulses_per_lap,
         }),
+        weather: Some(scenario.weather),
     };
     let text = toml::to_string_pretty(&f)
         .map_err(|e| ModelError::invalid(&path.display().to_string(), "TOML", e.to_string()))?;

@@ -18,6 +18,7 @@ pub mod resistance;
 pub mod scenario;
 pub mod track;
 pub mod vehicle;
+pub mod weather;
 
 pub use action::Action;
 pub use drivability::Drivability;
@@ -30,3 +31,4 @@ pub use resistance::Resistance;
 pub use scenario::Scenario;
 pub use track::Track;
 pub use vehicle::Vehicle;
+pub use weather::Weather;

@@ -10,6 +10,7 @@ use super::powertrain::Powertrain;
 use super::race::{Race, RestLine, SegmentRule};
 use super::track::Track;
 use super::vehicle::Vehicle;
+use super::weather::Weather;
 use crate::units::kmh_to_mps;
 
 /// Number of nodes of the braking-torque function (paper Eq. 13–15).
@@ -97,6 +98,8 @@ pub struct Scenario {
     pub race: Race,
     /// The team's drivability choices for plans (time margin, minimum action).
     pub drivability: Drivability,
+    /// The wind (default: calm).
+    pub weather: Weather,
 }
 
 impl Scenario {

@@ -179,7 +179,8 @@ impl Session {
             || s.lap_time_limit_s != before.lap_time_limit_s
             || s.regen != before.regen
             || s.torque_nm != before.torque_nm
-            || s.drivability() != before.drivability();
+            || s.drivability() != before.drivability()
+            || s.weather() != before.weather();
         if scenario || s.strategy != before.strategy {
             self.resimulate();
         }
@@ -420,6 +421,10 @@ impl Session {
         self.settings.stops_text = stops_text(&s.race.stops_m);
         self.settings.stop_dwell_s = s.race.stop_dwell_s;
         self.settings.set_drivability(s.drivability);
+        self.settings.wind_mps = s.weather.wind_speed_mps;
+        if s.weather.wind_speed_mps > 0.0 {
+            self.settings.wind_from_deg = s.weather.wind_from_deg;
+        }
         self.base.race = s.race.clone();
         match strategy.filter(|z| z.len() == self.base.segment_count()) {
             Some(z) => {

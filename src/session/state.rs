@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::SessionError;
 use crate::model::Scenario;
 use crate::model::scenario::BrakingTorque;
-use crate::model::{Action, Drivability, Race};
+use crate::model::{Action, Drivability, Race, Weather};
 use crate::opt::heuristic::best_pulse_and_glide;
 use crate::sim::drivable;
 use crate::sim::{
@@ -81,6 +81,10 @@ pub struct Settings {
     pub time_margin_s: f64,
     pub min_action_m: f64,
     pub max_pulses_per_lap: Option<usize>,
+    /// The wind ([`Weather`]): speed, m/s, and where it blows from, degrees
+    /// clockwise from north.
+    pub wind_mps: f64,
+    pub wind_from_deg: f64,
 }
 
 impl Default for Settings {
@@ -115,6 +119,8 @@ impl Default for Settings {
             time_margin_s: s.drivability.time_margin_s,
             min_action_m: s.drivability.min_action_m,
             max_pulses_per_lap: s.drivability.max_pulses_per_lap,
+            wind_mps: s.weather.wind_speed_mps,
+            wind_from_deg: 270.0,
         }
     }
 }
@@ -149,7 +155,19 @@ impl Settings {
         if d.validate().is_ok() {
             s.drivability = d;
         }
+        let w = self.weather();
+        if w.validate().is_ok() {
+            s.weather = w;
+        }
         s
+    }
+
+    /// The wind these settings describe.
+    pub fn weather(&self) -> Weather {
+        Weather {
+            wind_speed_mps: self.wind_mps,
+            wind_from_deg: self.wind_from_deg,
+        }
     }
 
     /// The drivability the fields describe.

@@ -19,6 +19,9 @@ pub struct Course {
     /// Mean grade Δh/ds of the step.
     pub grade: Vec<f64>,
     pub curvature_1pm: Vec<f64>,
+    /// The wind against the car at the step's midpoint heading, m/s (positive a
+    /// headwind; all zero in calm air).
+    pub headwind_mps: Vec<f64>,
     /// Strategy segment of each step (by its midpoint).
     pub segment: Vec<usize>,
     /// First step of each segment; one more entry than segments (the end).
@@ -51,6 +54,7 @@ impl Course {
             c.dh_m.extend_from_slice(&lap.dh_m);
             c.grade.extend_from_slice(&lap.grade);
             c.curvature_1pm.extend_from_slice(&lap.curvature_1pm);
+            c.headwind_mps.extend_from_slice(&lap.headwind_mps);
             c.segment.extend(lap.segment.iter().map(|k| k + l * n_lap));
         }
         let n_seg = laps * n_lap;
@@ -115,6 +119,15 @@ impl Course {
                 c.curvature_1pm.insert(j + 1, k);
             }
         }
+        c.headwind_mps = c
+            .s_m
+            .iter()
+            .zip(&c.ds_m)
+            .map(|(s, ds)| {
+                let heading = scenario.track.sample_at(s + 0.5 * ds).heading_rad;
+                scenario.weather.headwind_mps(heading)
+            })
+            .collect();
         let n_seg = scenario.segments_per_lap();
         c.segment = c
             .s_m

@@ -91,7 +91,7 @@ pub fn simulate_lap(
     let action_at = |i: usize| z.get(course.segment[i].min(last)).copied();
     if trace.is_some() {
         let first = action_at(0).unwrap_or(Action::Coast);
-        let (_, op, ..) = stepper.forces(0.0, first, 0.0, 0.0);
+        let (_, op, ..) = stepper.forces(0.0, first, 0.0, 0.0, 0.0);
         push(&mut trace, &st, &op, stepper.inv_r);
     }
     let mut stops = Vec::new();

@@ -9,7 +9,8 @@
 //! recovered energy to the drive energy. Each term is computed on its own:
 //!
 //! - road load: each step's force at its mean speed √((v₀² + v₁²)/2) (the speed of
-//!   the midpoint rule on ½v²) times its distance, split into its parts;
+//!   the midpoint rule on ½v²) times its distance, split into its parts (the
+//!   aerodynamic one on the air speed, with the wind against the heading);
 //! - climb: m·g·Δh from the track's elevation;
 //! - losses and friction brake: as the simulator booked them (the powertrain loss
 //!   at each step's midpoint over its time; the hydraulic brake's work), from the
@@ -97,8 +98,10 @@ fn step(s: &Scenario, a: &TracePoint, b: &TracePoint) -> Ledger {
     let mid = s.track.sample_at(0.5 * (a.s_m + b.s_m));
     let h = |x: f64| s.track.sample_at(x).elevation_m;
     let de = b.energy_j - a.energy_j;
+    // The air speed along the heading (the ground speed in calm air).
+    let air = v + s.weather.headwind_mps(mid.heading_rad);
     Ledger {
-        aerodynamic_j: res.ratio * res.c_n_per_mps2 * v2 * ds,
+        aerodynamic_j: res.ratio * res.c_n_per_mps2 * air * air.abs() * ds,
         rolling_j: res.ratio * (res.a_n + res.b_n_per_mps * v) * ds,
         cornering_j: res.cornering_coeff(mid.curvature_1pm, m) * v2 * v2 * ds,
         grade_j: m * GRAVITY_MPS2 * (h(b.s_m) - h(a.s_m)),

@@ -158,11 +158,19 @@ impl<'a> LapStepper<'a> {
         st
     }
 
-    /// Resistance at speed v with the step's cornering coefficient.
+    /// Resistance at speed v with the step's cornering coefficient and headwind
+    /// (the aerodynamic term on the air speed v + headwind).
     #[inline]
-    fn resistance_n(&self, v: f64, corner: f64) -> f64 {
+    fn resistance_n(&self, v: f64, corner: f64, headwind_mps: f64) -> f64 {
         let v2 = v * v;
-        self.scenario.vehicle.resistance.straight_force_n(v) + corner * v2 * v2
+        let r = &self.scenario.vehicle.resistance;
+        let calm = r.straight_force_n(v) + corner * v2 * v2;
+        if headwind_mps == 0.0 {
+            calm
+        } else {
+            let air = v + headwind_mps;
+            calm + r.ratio * r.c_n_per_mps2 * (air * air.abs() - v2)
+        }
     }
 
     /// Forces at speed v for `action`: (accel, op, trac_n, res_n, hyd_n). Divisions
@@ -174,6 +182,7 @@ impl<'a> LapStepper<'a> {
         action: Action,
         corner: f64,
         grade_n: f64,
+        headwind_mps: f64,
     ) -> (f64, OperatingPoint, f64, f64, f64) {
         let pt = &self.scenario.powertrain;
         let omega = v * self.inv_r;
@@ -197,7 +206,7 @@ impl<'a> LapStepper<'a> {
         };
         let trac_n = op.torque_nm * self.inv_r;
         let res_n = if v > 0.0 || trac_n > 0.0 {
-            self.resistance_n(v, corner)
+            self.resistance_n(v, corner, headwind_mps)
         } else {
             0.0
         };
@@ -207,7 +216,14 @@ impl<'a> LapStepper<'a> {
 
     /// The acceleration alone (the predictor): no loss-map lookup.
     #[inline]
-    fn accel_only(&self, v: f64, action: Action, corner: f64, grade_n: f64) -> f64 {
+    fn accel_only(
+        &self,
+        v: f64,
+        action: Action,
+        corner: f64,
+        grade_n: f64,
+        headwind_mps: f64,
+    ) -> f64 {
         let pt = &self.scenario.powertrain;
         let omega = v * self.inv_r;
         let (trac_n, hyd_n) = match action {
@@ -226,7 +242,7 @@ impl<'a> LapStepper<'a> {
             Action::Coast => (0.0, 0.0),
         };
         let res_n = if v > 0.0 || trac_n > 0.0 {
-            self.resistance_n(v, corner)
+            self.resistance_n(v, corner, headwind_mps)
         } else {
             0.0
         };
@@ -259,15 +275,16 @@ impl<'a> LapStepper<'a> {
             .vehicle
             .resistance
             .cornering_coeff(c.curvature_1pm[i], m);
+        let hw = c.headwind_mps[i];
         let v0 = st.speed_mps;
         let e = st.e;
         let a0 = match st.prev {
             Some((act, a, g_n)) if act == action => a + (g_n - grade_n) * inv_m,
-            _ => self.accel_only(v0, action, corner, grade_n),
+            _ => self.accel_only(v0, action, corner, grade_n, hw),
         };
         let e_mid = e + 0.5 * ds * a0;
         let (a_mid, op, trac_n, res_n, hyd_n) =
-            self.forces((2.0 * e_mid.max(0.0)).sqrt(), action, corner, grade_n);
+            self.forces((2.0 * e_mid.max(0.0)).sqrt(), action, corner, grade_n, hw);
         let e1 = e + ds * a_mid;
         if action == Action::Brake && st.brake_start.is_none() {
             st.brake_start = Some((s0, v0));

@@ -1,4 +1,4 @@
-//! The Vehicle & scenario panel: mass, resistance, lap-time limit, regen, track,
+//! The Vehicle & scenario panel: mass, resistance, lap-time limit, regen, wind, track,
 //! race (laps, stops, dwell), drivability (margin, minimum action, pulse cap), and
 //! the 3D view's options.
 
@@ -28,6 +28,21 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) {
             .text("lap time limit"),
     );
     ui.checkbox(&mut s.regen, "regenerative braking");
+    ui.add(
+        egui::Slider::new(&mut s.wind_mps, 0.0..=8.0)
+            .suffix(" m/s")
+            .fixed_decimals(1)
+            .text("wind"),
+    )
+    .on_hover_text("A steady wind: it acts on the aerodynamic drag along the car's heading");
+    ui.add_enabled(
+        s.wind_mps > 0.0,
+        egui::Slider::new(&mut s.wind_from_deg, 0.0..=359.0)
+            .suffix("°")
+            .fixed_decimals(0)
+            .text("wind from"),
+    )
+    .on_hover_text("Where the wind blows from, clockwise from north: 270° is a westerly");
     egui::ComboBox::from_label(format!("track ({:.0} m)", r.scenario.track.length_m()))
         .selected_text(s.track.clone())
         .show_ui(ui, |ui| {
