@@ -31,6 +31,9 @@ use crate::model::geometry::{Vertex, resample, self_intersection, smooth, track_
 use crate::model::path_smoothing::{path_length, smooth_path};
 use crate::model::track::Track;
 
+/// The largest coordinate, height or width an imported point may have, m.
+pub const MAX_COORDINATE_M: f64 = 1e7;
+
 /// The name a GPX track's projection is recorded under.
 pub const GPX_CRS: &str = "local transverse Mercator (WGS84)";
 
@@ -269,7 +272,7 @@ pub fn import(path: &Path, name: &str, opt: &ImportOptions) -> Result<Imported, 
         let xy = track.points.iter().map(|p| (p.x_m, p.y_m));
         track.geo = Some(Georef::new(GPX_CRS, &proj, (0.0, 0.0), xy)?);
         // What is returned is what the file holds (8 decimals of a degree).
-        track = Track::from_csv(name, &track.to_csv())?;
+        track = Track::from_csv(&source, &track.to_csv())?;
     }
     Ok(Imported {
         track,
@@ -285,6 +288,23 @@ pub fn build(
     mut raw: Vec<Vertex>,
     opt: &ImportOptions,
 ) -> Result<(Track, Option<PathSmoothing>), ModelError> {
+    // Positions and heights a circuit can have (a number like 1e308 would
+    // overflow every difference taken later).
+    if let Some((i, v)) = raw.iter().enumerate().find(|(_, v)| {
+        ![v.x_m, v.y_m, v.elevation_m, v.width_m]
+            .iter()
+            .all(|x| x.is_finite() && x.abs() <= MAX_COORDINATE_M)
+    }) {
+        return Err(ModelError::invalid(
+            source,
+            format!("point {}", i + 1),
+            format!(
+                "expected positions, heights and widths within ±{MAX_COORDINATE_M:.0e} m, found \
+                 ({}, {}, {}, {})",
+                v.x_m, v.y_m, v.elevation_m, v.width_m
+            ),
+        ));
+    }
     // Drop repeated points (GPS loggers repeat positions while standing).
     raw.dedup_by(|b, a| (a.x_m - b.x_m).hypot(a.y_m - b.y_m) < 1e-3);
     if raw.len() < 3 {
@@ -374,7 +394,7 @@ pub fn build(
         geo: None,
     };
     // Round trip through the validated format.
-    Ok((Track::from_csv(name, &track.to_csv())?, path))
+    Ok((Track::from_csv(source, &track.to_csv())?, path))
 }
 
 /// Smooths the raw path's horizontal positions in place (a closed path without

@@ -159,7 +159,13 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
     if let Some(t) = &f.track {
         s.track = match Track::builtin(t) {
             Some(r) => r?,
-            None => Track::load(&dir.join(t).display().to_string())?,
+            // A name that is neither built in nor a file is the scenario's error.
+            None => Track::load(&dir.join(t).display().to_string()).map_err(|e| match e {
+                ModelError::UnknownTrack { .. } | ModelError::Io { .. } => {
+                    ModelError::invalid(&source, "track", e.to_string())
+                }
+                other => other,
+            })?,
         };
     }
     if let Some(t) = &f.braking_torque_nm {
