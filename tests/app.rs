@@ -759,3 +759,44 @@ fn the_wind_control_changes_the_scenario_and_its_optimum() {
         app.results.lap.energy_j
     );
 }
+
+/// Saved settings that cannot be read (corrupt, or from another version) start
+/// the app on the defaults with a note saying so; readable ones are restored;
+/// none at all starts quietly on the defaults (issue 16).
+#[test]
+fn unreadable_saved_settings_start_on_defaults_with_a_note() {
+    use std::collections::HashMap;
+    struct Fake(HashMap<String, String>);
+    impl eframe::Storage for Fake {
+        fn get_string(&self, key: &str) -> Option<String> {
+            self.0.get(key).cloned()
+        }
+        fn set_string(&mut self, key: &str, value: String) {
+            self.0.insert(key.into(), value);
+        }
+        fn remove_string(&mut self, key: &str) {
+            self.0.remove(key);
+        }
+        fn flush(&mut self) {}
+    }
+    let mut good = Fake(HashMap::new());
+    let mut heavy = Settings::default();
+    heavy.mass_kg = 190.0;
+    eframe::set_value(&mut good, "ecolap-settings", &heavy);
+    let (s, note) = ecolap::app::restore_settings(Some(&good));
+    assert_eq!(s.mass_kg, 190.0);
+    assert!(note.is_none());
+    for garbage in [
+        "(mass_kg: \"heavy\")",
+        "\u{0}\u{1}not ron",
+        "(mass_kg: NaN)",
+    ] {
+        let mut bad = Fake(HashMap::new());
+        eframe::Storage::set_string(&mut bad, "ecolap-settings", garbage.into());
+        let (s, note) = ecolap::app::restore_settings(Some(&bad));
+        assert_eq!(s.mass_kg, Settings::default().mass_kg, "{garbage}");
+        assert!(note.is_some_and(|n| n.contains("defaults")), "{garbage}");
+    }
+    let (s, note) = ecolap::app::restore_settings(None);
+    assert!(note.is_none() && s.mass_kg == Settings::default().mass_kg);
+}

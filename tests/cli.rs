@@ -698,3 +698,51 @@ fn wind_is_saved_in_the_scenario_and_refused_when_bad() {
         "{e}"
     );
 }
+
+/// Saves survive a kill (issue 16): a writer killed at any moment leaves the file
+/// it was replacing either as it was or as the complete new file, never a mix,
+/// because every file goes through one atomic write (a temporary file, synced,
+/// then renamed).
+#[test]
+fn a_writer_killed_mid_write_leaves_the_old_file_or_the_new_one() {
+    use rand::{Rng, SeedableRng};
+    let dir = common::tmp_dir("kill");
+    let target = dir.join("trace.csv");
+    let t = target.to_str().unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["simulate", "lap", "--laps", "7", "--trace-csv", t];
+        args.extend_from_slice(extra);
+        assert!(common::ecolap(&args).status.success());
+        std::fs::read(&target).unwrap()
+    };
+    let new = run(&[]);
+    let old = run(&["--regen", "off"]);
+    assert_ne!(old, new);
+    assert!(
+        new.len() > 100_000,
+        "a big enough file to be caught mid-write"
+    );
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(16);
+    let (mut as_old, mut as_new) = (0, 0);
+    for _ in 0..30 {
+        std::fs::write(&target, &old).unwrap();
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ecolap"))
+            .args(["simulate", "lap", "--laps", "7", "--trace-csv", t])
+            .stdout(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(rng.random_range(0..120)));
+        let _ = child.kill();
+        let _ = child.wait();
+        let now = std::fs::read(&target).unwrap();
+        if now == old {
+            as_old += 1;
+        } else if now == new {
+            as_new += 1;
+        } else {
+            panic!("a mixed file of {} bytes", now.len());
+        }
+    }
+    println!("killed 30 writers: {as_old} left the old file, {as_new} the new one");
+    assert_eq!(as_old + as_new, 30);
+}

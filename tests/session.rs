@@ -146,10 +146,23 @@ fn a_saved_scenario_opens_again_with_its_strategy() {
     assert_eq!(other.results.scenario.vehicle.mass_kg, 190.0);
     assert_eq!(other.settings.strategy, saved);
 
-    // A file that is not there is said, and nothing changes.
+    // A file that is not there is said, and nothing changes; nor does one that
+    // is there but broken, half-way through its fields.
     other.open_scenario(&dir.join("missing.toml"));
     assert!(other.message.starts_with("Not opened"), "{}", other.message);
     assert_eq!(other.settings.mass_kg, 190.0);
+    let broken = dir.join("broken.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let cut = text
+        .replace("mass_kg = 190.0", "mass_kg = 150.0")
+        .replace("laps = 1", "laps = \"many\"");
+    std::fs::write(&broken, cut).unwrap();
+    let before = (other.settings.clone(), other.results.lap.energy_j);
+    other.open_scenario(&broken);
+    assert!(other.message.contains("broken.toml"), "{}", other.message);
+    assert_eq!(other.settings.mass_kg, before.0.mass_kg);
+    assert_eq!(other.settings.strategy, before.0.strategy);
+    assert_eq!(other.results.lap.energy_j, before.1);
 }
 
 #[test]

@@ -21,6 +21,27 @@ use view3d::View3d;
 
 const STORAGE_KEY: &str = "ecolap-settings";
 
+/// The settings saved by the last run, or the defaults: with a note to show when
+/// saved settings were there but could not be read (corrupt, or from another
+/// version), so the user knows why the app starts afresh.
+pub fn restore_settings(storage: Option<&dyn eframe::Storage>) -> (Settings, Option<String>) {
+    let Some(storage) = storage else {
+        return (Settings::default(), None);
+    };
+    match eframe::get_value::<Settings>(storage, STORAGE_KEY) {
+        Some(s) if s.mass_kg.is_finite() && s.lap_time_limit_s.is_finite() => (s, None),
+        _ if storage.get_string(STORAGE_KEY).is_some() => (
+            Settings::default(),
+            Some(
+                "The saved settings could not be read (corrupt, or from another version of \
+                 ecolap): started on the defaults."
+                    .into(),
+            ),
+        ),
+        _ => (Settings::default(), None),
+    }
+}
+
 /// The app: the session and what only the UI needs.
 pub struct EcolapApp {
     pub session: Session,
@@ -51,11 +72,12 @@ impl EcolapApp {
     /// Creates the app; restores saved settings and installs the 3D view if the
     /// wgpu render state is available.
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
-        let settings: Settings = cc
-            .storage
-            .and_then(|s| eframe::get_value(s, STORAGE_KEY))
-            .unwrap_or_default();
-        Self::with_settings(settings, cc.wgpu_render_state.as_ref())
+        let (settings, note) = restore_settings(cc.storage);
+        let mut app = Self::with_settings(settings, cc.wgpu_render_state.as_ref());
+        if let Some(note) = note {
+            app.session.message = note;
+        }
+        app
     }
 
     /// The app with given settings (tests and screenshots use the defaults).

@@ -107,6 +107,7 @@ fn send(tx: &SyncSender<Message>, msg: Message, wake: &(dyn Fn() + Send + Sync))
 
 impl Job {
     /// Starts a job on its own thread (an error only if the system refuses a thread).
+    /// (See [`guarded`] for how a job's end becomes a message.)
     pub fn start(
         kind: JobKind,
         scenario: Scenario,
@@ -122,22 +123,7 @@ impl Job {
             .spawn(move || {
                 let tx2 = tx.clone();
                 let wake2 = wake.clone();
-                let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    run(kind, &scenario, brake, seed, &flag, &tx2, &*wake2)
-                }));
-                let msg = match run {
-                    Ok(Ok(Some(outcome))) => Message::Done(outcome),
-                    Ok(Ok(None)) => Message::Cancelled,
-                    Ok(Err(e)) => Message::Failed(e.to_string()),
-                    // A panic is a defect, not an error channel: still shown, not fatal.
-                    Err(panic) => Message::Failed(
-                        panic
-                            .downcast_ref::<String>()
-                            .cloned()
-                            .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                            .unwrap_or_else(|| "the optimiser stopped unexpectedly".into()),
-                    ),
-                };
+                let msg = guarded(|| run(kind, &scenario, brake, seed, &flag, &tx2, &*wake2));
                 send(&tx, msg, &*wake);
             })?;
         Ok(Self {
@@ -297,5 +283,44 @@ fn run(
             }
             Ok(Some(Outcome::Sensitivity(cases)))
         }
+    }
+}
+
+/// A job's end as the message the session shows: its outcome, a cancellation, its
+/// error, or, should it panic (a defect, not an error channel), the panic's text
+/// as a failure: the app goes on.
+pub fn guarded<E: std::fmt::Display>(job: impl FnOnce() -> Result<Option<Outcome>, E>) -> Message {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(job)) {
+        Ok(Ok(Some(outcome))) => Message::Done(outcome),
+        Ok(Ok(None)) => Message::Cancelled,
+        Ok(Err(e)) => Message::Failed(e.to_string()),
+        Err(panic) => Message::Failed(format!(
+            "the optimiser stopped on a defect: {}",
+            panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "no message".into())
+        )),
+    }
+}
+
+#[cfg(test)]
+mod guard_tests {
+    use super::*;
+
+    /// A job that panics ends as a failure with the panic's text, not a crash;
+    /// errors and cancellations keep their messages.
+    #[test]
+    fn a_panicking_job_ends_as_a_shown_failure() {
+        let m = guarded(|| -> Result<Option<Outcome>, String> { panic!("index 7 out of range") });
+        assert!(
+            matches!(&m, Message::Failed(t) if t.contains("index 7 out of range")),
+            "{m:?}"
+        );
+        let m = guarded(|| -> Result<Option<Outcome>, String> { Err("no plan".into()) });
+        assert!(matches!(&m, Message::Failed(t) if t == "no plan"));
+        let m = guarded(|| -> Result<Option<Outcome>, String> { Ok(None) });
+        assert!(matches!(m, Message::Cancelled));
     }
 }
