@@ -780,8 +780,10 @@ fn unreadable_saved_settings_start_on_defaults_with_a_note() {
         fn flush(&mut self) {}
     }
     let mut good = Fake(HashMap::new());
-    let mut heavy = Settings::default();
-    heavy.mass_kg = 190.0;
+    let heavy = Settings {
+        mass_kg: 190.0,
+        ..Settings::default()
+    };
     eframe::set_value(&mut good, "ecolap-settings", &heavy);
     let (s, note) = ecolap::app::restore_settings(Some(&good));
     assert_eq!(s.mass_kg, 190.0);
