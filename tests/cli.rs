@@ -746,3 +746,113 @@ fn a_writer_killed_mid_write_leaves_the_old_file_or_the_new_one() {
     println!("killed 30 writers: {as_old} left the old file, {as_new} the new one");
     assert_eq!(as_old + as_new, 30);
 }
+
+/// Bad files through the binary (issue 16): every subcommand that reads a file,
+/// given each file of a corpus of bad ones, exits non-zero with a message on
+/// stderr that names the file, never "panicked", and leaves no output file.
+#[test]
+fn every_reading_subcommand_refuses_bad_files_cleanly() {
+    let dir = common::tmp_dir("bad-corpus");
+    let valid_log = std::fs::read_to_string("assets/logs/example_lap.csv").unwrap();
+    let corpus: Vec<(&str, Vec<u8>)> = vec![
+        ("empty", Vec::new()),
+        (
+            "garbage",
+            (0..2000u32).map(|i| (i * 7919 % 251) as u8).collect(),
+        ),
+        (
+            "truncated",
+            valid_log.as_bytes()[..valid_log.len() / 3].to_vec(),
+        ),
+        (
+            "utf16",
+            valid_log
+                .encode_utf16()
+                .flat_map(|u| u.to_le_bytes())
+                .collect(),
+        ),
+        ("nan", valid_log.replacen("0.94", "NaN", 1).into_bytes()),
+        ("json-ish", b"{\"z\": [1, 1, \"x\"]}".to_vec()),
+    ];
+    let mut tried = 0;
+    for (kind, bytes) in &corpus {
+        let f = dir.join(format!("bad-{kind}.dat"));
+        std::fs::write(&f, bytes).unwrap();
+        let f = f.to_str().unwrap().to_string();
+        let out = dir.join(format!("out-{kind}"));
+        let o = out.to_str().unwrap().to_string();
+        let commands: Vec<Vec<&str>> = vec![
+            vec!["simulate", "lap", "--strategy", &f],
+            vec!["simulate", "lap", "--scenario", &f],
+            vec!["simulate", "lap", "--vehicle", &f],
+            vec!["simulate", "lap", "--torque-file", &f],
+            vec!["simulate", "lap", "--track", &f],
+            vec!["simulate", "lap", "--strategy", &f, "--trace-csv", &o],
+            vec!["track", "import", &f, "--out", &o],
+            vec!["log", "import", &f],
+            vec!["compare", "--log", &f, "--out", &o],
+            vec!["fit", "coastdown", &f, "--residuals-csv", &o],
+            vec!["fit", "powertrain", &f, "--out-dir", &o],
+            vec!["fit", "lap", &f, "--out", &o],
+            vec!["render", "--strategy", &f, "--out", &o],
+        ];
+        for args in commands {
+            // "nan" and "truncated" are a log with a damaged line: some readers
+            // of other formats may take the header as theirs and refuse later.
+            let e = common::fails(&args);
+            assert!(e.contains(&format!("bad-{kind}.dat")), "{args:?}: {e}");
+            assert!(!out.exists(), "{args:?} left {o}");
+            tried += 1;
+        }
+    }
+    println!("{tried} bad runs through the binary");
+}
+
+/// `simulate lap --ledger-csv` writes one row per strategy segment whose loss
+/// terms add up, over the lap, to the net energy the simulator reports.
+#[test]
+fn the_ledger_csv_has_a_row_per_segment_that_sums_to_the_lap() {
+    let dir = common::tmp_dir("ledger");
+    let f = dir.join("ledger.csv");
+    let r = common::json(&[
+        "simulate",
+        "lap",
+        "--ledger-csv",
+        f.to_str().unwrap(),
+        "--json",
+    ]);
+    let text = std::fs::read_to_string(&f).unwrap();
+    let mut rows = csv::Reader::from_reader(text.as_bytes());
+    let header = rows.headers().unwrap().clone();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let terms: Vec<usize> = [
+        "aerodynamic_j",
+        "rolling_j",
+        "cornering_j",
+        "grade_j",
+        "motor_loss_j",
+        "generator_loss_j",
+        "friction_brake_j",
+        "kinetic_j",
+    ]
+    .iter()
+    .map(|t| col(t))
+    .collect();
+    let (mut n, mut sum, mut drawn) = (0, 0.0, 0.0);
+    for row in rows.records() {
+        let row = row.unwrap();
+        let num = |i: usize| row[i].parse::<f64>().unwrap();
+        sum += terms.iter().map(|&i| num(i)).sum::<f64>();
+        drawn += num(col("net_electric_j"));
+        n += 1;
+    }
+    let net = r["energy_j"].as_f64().unwrap();
+    assert_eq!(
+        n,
+        ecolap::model::Scenario::default_embedded().segment_count()
+    );
+    assert!((drawn - net).abs() < 0.01, "{drawn} vs {net}");
+    assert!((sum - net).abs() < 1e-3 * net, "{sum} vs {net}");
+    let ledger = &r["ledger"];
+    assert!(ledger["rolling_j"].as_f64().unwrap() > ledger["aerodynamic_j"].as_f64().unwrap());
+}

@@ -200,9 +200,11 @@ fn fuzz(
     (ok, refused)
 }
 
-/// The bytes as text, as `read_text` takes a file (UTF-8 or refused).
-fn text(name: &str, bytes: &[u8]) -> Result<String, String> {
-    String::from_utf8(bytes.to_vec()).map_err(|e| format!("{name}: not UTF-8: {e}"))
+/// The bytes as text for the readers that take text: invalid UTF-8 replaced, so
+/// that flipped bytes and UTF-16 reach the parser (the file readers refuse
+/// non-UTF-8 themselves, in `read_text`).
+fn text(_name: &str, bytes: &[u8]) -> Result<String, String> {
+    Ok(String::from_utf8_lossy(bytes).into_owned())
 }
 
 /// Writes the bytes to a scratch file for the readers that take a path.

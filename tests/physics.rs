@@ -335,7 +335,9 @@ fn the_energy_ledger_closes_on_the_net_energy() {
     }
 }
 
-/// Wind (issue 15): calm air is today's model to the bit; a headwind along the
+/// Wind (issue 15): calm air is today's model to the bit (a self-consistency
+/// check of the switch: any direction of a zero wind takes the calm code path);
+/// a headwind along the
 /// longest straight costs more aerodynamic work there than the same wind behind;
 /// a steady wind over the closed lap costs more than calm air, from every
 /// direction, for the same plan and for the DP's optimum.

@@ -8,7 +8,7 @@ use super::{print_json, write_atomic};
 use ecolap::model::scenario::{BrakingTorque, brake_node_speeds_kmh};
 use ecolap::model::{Powertrain, Scenario, Track, Vehicle};
 use ecolap::opt::heuristic::best_pulse_and_glide;
-use ecolap::sim::ledger::{Ledger, lap_ledgers, ledger, segment_ledgers};
+use ecolap::sim::ledger::{Ledger, lap_ledgers, ledger, segment_csv, segment_ledgers};
 use ecolap::sim::{
     Action, BrakeMode, BrakingSetup, Course, LapEnd, LapSplit, LapSummary, Strategy, TracePoint,
     Violation, lap_splits, simulate_braking, simulate_lap, trace, verdict,
@@ -16,10 +16,6 @@ use ecolap::sim::{
 use ecolap::units::{j_to_kwh, mps_to_kmh};
 
 /// The default scenario with the command line's changes applied.
-/// The wind's direction when only its speed is given: a westerly, Assen's
-/// dominant wind.
-const DEFAULT_WIND_FROM_DEG: f64 = 270.0;
-
 pub fn scenario_from(args: &ScenarioArgs) -> anyhow::Result<Scenario> {
     let mut s = match &args.scenario {
         Some(p) => ecolap::io::scenario_file::load(p)?.scenario,
@@ -75,9 +71,6 @@ pub fn scenario_from(args: &ScenarioArgs) -> anyhow::Result<Scenario> {
     }
     if let Some(w) = args.wind_mps {
         s.weather.wind_speed_mps = w;
-        if args.wind_from_deg.is_none() && s.weather.wind_from_deg == 0.0 {
-            s.weather.wind_from_deg = DEFAULT_WIND_FROM_DEG;
-        }
     }
     if let Some(d) = args.wind_from_deg {
         s.weather.wind_from_deg = d;
@@ -280,11 +273,8 @@ pub fn lap(args: LapArgs) -> anyhow::Result<()> {
         write_trace(p, &tr)?;
     }
     if let Some(p) = &args.ledger_csv {
-        let mut w = csv::Writer::from_writer(Vec::new());
-        for row in segment_ledgers(&s, strategy.actions(), &tr) {
-            w.serialize(row)?;
-        }
-        write_atomic(p, &w.into_inner()?)?;
+        let rows = segment_ledgers(&s, strategy.actions(), &tr);
+        write_atomic(p, segment_csv(&rows).as_bytes())?;
     }
     if args.output.json {
         return print_json(&report);

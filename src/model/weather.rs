@@ -8,16 +8,34 @@ use serde::{Deserialize, Serialize};
 use super::error::ModelError;
 
 /// A steady wind.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Weather {
     /// Wind speed, m/s (≥ 0).
     #[serde(default)]
     pub wind_speed_mps: f64,
     /// Where the wind blows from, degrees clockwise from north (meteorological:
-    /// 270 is a westerly, blowing towards the east).
-    #[serde(default)]
+    /// 270 is a westerly, blowing towards the east) [default: 270, Assen's
+    /// dominant wind].
+    #[serde(default = "westerly")]
     pub wind_from_deg: f64,
+}
+
+/// The direction a wind takes when none is given, degrees from north.
+pub const DEFAULT_WIND_FROM_DEG: f64 = 270.0;
+
+fn westerly() -> f64 {
+    DEFAULT_WIND_FROM_DEG
+}
+
+impl Default for Weather {
+    /// Calm air (a westerly of no strength).
+    fn default() -> Self {
+        Self {
+            wind_speed_mps: 0.0,
+            wind_from_deg: DEFAULT_WIND_FROM_DEG,
+        }
+    }
 }
 
 /// The strongest wind accepted, m/s (a gale; the model is for light winds).

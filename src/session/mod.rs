@@ -422,9 +422,8 @@ impl Session {
         self.settings.stop_dwell_s = s.race.stop_dwell_s;
         self.settings.set_drivability(s.drivability);
         self.settings.wind_mps = s.weather.wind_speed_mps;
-        if s.weather.wind_speed_mps > 0.0 {
-            self.settings.wind_from_deg = s.weather.wind_from_deg;
-        }
+        // The slider's range: the same direction, 0–360°.
+        self.settings.wind_from_deg = s.weather.wind_from_deg.rem_euclid(360.0);
         self.base.race = s.race.clone();
         match strategy.filter(|z| z.len() == self.base.segment_count()) {
             Some(z) => {

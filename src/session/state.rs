@@ -120,7 +120,7 @@ impl Default for Settings {
             min_action_m: s.drivability.min_action_m,
             max_pulses_per_lap: s.drivability.max_pulses_per_lap,
             wind_mps: s.weather.wind_speed_mps,
-            wind_from_deg: 270.0,
+            wind_from_deg: s.weather.wind_from_deg,
         }
     }
 }

@@ -127,8 +127,8 @@ pub fn ledger(s: &Scenario, trace: &[TracePoint]) -> Ledger {
     span(s, trace)
 }
 
-/// The ledger of each lap of a race (laps cut at the trace point nearest each
-/// lap line).
+/// The ledger of each lap of a race (laps cut at the first trace point at or
+/// after each lap line).
 pub fn lap_ledgers(s: &Scenario, trace: &[TracePoint]) -> Vec<Ledger> {
     let length = s.track.length_m();
     (0..s.race.laps.max(1))
@@ -149,7 +149,6 @@ pub struct SegmentLedger {
     pub from_m: f64,
     pub to_m: f64,
     pub action: i8,
-    #[serde(flatten)]
     pub ledger: Ledger,
     /// The net electric energy drawn over the segment, J.
     pub net_electric_j: f64,
@@ -186,6 +185,35 @@ pub fn segment_ledgers(
             g.ledger.add(&step(s, &w[0], &w[1]));
             g.net_electric_j += w[1].energy_j - w[0].energy_j;
         }
+    }
+    out
+}
+
+/// The segment ledgers as CSV: one row per segment, the terms in J.
+pub fn segment_csv(rows: &[SegmentLedger]) -> String {
+    let mut out = String::from(
+        "segment,from_m,to_m,action,aerodynamic_j,rolling_j,cornering_j,grade_j,motor_loss_j,\
+         generator_loss_j,friction_brake_j,kinetic_j,recovered_j,net_electric_j\n",
+    );
+    for g in rows {
+        let l = &g.ledger;
+        out.push_str(&format!(
+            "{},{:.1},{:.1},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}\n",
+            g.segment,
+            g.from_m,
+            g.to_m,
+            g.action,
+            l.aerodynamic_j,
+            l.rolling_j,
+            l.cornering_j,
+            l.grade_j,
+            l.motor_loss_j,
+            l.generator_loss_j,
+            l.friction_brake_j,
+            l.kinetic_j,
+            l.recovered_j,
+            g.net_electric_j
+        ));
     }
     out
 }

@@ -7,7 +7,8 @@
 //!   driving or coasting elsewhere);
 //! - the car never stalls (comes to rest outside a braking zone);
 //! - the race ends within its time limit;
-//! - it ends within the distance tolerance of the finish line, no faster than the
+//! - it comes to rest within the distance tolerance *before* the finish line (never
+//!   past it), no faster than the
 //!   hand-over speed;
 //! - the car comes to rest in the stop box (the `distance_tolerance_m` before the
 //!   line) of every mandatory stop.
@@ -377,7 +378,7 @@ pub fn verdict(scenario: &Scenario, z: &[Action], run: &LapSummary) -> Verdict {
             short_m: s.distance_short_m,
         });
     }
-    if s.distance_past_m > 0.0 {
+    if s.distance_past_m > 0.0 && s.final_speed_over_kmh == 0.0 {
         violations.push(Violation::PastFinish {
             distance_m: scenario.race_length_m() + s.distance_past_m,
             line_m: scenario.race_length_m(),
@@ -474,14 +475,13 @@ pub fn finish_penalty_j(scenario: &Scenario, st: &LapState, ended: bool) -> f64 
 /// How far past the finish line a run that ended with `end` at `distance_m` with
 /// `speed_mps` comes to rest, m (0 when it rests before or on the line). The paper:
 /// the distance driven lies within the tolerance *short of* the race length, never
-/// past it. A run that reaches the line still moving (within the hand-over speed:
-/// faster is [`Violation::TooFastAtFinish`]) rolls on, on the friction brake, by
-/// v²/(2·a).
+/// past it. A run that reaches the line still moving rolls on, on the friction
+/// brake, by v²/(2·a) (faster than the hand-over speed it also breaks
+/// [`Violation::TooFastAtFinish`], which the verdict then names alone).
 pub fn past_finish_m(scenario: &Scenario, end: LapEnd, distance_m: f64, speed_mps: f64) -> f64 {
     let line_m = scenario.race_length_m();
-    let within = speed_mps <= scenario.vehicle.brake_handover_speed_mps() + 1e-9;
     let roll_m = match end {
-        LapEnd::Finished if speed_mps > 1e-9 && within => {
+        LapEnd::Finished if speed_mps > 1e-9 => {
             speed_mps * speed_mps / (2.0 * scenario.vehicle.hydraulic_decel_mps2)
         }
         _ => 0.0,

@@ -29,7 +29,7 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) {
     );
     ui.checkbox(&mut s.regen, "regenerative braking");
     ui.add(
-        egui::Slider::new(&mut s.wind_mps, 0.0..=8.0)
+        egui::Slider::new(&mut s.wind_mps, 0.0..=crate::model::weather::MAX_WIND_MPS)
             .suffix(" m/s")
             .fixed_decimals(1)
             .text("wind"),
@@ -37,7 +37,7 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) {
     .on_hover_text("A steady wind: it acts on the aerodynamic drag along the car's heading");
     ui.add_enabled(
         s.wind_mps > 0.0,
-        egui::Slider::new(&mut s.wind_from_deg, 0.0..=359.0)
+        egui::Slider::new(&mut s.wind_from_deg, 0.0..=360.0)
             .suffix("°")
             .fixed_decimals(0)
             .text("wind from"),
