@@ -45,6 +45,7 @@ fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
         .install(f)
 }
 
+/// Self-consistency: against the pre-issue-12 DP's own figure, its re-run, and 1 thread against 2.
 #[test]
 fn one_lap_dp_is_legal_and_no_worse_than_the_reference_with_any_thread_count() {
     let s = Scenario::default_embedded().unconstrained();
@@ -58,6 +59,7 @@ fn one_lap_dp_is_legal_and_no_worse_than_the_reference_with_any_thread_count() {
     assert!(one.resolution_j.is_none(), "the check is opt-in");
 }
 
+/// Self-consistency: against the pre-issue-12 DP's own figure and its re-run (the 7 stops aside).
 #[test]
 fn seven_lap_race_dp_is_legal_and_no_worse_than_the_reference() {
     let s = seven_laps();
@@ -66,6 +68,7 @@ fn seven_lap_race_dp_is_legal_and_no_worse_than_the_reference() {
     assert_eq!(o.summary.stops_made, 7);
 }
 
+/// Self-consistency: the resolution-checked DP against the plain DP and its own half-step re-solve.
 #[test]
 fn the_resolution_check_measures_half_the_step() {
     let s = Scenario::default_embedded();
@@ -83,6 +86,7 @@ fn the_resolution_check_measures_half_the_step() {
     assert!(d.abs() < 0.01 * o.summary.energy_j, "{d} J");
 }
 
+/// Self-consistency: 1 thread against 2, and the optimum against the pre-issue-12 run's 4151.5 J.
 #[test]
 fn braking_ga_is_the_same_with_any_thread_count_and_keeps_its_optimum() {
     let s = Scenario::default_embedded();

@@ -75,6 +75,7 @@ fn all_drivable_plans(s: &Scenario) -> Vec<Vec<Action>> {
     out
 }
 
+/// Independent answer: the brute-force optimum over every drivable plan of a 240 m track.
 #[test]
 fn dp_matches_brute_force_on_a_short_track() {
     let mut s = short_track(240.0);
@@ -124,6 +125,7 @@ fn dp_matches_brute_force_on_a_short_track() {
     );
 }
 
+/// Self-consistency: both plans against ecolap's own rule and drivability checks and their re-runs.
 #[test]
 fn default_plans_of_both_optimisers_are_legal_and_drivable() {
     let s = Scenario::default_embedded();
@@ -147,6 +149,7 @@ fn default_plans_of_both_optimisers_are_legal_and_drivable() {
     assert!(dp.summary.lap_time_s <= s.race_time_max_s() - 3.0 + 1e-9);
 }
 
+/// Self-consistency: constrained optima against the free one, the cap against ecolap's pulse count.
 #[test]
 fn drivability_costs_energy_and_the_cap_is_kept() {
     let base = Scenario::default_embedded();
@@ -173,6 +176,7 @@ fn drivability_costs_energy_and_the_cap_is_kept() {
     assert!(six.summary.energy_j > free.summary.energy_j);
 }
 
+/// Self-consistency: ecolap's own rule and drivability checks and the re-run (the 2 stops aside).
 #[test]
 fn a_race_plan_keeps_the_margin_and_every_stop() {
     let s = common::race(2, &[1200.0]);
@@ -181,6 +185,7 @@ fn a_race_plan_keeps_the_margin_and_every_stop() {
     assert_eq!(dp.summary.stops_made, 2);
 }
 
+/// Self-consistency: the DP's plan against ecolap's own per-lap pulse count and checks.
 #[test]
 fn the_pulse_cap_counts_each_lap_afresh() {
     let mut s = common::race(2, &[1200.0]);

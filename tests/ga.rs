@@ -78,6 +78,7 @@ fn pattern() -> Pattern {
     }
 }
 
+/// Independent answer: the sphere's known minimum, cost 0 at x = (1, …, 1).
 #[test]
 fn sphere_minimum_found() {
     let p = Sphere(vec![Gene::Real { lo: -5.0, hi: 5.0 }; 5]);
@@ -91,6 +92,7 @@ fn sphere_minimum_found() {
     );
 }
 
+/// Independent answer: Rastrigin's known global minimum, cost 0 at the origin.
 #[test]
 fn rastrigin_global_minimum_found() {
     let p = Rastrigin(vec![
@@ -104,6 +106,7 @@ fn rastrigin_global_minimum_found() {
     assert!(r.best_cost < 1e-2, "cost {} at {:?}", r.best_cost, r.best);
 }
 
+/// Independent answer: the target pattern (cost 0) and each position's allowed set.
 #[test]
 fn discrete_pattern_found_and_bounds_respected() {
     let p = pattern();
@@ -112,6 +115,7 @@ fn discrete_pattern_found_and_bounds_respected() {
     assert_eq!(p.out_of_bounds.load(Ordering::Relaxed), 0);
 }
 
+/// Independent answer: the bounds [−1, 2] and the optimum −8 on the upper bound.
 #[test]
 fn real_bounds_never_violated() {
     struct Edge(Vec<Gene>, AtomicUsize);
@@ -141,6 +145,7 @@ fn real_bounds_never_violated() {
     assert!((r.best_cost + 8.0).abs() < 1e-3);
 }
 
+/// Self-consistency: a run on one thread against the same run on two; another seed differs.
 #[test]
 fn same_seed_same_result_with_one_and_two_threads() {
     let s = Scenario::default_embedded();
@@ -176,6 +181,7 @@ fn same_seed_same_result_with_one_and_two_threads() {
     );
 }
 
+/// Independent answer: the cancel contract: a flag set at generation 3 stops it there, 4 reports.
 #[test]
 fn cancellation_stops_within_one_generation() {
     let p = Sphere(vec![Gene::Real { lo: -5.0, hi: 5.0 }; 5]);
@@ -196,6 +202,7 @@ fn cancellation_stops_within_one_generation() {
     );
 }
 
+/// Self-consistency: the GA against ecolap's own exact optimum and its own constant-torque runs.
 #[test]
 fn braking_optimum_beats_constant_torque_and_stays_under_the_exact_bound() {
     let s = Scenario::default_embedded();
@@ -229,6 +236,7 @@ fn braking_optimum_beats_constant_torque_and_stays_under_the_exact_bound() {
     );
 }
 
+/// Independent answer: the paper's Table 2 (4121 J, 84 %, 64.75 m; 85.6 % without resistance).
 #[test]
 fn calibration_reproduces_the_paper_table_2() {
     let s = Scenario::default_embedded();

@@ -16,6 +16,7 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-12)
 }
 
+/// Self-consistency: the run's braking plus resistance work against its own kinetic-energy drop.
 #[test]
 fn braking_energy_balance_closes() {
     let mut s = Scenario::default_embedded();
@@ -33,6 +34,7 @@ fn braking_energy_balance_closes() {
     }
 }
 
+/// Independent answer: the closed form s = m(v0² − v1²)/2F, t = m(v0 − v1)/F under a constant F.
 #[test]
 fn braking_coast_down_under_constant_force_matches_closed_form() {
     let mut s = Scenario::default_embedded();
@@ -53,6 +55,7 @@ fn braking_coast_down_under_constant_force_matches_closed_form() {
     assert_eq!(r.recovered_energy_j, 0.0);
 }
 
+/// Self-consistency: the whole run against the sum of its two halves (a 2× finer quadrature).
 #[test]
 fn braking_quadrature_is_converged() {
     let s = Scenario::default_embedded();
@@ -90,6 +93,7 @@ fn braking_quadrature_is_converged() {
     );
 }
 
+/// Independent answer: with no decelerating force the car never stops (Newton's first law).
 #[test]
 fn braking_with_no_decelerating_force_never_stops() {
     let mut s = Scenario::default_embedded();
@@ -120,6 +124,7 @@ fn straight_track(length_m: usize, grade: f64) -> Track {
     }
 }
 
+/// Independent answer: the closed form v² = 2(F − A)s/m and t = v/a on a flat straight.
 #[test]
 fn lap_acceleration_under_constant_force_matches_closed_form() {
     // Flat straight, constant drive torque (below the envelope's fade) and constant
@@ -152,6 +157,7 @@ fn lap_acceleration_under_constant_force_matches_closed_form() {
     assert_eq!(r.end, LapEnd::Finished);
 }
 
+/// Self-consistency: final kinetic energy against the lap's own work terms; battery > wheel work.
 #[test]
 fn lap_energy_balance_closes() {
     let s = Scenario::default_embedded();
@@ -175,6 +181,7 @@ fn lap_energy_balance_closes() {
     }
 }
 
+/// Independent answer: coasting up a 2 % grade after 40 m of drive, the car stalls before 400 m.
 #[test]
 fn climb_stall_is_reported() {
     let mut s = Scenario::default_embedded();
@@ -191,6 +198,8 @@ fn climb_stall_is_reported() {
     assert!(r.lap_time_s.is_finite());
 }
 
+/// Independent answer: the track data: a closed, clockwise (−360°) 2312 m eco lap that starts on
+/// the 4547.9 m GP course, 232 segments.
 #[test]
 fn eco_lap_is_2312_m_and_closed() {
     let t = Track::load("assen_eco").unwrap();
@@ -223,6 +232,8 @@ fn eco_lap_is_2312_m_and_closed() {
     assert_eq!(Scenario::default_embedded().segment_count(), 232);
 }
 
+/// Independent answer: regeneration recovers energy and costs less than friction braking, which
+/// recovers none; the rule check is ecolap's own.
 #[test]
 fn default_strategy_meets_the_rules_and_regen_saves_energy() {
     let s = Scenario::default_embedded();
@@ -236,6 +247,7 @@ fn default_strategy_meets_the_rules_and_regen_saves_energy() {
     assert!(with.energy_j < without.energy_j);
 }
 
+/// Self-consistency: the 2 m step against a 1 m step (step halving converges).
 #[test]
 fn lap_integration_is_converged() {
     let s = Scenario::default_embedded();
@@ -267,6 +279,7 @@ fn lap_integration_is_converged() {
 /// with and without regen, on a lap, a race with a stop, the GP course and a
 /// drive-efficiency scale; per lap and per segment they add up to the whole; the
 /// recovered term is the simulator's.
+/// Self-consistency: the ledger's terms against the simulator's own energy totals.
 #[test]
 fn the_energy_ledger_closes_on_the_net_energy() {
     use ecolap::sim::ledger::{lap_ledgers, ledger, segment_ledgers};
@@ -341,6 +354,8 @@ fn the_energy_ledger_closes_on_the_net_energy() {
 /// longest straight costs more aerodynamic work there than the same wind behind;
 /// a steady wind over the closed lap costs more than calm air, from every
 /// direction, for the same plan and for the DP's optimum.
+/// Independent answer: a headwind costs over 1.5× a tailwind's aerodynamic work, and a steady wind
+/// from any direction costs more than calm air over a closed lap.
 #[test]
 fn wind_acts_on_the_air_speed_along_the_heading() {
     use ecolap::model::Weather;

@@ -33,6 +33,7 @@ fn balance_closes(s: &Scenario, r: &ecolap::sim::LapSummary) {
     );
 }
 
+/// Independent answer: the rules' segments (40 m start, 1130–1200 m stop zone, flying lap, 684 s).
 #[test]
 fn segment_rules_follow_the_stops_and_the_laps() {
     let s = race(2, &[1200.0]);
@@ -58,6 +59,8 @@ fn segment_rules_follow_the_stops_and_the_laps() {
     assert_eq!(s.race_time_max_s(), 2.0 * 342.0);
 }
 
+/// Self-consistency: the two-lap trace against the one-lap one, the splits against the trace, and
+/// the energy balance; the line speed is only bounded (> 10 km/h).
 #[test]
 fn speed_carries_across_the_lap_line() {
     let one = Scenario::default_embedded();
@@ -105,6 +108,7 @@ fn speed_carries_across_the_lap_line() {
     balance_closes(&two, &r2);
 }
 
+/// Independent answer: the car rests at 1197–1200 m; a 10 s dwell adds exactly 10 s and no energy.
 #[test]
 fn a_mandatory_stop_is_made_booked_and_costs_its_dwell() {
     let mut s = race(1, &[1200.0]);
@@ -137,6 +141,7 @@ fn a_mandatory_stop_is_made_booked_and_costs_its_dwell() {
     assert_eq!(r10.energy_j, r.energy_j);
 }
 
+/// Independent answer: a car coasting fast through the stop zone misses the stop and is illegal.
 #[test]
 fn a_missed_stop_breaks_the_rules() {
     let s = race(1, &[1200.0]);
@@ -155,6 +160,8 @@ fn a_missed_stop_breaks_the_rules() {
     assert_eq!(r.end, LapEnd::Stopped, "the finish itself is still made");
 }
 
+/// Independent answer: the race rules (two stops made, ≤ 684 s).
+/// The re-run, GA ≤ its seed and DP < GA are self-consistency.
 #[test]
 fn ga_and_dp_solve_a_two_lap_race_with_a_stop() {
     let s = race(2, &[1200.0]);
@@ -200,6 +207,7 @@ fn ga_and_dp_solve_a_two_lap_race_with_a_stop() {
     );
 }
 
+/// Independent answer: a flying lap (not from rest, not to a stop) costs less than a standing lap.
 #[test]
 fn flying_laps_cost_less_than_a_standing_lap() {
     let brake = BrakeMode::Regenerative;
@@ -222,6 +230,7 @@ fn flying_laps_cost_less_than_a_standing_lap() {
     assert!(three.summary.lap_time_s <= 3.0 * 342.0);
 }
 
+/// Independent answer: 2 laps and a stop in 400 s are beyond the car; both optimisers say so.
 #[test]
 fn an_impossible_race_time_is_infeasible() {
     let mut s = race(2, &[1200.0]);
@@ -239,6 +248,7 @@ fn an_impossible_race_time_is_infeasible() {
     assert!(Shortfalls::of(&s, &ga.summary).time_over_s > 0.0);
 }
 
+/// Independent answer: a stop line at d m ends a step exactly and the stop is made; Δh is exact.
 #[test]
 fn stops_between_track_samples_are_step_boundaries_and_are_made() {
     for d in [800.0, 1200.0, 1730.0] {

@@ -46,6 +46,7 @@ fn dp_energy_j(s: &Session) -> f64 {
         .energy_j
 }
 
+/// Independent answer: the default lap costs 30–40 kJ (its legality is ecolap's own check).
 #[test]
 fn the_default_session_runs_a_legal_lap() {
     let s = session();
@@ -54,6 +55,7 @@ fn the_default_session_runs_a_legal_lap() {
     assert!(s.results.lap.energy_j > 30_000.0 && s.results.lap.energy_j < 40_000.0);
 }
 
+/// Independent answer: a heavier car costs more on the same plan and carries more into the brake.
 #[test]
 fn a_mass_edit_reruns_the_lap_and_the_braking_run() {
     let mut s = session();
@@ -69,6 +71,7 @@ fn a_mass_edit_reruns_the_lap_and_the_braking_run() {
     assert!(s.trace_changed);
 }
 
+/// Independent answer: an unknown track is refused, naming the built-in ones, and nothing changes.
 #[test]
 fn a_new_track_gets_a_strategy_of_its_length_and_an_unknown_one_is_refused() {
     let mut s = session();
@@ -86,6 +89,7 @@ fn a_new_track_gets_a_strategy_of_its_length_and_an_unknown_one_is_refused() {
     assert_eq!(s.settings.strategy, before, "nothing changed");
 }
 
+/// Independent answer: a two-lap race with a stop applies; '12o0' and a stop at 1205 m are refused.
 #[test]
 fn a_race_is_applied_and_a_bad_one_is_refused_with_its_reason() {
     let mut s = session();
@@ -115,6 +119,7 @@ fn a_race_is_applied_and_a_bad_one_is_refused_with_its_reason() {
     assert_eq!(s.results.scenario.race.stops_m, vec![1200.0]);
 }
 
+/// Independent answer: a 5 s dwell adds 5 s to the lap and keeps the strategy.
 #[test]
 fn only_a_new_dwell_keeps_the_strategy() {
     let mut s = session();
@@ -128,6 +133,7 @@ fn only_a_new_dwell_keeps_the_strategy() {
     assert!((s.results.lap.lap_time_s - time_s - 5.0).abs() < 0.5);
 }
 
+/// Self-consistency: a round trip (opened against saved); failed opens against the state before.
 #[test]
 fn a_saved_scenario_opens_again_with_its_strategy() {
     let dir = common::tmp_dir("session-save");
@@ -165,6 +171,7 @@ fn a_saved_scenario_opens_again_with_its_strategy() {
     assert_eq!(other.results.lap.energy_j, before.1);
 }
 
+/// Independent answer: a scenario on a track that is not built in is refused.
 #[test]
 fn a_scenario_on_an_unknown_track_is_refused() {
     let mut s = session();
@@ -175,6 +182,7 @@ fn a_scenario_on_an_unknown_track_is_refused() {
     assert_eq!(s.results.scenario.track.name, "assen_eco");
 }
 
+/// Self-consistency: the DP job's plan against the default plan's energy and ecolap's rule check.
 #[test]
 fn a_dp_job_lands_a_legal_strategy_that_costs_less() {
     let mut s = session();
@@ -194,6 +202,7 @@ fn a_dp_job_lands_a_legal_strategy_that_costs_less() {
     );
 }
 
+/// Independent answer: a wrong-length or an infeasible outcome is not applied.
 #[test]
 fn a_strategy_that_no_longer_fits_is_not_applied() {
     let mut s = session();
@@ -214,6 +223,7 @@ fn a_strategy_that_no_longer_fits_is_not_applied() {
     assert_eq!(s.settings.strategy, z);
 }
 
+/// Independent answer: a new job cancels the stale one, and the new one's outcome lands.
 #[test]
 fn a_new_job_cancels_the_running_one() {
     let mut s = session();
@@ -232,6 +242,7 @@ fn a_new_job_cancels_the_running_one() {
     );
 }
 
+/// Self-consistency: the optimum against the DP solved directly; the difference against e1 − e0.
 #[test]
 fn the_optimum_follows_a_mass_edit_and_shows_its_difference_from_the_baseline() {
     let mut s = session();
@@ -273,6 +284,7 @@ fn the_optimum_follows_a_mass_edit_and_shows_its_difference_from_the_baseline() 
     assert!((d.energy_pct - 100.0 * (e1 - e0) / e0).abs() < 1e-9);
 }
 
+/// Self-consistency: the landed optimum against the DP solved directly for the newer 350 s limit.
 #[test]
 fn an_edit_during_a_running_optimum_cancels_it_and_the_newer_one_wins() {
     let mut s = session();
@@ -294,6 +306,7 @@ fn an_edit_during_a_running_optimum_cancels_it_and_the_newer_one_wins() {
     assert!(s.results.lap.lap_time_s > 342.0, "it uses the longer limit");
 }
 
+/// Independent answer: with follow off the plan stays, and a 300 s limit is named broken.
 #[test]
 fn with_follow_off_the_strategy_stays_and_a_broken_rule_is_named() {
     let mut s = session();
@@ -311,6 +324,7 @@ fn with_follow_off_the_strategy_stays_and_a_broken_rule_is_named() {
     );
 }
 
+/// Self-consistency: the GA's braking optimum against the torque in use, and again once applied.
 #[test]
 fn a_vehicle_edit_brings_the_braking_optimum_to_use() {
     let mut s = session();
@@ -339,6 +353,7 @@ fn a_vehicle_edit_brings_the_braking_optimum_to_use() {
     );
 }
 
+/// Self-consistency: the GA against the DP's landed optimum, and undo against the DP's plan.
 #[test]
 fn a_ga_result_shows_its_gap_to_the_dp_and_can_be_undone() {
     let mut s = session();
@@ -362,6 +377,7 @@ fn a_ga_result_shows_its_gap_to_the_dp_and_can_be_undone() {
     assert!(s.undo().is_none());
 }
 
+/// Independent answer: a result for a scenario edited meanwhile is not applied.
 #[test]
 fn a_result_for_a_scenario_edited_meanwhile_is_not_applied() {
     let mut s = session();
@@ -375,6 +391,7 @@ fn a_result_for_a_scenario_edited_meanwhile_is_not_applied() {
     assert_eq!(s.settings.strategy, z);
 }
 
+/// Independent answer: the GP course and its 750 s limit are taken; its optimum runs over 4000 m.
 #[test]
 fn a_scenario_for_the_gp_course_switches_to_it_with_its_long_lap_time() {
     let mut s = session();
@@ -391,6 +408,7 @@ fn a_scenario_for_the_gp_course_switches_to_it_with_its_long_lap_time() {
     assert!(s.results.lap.distance_m > 4000.0);
 }
 
+/// Self-consistency: a round trip: the opened strategy against the saved one, kept by the open.
 #[test]
 fn an_opened_scenario_keeps_its_strategy_and_session_actions_are_not_edits() {
     let dir = common::tmp_dir("session-open-follow");
@@ -417,6 +435,7 @@ fn an_opened_scenario_keeps_its_strategy_and_session_actions_are_not_edits() {
     assert_eq!(other.live_state(), &LiveState::Replaced);
 }
 
+/// Independent answer: a stale torque is not applied; undo lasts until the scenario is edited.
 #[test]
 fn a_torque_for_a_vehicle_edited_meanwhile_is_not_applied_and_undo_is_per_scenario() {
     let mut s = session();
@@ -437,6 +456,8 @@ fn a_torque_for_a_vehicle_edited_meanwhile_is_not_applied_and_undo_is_per_scenar
     assert!(s.undo().is_none(), "not once the scenario changed");
 }
 
+/// Self-consistency: price and optimum against the DP solved directly, the report against the new
+/// settings; only the hand-made 10 m flip is placed independently.
 #[test]
 fn a_drivability_edit_re_optimises_keeps_the_plan_drivable_and_shows_its_price() {
     let mut s = session();

@@ -24,6 +24,8 @@ fn check_bounds(s: &Scenario, z: &[Action]) {
     assert_eq!(s.brake_zone_first_segment(), 225);
 }
 
+/// Independent answer: the race rules written out (≤ 342 s, 2312 m, ≤ 3 km/h at the line, the z
+/// bounds) and regen saving energy.
 #[test]
 fn ga_strategies_meet_the_rules_and_regen_saves_energy() {
     let s = Scenario::default_embedded();
@@ -60,6 +62,7 @@ fn ga_strategies_meet_the_rules_and_regen_saves_energy() {
     assert!(with.summary.recovered_energy_j > 0.0 && without.summary.recovered_energy_j == 0.0);
 }
 
+/// Self-consistency: the optimiser's cost of a plan against `simulate lap`'s (two paths agree).
 #[test]
 fn hand_made_strategy_costs_the_same_in_the_optimiser_and_in_simulate_lap() {
     let s = Scenario::default_embedded();
@@ -105,6 +108,7 @@ fn hand_made_strategy_costs_the_same_in_the_optimiser_and_in_simulate_lap() {
     assert_eq!(v["lap_time_s"].as_f64().unwrap(), inside.lap_time_s);
 }
 
+/// Independent answer: 2312 m in 150 s is beyond the car, so the CLI reports it infeasible.
 #[test]
 fn impossible_time_limit_is_reported_infeasible() {
     let out = Command::new(env!("CARGO_BIN_EXE_ecolap"))
@@ -129,6 +133,7 @@ fn impossible_time_limit_is_reported_infeasible() {
     );
 }
 
+/// Self-consistency: a round trip: the saved plan's energy in `simulate lap` vs the optimiser's.
 #[test]
 fn saved_strategy_loads_into_simulate_lap() {
     let dir = std::env::temp_dir().join(format!("ecolap-strategy-save-{}", std::process::id()));
@@ -183,6 +188,7 @@ fn saved_strategy_loads_into_simulate_lap() {
     assert_eq!(sim["feasible"], true);
 }
 
+/// Independent answer: the z bounds, regen saving energy; self-consistency: DP ≤ GA and the re-run.
 #[test]
 fn dp_meets_the_rules_beats_the_ga_and_regen_helps() {
     let s = Scenario::default_embedded();
@@ -215,6 +221,7 @@ fn dp_meets_the_rules_beats_the_ga_and_regen_helps() {
     assert_eq!(again.energy_j, with.summary.energy_j);
 }
 
+/// Independent answer: 2312 m in 150 s is beyond the car; the DP and the CLI report it infeasible.
 #[test]
 fn dp_reports_an_impossible_time_limit_as_infeasible() {
     let mut s = Scenario::default_embedded();
@@ -243,6 +250,7 @@ fn dp_reports_an_impossible_time_limit_as_infeasible() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("infeasible"));
 }
 
+/// Independent answer: each solver gives a plan in the z bounds, reports progress, obeys cancel.
 #[test]
 fn every_solver_goes_through_one_seam_with_an_observer_and_a_cancel_flag() {
     use ecolap::opt::ga::Progress;
