@@ -856,3 +856,31 @@ fn the_ledger_csv_has_a_row_per_segment_that_sums_to_the_lap() {
     let ledger = &r["ledger"];
     assert!(ledger["rolling_j"].as_f64().unwrap() > ledger["aerodynamic_j"].as_f64().unwrap());
 }
+
+/// Numbers that cannot go wrong silently (issue 16): NaN or infinite values on
+/// every numeric option are refused at the boundary, naming the option, before
+/// anything is integrated.
+#[test]
+fn non_finite_options_are_refused_at_the_boundary() {
+    let torque = format!("NaN{}", ",-1".repeat(12));
+    for (flag, value) in [
+        ("--mass-kg", "NaN"),
+        ("--resistance-ratio", "NaN"),
+        ("--lap-time-s", "inf"),
+        ("--time-margin-s", "NaN"),
+        ("--min-action-m", "NaN"),
+        ("--wind-mps", "NaN"),
+        ("--wind-from-deg", "inf"),
+        ("--stop-dwell-s", "NaN"),
+        ("--race-time-s", "NaN"),
+        ("--stops-m", "NaN"),
+        ("--torque-nm", torque.as_str()),
+    ] {
+        let e = common::fails(&["optimize", "strategy", "--method", "dp", flag, value]);
+        let name = flag.trim_start_matches("--");
+        assert!(
+            e.contains(flag) || e.contains(&name.replace('-', "_")) || e.contains(name),
+            "{flag} {value}: {e}"
+        );
+    }
+}

@@ -458,3 +458,48 @@ fn wind_acts_on_the_air_speed_along_the_heading() {
         }
     }
 }
+
+/// Self-consistency, over random plans (issue 16): the lap integrator's energy
+/// balance closes to rounding for 300 seeded random strategies on the lap, a
+/// race with a stop and the GP course, whatever they do (stall, miss the stop,
+/// cross the line too fast); `simulate_lap` asserts the same in debug builds.
+#[test]
+fn the_energy_balance_closes_for_random_plans() {
+    use ecolap::sim::lap::energy_balance_tolerance_j;
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let mut race = Scenario::default_embedded();
+    race.race.laps = 2;
+    race.race.stops_m = vec![1200.0];
+    let mut gp = Scenario::default_embedded();
+    gp.track = Track::builtin("assen_gp").unwrap().unwrap();
+    for s in [Scenario::default_embedded(), race, gp] {
+        let course = Course::new(&s);
+        for k in 0..100 {
+            let p_drive = rng.random_range(0.05..0.6);
+            let z: Vec<Action> = (0..s.segment_count())
+                .map(|_| {
+                    let u: f64 = rng.random();
+                    if u < p_drive {
+                        Action::Drive
+                    } else if u < p_drive + 0.05 {
+                        Action::Brake
+                    } else {
+                        Action::Coast
+                    }
+                })
+                .collect();
+            let brake = if k % 2 == 0 {
+                BrakeMode::Regenerative
+            } else {
+                BrakeMode::Hydraulic
+            };
+            let r = simulate_lap(&s, &course, &z, brake, None);
+            let e = r.energy_balance_residual_j(s.vehicle.mass_kg);
+            assert!(
+                e.abs() <= energy_balance_tolerance_j(r.traction_work_j),
+                "plan {k}: {e} J"
+            );
+        }
+    }
+}

@@ -190,11 +190,19 @@ impl BrakingSummary {
         stops: bool,
         [t, s, e_rec, w_b, w_r]: [f64; 5],
     ) -> Self {
+        let kinetic_energy_j = 0.5 * mass_kg * (v0 * v0 - v1 * v1);
+        // The work integrals are quadratures of the same motion: they close on the
+        // kinetic energy to the quadrature's accuracy (1e-3 by far) when it stops.
+        debug_assert!(
+            !stops || (w_b + w_r - kinetic_energy_j).abs() <= 1e-3 * kinetic_energy_j.abs() + 1e-6,
+            "the braking run's energy balance does not close: {} J of work for {kinetic_energy_j} J",
+            w_b + w_r
+        );
         Self {
             recovered_energy_j: e_rec,
             braking_work_j: w_b,
             resistance_work_j: w_r,
-            kinetic_energy_j: 0.5 * mass_kg * (v0 * v0 - v1 * v1),
+            kinetic_energy_j,
             recovery_efficiency: if w_b > 0.0 { e_rec / w_b } else { 0.0 },
             braking_distance_m: s,
             braking_time_s: t,

@@ -76,6 +76,27 @@ pub struct LapSummary {
     pub potential_energy_change_j: f64,
 }
 
+impl LapSummary {
+    /// How far the run's mechanical energy balance is from closing, J: the
+    /// traction's work less the road load's, the friction brake's and the climb's,
+    /// against the kinetic energy at the end (from rest). The integrator keeps it
+    /// to rounding; `simulate_lap` asserts it in debug builds.
+    pub fn energy_balance_residual_j(&self, mass_kg: f64) -> f64 {
+        let kinetic_j = 0.5 * mass_kg * self.final_speed_mps * self.final_speed_mps;
+        self.traction_work_j
+            - self.resistance_work_j
+            - self.hydraulic_work_j
+            - self.potential_energy_change_j
+            - kinetic_j
+    }
+}
+
+/// The residual [`LapSummary::energy_balance_residual_j`] may have, J, for a run
+/// whose traction did `work_j`.
+pub fn energy_balance_tolerance_j(work_j: f64) -> f64 {
+    1.0 + 1e-6 * work_j.abs()
+}
+
 /// Simulates the race (one lap unless the scenario's race says more) from rest with
 /// strategy `z`, one action per race segment (values beyond its end repeat the last).
 pub fn simulate_lap(
@@ -105,5 +126,13 @@ pub fn simulate_lap(
     }
     let mut summary = stepper.summary(&st);
     summary.stops = stops;
+    debug_assert!(
+        summary
+            .energy_balance_residual_j(scenario.vehicle.mass_kg)
+            .abs()
+            <= energy_balance_tolerance_j(summary.traction_work_j),
+        "the lap's energy balance does not close: {} J",
+        summary.energy_balance_residual_j(scenario.vehicle.mass_kg)
+    );
     summary
 }
