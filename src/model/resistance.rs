@@ -109,6 +109,31 @@ mod tests {
         assert!((half.force_n(10.0, 0.01, 100.0) - 6.5).abs() < 1e-12);
     }
 
+    /// A file that leaves out the ratio gets 1.0 (the reference car); a negative
+    /// coefficient or stiffness is refused by name.
+    #[test]
+    fn the_ratio_defaults_to_one_and_bad_fields_are_refused() {
+        let toml = "a_n = 5.0\nb_n_per_mps = 0.5\nc_n_per_mps2 = 0.02\ncornering_stiffness_n_per_rad = 1e4\n";
+        let read: Resistance = toml::from_str(toml).unwrap();
+        assert_eq!(read.ratio, 1.0);
+        assert!(r().validate("car.toml").is_ok());
+        for bad in [
+            Resistance { a_n: -1.0, ..r() },
+            Resistance {
+                c_n_per_mps2: f64::NAN,
+                ..r()
+            },
+            Resistance {
+                cornering_stiffness_n_per_rad: 0.0,
+                ..r()
+            },
+            Resistance { ratio: -2.0, ..r() },
+        ] {
+            let e = bad.validate("car.toml").unwrap_err().to_string();
+            assert!(e.contains("car.toml") && e.contains("resistance."), "{e}");
+        }
+    }
+
     #[test]
     fn bad_ratio_is_rejected() {
         assert!(r().with_ratio(-0.1).is_err());

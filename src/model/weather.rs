@@ -112,3 +112,16 @@ mod tests {
         );
     }
 }
+
+#[cfg(test)]
+mod default_tests {
+    use super::*;
+
+    /// A `[weather]` table with only a speed is a westerly, as the default is.
+    #[test]
+    fn a_wind_without_a_direction_is_a_westerly() {
+        let w: Weather = toml::from_str("wind_speed_mps = 3.0").unwrap();
+        assert_eq!(w.wind_from_deg, 270.0);
+        assert_eq!(Weather::default().wind_from_deg, 270.0);
+    }
+}
