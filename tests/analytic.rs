@@ -7,35 +7,14 @@
 //! moves the terminal speed on a 0.8 % grade by about 7 %, the distance to a
 //! speed by more).
 
-use ecolap::model::track::{Track, TrackPoint};
+use ecolap::model::track::Track;
 use ecolap::model::{Action, Resistance, Scenario};
 use ecolap::sim::{BrakeMode, Course, TracePoint, simulate_lap};
 
+mod common;
+
 /// Standard gravity, as the tests know it.
 const G_MPS2: f64 = 9.81;
-
-/// A straight of `length_m` at constant `grade` (dh/ds), sampled every metre.
-fn straight(length_m: usize, grade: f64) -> Track {
-    let points = (0..=length_m)
-        .map(|i| TrackPoint {
-            s_m: i as f64,
-            x_m: i as f64,
-            y_m: 0.0,
-            elevation_m: grade * i as f64,
-            heading_rad: 0.0,
-            curvature_1pm: 0.0,
-            grade,
-            width_m: 10.0,
-        })
-        .collect();
-    Track {
-        name: "straight".into(),
-        closed: false,
-        source: "analytic test".into(),
-        points,
-        geo: None,
-    }
-}
 
 /// The default car on `track`, with `laps` = 1 and no drivability constraint.
 fn car_on(track: Track) -> Scenario {
@@ -73,7 +52,7 @@ fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> f64 {
 #[test]
 fn coasting_down_a_grade_reaches_the_terminal_speed() {
     let grade = -0.008;
-    let s = car_on(straight(8000, grade));
+    let s = car_on(common::straight_track(8000, grade));
     let r = s.vehicle.resistance;
     let m = s.vehicle.mass_kg;
     let (a, b, c) = (r.a_n, r.b_n_per_mps, r.c_n_per_mps2);
@@ -113,7 +92,7 @@ fn coasting_down_a_grade_reaches_the_terminal_speed() {
 /// s(v) = ∫ m·u du / (F_t − F(u)) and t(v) = ∫ m du / (F_t − F(u)).
 #[test]
 fn full_torque_acceleration_follows_the_closed_form() {
-    let s = car_on(straight(200, 0.0));
+    let s = car_on(common::straight_track(200, 0.0));
     let r = s.vehicle.resistance;
     let m = s.vehicle.mass_kg;
     let traction_n = 40.0 / s.vehicle.wheel_radius_m;
@@ -205,7 +184,7 @@ fn cornering_drag_on_a_circle_is_the_slip_angle_drag() {
 /// ecolap: the loss map is data, not a law).
 #[test]
 fn a_straight_and_a_climb_by_hand() {
-    let mut track = straight(400, 0.0);
+    let mut track = common::straight_track(400, 0.0);
     // 200 m flat, then 200 m at +1 %.
     for p in track.points.iter_mut() {
         if p.s_m > 200.0 {

@@ -2,15 +2,16 @@
 //! tracks, the lap rules and the calibration against the paper.
 
 use ecolap::model::scenario::BrakingTorque;
-use ecolap::model::track::{Track, TrackPoint};
+use ecolap::model::track::Track;
 use ecolap::model::{Resistance, Scenario};
 use ecolap::opt::heuristic::best_pulse_and_glide;
 use ecolap::sim::rules::Shortfalls;
-
 use ecolap::sim::{
     Action, BrakeMode, BrakingSetup, Course, LapEnd, simulate_braking, simulate_lap,
 };
 use ecolap::units::kmh_to_mps;
+
+mod common;
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-12)
@@ -102,35 +103,13 @@ fn braking_with_no_decelerating_force_never_stops() {
     assert!(!simulate_braking(&s, BrakingSetup::paper(&s), None).stops);
 }
 
-fn straight_track(length_m: usize, grade: f64) -> Track {
-    let points = (0..=length_m)
-        .map(|i| TrackPoint {
-            s_m: i as f64,
-            x_m: i as f64,
-            y_m: 0.0,
-            elevation_m: grade * i as f64,
-            heading_rad: 0.0,
-            curvature_1pm: 0.0,
-            grade,
-            width_m: 10.0,
-        })
-        .collect();
-    Track {
-        name: "straight".into(),
-        closed: false,
-        source: "test".into(),
-        points,
-        geo: None,
-    }
-}
-
 /// Independent answer: the closed form v² = 2(F − A)s/m and t = v/a on a flat straight.
 #[test]
 fn lap_acceleration_under_constant_force_matches_closed_form() {
     // Flat straight, constant drive torque (below the envelope's fade) and constant
     // resistance: v² = 2·(F − A)/m·s.
     let mut s = Scenario::default_embedded();
-    s.track = straight_track(30, 0.0);
+    s.track = common::straight_track(30, 0.0);
     s.vehicle.resistance = Resistance {
         a_n: 10.0,
         b_n_per_mps: 0.0,
@@ -185,7 +164,7 @@ fn lap_energy_balance_closes() {
 #[test]
 fn climb_stall_is_reported() {
     let mut s = Scenario::default_embedded();
-    s.track = straight_track(400, 0.02);
+    s.track = common::straight_track(400, 0.02);
     let course = Course::new(&s);
     let mut z = vec![Action::Coast; s.segment_count()];
     z[..4].fill(Action::Drive);

@@ -173,29 +173,23 @@ pub fn fit_coastdown(
     }
     let x = DMatrix::from_fn(rows.len(), 3, |r, c| rows[r].1.powi(c as i32));
     let y = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.2));
-    let xtx = x.transpose() * &x;
-    let inv = xtx.clone().try_inverse().ok_or_else(|| {
+    let (beta, se, resid) = super::least_squares(&x, &y).ok_or_else(|| {
         ModelError::parameter(
             "log",
             "the speeds do not span enough of a range to separate A, B and C",
         )
     })?;
-    let beta = &inv * x.transpose() * &y;
-    let fitted = &x * &beta;
-    let resid = &y - &fitted;
+    let fitted = &y - &resid;
     let rss = resid.norm_squared();
     let mean = y.mean();
     let tss: f64 = y.iter().map(|v| (v - mean).powi(2)).sum();
-    let dof = (rows.len() - 3) as f64;
-    let sigma2 = rss / dof;
-    let se = |k: usize| (sigma2 * inv[(k, k)]).max(0.0).sqrt();
     Ok(CoastdownFit {
         a_n: beta[0],
         b_n_per_mps: beta[1],
         c_n_per_mps2: beta[2],
-        a_stderr_n: se(0),
-        b_stderr_n_per_mps: se(1),
-        c_stderr_n_per_mps2: se(2),
+        a_stderr_n: se[0],
+        b_stderr_n_per_mps: se[1],
+        c_stderr_n_per_mps2: se[2],
         r_squared: if tss > 0.0 { 1.0 - rss / tss } else { 0.0 },
         points: rows.len(),
         mass_kg,

@@ -29,6 +29,8 @@
 //! least [`MIN_SPEED_SPAN_KMH`].
 
 use nalgebra::{DMatrix, DVector};
+
+use super::least_squares;
 use serde::Serialize;
 
 use crate::io::log_csv::{Log, PowerColumn};
@@ -175,24 +177,6 @@ fn runs(t: &[f64], phase: &[Phase], want: Phase) -> Vec<(usize, usize)> {
         }
     }
     out
-}
-
-/// Least squares of `y` on the columns of `x`: (coefficients, standard errors,
-/// residuals).
-fn least_squares(
-    x: &DMatrix<f64>,
-    y: &DVector<f64>,
-) -> Option<(DVector<f64>, Vec<f64>, DVector<f64>)> {
-    let xtx = x.transpose() * x;
-    let inv = xtx.try_inverse()?;
-    let beta = &inv * x.transpose() * y;
-    let r = y - x * &beta;
-    let dof = (x.nrows() as f64 - x.ncols() as f64).max(1.0);
-    let sigma2 = r.norm_squared() / dof;
-    let se = (0..x.ncols())
-        .map(|i| (sigma2 * inv[(i, i)]).max(0.0).sqrt())
-        .collect();
-    Some((beta, se, r))
 }
 
 /// Fits the road load and the drive's efficiency to `log` (whose samples carry the

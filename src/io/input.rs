@@ -88,6 +88,20 @@ impl<'a> Table<'a> {
         self.headers.iter().position(|h| h == wanted)
     }
 
+    /// Two optional columns that only mean something together (latitude and
+    /// longitude): both, neither, or an error naming the one found alone.
+    pub fn optional_pair(&self, a: &str, b: &str) -> Result<Option<(usize, usize)>, ModelError> {
+        match (self.optional_column(a), self.optional_column(b)) {
+            (Some(i), Some(j)) => Ok(Some((i, j))),
+            (None, None) => Ok(None),
+            _ => Err(ModelError::invalid(
+                self.source_name,
+                "header",
+                format!("{a} and {b} come together: found only one"),
+            )),
+        }
+    }
+
     /// The records in file order.
     pub fn rows(&self) -> impl Iterator<Item = Row<'_>> {
         self.rows.iter().map(|(line, record)| Row {

@@ -87,20 +87,7 @@ impl Log {
             }
         };
         let distance = table.optional_column("distance_m");
-        let lat_lon = match (
-            table.optional_column("latitude_deg"),
-            table.optional_column("longitude_deg"),
-        ) {
-            (Some(a), Some(b)) => Some((a, b)),
-            (None, None) => None,
-            _ => {
-                return Err(ModelError::invalid(
-                    source,
-                    "header",
-                    "latitude_deg and longitude_deg come together: found only one",
-                ));
-            }
-        };
+        let lat_lon = table.optional_pair("latitude_deg", "longitude_deg")?;
         if distance.is_none() && lat_lon.is_none() {
             return Err(ModelError::invalid(
                 source,

@@ -106,20 +106,7 @@ impl Track {
         for (k, wanted) in TRACK_COLUMNS.iter().enumerate() {
             cols[k] = table.column(wanted, &TRACK_COLUMNS.join(", "))?;
         }
-        let geo_cols = match (
-            table.optional_column(GEO_COLUMNS[0]),
-            table.optional_column(GEO_COLUMNS[1]),
-        ) {
-            (Some(a), Some(b)) => Some((a, b)),
-            (None, None) => None,
-            _ => {
-                return Err(ModelError::invalid(
-                    source_name,
-                    "header",
-                    "latitude_deg and longitude_deg come together: found only one",
-                ));
-            }
-        };
+        let geo_cols = table.optional_pair(GEO_COLUMNS[0], GEO_COLUMNS[1])?;
         let mut lat_lon_deg = Vec::new();
         let mut points = Vec::new();
         for row in table.rows() {

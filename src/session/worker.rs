@@ -313,14 +313,18 @@ mod guard_tests {
     /// errors and cancellations keep their messages.
     #[test]
     fn a_panicking_job_ends_as_a_shown_failure() {
-        let m = guarded(|| -> Result<Option<Outcome>, String> { panic!("index 7 out of range") });
+        type R = Result<Option<Outcome>, crate::model::ModelError>;
+        let m = guarded(|| -> R { panic!("index 7 out of range") });
         assert!(
             matches!(&m, Message::Failed(t) if t.contains("index 7 out of range")),
             "{m:?}"
         );
-        let m = guarded(|| -> Result<Option<Outcome>, String> { Err("no plan".into()) });
-        assert!(matches!(&m, Message::Failed(t) if t == "no plan"));
-        let m = guarded(|| -> Result<Option<Outcome>, String> { Ok(None) });
+        let m = guarded(|| -> R { Err(crate::model::ModelError::parameter("plan", "none")) });
+        assert!(
+            matches!(&m, Message::Failed(t) if t == "plan: none"),
+            "{m:?}"
+        );
+        let m = guarded(|| -> R { Ok(None) });
         assert!(matches!(m, Message::Cancelled));
     }
 }

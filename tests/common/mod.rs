@@ -113,3 +113,27 @@ pub fn log_csv(
     let header = "time_s,speed_mps,distance_m,power_w\n";
     (format!("{header}{csv}"), tr)
 }
+
+/// A straight of `length_m` metres at constant `grade` (dh/ds), sampled every
+/// metre, heading east, 10 m wide (for physics checks on a known road).
+pub fn straight_track(length_m: usize, grade: f64) -> ecolap::model::Track {
+    let points = (0..=length_m)
+        .map(|i| ecolap::model::track::TrackPoint {
+            s_m: i as f64,
+            x_m: i as f64,
+            y_m: 0.0,
+            elevation_m: grade * i as f64,
+            heading_rad: 0.0,
+            curvature_1pm: 0.0,
+            grade,
+            width_m: 10.0,
+        })
+        .collect();
+    ecolap::model::Track {
+        name: "straight".into(),
+        closed: false,
+        source: "test".into(),
+        points,
+        geo: None,
+    }
+}
