@@ -7,7 +7,7 @@ use std::process::Command;
 
 use ecolap::model::Scenario;
 use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
-use ecolap::opt::strategy::{StrategyProblem, optimize_strategy_ga, strategy_settings};
+use ecolap::opt::strategy::{GaGenome, StrategyProblem, optimize_strategy_ga, strategy_settings};
 use ecolap::sim::{Action, BrakeMode, Course};
 
 fn check_bounds(s: &Scenario, z: &[Action]) {
@@ -265,7 +265,11 @@ fn every_solver_goes_through_one_seam_with_an_observer_and_a_cancel_flag() {
     let solvers: Vec<Box<dyn StrategySolver>> = vec![
         Box::new(PulseAndGlideSolver),
         Box::new(DpSolver(coarse)),
-        Box::new(GaSolver(strategy_settings(40, 5, 1, 232))),
+        Box::new(GaSolver {
+            genome: GaGenome::Plain,
+            settings: strategy_settings(40, 5, 1, 232),
+        }),
+        Box::new(GaSolver::new(GaGenome::Bands, &s, 40, 5, 1)),
     ];
     for solver in &solvers {
         let mut seen = 0;

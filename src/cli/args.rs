@@ -133,6 +133,10 @@ pub struct OptStrategyArgs {
     /// Optimiser: the genetic algorithm, or the dynamic-programming global optimum.
     #[arg(long, value_enum, default_value = "ga")]
     pub method: Method,
+    /// The GA's genome: a speed band per 100 m with a local search of the actions
+    /// at the end (bands), or the paper's one action per 10 m (plain).
+    #[arg(long = "ga", value_enum, default_value = "bands")]
+    pub ga_genome: GaGenomeArg,
     /// Regenerative braking in the final stop (off: the hydraulic-brake reference).
     #[arg(long, value_enum, default_value = "on")]
     pub regen: OnOff,
@@ -423,6 +427,21 @@ pub struct BrakingArgs {
     /// Write the trace (t, s, v, torque, rpm, powers, energy, mode) to this CSV file.
     #[arg(long)]
     pub trace_csv: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum GaGenomeArg {
+    Bands,
+    Plain,
+}
+
+impl From<GaGenomeArg> for ecolap::opt::strategy::GaGenome {
+    fn from(g: GaGenomeArg) -> Self {
+        match g {
+            GaGenomeArg::Bands => Self::Bands,
+            GaGenomeArg::Plain => Self::Plain,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]

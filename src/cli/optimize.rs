@@ -18,7 +18,7 @@ use ecolap::opt::ga::{GaSettings, Progress};
 use ecolap::opt::price::{Price, unconstrained_optimum};
 use ecolap::opt::sensitivity::{cases, sensitivity as run_sensitivity};
 use ecolap::opt::solver::{Control, DpSolver, GaSolver, StrategySolver};
-use ecolap::opt::strategy::strategy_settings;
+use ecolap::opt::strategy::GaGenome;
 use ecolap::sim::drivable;
 use ecolap::sim::{Action, BrakeMode, BrakingSetup, Course};
 
@@ -223,6 +223,9 @@ pub fn sensitivity(args: SensitivityArgs) -> anyhow::Result<()> {
 #[derive(Serialize, Clone)]
 struct StrategyReport {
     method: &'static str,
+    /// GA only: its genome (`bands` or `plain`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ga: Option<&'static str>,
     regen: bool,
     #[serde(flatten)]
     run: LapReport,
@@ -282,6 +285,7 @@ fn strategy_case(
     s: &ecolap::model::Scenario,
     method: Method,
     regen: bool,
+    genome: GaGenome,
     settings: &GaSettings,
     dp_step_mps: f64,
     unconstrained: &mut Vec<(bool, Option<(f64, f64)>)>,
@@ -290,7 +294,10 @@ fn strategy_case(
     let t0 = Instant::now();
     // Both methods through the one solver seam, with a progress bar as observer.
     let solver: Box<dyn StrategySolver> = match method {
-        Method::Ga => Box::new(GaSolver(settings.clone())),
+        Method::Ga => Box::new(GaSolver {
+            genome,
+            settings: settings.clone(),
+        }),
         // The resolution check re-solves at half the step on the same samples, its
         // λ search started around this answer's: about one solve more.
         Method::Dp => Box::new(DpSolver(DpSettings {
@@ -300,8 +307,13 @@ fn strategy_case(
         })),
     };
     let what = format!(
-        "strategy {} ({})",
+        "strategy {}{} ({})",
         solver.name(),
+        if method == Method::Ga {
+            format!(" {}", genome.name())
+        } else {
+            String::new()
+        },
         if regen { "regen" } else { "no regen" }
     );
     let pb = match method {
@@ -342,6 +354,7 @@ fn strategy_case(
     let elapsed_s = t0.elapsed().as_secs_f64();
     Ok(StrategyReport {
         method: if method == Method::Ga { "ga" } else { "dp" },
+        ga: (method == Method::Ga).then_some(genome.name()),
         regen,
         run,
         z,
@@ -419,15 +432,17 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
             args.dp_speed_step_mps
         );
     }
-    let mut settings = strategy_settings(
-        args.population,
+    // (Validated as for every GA command.)
+    let checked = ga_settings(&args.ga, args.population)?;
+    let genome = GaGenome::from(args.ga_genome);
+    let settings = genome.settings(
+        &s,
+        checked.population,
         args.ga
             .generations
             .unwrap_or(defaults::STRATEGY_GENERATIONS),
         args.ga.seed,
-        s.segment_count(),
     );
-    settings.population = ga_settings(&args.ga, args.population)?.population;
     let cases: Vec<(Method, bool)> = if args.compare {
         vec![
             (Method::Ga, true),
@@ -445,6 +460,7 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
             &s,
             method,
             regen,
+            genome,
             &settings,
             args.dp_speed_step_mps,
             &mut unconstrained,
@@ -503,7 +519,7 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
         return print_json(first);
     }
     println!(
-        "{:<14} {:>10} {:>10} {:>10} {:>8} {:>8} {:>8} {:>13} {:>8}",
+        "{:<20} {:>10} {:>10} {:>10} {:>8} {:>8} {:>8} {:>13} {:>8}",
         "case",
         "energy J",
         "drive J",
@@ -520,12 +536,13 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
             _ => "-".into(),
         };
         let name = format!(
-            "{}, {}",
+            "{}{}, {}",
             r.method.to_uppercase(),
+            r.ga.map_or(String::new(), |g| format!(" {g}")),
             if r.regen { "regen" } else { "no regen" }
         );
         println!(
-            "{:<14} {:>10.1} {:>10.1} {:>10.1} {:>8.0} {:>8.1} {:>8.1} {:>13} {:>8.2}",
+            "{:<20} {:>10.1} {:>10.1} {:>10.1} {:>8.0} {:>8.1} {:>8.1} {:>13} {:>8.2}",
             name,
             run.energy_j,
             run.drive_energy_j,

@@ -21,10 +21,23 @@ pub fn pulse_and_glide(
     high_kmh: f64,
     brake: BrakeMode,
 ) -> Strategy {
+    let band_mps = (kmh_to_mps(low_kmh), kmh_to_mps(high_kmh));
+    banded_pulse_and_glide(scenario, course, |_| band_mps, brake)
+}
+
+/// [`pulse_and_glide`] with a band of its own for every strategy segment:
+/// `band_mps(k)` is the (low, high) speed, m/s, that segment `k` pulses and glides
+/// between. The strategy GA over speed bands ([`super::bands`]) decodes its
+/// genomes with it.
+pub fn banded_pulse_and_glide(
+    scenario: &Scenario,
+    course: &Course,
+    band_mps: impl Fn(usize) -> (f64, f64),
+    brake: BrakeMode,
+) -> Strategy {
     let rules = scenario.segment_rules();
     let lines = scenario.rest_lines();
     let stepper = LapStepper::new(scenario, course, brake);
-    let (lo, hi) = (kmh_to_mps(low_kmh), kmh_to_mps(high_kmh));
     let n = rules.len();
     let mut z = vec![Action::Drive; n];
     let mut st = LapState::at_rest();
@@ -48,6 +61,7 @@ pub fn pulse_and_glide(
                     Action::Drive
                 } else {
                     let v = st.speed_mps;
+                    let (lo, hi) = band_mps(k);
                     let want = if driving { v < hi } else { v < lo };
                     // Nor is a run begun that the next zone would cut short.
                     let free_left = rules[k..]
@@ -220,6 +234,23 @@ pub fn pulse_and_glide_candidates(
     out.sort_by(|a, b| a.0.total_cmp(&b.0));
     out.dedup_by(|a, b| a.1 == b.1);
     out
+}
+
+/// The band (low, high), km/h, of the cheapest feasible pulse-and-glide strategy
+/// over the grid of speed bands; None if no band is feasible.
+pub fn best_band_kmh(scenario: &Scenario, course: &Course, brake: BrakeMode) -> Option<(f64, f64)> {
+    speed_bands_kmh()
+        .par_iter()
+        .map(|&(low, high)| {
+            let s = pulse_and_glide(scenario, course, low, high, brake);
+            let run = simulate_lap(scenario, course, s.actions(), brake, None);
+            (cost_j(scenario, &run), (low, high))
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .filter(|(cost, _)| *cost < rules::INFEASIBLE_COST_J)
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, band)| band)
 }
 
 /// The best pulse-and-glide strategy over the grid of speed bands: the feasible one

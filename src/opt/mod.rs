@@ -1,12 +1,14 @@
 //! Optimisation: the GA engine, the braking-torque and strategy problems, their
 //! exact / dynamic-programming references, and sweeps. No GPU or UI code here.
 
+pub mod bands;
 pub mod braking;
 pub mod defaults;
 pub mod dp;
 pub mod exact;
 pub mod ga;
 pub mod heuristic;
+pub mod polish;
 pub mod price;
 pub mod regen;
 pub mod sensitivity;

@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use super::dp::{DpSettings, optimize_strategy_dp_observed};
 use super::ga::{GaSettings, Progress};
 use super::heuristic::{best_pulse_and_glide, speed_bands_kmh};
-use super::strategy::{StrategyOutcome, optimize_strategy_ga};
+use super::strategy::{GaGenome, StrategyOutcome};
 use crate::model::Scenario;
 use crate::sim::rules::verdict;
 use crate::sim::{BrakeMode, Course, simulate_lap};
@@ -57,8 +57,28 @@ pub trait StrategySolver {
     ) -> Option<StrategyOutcome>;
 }
 
-/// The genetic algorithm (paper Eq. 18–25), seeded with the best pulse and glide.
-pub struct GaSolver(pub GaSettings);
+/// The genetic algorithm (paper Eq. 18–25) on one of its genomes, seeded with
+/// the best pulse and glide.
+pub struct GaSolver {
+    pub genome: GaGenome,
+    pub settings: GaSettings,
+}
+
+impl GaSolver {
+    /// The GA with `genome`'s settings for the scenario.
+    pub fn new(
+        genome: GaGenome,
+        scenario: &Scenario,
+        population: usize,
+        generations: usize,
+        seed: u64,
+    ) -> Self {
+        Self {
+            genome,
+            settings: genome.settings(scenario, population, generations, seed),
+        }
+    }
+}
 
 impl StrategySolver for GaSolver {
     fn name(&self) -> &'static str {
@@ -72,7 +92,11 @@ impl StrategySolver for GaSolver {
         control: &mut Control<'_>,
     ) -> Option<StrategyOutcome> {
         let cancel = control.cancel_flag();
-        let o = optimize_strategy_ga(scenario, brake, &self.0, cancel, |p| control.observe(p));
+        let o = self
+            .genome
+            .optimize(scenario, brake, &self.settings, cancel, |p| {
+                control.observe(p)
+            });
         (!control.cancelled()).then_some(o)
     }
 }

@@ -183,6 +183,61 @@ pub struct StrategyOutcome {
     pub resolution_j: Option<f64>,
 }
 
+/// Which genome the strategy GA works on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GaGenome {
+    /// A speed band per 100 m section and an offset per lap, with a local search
+    /// of the actions at the end ([`super::bands`]): the default.
+    #[default]
+    Bands,
+    /// The paper's genome: one action per 10 m segment ([`optimize_strategy_ga`]).
+    Plain,
+}
+
+impl GaGenome {
+    /// Its name, as the CLI's `--ga` and the JSON call it.
+    pub fn name(self) -> &'static str {
+        match self {
+            GaGenome::Bands => "bands",
+            GaGenome::Plain => "plain",
+        }
+    }
+
+    /// The GA settings for this genome on `scenario`'s race.
+    pub fn settings(
+        self,
+        scenario: &Scenario,
+        population: usize,
+        generations: usize,
+        seed: u64,
+    ) -> GaSettings {
+        match self {
+            GaGenome::Bands => super::bands::band_settings(population, generations, seed),
+            GaGenome::Plain => {
+                strategy_settings(population, generations, seed, scenario.segment_count())
+            }
+        }
+    }
+
+    /// Runs the GA with this genome.
+    pub fn optimize(
+        self,
+        scenario: &Scenario,
+        brake: BrakeMode,
+        settings: &GaSettings,
+        cancel: Option<&AtomicBool>,
+        observe: impl FnMut(&Progress),
+    ) -> StrategyOutcome {
+        match self {
+            GaGenome::Bands => {
+                super::bands::optimize_strategy_bands(scenario, brake, settings, cancel, observe)
+            }
+            GaGenome::Plain => optimize_strategy_ga(scenario, brake, settings, cancel, observe),
+        }
+    }
+}
+
 /// GA settings for the strategy: population 580, 100 generations, no stall stop
 /// (the paper runs at least 100 generations), about two flips per mutation child.
 pub fn strategy_settings(
@@ -198,7 +253,8 @@ pub fn strategy_settings(
     s
 }
 
-/// Runs the GA on the strategy problem, seeded with the best pulse-and-glide strategy.
+/// Runs the paper's GA (`--ga plain`) on the strategy problem, seeded with the
+/// best pulse-and-glide strategy.
 pub fn optimize_strategy_ga(
     scenario: &Scenario,
     brake: BrakeMode,

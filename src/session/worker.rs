@@ -15,7 +15,7 @@ use crate::opt::price::unconstrained_optimum;
 use crate::opt::regen::{RegenComparison, regen_comparison};
 use crate::opt::sensitivity::{Case, cases, race_energies, sensitivity};
 use crate::opt::solver::{Control, DpSolver, GaSolver, StrategySolver};
-use crate::opt::strategy::strategy_settings;
+use crate::opt::strategy::GaGenome;
 use crate::sim::{BrakeMode, BrakingSetup};
 
 /// What to run.
@@ -218,12 +218,13 @@ fn run(
         }
         JobKind::StrategyGa | JobKind::StrategyDp => {
             let solver: Box<dyn StrategySolver> = if kind == JobKind::StrategyGa {
-                Box::new(GaSolver(strategy_settings(
+                Box::new(GaSolver::new(
+                    GaGenome::default(),
+                    s,
                     defaults::STRATEGY_POPULATION,
                     defaults::STRATEGY_GENERATIONS,
                     seed,
-                    s.segment_count(),
-                )))
+                ))
             } else {
                 Box::new(DpSolver(DpSettings::default()))
             };

@@ -1,0 +1,284 @@
+//! The strategy GA over speed bands (`--ga bands`, the default): the same problem
+//! as [`super::strategy`] (paper Eq. 18–25, the rules and the drivability
+//! choices), with another genome. Instead of one action per 10 m, a genome holds a
+//! pulse-and-glide speed band for every section of the race (`SECTION_M` long) and
+//! one offset added to all of them; it is decoded into actions by
+//! [`banded_pulse_and_glide`], which drives up to the band's top, coasts down to its
+//! bottom, keeps the minimum action and brakes in each braking zone from the segment
+//! that stops the car at the line for the least energy.
+//!
+//! Why: with the paper's genome the time limit binds, and moving energy from one
+//! end of the lap to the other takes many coordinated flips, each of which alone
+//! breaks the limit (the plain GA keeps its seed's ending, 2 % above the DP). A
+//! band genome moves a whole section's pulses with one gene, and the offset moves
+//! every section at once, so a lap that coasts longer at the end and pulses a
+//! little higher elsewhere is one or two mutations away.
+//!
+//! The decoded actions are what is judged and reported: the same run, the same
+//! penalty ([`crate::sim::rules::cost_j`] against the plan's time limit) and the
+//! same repair as the plain GA where the pulse cap needs it.
+
+use std::sync::atomic::AtomicBool;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+use super::ga::{self, GaSettings, Gene, Problem, Progress};
+use super::heuristic::{banded_pulse_and_glide, best_band_kmh};
+use super::polish::ActionSearch;
+use super::strategy::StrategyOutcome;
+use crate::model::{Scenario, SegmentRule};
+use crate::sim::drivable;
+use crate::sim::rules::{Shortfalls, cost_j};
+use crate::sim::{Action, BrakeMode, Course, simulate_lap};
+use crate::units::kmh_to_mps;
+
+/// The length of one band's section, m.
+pub const SECTION_M: f64 = 100.0;
+
+/// The bounds of a band's bottom speed, km/h.
+const LOW_KMH: (f64, f64) = (8.0, 34.0);
+/// The bounds of a band's width (top − bottom), km/h.
+const WIDTH_KMH: (f64, f64) = (0.0, 10.0);
+/// The bounds of the offset added to every band, km/h.
+const OFFSET_KMH: (f64, f64) = (-4.0, 4.0);
+
+/// Share of the first generation made by perturbing the seed band (the rest is
+/// the seed itself and random genomes).
+const PERTURBED_SHARE: f64 = 0.5;
+/// Standard deviation of those perturbations, km/h.
+const PERTURB_SD_KMH: f64 = 3.0;
+
+/// The strategy problem with a band genome: one offset per lap, then the bottom
+/// and the width of each band, km/h. Every lap shares the bands of its sections
+/// (the laps of a race are the same road), except that a race of several laps
+/// gives its opening `OPENING_M` (from rest) and its last `FINAL_M` (the final
+/// glide) bands of their own.
+pub struct BandProblem<'a> {
+    scenario: &'a Scenario,
+    course: &'a Course,
+    brake: BrakeMode,
+    genes: Vec<Gene>,
+    planning: Scenario,
+    rules: Vec<SegmentRule>,
+    repairs: bool,
+    /// For each strategy segment: its lap (offset gene) and its band.
+    lap_of: Vec<usize>,
+    band_of: Vec<usize>,
+    laps: usize,
+}
+
+/// How much of a race's start (from rest) and end (the final glide) have bands
+/// of their own, m.
+const OPENING_M: f64 = 300.0;
+const FINAL_M: f64 = 500.0;
+
+impl<'a> BandProblem<'a> {
+    pub fn new(scenario: &'a Scenario, course: &'a Course, brake: BrakeMode) -> Self {
+        Self::with_section_m(scenario, course, brake, SECTION_M)
+    }
+
+    /// With sections `section_m` long (rounded to whole strategy segments).
+    pub fn with_section_m(
+        scenario: &'a Scenario,
+        course: &'a Course,
+        brake: BrakeMode,
+        section_m: f64,
+    ) -> Self {
+        let rules = scenario.segment_rules();
+        let n = rules.len();
+        let seg_m = scenario.limits.segment_m;
+        let per = ((section_m / seg_m).round() as usize).max(1);
+        let per_lap = scenario.segments_per_lap().max(1);
+        let laps = n.div_ceil(per_lap).max(1);
+        let lap_bands = per_lap.div_ceil(per);
+        let (opening, last) = if laps > 1 {
+            (
+                ((OPENING_M / seg_m).round() as usize).div_ceil(per),
+                ((FINAL_M / seg_m).round() as usize).div_ceil(per),
+            )
+        } else {
+            (0, 0)
+        };
+        let final_first = n.saturating_sub(last * per);
+        let band_of: Vec<usize> = (0..n)
+            .map(|k| {
+                if k < opening * per {
+                    lap_bands + k / per
+                } else if last > 0 && k >= final_first {
+                    lap_bands + opening + (k - final_first) / per
+                } else {
+                    (k % per_lap) / per
+                }
+            })
+            .collect();
+        let lap_of = (0..n).map(|k| (k / per_lap).min(laps - 1)).collect();
+        let bands = lap_bands + opening + last;
+        let mut genes = vec![
+            Gene::Real {
+                lo: OFFSET_KMH.0,
+                hi: OFFSET_KMH.1,
+            };
+            laps
+        ];
+        for _ in 0..bands {
+            genes.push(Gene::Real {
+                lo: LOW_KMH.0,
+                hi: LOW_KMH.1,
+            });
+            genes.push(Gene::Real {
+                lo: WIDTH_KMH.0,
+                hi: WIDTH_KMH.1,
+            });
+        }
+        Self {
+            scenario,
+            course,
+            brake,
+            genes,
+            planning: scenario.planning(),
+            rules,
+            repairs: scenario
+                .drivability
+                .constrains_actions(scenario.limits.segment_m),
+            lap_of,
+            band_of,
+            laps,
+        }
+    }
+
+    /// The genome of one band for the whole race (offsets 0).
+    pub fn uniform(&self, low_kmh: f64, high_kmh: f64) -> Vec<f64> {
+        let bands = (self.genes.len() - self.laps) / 2;
+        let mut g = vec![0.0; self.laps];
+        for _ in 0..bands {
+            g.push(low_kmh);
+            g.push((high_kmh - low_kmh).max(0.0));
+        }
+        g
+    }
+
+    /// The actions a genome decodes to (repaired where the drivability needs it).
+    pub fn actions(&self, genome: &[f64]) -> Vec<Action> {
+        let band = |k: usize| {
+            let offset = genome.get(self.lap_of[k]).copied().unwrap_or(0.0);
+            let j = self.laps + 2 * self.band_of[k];
+            let low = genome.get(j).copied().unwrap_or(LOW_KMH.0) + offset;
+            let width = genome.get(j + 1).copied().unwrap_or(0.0);
+            (kmh_to_mps(low), kmh_to_mps(low + width))
+        };
+        let mut z =
+            banded_pulse_and_glide(self.scenario, self.course, band, self.brake).into_actions();
+        if self.repairs {
+            drivable::repair(self.scenario, &self.rules, &mut z);
+        }
+        z
+    }
+}
+
+impl Problem for BandProblem<'_> {
+    fn genes(&self) -> &[Gene] {
+        &self.genes
+    }
+    fn cost(&self, genome: &[f64]) -> f64 {
+        let z = self.actions(genome);
+        let run = simulate_lap(self.scenario, self.course, &z, self.brake, None);
+        cost_j(&self.planning, &run)
+    }
+}
+
+/// GA settings for the band genome: the strategy's population and generations,
+/// no stall stop; a mutation child moves each gene with probability 0.16 (about 8
+/// genes of a lap's 49) by a Gaussian step of 0.2 of its range at first, shrinking
+/// to nothing by the last generation. (Chosen over 5 seeds each of the lap and
+/// the 7-lap race against rates of 0.04–0.25, scales of 0.05–0.3, perturbations of
+/// 1.5–4 km/h and sections of 50–200 m: see the README's GA figures.)
+pub fn band_settings(population: usize, generations: usize, seed: u64) -> GaSettings {
+    let mut s = GaSettings::new(population, seed);
+    s.max_generations = generations;
+    s.stall_generations = 0;
+    s.mutation_rate = 0.16;
+    s.mutation_scale = 0.2;
+    s
+}
+
+/// The most lap runs the memetic step after the GA may spend (about a tenth of
+/// the paper's budget of 580 × 100).
+pub const POLISH_EVALUATIONS: usize = 12000;
+
+/// How many distinct plans of the GA's last elite the memetic step starts from.
+const POLISH_STARTS: usize = 4;
+
+/// Runs the band GA on the strategy problem, seeded with the best single band and
+/// perturbations of it, then the memetic step ([`ActionSearch::polish`]) on its best.
+pub fn optimize_strategy_bands(
+    scenario: &Scenario,
+    brake: BrakeMode,
+    settings: &GaSettings,
+    cancel: Option<&AtomicBool>,
+    observe: impl FnMut(&Progress),
+) -> StrategyOutcome {
+    let course = Course::new(scenario);
+    let problem = BandProblem::new(scenario, &course, brake);
+    let planning = scenario.planning();
+    let (low, high) = best_band_kmh(&planning, &course, brake).unwrap_or((20.0, 25.0));
+    let seed = problem.uniform(low, high);
+    let mut seeds = vec![seed.clone()];
+    // Perturbations of the seed, from their own stream of the run's seed.
+    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed ^ 0x6261_6e64);
+    let noise = Normal::new(0.0, PERTURB_SD_KMH).expect("a positive standard deviation");
+    let perturbed = (PERTURBED_SHARE * settings.population as f64) as usize;
+    for _ in 0..perturbed {
+        seeds.push(
+            seed.iter()
+                .zip(problem.genes())
+                .map(|(x, g)| match g {
+                    Gene::Real { lo, hi } => (x + noise.sample(&mut rng)).clamp(*lo, *hi),
+                    Gene::Discrete(_) => *x,
+                })
+                .collect(),
+        );
+    }
+    let r = ga::run(&problem, settings, &seeds, cancel, observe);
+    // The memetic step: a local search of the best plan's actions.
+    let search = ActionSearch {
+        scenario,
+        course: &course,
+        brake,
+    };
+    // From the best few distinct plans of the last elite, each its own share of
+    // the budget; the cheapest result wins (the first of equals).
+    let mut starts: Vec<Vec<Action>> = Vec::new();
+    for (genome, _) in &r.elite {
+        let z = problem.actions(genome);
+        if !starts.contains(&z) {
+            starts.push(z);
+        }
+        if starts.len() == POLISH_STARTS {
+            break;
+        }
+    }
+    let share = POLISH_EVALUATIONS / starts.len().max(1);
+    let mut polish_evaluations = 0;
+    let mut best: Option<(Vec<Action>, f64)> = None;
+    for start in starts {
+        let (z, cost, spent) = search.polish(start, share, cancel);
+        polish_evaluations += spent;
+        if best.as_ref().is_none_or(|b| cost < b.1) {
+            best = Some((z, cost));
+        }
+    }
+    let z = best.map_or_else(|| problem.actions(&r.best), |b| b.0);
+    let summary = simulate_lap(scenario, &course, &z, brake, None);
+    StrategyOutcome {
+        feasible: Shortfalls::of(scenario, &summary).is_legal(),
+        z,
+        summary,
+        generations: r.generations,
+        evaluations: r.evaluations + polish_evaluations,
+        history: r.history,
+        lambda_j_per_s: None,
+        resolution_j: None,
+    }
+}

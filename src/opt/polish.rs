@@ -1,0 +1,273 @@
+//! The memetic step of the band GA ([`super::bands`]): a local search over a
+//! plan's actions from the GA's best. A move shifts one switch between two free
+//! runs by one segment (the drivability repair then merges a run the shift made
+//! too short); a pair move makes two such shifts at once, one that saves energy
+//! and one that buys back time, the trade a binding time limit asks for and no
+//! single shift can make. Each round evaluates every single move and the most
+//! promising pairs, in parallel and collected in order (the result does not
+//! depend on the thread count), and takes the best if it lowers the penalised cost
+//! ([`crate::sim::rules::cost_j`] against the plan's time limit).
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use rayon::prelude::*;
+
+use crate::model::{Scenario, SegmentRule};
+use crate::sim::rules::cost_j;
+use crate::sim::{Action, BrakeMode, Course, drivable, simulate_lap};
+
+/// How many energy-saving and how many time-buying single moves are paired.
+const PAIRED: usize = 60;
+
+/// One switch shift: segment `k` takes the action `to`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Shift {
+    k: usize,
+    to: Action,
+}
+
+/// A single move's outcome: its cost, and its energy and time against the plan's.
+#[derive(Debug, Clone, Copy)]
+struct Tried {
+    cost: f64,
+    de_j: f64,
+    dt_s: f64,
+}
+
+/// What the search works on.
+pub struct ActionSearch<'a> {
+    pub scenario: &'a Scenario,
+    pub course: &'a Course,
+    pub brake: BrakeMode,
+}
+
+impl ActionSearch<'_> {
+    /// Local search from `z` for at most `max_evaluations` lap runs; returns the
+    /// plan, its cost and the evaluations spent.
+    pub fn polish(
+        &self,
+        mut z: Vec<Action>,
+        max_evaluations: usize,
+        cancel: Option<&AtomicBool>,
+    ) -> (Vec<Action>, f64, usize) {
+        let planning = self.scenario.planning();
+        let rules = self.scenario.segment_rules();
+        let repairs = self
+            .scenario
+            .drivability
+            .constrains_actions(self.scenario.limits.segment_m);
+        let min = self
+            .scenario
+            .drivability
+            .min_run_segments(self.scenario.limits.segment_m)
+            .max(1);
+        let run = |z: &[Action]| simulate_lap(self.scenario, self.course, z, self.brake, None);
+        let apply = |z: &[Action], moves: &[&Move]| {
+            let mut y = z.to_vec();
+            for s in moves.iter().flat_map(|m| m.iter()) {
+                y[s.k] = s.to;
+            }
+            if repairs {
+                drivable::repair(self.scenario, &rules, &mut y);
+            }
+            y
+        };
+        let base = run(&z);
+        let mut cost = cost_j(&planning, &base);
+        let (mut energy_j, mut time_s) = (base.energy_j, base.lap_time_s);
+        let mut evaluations = 1;
+        loop {
+            if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                break;
+            }
+            let moves = all_moves(&rules, &z, min);
+            if moves.is_empty() || evaluations + moves.len() > max_evaluations {
+                break;
+            }
+            let tried: Vec<Tried> = moves
+                .par_iter()
+                .map(|m| {
+                    let r = run(&apply(&z, &[m]));
+                    Tried {
+                        cost: cost_j(&planning, &r),
+                        de_j: r.energy_j - energy_j,
+                        dt_s: r.lap_time_s - time_s,
+                    }
+                })
+                .collect();
+            evaluations += moves.len();
+            // The pairs: the biggest energy savers with the cheapest time buyers,
+            // apart from each other.
+            let mut savers: Vec<usize> =
+                (0..moves.len()).filter(|&i| tried[i].de_j < 0.0).collect();
+            savers.sort_by(|&a, &b| tried[a].de_j.total_cmp(&tried[b].de_j).then(a.cmp(&b)));
+            savers.truncate(PAIRED);
+            let price = |i: usize| tried[i].de_j / -tried[i].dt_s;
+            let mut buyers: Vec<usize> =
+                (0..moves.len()).filter(|&i| tried[i].dt_s < 0.0).collect();
+            buyers.sort_by(|&a, &b| price(a).total_cmp(&price(b)).then(a.cmp(&b)));
+            buyers.truncate(PAIRED);
+            let pairs: Vec<(usize, usize)> = savers
+                .iter()
+                .flat_map(|&a| buyers.iter().map(move |&b| (a, b)))
+                .filter(|&(a, b)| apart(&moves[a], &moves[b]))
+                .take(max_evaluations.saturating_sub(evaluations + 1))
+                .collect();
+            let paired: Vec<f64> = pairs
+                .par_iter()
+                .map(|&(a, b)| cost_j(&planning, &run(&apply(&z, &[&moves[a], &moves[b]]))))
+                .collect();
+            evaluations += pairs.len();
+            // The best single move or pair, the first of equals.
+            let single = (0..moves.len())
+                .min_by(|&a, &b| tried[a].cost.total_cmp(&tried[b].cost).then(a.cmp(&b)))
+                .map(|i| (tried[i].cost, vec![&moves[i]]));
+            let pair = (0..pairs.len())
+                .min_by(|&a, &b| paired[a].total_cmp(&paired[b]).then(a.cmp(&b)))
+                .map(|i| (paired[i], vec![&moves[pairs[i].0], &moves[pairs[i].1]]));
+            let best = match (single, pair) {
+                (Some(s), Some(p)) => Some(if p.0 < s.0 { p } else { s }),
+                (s, p) => s.or(p),
+            };
+            match best {
+                Some((c, chosen)) if c < cost - 1e-9 => {
+                    z = apply(&z, &chosen);
+                    let r = run(&z);
+                    evaluations += 1;
+                    (cost, energy_j, time_s) = (c, r.energy_j, r.lap_time_s);
+                }
+                _ => break,
+            }
+        }
+        (z, cost, evaluations)
+    }
+}
+
+/// A move: segments and the actions they take.
+type Move = Vec<Shift>;
+
+/// Whether two moves touch segments at least two apart (so that together they
+/// are the two moves, not one other).
+fn apart(a: &Move, b: &Move) -> bool {
+    a.iter().all(|x| b.iter().all(|y| x.k.abs_diff(y.k) > 1))
+}
+
+/// Every move of a round: the switch shifts, the run moves and the zone moves.
+fn all_moves(rules: &[SegmentRule], z: &[Action], min: usize) -> Vec<Move> {
+    let mut out: Vec<Move> = switch_shifts(rules, z)
+        .into_iter()
+        .map(|s| vec![s])
+        .collect();
+    out.extend(run_moves(rules, z, min));
+    out.extend(zone_moves(rules, z));
+    out
+}
+
+/// Every shift of a switch between two free runs by one segment, either way.
+fn switch_shifts(rules: &[SegmentRule], z: &[Action]) -> Vec<Shift> {
+    // A free segment may take the action of its neighbour if the rules allow it
+    // there (a drive-off run may grow into the free segments after it).
+    let may = |k: usize, to: Action| {
+        rules.get(k) == Some(&SegmentRule::Free) && SegmentRule::Free.allows(to)
+    };
+    let mut out = Vec::new();
+    for k in 1..z.len() {
+        if z[k] != z[k - 1] {
+            // The run before grows by one, or the run after does.
+            if may(k, z[k - 1]) {
+                out.push(Shift { k, to: z[k - 1] });
+            }
+            if may(k - 1, z[k]) {
+                out.push(Shift { k: k - 1, to: z[k] });
+            }
+        }
+    }
+    out
+}
+
+/// Every way to brake in each braking zone: coast, brake, then coast, for every
+/// start and end of the braking (the zone's segments only).
+fn zone_moves(rules: &[SegmentRule], z: &[Action]) -> Vec<Move> {
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k < rules.len() {
+        if rules[k] != SegmentRule::BrakeZone {
+            k += 1;
+            continue;
+        }
+        let first = k;
+        while k < rules.len() && rules[k] == SegmentRule::BrakeZone {
+            k += 1;
+        }
+        for from in first..=k {
+            for to in from..=k {
+                let m: Vec<Shift> = (first..k)
+                    .map(|j| Shift {
+                        k: j,
+                        to: if (from..to).contains(&j) {
+                            Action::Brake
+                        } else {
+                            Action::Coast
+                        },
+                    })
+                    .collect();
+                if m.iter().any(|s| z[s.k] != s.to) {
+                    out.push(m);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The moves that change a run as a whole: every free run slid one segment
+/// either way (both its switches at once, its length kept), every pulse removed,
+/// and every long run split by the other action.
+fn run_moves(rules: &[SegmentRule], z: &[Action], min: usize) -> Vec<Move> {
+    let free = |k: usize| rules.get(k) == Some(&SegmentRule::Free);
+    let mut out = Vec::new();
+    for r in drivable::runs(rules, z) {
+        let (a, b) = (r.first_segment, r.last_segment);
+        if !r.free || a == 0 || b + 1 >= z.len() || !free(a - 1) || !free(b + 1) {
+            continue;
+        }
+        let other = z[a - 1];
+        out.push(vec![
+            Shift {
+                k: a - 1,
+                to: r.action,
+            },
+            Shift { k: b, to: other },
+        ]);
+        out.push(vec![
+            Shift { k: a, to: other },
+            Shift {
+                k: b + 1,
+                to: r.action,
+            },
+        ]);
+        // A pulse coasted away; a long drive split by a coast, a long coast by a
+        // pulse, of the minimum action, at each place it fits.
+        if r.action == Action::Drive {
+            out.push(
+                (a..=b)
+                    .map(|k| Shift {
+                        k,
+                        to: Action::Coast,
+                    })
+                    .collect(),
+            );
+        }
+        if r.segments() >= 3 * min {
+            let to = if r.action == Action::Drive {
+                Action::Coast
+            } else {
+                Action::Drive
+            };
+            for first in a + min..=b + 1 - 2 * min {
+                out.push((first..first + min).map(|k| Shift { k, to }).collect());
+            }
+        }
+    }
+    out
+}
