@@ -7,6 +7,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ecolap::model::{Race, Scenario};
+use ecolap::opt::bands::{band_settings, optimize_strategy_bands};
 use ecolap::opt::braking::optimize_braking;
 use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
 use ecolap::opt::ga::GaSettings;
@@ -84,6 +85,17 @@ fn optimisation(c: &mut Criterion) {
                 &s,
                 BrakeMode::Regenerative,
                 &strategy_settings(580, 100, 1, 232),
+                None,
+                |_| {},
+            )
+        })
+    });
+    g.bench_function("strategy_ga_bands", |b| {
+        b.iter(|| {
+            optimize_strategy_bands(
+                &s,
+                BrakeMode::Regenerative,
+                &band_settings(580, 100, 1),
                 None,
                 |_| {},
             )

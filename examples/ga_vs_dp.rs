@@ -3,7 +3,7 @@
 //! budget (population 580, 100 generations), over seeds 1 to 5, on the default
 //! lap and on the 7-lap race with a stop at 1200 m in every lap.
 //!
-//! Run: `cargo run --release --no-default-features --example ga_vs_dp [lap|race]`
+//! Run: `cargo run --release --example ga_vs_dp [lap|race]`
 //! (both when no argument; the race takes about 4 minutes on 2 cores).
 
 use std::time::Instant;
