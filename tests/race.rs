@@ -259,6 +259,9 @@ fn stops_between_track_samples_are_step_boundaries_and_are_made() {
         let last_step = course.segment_first_step[k + 1] - 1;
         assert_eq!(course.step_end_m(last_step), d);
         assert_eq!(course.s_m[last_step + 1], d);
+        // A line that already falls on a step boundary is not cut again: no step
+        // has zero length.
+        assert!(course.ds_m.iter().all(|&ds| ds > 1e-6), "{d} m");
         let dh: f64 = course.dh_m.iter().sum();
         let track_dh = s.track.points.last().unwrap().elevation_m - s.track.points[0].elevation_m;
         assert!((dh - track_dh).abs() < 1e-9, "the cut keeps Δh exact");

@@ -365,7 +365,13 @@ fn a_ga_result_shows_its_gap_to_the_dp_and_can_be_undone() {
     assert_eq!(s.last_feasible, Some(true));
     let gap = s.ga_gap().expect("the DP of the same scenario is known");
     assert_eq!(gap.dp_j, dp_j);
-    assert!(gap.ga_j >= dp_j - 1.0, "the DP is the optimum: {gap:?}");
+    // The DP is optimal on its 0.01 m/s speed grid (halving it moves the lap by
+    // 60 J, 0.17 %), so the band GA may land a little under it, never far.
+    assert!(gap.ga_j >= 0.998 * dp_j, "the DP is the optimum: {gap:?}");
+    assert!(
+        gap.ga_j <= 1.005 * dp_j,
+        "the band GA reaches the DP: {gap:?}"
+    );
     assert_eq!(
         s.results.lap.energy_j, gap.ga_j,
         "the GA's strategy is applied"

@@ -190,6 +190,18 @@ mod tests {
         assert!(x.abs() < 1e-6 && (y - 1000.0).abs() < 1e-6, "{x} {y}");
     }
 
+    /// Its debug form names the origin (the projections themselves print nothing
+    /// useful).
+    #[test]
+    fn debug_shows_the_origin() {
+        let p = Projector::rd_new((231_390.0, 553_413.0)).unwrap();
+        let text = format!("{p:?}");
+        assert!(
+            text.starts_with("Projector") && text.contains("231390.0"),
+            "{text}"
+        );
+    }
+
     #[test]
     fn bad_definitions_and_positions_are_refused() {
         assert!(Projector::new("+proj=nonsense", (0.0, 0.0)).is_err());

@@ -257,6 +257,43 @@ mod tests {
         );
     }
 
+    /// Independent answer: an open track of a 100 m flat straight and then a
+    /// quarter circle of 50 m radius climbing at 2 %: its last sample lies on the
+    /// arc, so its grade is 0.02 (a one-sided difference at the end) and its
+    /// curvature near 1/50 m.
+    #[test]
+    fn an_open_track_ends_with_the_curvature_and_grade_of_its_last_stretch() {
+        let mut v: Vec<Vertex> = (0..100)
+            .map(|k| Vertex {
+                x_m: f64::from(k) - 100.0,
+                y_m: 0.0,
+                elevation_m: 0.0,
+                width_m: 10.0,
+            })
+            .collect();
+        for k in 0..=90 {
+            let a = std::f64::consts::FRAC_PI_2 * f64::from(k) / 90.0;
+            v.push(Vertex {
+                x_m: 50.0 * a.sin(),
+                y_m: 50.0 - 50.0 * a.cos(),
+                elevation_m: 0.02 * 50.0 * a,
+                width_m: 10.0,
+            });
+        }
+        let pts = track_points(&resample(&v, 1.0), false, 2);
+        let last = pts.last().unwrap();
+        // (The curvature's end is one-sided: half a chord's turn at the last
+        // sample, averaged over the smoothing window.)
+        assert!(
+            last.curvature_1pm > 0.01 && last.curvature_1pm < 0.021,
+            "{}",
+            last.curvature_1pm
+        );
+        assert!((last.grade - 0.02).abs() < 1e-3, "{}", last.grade);
+        let first = pts[0];
+        assert!(first.curvature_1pm.abs() < 1e-9 && first.grade.abs() < 1e-9);
+    }
+
     #[test]
     fn figure_eight_crosses() {
         let pts: Vec<(f64, f64)> = (0..=200)

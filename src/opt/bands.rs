@@ -1,11 +1,13 @@
 //! The strategy GA over speed bands (`--ga bands`, the default): the same problem
 //! as [`super::strategy`] (paper Eq. 18–25, the rules and the drivability
-//! choices), with another genome. Instead of one action per 10 m, a genome holds a
-//! pulse-and-glide speed band for every section of the race (`SECTION_M` long) and
-//! one offset added to all of them; it is decoded into actions by
-//! [`banded_pulse_and_glide`], which drives up to the band's top, coasts down to its
-//! bottom, keeps the minimum action and brakes in each braking zone from the segment
-//! that stops the car at the line for the least energy.
+//! choices), with another genome. Instead of one action per 10 m, a genome holds
+//! a speed offset per lap and a pulse-and-glide band (bottom and width) per
+//! section (`SECTION_M` long), shared by the laps of a race. It is decoded into
+//! actions by [`banded_pulse_and_glide`], which drives up to the band's top,
+//! coasts down to its bottom, keeps the minimum action and brakes in each braking
+//! zone from the segment that stops the car at the line for the least energy.
+//! After the GA, a memetic step ([`ActionSearch::polish`]) searches the actions of
+//! the best few plans of its last elite.
 //!
 //! Why: with the paper's genome the time limit binds, and moving energy from one
 //! end of the lap to the other takes many coordinated flips, each of which alone
@@ -75,6 +77,7 @@ const OPENING_M: f64 = 300.0;
 const FINAL_M: f64 = 500.0;
 
 impl<'a> BandProblem<'a> {
+    /// The problem with sections of `SECTION_M`.
     pub fn new(scenario: &'a Scenario, course: &'a Course, brake: BrakeMode) -> Self {
         Self::with_section_m(scenario, course, brake, SECTION_M)
     }
@@ -217,7 +220,7 @@ pub fn optimize_strategy_bands(
     brake: BrakeMode,
     settings: &GaSettings,
     cancel: Option<&AtomicBool>,
-    observe: impl FnMut(&Progress),
+    mut observe: impl FnMut(&Progress),
 ) -> StrategyOutcome {
     let course = Course::new(scenario);
     let problem = BandProblem::new(scenario, &course, brake);
@@ -240,7 +243,11 @@ pub fn optimize_strategy_bands(
                 .collect(),
         );
     }
-    let r = ga::run(&problem, settings, &seeds, cancel, observe);
+    let mut last: Option<Progress> = None;
+    let r = ga::run(&problem, settings, &seeds, cancel, |p| {
+        last = Some(p.clone());
+        observe(p)
+    });
     // The memetic step: a local search of the best plan's actions.
     let search = ActionSearch {
         scenario,
@@ -269,7 +276,18 @@ pub fn optimize_strategy_bands(
             best = Some((z, cost));
         }
     }
-    let z = best.map_or_else(|| problem.actions(&r.best), |b| b.0);
+    let (z, cost) = best.unwrap_or_else(|| (problem.actions(&r.best), r.best_cost));
+    // The observer and the history see the memetic step's result as the last
+    // word of the last generation.
+    let mut history = r.history;
+    history.push(cost);
+    if let Some(p) = last {
+        observe(&Progress {
+            best_cost: cost,
+            evaluations: r.evaluations + polish_evaluations,
+            ..p
+        });
+    }
     let summary = simulate_lap(scenario, &course, &z, brake, None);
     StrategyOutcome {
         feasible: Shortfalls::of(scenario, &summary).is_legal(),
@@ -277,8 +295,48 @@ pub fn optimize_strategy_bands(
         summary,
         generations: r.generations,
         evaluations: r.evaluations + polish_evaluations,
-        history: r.history,
+        history,
         lambda_j_per_s: None,
         resolution_j: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Independent answer: in a 3-lap race the laps share their sections' bands
+    /// (segment k of lap 2 uses the band of segment k of lap 1), the first 300 m
+    /// and the last 500 m have bands of their own, and each lap has its offset.
+    #[test]
+    fn a_race_shares_its_laps_bands_but_not_its_opening_and_final_glide() {
+        let mut s = Scenario::default_embedded();
+        s.race.laps = 3;
+        let course = Course::new(&s);
+        let p = BandProblem::new(&s, &course, BrakeMode::Regenerative);
+        let per_lap = s.segments_per_lap();
+        let n = 3 * per_lap;
+        assert_eq!(p.band_of.len(), n);
+        // 24 shared bands, then 3 for the opening and 5 for the final glide.
+        assert_eq!(p.band_of[0], 24);
+        assert_eq!(p.band_of[29], 26);
+        assert_eq!(p.band_of[30], 3);
+        assert_eq!(p.band_of[n - 50], 27);
+        assert_eq!(p.band_of[n - 1], 31);
+        for k in 30..per_lap {
+            assert_eq!(p.band_of[k], k / 10);
+            assert_eq!(p.band_of[per_lap + k], p.band_of[k]);
+        }
+        assert_eq!(p.lap_of[per_lap - 1], 0);
+        assert_eq!(p.lap_of[per_lap], 1);
+        assert_eq!(p.lap_of[n - 1], 2);
+        // Lap 2's offset changes lap 2's plan and leaves lap 1's alone (the
+        // decode runs forward, and no braking zone lies at a lap line).
+        let base = p.uniform(20.0, 25.0);
+        let mut offset = base.clone();
+        offset[1] = 2.0;
+        let (a, b) = (p.actions(&base), p.actions(&offset));
+        assert_eq!(a[..per_lap], b[..per_lap]);
+        assert_ne!(a[per_lap..2 * per_lap], b[per_lap..2 * per_lap]);
     }
 }

@@ -419,3 +419,55 @@ fn progress(generation: usize, cost: &[f64], best: usize, evaluations: usize) ->
         evaluations,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Independent answer: the first generation starts with the seeds of the
+    /// right length, clamped to the domains, in order; a seed of another length
+    /// is skipped.
+    #[test]
+    fn the_first_generation_holds_the_seeds_of_the_right_length() {
+        let genes = vec![
+            Gene::Real { lo: -1.0, hi: 1.0 },
+            Gene::Discrete(vec![0.0, 5.0]),
+        ];
+        let seeds = vec![vec![0.5, 5.0], vec![1.0, 2.0, 3.0], vec![-3.0, 4.0]];
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let pop = initial_population(&genes, &seeds, 4, &mut rng);
+        assert_eq!(pop.len(), 8);
+        assert_eq!(&pop[..4], &[0.5, 5.0, -1.0, 5.0]);
+        assert!(
+            pop[4..]
+                .chunks(2)
+                .all(|g| genes[0].contains(g[0]) && genes[1].contains(g[1]))
+        );
+    }
+
+    /// Independent answer: with a discrete mutation rate of 1, every two-valued
+    /// gene of a mutation child takes its other value; with a rate of 0, exactly
+    /// one gene changes (a child is never a copy).
+    #[test]
+    fn discrete_genes_mutate_at_their_rate() {
+        let genes = vec![Gene::Discrete(vec![0.0, 1.0]); 6];
+        let parent = vec![0.0, 1.0, 0.0, 1.0, 0.0, 1.0];
+        let mut s = GaSettings::new(10, 1);
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        s.discrete_mutation_rate = 1.0;
+        let mut out = Vec::new();
+        mutate_into(&parent, &genes, 0.1, &s, &mut rng, &mut out);
+        assert_eq!(out, vec![1.0, 0.0, 1.0, 0.0, 1.0, 0.0]);
+        s.discrete_mutation_rate = 0.0;
+        let mut changed = 0;
+        for _ in 0..20 {
+            out.clear();
+            mutate_into(&parent, &genes, 0.1, &s, &mut rng, &mut out);
+            let diff = out.iter().zip(&parent).filter(|(a, b)| a != b).count();
+            assert!(diff <= 1);
+            changed += diff;
+        }
+        // (The fallback may redraw the gene's own value.)
+        assert!(changed > 0);
+    }
+}

@@ -1,11 +1,13 @@
-//! The memetic step of the band GA ([`super::bands`]): a local search over a
-//! plan's actions from the GA's best. A move shifts one switch between two free
-//! runs by one segment (the drivability repair then merges a run the shift made
-//! too short); a pair move makes two such shifts at once, one that saves energy
-//! and one that buys back time, the trade a binding time limit asks for and no
-//! single shift can make. Each round evaluates every single move and the most
-//! promising pairs, in parallel and collected in order (the result does not
-//! depend on the thread count), and takes the best if it lowers the penalised cost
+//! The memetic step of the band GA ([`super::bands`]): a steepest-descent local
+//! search over a plan's actions. The moves of a round: every switch between runs
+//! shifted by one segment either way (a drive-off may grow into the free segments
+//! after it); every free run slid by one segment, every pulse removed, every long
+//! run split by the other action; every coast/brake/coast pattern of each braking
+//! zone; and pairs of the biggest energy savers with the cheapest time buyers
+//! among them, the trade a binding time limit asks for and no single move can
+//! make. The drivability repair follows every move. A round evaluates them all in
+//! parallel, collected in order (the result does not depend on the thread count),
+//! and takes the best if it lowers the penalised cost
 //! ([`crate::sim::rules::cost_j`] against the plan's time limit).
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -19,14 +21,14 @@ use crate::sim::{Action, BrakeMode, Course, drivable, simulate_lap};
 /// How many energy-saving and how many time-buying single moves are paired.
 const PAIRED: usize = 60;
 
-/// One switch shift: segment `k` takes the action `to`.
+/// One segment's change: segment `k` takes the action `to`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Shift {
     k: usize,
     to: Action,
 }
 
-/// A single move's outcome: its cost, and its energy and time against the plan's.
+/// A move's outcome: its cost, and its energy and time against the plan's.
 #[derive(Debug, Clone, Copy)]
 struct Tried {
     cost: f64,
@@ -163,7 +165,8 @@ fn all_moves(rules: &[SegmentRule], z: &[Action], min: usize) -> Vec<Move> {
     out
 }
 
-/// Every shift of a switch between two free runs by one segment, either way.
+/// Every switch between two runs shifted by one segment either way, where the
+/// segment that changes is free.
 fn switch_shifts(rules: &[SegmentRule], z: &[Action]) -> Vec<Shift> {
     // A free segment may take the action of its neighbour if the rules allow it
     // there (a drive-off run may grow into the free segments after it).
@@ -199,21 +202,23 @@ fn zone_moves(rules: &[SegmentRule], z: &[Action]) -> Vec<Move> {
         while k < rules.len() && rules[k] == SegmentRule::BrakeZone {
             k += 1;
         }
-        for from in first..=k {
-            for to in from..=k {
-                let m: Vec<Shift> = (first..k)
-                    .map(|j| Shift {
-                        k: j,
-                        to: if (from..to).contains(&j) {
-                            Action::Brake
-                        } else {
-                            Action::Coast
-                        },
-                    })
-                    .collect();
-                if m.iter().any(|s| z[s.k] != s.to) {
-                    out.push(m);
-                }
+        // (Braking from..to; the empty braking, coasting the whole zone, once.)
+        let spans = (first..k)
+            .flat_map(|from| (from + 1..=k).map(move |to| (from, to)))
+            .chain([(k, k)]);
+        for (from, to) in spans {
+            let m: Vec<Shift> = (first..k)
+                .map(|j| Shift {
+                    k: j,
+                    to: if (from..to).contains(&j) {
+                        Action::Brake
+                    } else {
+                        Action::Coast
+                    },
+                })
+                .collect();
+            if m.iter().any(|s| z[s.k] != s.to) {
+                out.push(m);
             }
         }
     }

@@ -175,6 +175,8 @@ pub struct StrategyOutcome {
     pub feasible: bool,
     pub generations: usize,
     pub evaluations: usize,
+    /// The GA's best cost after each generation (the band GA adds one entry: after
+    /// its memetic step); empty for the other solvers.
     pub history: Vec<f64>,
     /// The DP's multiplier of the time limit, J/s (None for the other solvers).
     pub lambda_j_per_s: Option<f64>,

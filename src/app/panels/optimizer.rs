@@ -47,8 +47,9 @@ pub fn optimizer_ui(ui: &mut Ui, session: &mut Session) -> Option<JobKind> {
     }
     let dp = DpSettings::default();
     ui.small(format!(
-        "Braking GA: population {}, {} attempts · strategy GA: population {}, \
-            {} generations · seed {} · DP: speed grid {} m/s up to {:.0} km/h",
+        "Braking GA: population {}, {} attempts · strategy GA (speed bands, then a local \
+            search): population {}, {} generations · seed {} · DP: speed grid {} m/s up to \
+            {:.0} km/h",
         defaults::BRAKING_POPULATION,
         defaults::BRAKING_ATTEMPTS,
         defaults::STRATEGY_POPULATION,
@@ -59,11 +60,16 @@ pub fn optimizer_ui(ui: &mut Ui, session: &mut Session) -> Option<JobKind> {
     ));
     if let Some(g) = session.ga_gap() {
         ui.label(format!(
-            "GA strategy {:.0} J against the DP optimum {:.0} J of the same scenario: {:+.0} J ({:+.2} %)",
+            "GA strategy {:.0} J against the DP optimum {:.0} J of the same scenario: {:+.0} J ({:+.2} %){}",
             g.ga_j,
             g.dp_j,
             g.ga_j - g.dp_j,
-            g.pct()
+            g.pct(),
+            if g.ga_j < g.dp_j {
+                " (below it: the DP is optimal on its speed grid, which a finer grid moves by about 0.2 %)"
+            } else {
+                ""
+            }
         ));
     }
     match session.job.as_ref() {
