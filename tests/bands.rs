@@ -41,8 +41,21 @@ fn a_uniform_genome_decodes_to_the_pulse_and_glide_of_its_band() {
 #[test]
 fn band_ga_plans_are_legal_and_drivable() {
     let s = Scenario::default_embedded();
-    let o = optimize_strategy_bands(&s, REGEN, &band_settings(60, 8, 3), None, |_| {});
+    let mut seen = Vec::new();
+    let o = optimize_strategy_bands(&s, REGEN, &band_settings(60, 8, 3), None, |p| {
+        seen.push(p.clone())
+    });
     assert!(o.feasible);
+    // The observer's last word is the memetic step's result: the plan's cost (a
+    // legal plan costs its energy) and every evaluation spent.
+    let last = seen.last().expect("the observer was told");
+    assert_eq!(last.best_cost, o.summary.energy_j);
+    assert_eq!(last.evaluations, o.evaluations);
+    assert_eq!(o.history.last(), Some(&o.summary.energy_j));
+    assert!(
+        o.evaluations > 60 * 9,
+        "the GA's 60 × (8 + 1) and the local search"
+    );
     assert!(Shortfalls::of(&s, &o.summary).is_legal());
     assert!(
         o.summary.lap_time_s <= 342.0 - 3.0,
