@@ -9,7 +9,7 @@
 
 use ecolap::model::track::Track;
 use ecolap::model::{Action, Resistance, Scenario};
-use ecolap::sim::{BrakeMode, Course, TracePoint, simulate_lap};
+use ecolap::sim::{BrakeMode, Course, LapEnd, LapStepper, TracePoint, simulate_lap};
 
 mod common;
 
@@ -273,4 +273,32 @@ fn constant_torque_braking_through_a_constant_efficiency_generator() {
         b.recovered_energy_j
     );
     assert!((b.recovery_efficiency - eta).abs() < 1e-9);
+}
+
+/// Independent answer: a car that rolls into the finish's braking zone below the
+/// hand-over speed (3 km/h) is stopped by the hydraulic brake from its own speed
+/// v₀: v₀²/(2a) further on, after v₀/a, the brake's work its kinetic energy.
+#[test]
+fn a_car_entering_the_braking_zone_below_the_hand_over_speed_stops_from_its_own_speed() {
+    let s = car_on(common::straight_track(400, 0.0));
+    let course = Course::new(&s);
+    let stepper = LapStepper::new(&s, &course, BrakeMode::Regenerative);
+    let i = course
+        .s_m
+        .partition_point(|&x| x < s.brake_zone_start_m() + 1e-9);
+    let (s0, v0) = (course.s_m[i], 0.5);
+    assert!(v0 < s.vehicle.brake_handover_speed_mps());
+    let mut st = stepper.state_at(v0, s0);
+    assert!(stepper.advance(&mut st, i, Action::Coast, &mut None));
+    assert_eq!(st.end, Some(LapEnd::Stopped));
+    let a = s.vehicle.hydraulic_decel_mps2;
+    assert!(
+        (st.s_m - (s0 + v0 * v0 / (2.0 * a))).abs() < 1e-9,
+        "{}",
+        st.s_m
+    );
+    assert!((st.t_s - v0 / a).abs() < 1e-9, "{}", st.t_s);
+    let kinetic_j = 0.5 * s.vehicle.mass_kg * v0 * v0;
+    let work_j = stepper.summary(&st).hydraulic_work_j;
+    assert!((work_j - kinetic_j).abs() < 1e-9, "{work_j} J");
 }

@@ -103,11 +103,7 @@ fn the_memetic_step_never_raises_the_cost_and_improves_a_pulse_and_glide() {
     let planning = s.planning();
     let start = best_pulse_and_glide(&planning, &course, REGEN).into_actions();
     let before = simulate_lap(&s, &course, &start, REGEN, None);
-    let search = ActionSearch {
-        scenario: &s,
-        course: &course,
-        brake: REGEN,
-    };
+    let search = ActionSearch::new(&s, &course, REGEN);
     let (z, cost, evaluations) = search.polish(start, 1500, None);
     assert!(evaluations <= 1500);
     let after = simulate_lap(&s, &course, &z, REGEN, None);

@@ -29,10 +29,9 @@ use rand_distr::{Distribution, Normal};
 use super::ga::{self, GaSettings, Gene, Problem, Progress};
 use super::heuristic::{banded_pulse_and_glide, best_band_kmh};
 use super::polish::ActionSearch;
-use super::strategy::StrategyOutcome;
-use crate::model::{Scenario, SegmentRule};
-use crate::sim::drivable;
-use crate::sim::rules::{Shortfalls, cost_j};
+use super::strategy::{PlanJudge, StrategyOutcome};
+use crate::model::Scenario;
+use crate::sim::rules::Shortfalls;
 use crate::sim::{Action, BrakeMode, Course, simulate_lap};
 use crate::units::kmh_to_mps;
 
@@ -58,13 +57,8 @@ const PERTURB_SD_KMH: f64 = 3.0;
 /// gives its opening `OPENING_M` (from rest) and its last `FINAL_M` (the final
 /// glide) bands of their own.
 pub struct BandProblem<'a> {
-    scenario: &'a Scenario,
-    course: &'a Course,
-    brake: BrakeMode,
+    judge: PlanJudge<'a>,
     genes: Vec<Gene>,
-    planning: Scenario,
-    rules: Vec<SegmentRule>,
-    repairs: bool,
     /// For each strategy segment: its lap (offset gene) and its band.
     lap_of: Vec<usize>,
     band_of: Vec<usize>,
@@ -89,8 +83,7 @@ impl<'a> BandProblem<'a> {
         brake: BrakeMode,
         section_m: f64,
     ) -> Self {
-        let rules = scenario.segment_rules();
-        let n = rules.len();
+        let n = scenario.segment_count();
         let seg_m = scenario.limits.segment_m;
         let per = ((section_m / seg_m).round() as usize).max(1);
         let per_lap = scenario.segments_per_lap().max(1);
@@ -136,15 +129,8 @@ impl<'a> BandProblem<'a> {
             });
         }
         Self {
-            scenario,
-            course,
-            brake,
+            judge: PlanJudge::new(scenario, course, brake),
             genes,
-            planning: scenario.planning(),
-            rules,
-            repairs: scenario
-                .drivability
-                .constrains_actions(scenario.limits.segment_m),
             lap_of,
             band_of,
             laps,
@@ -171,11 +157,9 @@ impl<'a> BandProblem<'a> {
             let width = genome.get(j + 1).copied().unwrap_or(0.0);
             (kmh_to_mps(low), kmh_to_mps(low + width))
         };
-        let mut z =
-            banded_pulse_and_glide(self.scenario, self.course, band, self.brake).into_actions();
-        if self.repairs {
-            drivable::repair(self.scenario, &self.rules, &mut z);
-        }
+        let j = &self.judge;
+        let mut z = banded_pulse_and_glide(j.scenario, j.course, band, j.brake).into_actions();
+        j.repair(&mut z);
         z
     }
 }
@@ -185,9 +169,7 @@ impl Problem for BandProblem<'_> {
         &self.genes
     }
     fn cost(&self, genome: &[f64]) -> f64 {
-        let z = self.actions(genome);
-        let run = simulate_lap(self.scenario, self.course, &z, self.brake, None);
-        cost_j(&self.planning, &run)
+        self.judge.cost_of(&self.judge.run(&self.actions(genome)))
     }
 }
 
@@ -249,11 +231,7 @@ pub fn optimize_strategy_bands(
         observe(p)
     });
     // The memetic step: a local search of the best plan's actions.
-    let search = ActionSearch {
-        scenario,
-        course: &course,
-        brake,
-    };
+    let search = ActionSearch::new(scenario, &course, brake);
     // From the best few distinct plans of the last elite, each its own share of
     // the budget; the cheapest result wins (the first of equals).
     let mut starts: Vec<Vec<Action>> = Vec::new();

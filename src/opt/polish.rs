@@ -14,9 +14,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
+use super::strategy::PlanJudge;
 use crate::model::{Scenario, SegmentRule};
-use crate::sim::rules::cost_j;
-use crate::sim::{Action, BrakeMode, Course, drivable, simulate_lap};
+use crate::sim::{Action, BrakeMode, Course, drivable};
 
 /// How many energy-saving and how many time-buying single moves are paired.
 const PAIRED: usize = 60;
@@ -36,14 +36,18 @@ struct Tried {
     dt_s: f64,
 }
 
-/// What the search works on.
+/// The local search on one scenario, judged as the GAs judge ([`PlanJudge`]).
 pub struct ActionSearch<'a> {
-    pub scenario: &'a Scenario,
-    pub course: &'a Course,
-    pub brake: BrakeMode,
+    judge: PlanJudge<'a>,
 }
 
-impl ActionSearch<'_> {
+impl<'a> ActionSearch<'a> {
+    pub fn new(scenario: &'a Scenario, course: &'a Course, brake: BrakeMode) -> Self {
+        Self {
+            judge: PlanJudge::new(scenario, course, brake),
+        }
+    }
+
     /// Local search from `z` for at most `max_evaluations` lap runs; returns the
     /// plan, its cost and the evaluations spent.
     pub fn polish(
@@ -52,37 +56,31 @@ impl ActionSearch<'_> {
         max_evaluations: usize,
         cancel: Option<&AtomicBool>,
     ) -> (Vec<Action>, f64, usize) {
-        let planning = self.scenario.planning();
-        let rules = self.scenario.segment_rules();
-        let repairs = self
+        let judge = &self.judge;
+        let rules = judge.rules();
+        let min = judge
             .scenario
             .drivability
-            .constrains_actions(self.scenario.limits.segment_m);
-        let min = self
-            .scenario
-            .drivability
-            .min_run_segments(self.scenario.limits.segment_m)
+            .min_run_segments(judge.scenario.limits.segment_m)
             .max(1);
-        let run = |z: &[Action]| simulate_lap(self.scenario, self.course, z, self.brake, None);
+        let run = |z: &[Action]| judge.run(z);
         let apply = |z: &[Action], moves: &[&Move]| {
             let mut y = z.to_vec();
             for s in moves.iter().flat_map(|m| m.iter()) {
                 y[s.k] = s.to;
             }
-            if repairs {
-                drivable::repair(self.scenario, &rules, &mut y);
-            }
+            judge.repair(&mut y);
             y
         };
         let base = run(&z);
-        let mut cost = cost_j(&planning, &base);
+        let mut cost = judge.cost_of(&base);
         let (mut energy_j, mut time_s) = (base.energy_j, base.lap_time_s);
         let mut evaluations = 1;
         loop {
             if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
                 break;
             }
-            let moves = all_moves(&rules, &z, min);
+            let moves = all_moves(rules, &z, min);
             if moves.is_empty() || evaluations + moves.len() > max_evaluations {
                 break;
             }
@@ -91,7 +89,7 @@ impl ActionSearch<'_> {
                 .map(|m| {
                     let r = run(&apply(&z, &[m]));
                     Tried {
-                        cost: cost_j(&planning, &r),
+                        cost: judge.cost_of(&r),
                         de_j: r.energy_j - energy_j,
                         dt_s: r.lap_time_s - time_s,
                     }
@@ -117,7 +115,7 @@ impl ActionSearch<'_> {
                 .collect();
             let paired: Vec<f64> = pairs
                 .par_iter()
-                .map(|&(a, b)| cost_j(&planning, &run(&apply(&z, &[&moves[a], &moves[b]]))))
+                .map(|&(a, b)| judge.cost_of(&run(&apply(&z, &[&moves[a], &moves[b]]))))
                 .collect();
             evaluations += pairs.len();
             // The best single move or pair, the first of equals.

@@ -29,19 +29,67 @@ use crate::sim::drivable;
 use crate::sim::rules::{Shortfalls, cost_j};
 use crate::sim::{Action, BrakeMode, Course, LapSummary, simulate_lap};
 
-/// The strategy problem on one scenario.
-pub struct StrategyProblem<'a> {
+/// How every strategy search judges a plan, in one place (the plain GA, the band
+/// GA and the memetic step share it): the run of a plan, its penalised cost
+/// against the plan's time limit ([`Scenario::planning`], so a search keeps the
+/// drivability margin), and the drivability repair where the choices constrain
+/// the actions.
+pub struct PlanJudge<'a> {
     pub scenario: &'a Scenario,
     pub course: &'a Course,
     pub brake: BrakeMode,
-    genes: Vec<Gene>,
-    /// The scenario with the plan's time limit ([`Scenario::planning`]): what the
-    /// penalty judges, so the GA keeps the drivability margin.
     planning: Scenario,
     rules: Vec<SegmentRule>,
-    /// Whether the drivability choices constrain the actions (else no repair, and
-    /// the generic operators).
+    /// Whether the drivability choices constrain the actions (else no repair).
     repairs: bool,
+}
+
+impl<'a> PlanJudge<'a> {
+    pub fn new(scenario: &'a Scenario, course: &'a Course, brake: BrakeMode) -> Self {
+        Self {
+            scenario,
+            course,
+            brake,
+            planning: scenario.planning(),
+            rules: scenario.segment_rules(),
+            repairs: scenario
+                .drivability
+                .constrains_actions(scenario.limits.segment_m),
+        }
+    }
+
+    /// The scenario's segment rules.
+    pub fn rules(&self) -> &[SegmentRule] {
+        &self.rules
+    }
+
+    /// Whether the drivability choices constrain the actions.
+    pub fn repairs(&self) -> bool {
+        self.repairs
+    }
+
+    /// The run of a plan.
+    pub fn run(&self, z: &[Action]) -> LapSummary {
+        simulate_lap(self.scenario, self.course, z, self.brake, None)
+    }
+
+    /// The penalised cost of a run (against the plan's time limit).
+    pub fn cost_of(&self, run: &LapSummary) -> f64 {
+        cost_j(&self.planning, run)
+    }
+
+    /// The drivability repair ([`drivable::repair`]) where the choices ask for it.
+    pub fn repair(&self, z: &mut [Action]) {
+        if self.repairs {
+            drivable::repair(self.scenario, &self.rules, z);
+        }
+    }
+}
+
+/// The strategy problem on one scenario, with the paper's genome.
+pub struct StrategyProblem<'a> {
+    judge: PlanJudge<'a>,
+    genes: Vec<Gene>,
     /// The minimum run, segments.
     min_run: usize,
 }
@@ -49,21 +97,15 @@ pub struct StrategyProblem<'a> {
 impl<'a> StrategyProblem<'a> {
     /// The paper's bounds (Eq. 25) for the scenario's track and limits.
     pub fn new(scenario: &'a Scenario, course: &'a Course, brake: BrakeMode) -> Self {
-        let rules = scenario.segment_rules();
-        let genes = rules
+        let judge = PlanJudge::new(scenario, course, brake);
+        let genes = judge
+            .rules()
             .iter()
             .map(|r| Gene::Discrete(r.actions().iter().map(|a| f64::from(a.z())).collect()))
             .collect();
         Self {
-            scenario,
-            course,
-            brake,
+            judge,
             genes,
-            planning: scenario.planning(),
-            rules,
-            repairs: scenario
-                .drivability
-                .constrains_actions(scenario.limits.segment_m),
             min_run: scenario
                 .drivability
                 .min_run_segments(scenario.limits.segment_m),
@@ -72,18 +114,12 @@ impl<'a> StrategyProblem<'a> {
 
     /// The lap run of a genome.
     pub fn run(&self, genome: &[f64]) -> LapSummary {
-        simulate_lap(
-            self.scenario,
-            self.course,
-            &actions(genome),
-            self.brake,
-            None,
-        )
+        self.judge.run(&actions(genome))
     }
 
     /// The penalised cost of a lap run (against the plan's time limit).
     pub fn cost_of(&self, run: &LapSummary) -> f64 {
-        cost_j(&self.planning, run)
+        self.judge.cost_of(run)
     }
 }
 
@@ -97,11 +133,11 @@ impl Problem for StrategyProblem<'_> {
     /// The drivability repair ([`drivable::repair`]): short runs merged into their
     /// neighbours, surplus pulses coasted.
     fn repair(&self, genome: &mut [f64]) {
-        if !self.repairs {
+        if !self.judge.repairs() {
             return;
         }
         let mut z = actions(genome);
-        drivable::repair(self.scenario, &self.rules, &mut z);
+        self.judge.repair(&mut z);
         for (g, a) in genome.iter_mut().zip(&z) {
             *g = f64::from(a.z());
         }
@@ -111,11 +147,12 @@ impl Problem for StrategyProblem<'_> {
     /// by up to the minimum run (60 %), inserts a run of one to two minimum runs
     /// (20 %) or removes a free run (20 %), once or twice, then repairs.
     fn mutate(&self, parent: &[f64], child: &mut [f64], rng: &mut ChaCha8Rng) -> bool {
-        if !self.repairs {
+        if !self.judge.repairs() {
             return false;
         }
         let mut z = actions(parent);
-        let free = |k: usize| self.rules.get(k) == Some(&SegmentRule::Free);
+        let rules = self.judge.rules();
+        let free = |k: usize| rules.get(k) == Some(&SegmentRule::Free);
         let other = |a: Action| {
             if a == Action::Drive {
                 Action::Coast
@@ -125,7 +162,7 @@ impl Problem for StrategyProblem<'_> {
         };
         let min = self.min_run.max(1);
         for _ in 0..rng.random_range(1..=2) {
-            let all = drivable::runs(&self.rules, &z);
+            let all = drivable::runs(rules, &z);
             let u: f64 = rng.random();
             if u < 0.6 && all.len() > 1 {
                 let i = rng.random_range(1..all.len());
@@ -159,7 +196,7 @@ impl Problem for StrategyProblem<'_> {
                 }
             }
         }
-        drivable::repair(self.scenario, &self.rules, &mut z);
+        self.judge.repair(&mut z);
         for (g, a) in child.iter_mut().zip(&z) {
             *g = f64::from(a.z());
         }
@@ -274,9 +311,9 @@ pub fn optimize_strategy_ga(
     let mut seeds = vec![genome(
         best_pulse_and_glide(&planning, &course, brake).actions(),
     )];
-    if problem.repairs {
+    if problem.judge.repairs() {
         let mut z = best_pulse_and_glide(&planning.unconstrained(), &course, brake).into_actions();
-        drivable::repair(scenario, &problem.rules, &mut z);
+        problem.judge.repair(&mut z);
         seeds.push(genome(&z));
     }
     let r = ga::run(&problem, settings, &seeds, cancel, observe);

@@ -302,7 +302,10 @@ impl<'a> LapStepper<'a> {
                 0.0
             };
             let dsp = ds * frac;
-            let v_f = (2.0 * e_floor).sqrt();
+            // The hydraulic brake takes over at the hand-over speed, or at once
+            // from the speed the car has if it came into the zone slower.
+            let e_stop = e_floor.min(e.max(0.0));
+            let v_f = (2.0 * e_stop).sqrt();
             let dt = if v0 + v_f > 0.0 {
                 2.0 * dsp / (v0 + v_f)
             } else {
@@ -319,11 +322,11 @@ impl<'a> LapStepper<'a> {
             st.pe += grade_n * dsp;
             let s_stop = s0 + dsp;
             if e_floor > 0.0 {
-                // Hydraulic brake from the hand-over speed to rest.
+                // Hydraulic brake from there to rest.
                 let decel = self.scenario.vehicle.hydraulic_decel_mps2;
                 st.t_s += v_f / decel;
-                st.w_hyd += m * e_floor;
-                st.s_m = s_stop + e_floor / decel;
+                st.w_hyd += m * e_stop;
+                st.s_m = s_stop + e_stop / decel;
                 st.end = Some(LapEnd::Stopped);
             } else {
                 st.s_m = s_stop;
