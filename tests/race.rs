@@ -282,3 +282,17 @@ fn stops_between_track_samples_are_step_boundaries_and_are_made() {
     assert!(dp.feasible);
     assert_eq!(dp.summary.stops_made, 1);
 }
+
+/// Independent answer: a stop line that already falls on a step boundary (a
+/// straight track sampled every metre, a stop at 300 m) is a boundary once, with
+/// no zero-length step beside it.
+#[test]
+fn a_stop_line_on_a_step_boundary_is_not_cut_again() {
+    let mut s = Scenario::default_embedded();
+    s.track = common::straight_track(600, 0.0);
+    s.race.stops_m = vec![300.0];
+    let course = Course::new(&s);
+    assert_eq!(course.s_m.iter().filter(|&&x| x == 300.0).count(), 1);
+    assert!(course.ds_m.iter().all(|&ds| ds > 1e-6));
+    assert!((course.ds_m.iter().sum::<f64>() - 600.0).abs() < 1e-9);
+}
