@@ -198,3 +198,29 @@ fn the_pulse_cap_counts_each_lap_afresh() {
     // Had the count not restarted at the lap line, the race would have 4 in all.
     assert!(pulses.iter().sum::<usize>() > 4, "{pulses:?}");
 }
+
+/// Independent answer: the price of drivability's reference is the DP optimum of
+/// the scenario without its drivability choices, and there is none to price
+/// against when the scenario asks for no drivability.
+#[test]
+fn the_unconstrained_optimum_is_the_dp_of_the_scenario_without_drivability() {
+    use ecolap::opt::price::unconstrained_optimum;
+    use std::sync::atomic::AtomicBool;
+    let s = Scenario::default_embedded();
+    let never = AtomicBool::new(false);
+    let brake = BrakeMode::Regenerative;
+    let (energy_j, time_s) = unconstrained_optimum(&s, brake, &never).expect("a reference");
+    let free = optimize_strategy_dp(&s.unconstrained(), brake, &DpSettings::default());
+    assert_eq!(
+        (energy_j, time_s),
+        (free.summary.energy_j, free.summary.lap_time_s)
+    );
+    let drivable = optimize_strategy_dp(&s, brake, &DpSettings::default());
+    assert!(
+        energy_j < drivable.summary.energy_j,
+        "drivability costs energy"
+    );
+    let mut none = s.clone();
+    none.drivability = Drivability::NONE;
+    assert_eq!(unconstrained_optimum(&none, brake, &never), None);
+}

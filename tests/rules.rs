@@ -292,3 +292,31 @@ fn no_run_may_come_to_rest_past_the_finish_line() {
         }
     }
 }
+
+/// Independent answer: the penalty is the rules' weights times each shortfall in
+/// its own unit, and the weights add (written out from `sim/rules.rs`'s
+/// constants: 10⁴ J per s over, per m short or past, per km/h too fast; 10⁶ J
+/// per missed stop).
+#[test]
+fn the_penalty_weighs_each_shortfall_by_its_rate() {
+    use ecolap::sim::rules::Shortfalls;
+    let none = Shortfalls::default();
+    assert_eq!(none.penalty_j(), 0.0);
+    let late = Shortfalls {
+        time_over_s: 2.5,
+        ..none
+    };
+    assert_eq!(late.penalty_j(), 2.5e4);
+    let short = Shortfalls {
+        distance_short_m: 3.0,
+        final_speed_over_kmh: 1.5,
+        ..none
+    };
+    assert_eq!(short.penalty_j(), 3.0e4 + 1.5e4);
+    let missed = Shortfalls {
+        stops_missing: 2,
+        time_over_s: 1.0,
+        ..none
+    };
+    assert_eq!(missed.penalty_j(), 2.0e6 + 1.0e4);
+}
