@@ -213,22 +213,35 @@ pub fn speed_bands_kmh() -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// Every band of the grid with its pulse-and-glide strategy and that strategy's
+/// penalised cost, in the grid's order. Bands run in parallel; the result does
+/// not depend on the thread count.
+fn scored_bands(
+    scenario: &Scenario,
+    course: &Course,
+    brake: BrakeMode,
+) -> Vec<(f64, (f64, f64), Strategy)> {
+    speed_bands_kmh()
+        .par_iter()
+        .map(|&(low, high)| {
+            let s = pulse_and_glide(scenario, course, low, high, brake);
+            let run = simulate_lap(scenario, course, s.actions(), brake, None);
+            (cost_j(scenario, &run), (low, high), s)
+        })
+        .collect()
+}
+
 /// Pulse-and-glide strategies over a grid of speed bands (1 km/h steps, 16–30
 /// km/h), best first: feasible ones by energy, then the others by how far they
-/// are from the rules; without duplicates. Bands run in parallel; the order does
-/// not depend on the thread count.
+/// are from the rules; without duplicates.
 pub fn pulse_and_glide_candidates(
     scenario: &Scenario,
     course: &Course,
     brake: BrakeMode,
 ) -> Vec<(f64, Strategy)> {
-    let mut out: Vec<(f64, Strategy)> = speed_bands_kmh()
-        .par_iter()
-        .map(|&(low, high)| {
-            let s = pulse_and_glide(scenario, course, low, high, brake);
-            let run = simulate_lap(scenario, course, s.actions(), brake, None);
-            (cost_j(scenario, &run), s)
-        })
+    let mut out: Vec<(f64, Strategy)> = scored_bands(scenario, course, brake)
+        .into_iter()
+        .map(|(cost, _, s)| (cost, s))
         .collect();
     // Stable: equal scores keep the band order.
     out.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -237,20 +250,13 @@ pub fn pulse_and_glide_candidates(
 }
 
 /// The band (low, high), km/h, of the cheapest feasible pulse-and-glide strategy
-/// over the grid of speed bands; None if no band is feasible.
+/// over the grid of speed bands (the first of equals); None if no band is feasible.
 pub fn best_band_kmh(scenario: &Scenario, course: &Course, brake: BrakeMode) -> Option<(f64, f64)> {
-    speed_bands_kmh()
-        .par_iter()
-        .map(|&(low, high)| {
-            let s = pulse_and_glide(scenario, course, low, high, brake);
-            let run = simulate_lap(scenario, course, s.actions(), brake, None);
-            (cost_j(scenario, &run), (low, high))
-        })
-        .collect::<Vec<_>>()
+    scored_bands(scenario, course, brake)
         .into_iter()
-        .filter(|(cost, _)| *cost < rules::INFEASIBLE_COST_J)
+        .filter(|(cost, ..)| *cost < rules::INFEASIBLE_COST_J)
         .min_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, band)| band)
+        .map(|(_, band, _)| band)
 }
 
 /// The best pulse-and-glide strategy over the grid of speed bands: the feasible one
