@@ -8,6 +8,7 @@ use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
 use ecolap::opt::ga::Problem;
 use ecolap::opt::heuristic::{best_band_kmh, best_pulse_and_glide, pulse_and_glide};
 use ecolap::opt::polish::ActionSearch;
+use ecolap::opt::strategy::StrategyOutcome;
 use ecolap::sim::rules::{Shortfalls, cost_j};
 use ecolap::sim::{Action, BrakeMode, Course, drivable, simulate_lap};
 
@@ -117,14 +118,12 @@ fn the_memetic_step_never_raises_the_cost_and_improves_a_pulse_and_glide() {
     );
 }
 
-/// Independent answer: the DP's global optimum on the same rules. With the
-/// paper's budget (population 580, 100 generations) the band GA's lap is within
-/// 0.5 % of it, where the paper's genome stays about 2 % above.
-#[test]
-fn band_ga_with_the_papers_budget_is_within_half_a_percent_of_the_dp_on_the_lap() {
-    let s = Scenario::default_embedded();
-    let dp = optimize_strategy_dp(&s, REGEN, &DpSettings::default());
-    let ga = optimize_strategy_bands(&s, REGEN, &band_settings(580, 100, 1), None, |_| {});
+/// The band GA with the paper's budget (population 580, 100 generations, and
+/// seed 1) on `s`, and how far its energy lies above the DP's optimum (a
+/// fraction); both must be legal.
+fn band_ga_above_the_dp(s: &Scenario) -> (StrategyOutcome, f64) {
+    let dp = optimize_strategy_dp(s, REGEN, &DpSettings::default());
+    let ga = optimize_strategy_bands(s, REGEN, &band_settings(580, 100, 1), None, |_| {});
     assert!(ga.feasible && dp.feasible);
     let above = ga.summary.energy_j / dp.summary.energy_j - 1.0;
     eprintln!(
@@ -133,6 +132,16 @@ fn band_ga_with_the_papers_budget_is_within_half_a_percent_of_the_dp_on_the_lap(
         dp.summary.energy_j,
         100.0 * above
     );
+    (ga, above)
+}
+
+/// Independent answer: the DP's global optimum on the same rules. With the
+/// paper's budget (population 580, 100 generations) the band GA's lap is within
+/// 0.5 % of it, where the paper's genome stays about 2 % above.
+#[test]
+fn band_ga_with_the_papers_budget_is_within_half_a_percent_of_the_dp_on_the_lap() {
+    let s = Scenario::default_embedded();
+    let (ga, above) = band_ga_above_the_dp(&s);
     assert!(above <= 0.005, "{:+.2} % above the DP", 100.0 * above);
     // And it is a real search: well below its seed, the best single band.
     let course = Course::new(&s);
@@ -154,15 +163,6 @@ fn band_ga_with_the_papers_budget_is_within_one_percent_of_the_dp_on_the_race() 
     let mut s = Scenario::default_embedded();
     s.race.laps = 7;
     s.race.stops_m = vec![1200.0];
-    let dp = optimize_strategy_dp(&s, REGEN, &DpSettings::default());
-    let ga = optimize_strategy_bands(&s, REGEN, &band_settings(580, 100, 1), None, |_| {});
-    assert!(ga.feasible && dp.feasible);
-    let above = ga.summary.energy_j / dp.summary.energy_j - 1.0;
-    eprintln!(
-        "band GA {:.0} J, DP {:.0} J: {:+.2} %",
-        ga.summary.energy_j,
-        dp.summary.energy_j,
-        100.0 * above
-    );
+    let (_, above) = band_ga_above_the_dp(&s);
     assert!(above <= 0.01, "{:+.2} % above the DP", 100.0 * above);
 }
