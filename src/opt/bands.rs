@@ -31,8 +31,7 @@ use super::heuristic::{banded_pulse_and_glide, best_band_kmh};
 use super::polish::ActionSearch;
 use super::strategy::{PlanJudge, StrategyOutcome};
 use crate::model::Scenario;
-use crate::sim::rules::Shortfalls;
-use crate::sim::{Action, BrakeMode, Course, simulate_lap};
+use crate::sim::{Action, BrakeMode, Course};
 use crate::units::kmh_to_mps;
 
 /// The length of one band's section, m.
@@ -71,21 +70,12 @@ const OPENING_M: f64 = 300.0;
 const FINAL_M: f64 = 500.0;
 
 impl<'a> BandProblem<'a> {
-    /// The problem with sections of `SECTION_M`.
+    /// The problem with sections of `SECTION_M` (rounded to whole strategy
+    /// segments).
     pub fn new(scenario: &'a Scenario, course: &'a Course, brake: BrakeMode) -> Self {
-        Self::with_section_m(scenario, course, brake, SECTION_M)
-    }
-
-    /// With sections `section_m` long (rounded to whole strategy segments).
-    pub fn with_section_m(
-        scenario: &'a Scenario,
-        course: &'a Course,
-        brake: BrakeMode,
-        section_m: f64,
-    ) -> Self {
         let n = scenario.segment_count();
         let seg_m = scenario.limits.segment_m;
-        let per = ((section_m / seg_m).round() as usize).max(1);
+        let per = ((SECTION_M / seg_m).round() as usize).max(1);
         let per_lap = scenario.segments_per_lap().max(1);
         let laps = n.div_ceil(per_lap).max(1);
         let lap_bands = per_lap.div_ceil(per);
@@ -235,7 +225,7 @@ pub fn optimize_strategy_bands(
     // From the best few distinct plans of the last elite, each its own share of
     // the budget; the cheapest result wins (the first of equals).
     let mut starts: Vec<Vec<Action>> = Vec::new();
-    for (genome, _) in &r.elite {
+    for genome in &r.elite {
         let z = problem.actions(genome);
         if !starts.contains(&z) {
             starts.push(z);
@@ -266,17 +256,15 @@ pub fn optimize_strategy_bands(
             ..p
         });
     }
-    let summary = simulate_lap(scenario, &course, &z, brake, None);
-    StrategyOutcome {
-        feasible: Shortfalls::of(scenario, &summary).is_legal(),
+    StrategyOutcome::of_ga_plan(
+        scenario,
+        &course,
+        brake,
         z,
-        summary,
-        generations: r.generations,
-        evaluations: r.evaluations + polish_evaluations,
+        r.generations,
+        r.evaluations + polish_evaluations,
         history,
-        lambda_j_per_s: None,
-        resolution_j: None,
-    }
+    )
 }
 
 #[cfg(test)]

@@ -150,10 +150,10 @@ pub struct GaResult {
     pub termination: Termination,
     /// Best cost after each generation (generation 0 = the initial population).
     pub history: Vec<f64>,
-    /// The last generation's elite with their costs, best first (`best` is the
-    /// first): the starts of a memetic step.
+    /// The last generation's elite genomes, best first (`best` is the first):
+    /// the starts of a memetic step.
     #[serde(skip)]
-    pub elite: Vec<(Vec<f64>, f64)>,
+    pub elite: Vec<Vec<f64>>,
 }
 
 /// Runs the GA. `seeds` are genomes placed in the initial population (the rest is
@@ -240,7 +240,7 @@ pub fn run<P: Problem + ?Sized>(
         history,
         elite: order[..elite.max(1)]
             .iter()
-            .map(|&i| (pop[genome(i)].to_vec(), cost[i]))
+            .map(|&i| pop[genome(i)].to_vec())
             .collect(),
     }
 }

@@ -277,6 +277,32 @@ impl GaGenome {
     }
 }
 
+impl StrategyOutcome {
+    /// The outcome of a GA's plan `z`: the plan's own re-run, judged by the rules
+    /// (not by the penalty the search ranked it by).
+    pub fn of_ga_plan(
+        scenario: &Scenario,
+        course: &Course,
+        brake: BrakeMode,
+        z: Vec<Action>,
+        generations: usize,
+        evaluations: usize,
+        history: Vec<f64>,
+    ) -> Self {
+        let summary = simulate_lap(scenario, course, &z, brake, None);
+        Self {
+            feasible: Shortfalls::of(scenario, &summary).is_legal(),
+            z,
+            summary,
+            generations,
+            evaluations,
+            history,
+            lambda_j_per_s: None,
+            resolution_j: None,
+        }
+    }
+}
+
 /// GA settings for the strategy: population 580, 100 generations, no stall stop
 /// (the paper runs at least 100 generations), about two flips per mutation child.
 pub fn strategy_settings(
@@ -318,17 +344,15 @@ pub fn optimize_strategy_ga(
     }
     let r = ga::run(&problem, settings, &seeds, cancel, observe);
     let z = actions(&r.best);
-    let summary = simulate_lap(scenario, &course, &z, brake, None);
-    StrategyOutcome {
-        feasible: Shortfalls::of(scenario, &summary).is_legal(),
+    StrategyOutcome::of_ga_plan(
+        scenario,
+        &course,
+        brake,
         z,
-        summary,
-        generations: r.generations,
-        evaluations: r.evaluations,
-        history: r.history,
-        lambda_j_per_s: None,
-        resolution_j: None,
-    }
+        r.generations,
+        r.evaluations,
+        r.history,
+    )
 }
 
 /// The actions of a genome (its genes hold −1, 0 or 1 by their bounds).
