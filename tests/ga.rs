@@ -222,6 +222,14 @@ fn braking_optimum_beats_constant_torque_and_stays_under_the_exact_bound() {
         let e = simulate_braking_with(&s.vehicle, &s.powertrain, &c, setup).recovered_energy_j;
         assert!(e < e_ga, "constant {k} Nm recovers {e} ≥ GA {e_ga}");
     }
+    // The attempts are seeded seed, seed + 1, …, so they are different searches.
+    let seeds: Vec<u64> = best.attempts.iter().map(|a| a.seed).collect();
+    assert_eq!(seeds, [1, 2, 3]);
+    let first = &best.attempts[0].result.best;
+    assert!(
+        best.attempts[1..].iter().any(|a| &a.result.best != first),
+        "three seeds gave one genome"
+    );
     for a in &best.attempts {
         assert!(
             a.recovered_energy_j <= best.exact.recovered_energy_j + 1e-6,

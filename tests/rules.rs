@@ -223,6 +223,51 @@ fn violations_carry_their_numbers_in_their_own_units() {
     let text = v.violations[0].to_string();
     assert!(text.contains("km/h against"), "{text}");
 
+    // At rest short of the finish: the distance the rules require is the race's
+    // length less the tolerance window, and the shortfall is what is left of it.
+    let mut z = pulse_and_glide(&s);
+    z[225..].fill(Action::Brake);
+    let short = serde_json::to_value(run_verdict(&s, &z)).unwrap();
+    let short = &short[0];
+    assert_eq!(short["rule"], "short_of_finish");
+    let required_m = s.race_length_m() - s.limits.distance_tolerance_m;
+    assert_eq!(short["required_m"], required_m);
+    let (driven_m, short_m) = (
+        short["distance_m"].as_f64().unwrap(),
+        short["short_m"].as_f64().unwrap(),
+    );
+    assert!(
+        short_m > 0.0 && (driven_m + short_m - required_m).abs() < 1e-9,
+        "{short}"
+    );
+
+    // Reaching the line at 1.8 km/h, under the hand-over speed, is past the
+    // finish by the friction brake's v²/2a, and only that; at rest 0.3 m past the
+    // line is past it by 0.3 m.
+    let z = pulse_and_glide(&s);
+    let legal = simulate_lap(&s, &Course::new(&s), &z, BrakeMode::Regenerative, None);
+    let line_m = s.race_length_m();
+    let a = s.vehicle.hydraulic_decel_mps2;
+    for (end, distance_m, speed_mps, past_m) in [
+        (ecolap::sim::LapEnd::Finished, line_m, 0.5, 0.25 / (2.0 * a)),
+        (ecolap::sim::LapEnd::Stopped, line_m + 0.3, 0.0, 0.3),
+    ] {
+        let mut run = legal.clone();
+        (run.end, run.distance_m, run.final_speed_mps) = (end, distance_m, speed_mps);
+        let v = serde_json::to_value(verdict(&s, &z, &run)).unwrap();
+        assert_eq!(v.as_array().unwrap().len(), 1, "{v}");
+        assert_eq!(v[0]["rule"], "past_finish", "{v}");
+        assert_eq!(v[0]["line_m"], line_m);
+        assert!(
+            (v[0]["past_m"].as_f64().unwrap() - past_m).abs() < 1e-9,
+            "{v}"
+        );
+        assert!(
+            (v[0]["distance_m"].as_f64().unwrap() - (line_m + past_m)).abs() < 1e-9,
+            "{v}"
+        );
+    }
+
     let missed = run_verdict(&with_stop(), &stop_case("stop_missed"));
     let j = serde_json::to_value(&missed).unwrap();
     assert_eq!(j[0]["stop"], 1);
@@ -313,10 +358,42 @@ fn the_penalty_weighs_each_shortfall_by_its_rate() {
         ..none
     };
     assert_eq!(short.penalty_j(), 3.0e4 + 1.5e4);
+    let off_the_lines = Shortfalls {
+        distance_short_m: 1.0,
+        distance_past_m: 2.0,
+        stop_outside_m: 4.0,
+        stop_missed_speed_kmh: 0.5,
+        ..none
+    };
+    assert_eq!(off_the_lines.penalty_j(), 7.0e4 + 0.5e4);
     let missed = Shortfalls {
         stops_missing: 2,
         time_over_s: 1.0,
         ..none
     };
     assert_eq!(missed.penalty_j(), 2.0e6 + 1.0e4);
+}
+
+#[test]
+fn a_finish_faster_than_the_hand_over_speed_costs_its_rate_per_kmh_over() {
+    use ecolap::sim::LapState;
+    use ecolap::sim::rules::{PENALTY_J_PER_KMH, PENALTY_J_PER_M, finish_penalty_j, past_finish_m};
+    let s = lap();
+    let handover_kmh = s.vehicle.brake_handover_speed_kmh;
+    for over_kmh in [0.0, 0.5, 4.0, 12.0] {
+        let speed_mps = (handover_kmh + over_kmh) / 3.6;
+        let st = LapState::moving(speed_mps, s.race_length_m());
+        let past_m = past_finish_m(
+            &s,
+            ecolap::sim::LapEnd::Finished,
+            s.race_length_m(),
+            speed_mps,
+        );
+        let want_j = PENALTY_J_PER_M * past_m + PENALTY_J_PER_KMH * over_kmh;
+        let got_j = finish_penalty_j(&s, &st, false);
+        assert!(
+            (got_j - want_j).abs() < 1e-6 * want_j.max(1.0),
+            "{over_kmh} km/h over: {got_j} J, want {want_j} J"
+        );
+    }
 }

@@ -296,3 +296,53 @@ fn every_solver_goes_through_one_seam_with_an_observer_and_a_cancel_flag() {
         );
     }
 }
+
+/// Independent answer, the drivability rule written out: with a minimum action
+/// of 30 m (3 segments), a mutation moves whole runs, so every child of a
+/// drivable parent has no free run shorter than 3 segments, and some differ from
+/// it; on the paper's problem (no minimum) the GA's own per-gene mutation is
+/// left to act, and the child is not touched.
+#[test]
+fn a_mutation_under_drivability_keeps_every_run_drivable() {
+    use ecolap::opt::ga::Problem;
+    use ecolap::sim::drivable;
+    use rand::SeedableRng;
+    let s = Scenario::default_embedded();
+    let course = Course::new(&s);
+    let problem = StrategyProblem::new(&s, &course, BrakeMode::Regenerative);
+    let rules = s.segment_rules();
+    let genome = |z: &[Action]| -> Vec<f64> { z.iter().map(|a| f64::from(a.z())).collect() };
+    let start = ecolap::opt::heuristic::best_pulse_and_glide(&s, &course, BrakeMode::Regenerative);
+    let parent = genome(start.actions());
+    let mut changed = 0;
+    for seed in 0..20 {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mut child = vec![9.0; parent.len()];
+        assert!(problem.mutate(&parent, &mut child, &mut rng), "seed {seed}");
+        let z: Vec<Action> = child
+            .iter()
+            .map(|&g| Action::from_z(g as i8).unwrap())
+            .collect();
+        for r in drivable::runs(&rules, &z).iter().filter(|r| r.free) {
+            assert!(
+                r.segments() >= 3,
+                "seed {seed}: a free run of {} segments at {}",
+                r.segments(),
+                r.first_segment
+            );
+        }
+        changed += usize::from(child != parent);
+    }
+    assert!(
+        changed >= 10,
+        "{changed} of 20 children differ from their parent"
+    );
+
+    let mut paper = s.clone();
+    paper.drivability.min_action_m = 0.0;
+    let problem = StrategyProblem::new(&paper, &course, BrakeMode::Regenerative);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let mut child = vec![9.0; parent.len()];
+    assert!(!problem.mutate(&parent, &mut child, &mut rng));
+    assert!(child.iter().all(|&g| g == 9.0));
+}

@@ -175,8 +175,9 @@ pub fn wrap_pi(angle_rad: f64) -> f64 {
     if a <= -PI { a + TAU } else { a }
 }
 
-/// Whether two non-adjacent segments of the polyline cross (a self-intersection);
-/// returns the indices of the first crossing pair.
+/// Whether two non-adjacent segments of the polyline cross or touch (a
+/// self-intersection: an end point on another segment counts); returns the
+/// indices of the first such pair.
 pub fn self_intersection(points: &[(f64, f64)], closed: bool) -> Option<(usize, usize)> {
     let n = points.len();
     if n < 4 {
@@ -201,13 +202,24 @@ pub fn self_intersection(points: &[(f64, f64)], closed: bool) -> Option<(usize, 
             {
                 continue;
             }
-            let d1 = cross(q1, q2, p1);
-            let d2 = cross(q1, q2, p2);
-            let d3 = cross(p1, p2, q1);
-            let d4 = cross(p1, p2, q2);
-            if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
-                && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
-            {
+            let (d1, d2) = (cross(q1, q2, p1), cross(q1, q2, p2));
+            let (d3, d4) = (cross(p1, p2, q1), cross(p1, p2, q2));
+            // A proper crossing, or an end point on the other segment (a touch:
+            // the road would run into itself there). The bounding boxes overlap,
+            // so a collinear end point lies within the other segment's extent
+            // only if `within` says so.
+            let within = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
+                o.0 >= a.0.min(b.0)
+                    && o.0 <= a.0.max(b.0)
+                    && o.1 >= a.1.min(b.1)
+                    && o.1 <= a.1.max(b.1)
+            };
+            let proper = d1 * d2 < 0.0 && d3 * d4 < 0.0;
+            let touch = (d1 == 0.0 && within(p1, q1, q2))
+                || (d2 == 0.0 && within(p2, q1, q2))
+                || (d3 == 0.0 && within(q1, p1, p2))
+                || (d4 == 0.0 && within(q2, p1, p2));
+            if proper || touch {
                 return Some((i, j));
             }
         }
@@ -292,6 +304,31 @@ mod tests {
         assert!((last.grade - 0.02).abs() < 1e-3, "{}", last.grade);
         let first = pts[0];
         assert!(first.curvature_1pm.abs() < 1e-9 && first.grade.abs() < 1e-9);
+    }
+
+    /// Independent answer, by hand: a path that dips to touch its first segment at
+    /// one point and leaves again touches itself; one that stops 1 mm short, or
+    /// that runs on along the same line without overlapping, does not.
+    #[test]
+    fn a_path_that_touches_itself_at_a_point_intersects() {
+        let dip = |y_m: f64| vec![(0.0, 0.0), (10.0, 0.0), (10.0, 8.0), (5.0, y_m), (0.0, 8.0)];
+        assert_eq!(self_intersection(&dip(0.0), false), Some((0, 2)));
+        assert_eq!(self_intersection(&dip(0.001), false), None);
+        assert_eq!(self_intersection(&dip(-1.0), false), Some((0, 2)));
+        // Through the line at a vertex: down to it and on below it.
+        let through = [
+            (0.0, 0.0),
+            (10.0, 0.0),
+            (10.0, 8.0),
+            (5.0, 0.0),
+            (5.0, -5.0),
+        ];
+        assert_eq!(self_intersection(&through, false), Some((0, 2)));
+        // Collinear, end to end with a gap: no overlap.
+        let line = [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (5.0, 0.0), (6.0, 0.0)];
+        assert_eq!(self_intersection(&line, false), None);
+        let back = [(0.0, 0.0), (4.0, 0.0), (4.0, 1.0), (3.0, 0.0), (2.0, 0.0)];
+        assert_eq!(self_intersection(&back, false), Some((0, 2)));
     }
 
     #[test]

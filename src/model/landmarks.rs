@@ -124,6 +124,73 @@ pub fn place(turns: &[Turn], s_m: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::track::TrackPoint;
+
+    /// An open track sampled every metre: straight to 200 m, an arc of signed
+    /// curvature `k_1pm` to 300 m, straight to 500 m. Only the curvature matters here.
+    fn arc_track(k_1pm: f64) -> Track {
+        let points = (0..=500)
+            .map(|i| {
+                let s_m = f64::from(i);
+                TrackPoint {
+                    s_m,
+                    x_m: s_m,
+                    y_m: 0.0,
+                    elevation_m: 0.0,
+                    heading_rad: 0.0,
+                    curvature_1pm: if (200.0..=300.0).contains(&s_m) {
+                        k_1pm
+                    } else {
+                        0.0
+                    },
+                    grade: 0.0,
+                    width_m: 10.0,
+                }
+            })
+            .collect();
+        Track {
+            name: "arc".into(),
+            closed: false,
+            source: String::new(),
+            points,
+            geo: None,
+        }
+    }
+
+    /// Independent answer. The trapezoidal integral puts the arc's curvature step
+    /// half a sample outside its end points, at 199.5 and 300.5 m. The moving average
+    /// over ±S of a step of height k is k × overlap / 2S, so it exceeds 1/R where the
+    /// overlap exceeds 2S/(kR): 10 m for a 40 m arc. The turn runs from the first
+    /// sample past 199.5 − S + 10 = 194.5 m to the last before 300.5 + S − 10 =
+    /// 305.5 m, and its middle is the full curvature.
+    #[test]
+    fn an_arc_is_one_turn_where_its_moving_average_crosses_the_threshold() {
+        for (k_1pm, left) in [(1.0 / 40.0, true), (-1.0 / 40.0, false)] {
+            let found = turns(&arc_track(k_1pm));
+            assert_eq!(found.len(), 1, "{found:?}");
+            let t = found[0];
+            let overlap_m = 2.0 * SMOOTHING_M / (k_1pm.abs() * TURN_RADIUS_M);
+            let (from_m, to_m) = (
+                199.5 - SMOOTHING_M + overlap_m,
+                300.5 + SMOOTHING_M - overlap_m,
+            );
+            assert!(
+                t.from_m > from_m && t.from_m <= from_m + 1.0,
+                "{t:?} from {from_m}"
+            );
+            assert!(t.to_m < to_m && t.to_m >= to_m - 1.0, "{t:?} to {to_m}");
+            assert!((200.0..=300.0).contains(&t.apex_m), "{t:?}");
+            assert!((t.radius_m - 40.0).abs() < 1e-9, "{t:?}");
+            assert_eq!((t.number, t.left), (1, left));
+            assert_eq!(place(&found, 250.0), "T1");
+            assert_eq!(place(&found, 100.0), "before T1");
+            assert_eq!(place(&found, 400.0), "after T1");
+        }
+        // A gentler arc than the threshold is no turn; the place is then the straight.
+        let none = turns(&arc_track(1.0 / 200.0));
+        assert!(none.is_empty(), "{none:?}");
+        assert_eq!(place(&none, 250.0), "straight");
+    }
 
     #[test]
     fn assen_has_its_turns_numbered_in_order() {

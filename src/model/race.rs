@@ -236,6 +236,25 @@ mod tests {
     }
 
     #[test]
+    fn a_race_has_one_to_max_laps_laps() {
+        let lim = Limits::default();
+        let of = |laps: usize| Race {
+            laps,
+            ..Race::default()
+        };
+        for laps in [1, 2, MAX_LAPS] {
+            assert!(of(laps).validate(2312.0, true, &lim).is_ok(), "{laps} laps");
+        }
+        for laps in [0, MAX_LAPS + 1, 1000] {
+            let e = of(laps).validate(2312.0, true, &lim).unwrap_err();
+            assert!(
+                e.field == "laps" && e.message.contains(&format!("found {laps}")),
+                "{e}"
+            );
+        }
+    }
+
+    #[test]
     fn stops_need_room_and_the_grid() {
         let lim = Limits::default();
         let at = |stops: &[f64]| Race {

@@ -50,6 +50,12 @@ use table::Table;
 /// relaxed ([`DpOutcome::drivability_relaxed`]).
 const MAX_POLICY_BYTES: usize = 512 << 20;
 
+/// How many action states fit in [`MAX_POLICY_BYTES`] with a value function of
+/// `row_bytes` per state; at least one.
+fn max_action_states(row_bytes: usize) -> usize {
+    (MAX_POLICY_BYTES / row_bytes.max(1)).max(1)
+}
+
 /// DP settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct DpSettings {
@@ -156,7 +162,7 @@ pub fn optimize_strategy_dp_observed(
         settings.speed_step_mps
     };
     let row_bytes = scenario.segment_count() * Grid::nodes(finest_mps, settings.speed_max_mps) * 8;
-    let max_states = (MAX_POLICY_BYTES / row_bytes.max(1)).max(1);
+    let max_states = max_action_states(row_bytes);
     let ctx = Ctx {
         scenario,
         course: &course,
@@ -213,4 +219,19 @@ pub fn optimize_strategy_dp_observed(
         resolution_j,
         drivability_relaxed: ctx.runs.relaxed,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Independent answer: 512 MiB holds 512 value functions of 1 MiB, 170 of
+    /// 3 MiB, and always at least one.
+    #[test]
+    fn the_action_states_fit_the_memory_bound() {
+        assert_eq!(max_action_states(1 << 20), 512);
+        assert_eq!(max_action_states(3 << 20), 170);
+        assert_eq!(max_action_states(MAX_POLICY_BYTES + 1), 1);
+        assert_eq!(max_action_states(0), MAX_POLICY_BYTES);
+    }
 }

@@ -84,3 +84,54 @@ pub fn exact_braking(vehicle: &Vehicle, pt: &Powertrain, setup: BrakingSetup) ->
         curve,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Scenario;
+
+    /// Independent answer, by brute force: the recovered energy per unit speed drop,
+    /// −P_elec / (F_brake + F_res), scanned every 0.5 mNm (a hundred times finer
+    /// than the search's own scan). Where its best lies inside the torque range,
+    /// the search finds it to a few mNm; nowhere does it recover less.
+    #[test]
+    fn the_pointwise_torque_is_the_argmax_of_a_fine_scan() {
+        let s = Scenario::default_embedded();
+        let (v, pt) = (&s.vehicle, &s.powertrain);
+        let mut interior = 0;
+        for k in 1..=12 {
+            let speed_mps = 1.0 + 0.75 * f64::from(k);
+            let omega = speed_mps / v.wheel_radius_m;
+            let res_n = v.resistance.straight_force_n(speed_mps);
+            let gain = |m_abs: f64| {
+                let op = pt.operate(omega, -m_abs);
+                -op.electric_power_w / (m_abs / v.wheel_radius_m + res_n)
+            };
+            let m_max = pt.max_brake_torque_nm(omega);
+            let n = (m_max / 5e-4).ceil() as usize;
+            let (best_m, best_g) = (0..=n)
+                .map(|i| m_max * i as f64 / n as f64)
+                .map(|m| (m, gain(m)))
+                .fold(
+                    (0.0, f64::NEG_INFINITY),
+                    |a, b| if b.1 > a.1 { b } else { a },
+                );
+            let found_nm = -best_torque_nm(v, pt, speed_mps);
+            assert!(
+                gain(found_nm) >= best_g - 1e-9 * best_g.abs(),
+                "{speed_mps} m/s: {found_nm} Nm"
+            );
+            if best_m > 0.01 && best_m < m_max - 0.01 {
+                interior += 1;
+                assert!(
+                    (found_nm - best_m).abs() < 2e-3,
+                    "{speed_mps} m/s: {found_nm} Nm against {best_m} Nm"
+                );
+            }
+        }
+        assert!(
+            interior >= 4,
+            "only {interior} speeds have an interior optimum"
+        );
+    }
+}

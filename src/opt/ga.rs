@@ -122,6 +122,15 @@ impl GaSettings {
     }
 }
 
+impl GaSettings {
+    /// The mutation's scale in `generation`: `mutation_scale`, shrunk linearly by
+    /// `mutation_shrink` of itself over `max_generations`, never below zero.
+    pub fn scale_at(&self, generation: usize) -> f64 {
+        let shrunk = self.mutation_shrink * generation as f64 / self.max_generations.max(1) as f64;
+        self.mutation_scale * (1.0 - shrunk).max(0.0)
+    }
+}
+
 /// A progress snapshot, sent to the observer after every generation.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Progress {
@@ -200,11 +209,7 @@ pub fn run<P: Problem + ?Sized>(
             }
         }
         generation += 1;
-        let scale = settings.mutation_scale
-            * (1.0
-                - settings.mutation_shrink * generation as f64
-                    / settings.max_generations.max(1) as f64)
-                .max(0.0);
+        let scale = settings.scale_at(generation);
         let n_children = n - elite;
         let n_cross = (settings.crossover_fraction * n_children as f64).round() as usize;
         Parents {
@@ -423,6 +428,23 @@ fn progress(generation: usize, cost: &[f64], best: usize, evaluations: usize) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Independent answer: the scale shrinks linearly, 0.2 → 0.05 over 100
+    /// generations with a shrink of 0.75, and to zero (not below) with 1.
+    #[test]
+    fn the_mutation_scale_shrinks_linearly_to_its_floor() {
+        let mut s = GaSettings::new(10, 1);
+        (s.max_generations, s.mutation_scale, s.mutation_shrink) = (100, 0.2, 0.75);
+        for (generation, want) in [(0, 0.2), (40, 0.2 * 0.7), (100, 0.05)] {
+            assert!(
+                (s.scale_at(generation) - want).abs() < 1e-15,
+                "{generation}"
+            );
+        }
+        s.mutation_shrink = 1.0;
+        assert_eq!(s.scale_at(100), 0.0);
+        assert_eq!(s.scale_at(150), 0.0);
+    }
 
     /// Independent answer: the first generation starts with the seeds of the
     /// right length, clamped to the domains, in order; a seed of another length

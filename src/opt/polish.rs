@@ -88,31 +88,17 @@ impl<'a> ActionSearch<'a> {
                 .par_iter()
                 .map(|m| {
                     let r = run(&apply(&z, &[m]));
-                    Tried {
-                        cost: judge.cost_of(&r),
-                        de_j: r.energy_j - energy_j,
-                        dt_s: r.lap_time_s - time_s,
-                    }
+                    Tried::against(
+                        judge.cost_of(&r),
+                        (r.energy_j, r.lap_time_s),
+                        (energy_j, time_s),
+                    )
                 })
                 .collect();
             evaluations += moves.len();
-            // The pairs: the biggest energy savers with the cheapest time buyers,
-            // apart from each other.
-            let mut savers: Vec<usize> =
-                (0..moves.len()).filter(|&i| tried[i].de_j < 0.0).collect();
-            savers.sort_by(|&a, &b| tried[a].de_j.total_cmp(&tried[b].de_j).then(a.cmp(&b)));
-            savers.truncate(PAIRED);
-            let price = |i: usize| tried[i].de_j / -tried[i].dt_s;
-            let mut buyers: Vec<usize> =
-                (0..moves.len()).filter(|&i| tried[i].dt_s < 0.0).collect();
-            buyers.sort_by(|&a, &b| price(a).total_cmp(&price(b)).then(a.cmp(&b)));
-            buyers.truncate(PAIRED);
-            let pairs: Vec<(usize, usize)> = savers
-                .iter()
-                .flat_map(|&a| buyers.iter().map(move |&b| (a, b)))
-                .filter(|&(a, b)| apart(&moves[a], &moves[b]))
-                .take(max_evaluations.saturating_sub(evaluations + 1))
-                .collect();
+            // Room is kept for the run of the plan a round moves to.
+            let room = max_evaluations.saturating_sub(evaluations + 1);
+            let pairs = pairs(&tried, &moves, room);
             let paired: Vec<f64> = pairs
                 .par_iter()
                 .map(|&(a, b)| judge.cost_of(&run(&apply(&z, &[&moves[a], &moves[b]]))))
@@ -143,8 +129,40 @@ impl<'a> ActionSearch<'a> {
     }
 }
 
+impl Tried {
+    /// A move's outcome from its cost and its run's (energy, time) against the
+    /// plan's.
+    fn against(cost: f64, (energy_j, time_s): (f64, f64), (plan_j, plan_s): (f64, f64)) -> Self {
+        Self {
+            cost,
+            de_j: energy_j - plan_j,
+            dt_s: time_s - plan_s,
+        }
+    }
+}
+
 /// A move: segments and the actions they take.
 type Move = Vec<Shift>;
+
+/// The pairs of a round, at most `limit`, in the order they are tried: the
+/// [`PAIRED`] biggest energy savers (most energy saved first), each with the
+/// [`PAIRED`] cheapest time buyers (fewest joules per second bought first), where
+/// the two moves are [`apart`].
+fn pairs(tried: &[Tried], moves: &[Move], limit: usize) -> Vec<(usize, usize)> {
+    let mut savers: Vec<usize> = (0..moves.len()).filter(|&i| tried[i].de_j < 0.0).collect();
+    savers.sort_by(|&a, &b| tried[a].de_j.total_cmp(&tried[b].de_j).then(a.cmp(&b)));
+    savers.truncate(PAIRED);
+    let price = |i: usize| tried[i].de_j / -tried[i].dt_s;
+    let mut buyers: Vec<usize> = (0..moves.len()).filter(|&i| tried[i].dt_s < 0.0).collect();
+    buyers.sort_by(|&a, &b| price(a).total_cmp(&price(b)).then(a.cmp(&b)));
+    buyers.truncate(PAIRED);
+    savers
+        .iter()
+        .flat_map(|&a| buyers.iter().map(move |&b| (a, b)))
+        .filter(|&(a, b)| apart(&moves[a], &moves[b]))
+        .take(limit)
+        .collect()
+}
 
 /// Whether two moves touch segments at least two apart (so that together they
 /// are the two moves, not one other).
@@ -273,4 +291,91 @@ fn run_moves(rules: &[SegmentRule], z: &[Action], min: usize) -> Vec<Move> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(k: usize) -> Move {
+        vec![Shift {
+            k,
+            to: Action::Coast,
+        }]
+    }
+
+    fn outcome(de_j: f64, dt_s: f64) -> Tried {
+        Tried::against(0.0, (100.0 + de_j, 50.0 + dt_s), (100.0, 50.0))
+    }
+
+    /// Independent answer, by hand: on 15 free segments driven D×5 C×5 D×5 with
+    /// a minimum run of one segment, only the middle coast has free segments on
+    /// both sides: it slides either way and is split by a pulse at each of its
+    /// three inner places; the runs at the start and the end stay. Next to a
+    /// braking zone it stays too.
+    #[test]
+    fn only_a_run_between_free_segments_slides_or_splits() {
+        let (d, c) = (
+            |k| Shift {
+                k,
+                to: Action::Drive,
+            },
+            |k| Shift {
+                k,
+                to: Action::Coast,
+            },
+        );
+        let z: Vec<Action> = [Action::Drive; 5]
+            .into_iter()
+            .chain([Action::Coast; 5])
+            .chain([Action::Drive; 5])
+            .collect();
+        let mut rules = vec![SegmentRule::Free; 15];
+        let want: Vec<Move> = vec![
+            vec![c(4), d(9)],
+            vec![d(5), c(10)],
+            vec![d(6)],
+            vec![d(7)],
+            vec![d(8)],
+        ];
+        assert_eq!(run_moves(&rules, &z, 1), want);
+        rules[10..].fill(SegmentRule::BrakeZone);
+        assert!(run_moves(&rules, &z, 1).is_empty());
+    }
+
+    #[test]
+    fn a_moves_outcome_is_counted_against_the_plan() {
+        let t = Tried::against(7.0, (100.0, 50.0), (90.0, 60.0));
+        assert_eq!((t.cost, t.de_j, t.dt_s), (7.0, 10.0, -10.0));
+    }
+
+    /// Independent answer, by hand: savers by energy saved, buyers by joules per
+    /// second bought, a saver next to its buyer left out.
+    #[test]
+    fn the_biggest_savers_are_paired_with_the_cheapest_time_buyers() {
+        let moves = [at(10), at(20), at(11), at(40), at(60)];
+        let tried = [
+            outcome(-5.0, 2.0),
+            outcome(-20.0, 4.0),
+            outcome(3.0, -2.0),
+            outcome(10.0, -1.0),
+            outcome(1.0, 1.0),
+        ];
+        assert_eq!(pairs(&tried, &moves, 10), [(1, 2), (1, 3), (0, 3)]);
+        assert_eq!(pairs(&tried, &moves, 2), [(1, 2), (1, 3)]);
+        assert!(pairs(&tried, &moves, 0).is_empty());
+        // Only the PAIRED biggest savers are paired.
+        let moves: Vec<Move> = (0..PAIRED + 10)
+            .map(|i| at(3 * i))
+            .chain([at(1000)])
+            .collect();
+        let mut tried: Vec<Tried> = (0..PAIRED + 10)
+            .map(|i| outcome(-1.0 - i as f64, 1.0))
+            .collect();
+        tried.push(outcome(1.0, -1.0));
+        let found = pairs(&tried, &moves, usize::MAX);
+        assert_eq!(found.len(), PAIRED);
+        assert_eq!(found[0], (PAIRED + 9, PAIRED + 10));
+        assert!(found.iter().all(|&(a, _)| a >= 10));
+    }
 }

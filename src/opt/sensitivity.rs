@@ -153,3 +153,64 @@ pub fn race_energies(
     }
     Ok(true)
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::atomic::AtomicBool;
+
+    use super::*;
+
+    /// Independent answer for the ordering: at the same start speed a heavier car
+    /// has more kinetic energy to recover, and more resistance takes more of it
+    /// (the exact optimum, free of the GA's noise, shows both); the GA stays
+    /// under the exact optimum of each case; the observer hears each case start
+    /// and end, in order; a cancelled sweep returns nothing.
+    #[test]
+    fn the_sweep_scales_the_car_and_reports_each_case() {
+        let s = Scenario::default_embedded();
+        let setup = BrakingSetup::paper(&s);
+        let mut settings = GaSettings::new(30, 1);
+        settings.max_generations = 10;
+        let pairs = [(0.8, 1.0), (1.0, 1.0), (1.2, 1.0), (1.0, 1.3)];
+        let mut heard = Vec::new();
+        let mut observe = |p: &Progress| heard.push(p.generation);
+        let mut control = Control::new(None, &mut observe);
+        let out = sensitivity(
+            &s.vehicle,
+            &s.powertrain,
+            setup,
+            &settings,
+            1,
+            &pairs,
+            &mut control,
+        )
+        .unwrap()
+        .expect("not cancelled");
+        assert_eq!(heard, [0, 1, 1, 2, 2, 3, 3, 4]);
+        assert_eq!(out.len(), 4);
+        for (c, &(m, r)) in out.iter().zip(&pairs) {
+            assert_eq!((c.mass_ratio, c.resistance_ratio), (m, r));
+            assert!((c.mass_kg - m * s.vehicle.mass_kg).abs() < 1e-9);
+            assert!(c.recovered_energy_j > 0.0);
+            assert!(c.recovered_energy_j <= c.exact_recovered_energy_j + 1e-6);
+            assert_eq!(c.torque_nm.len(), s.braking_torque.values_nm().len());
+        }
+        let exact: Vec<f64> = out.iter().map(|c| c.exact_recovered_energy_j).collect();
+        assert!(exact[0] < exact[1] && exact[1] < exact[2], "{exact:?}");
+        assert!(exact[3] < exact[1], "{exact:?}");
+
+        let cancel = AtomicBool::new(true);
+        let mut quiet = |_: &Progress| {};
+        let mut control = Control::new(Some(&cancel), &mut quiet);
+        let none = sensitivity(
+            &s.vehicle,
+            &s.powertrain,
+            setup,
+            &settings,
+            1,
+            &pairs,
+            &mut control,
+        );
+        assert!(none.unwrap().is_none());
+    }
+}

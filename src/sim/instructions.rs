@@ -247,5 +247,23 @@ mod tests {
             ins[4].text(),
             format!("brake at 460 m at {:.0} km/h", ins[4].from_kmh)
         );
+
+        // Stop lines go in distance order: each where the lap reaches it.
+        let stops = instructions(&z, &rules, &tr, 10.0, &[100.0, 300.0]);
+        let kinds: Vec<Kind> = stops.iter().map(|i| i.kind).collect();
+        assert_eq!(
+            kinds,
+            [
+                Kind::DriveOff,
+                Kind::Coast,
+                Kind::Pulse,
+                Kind::Stop,
+                Kind::Coast,
+                Kind::Stop,
+                Kind::Brake
+            ],
+            "{stops:#?}"
+        );
+        assert_eq!((stops[3].from_m, stops[5].from_m), (100.0, 300.0));
     }
 }

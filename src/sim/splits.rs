@@ -130,6 +130,23 @@ mod tests {
         assert!(lap_splits(&[], 100.0, 3).is_empty());
     }
 
+    /// Independent answer: a lap line between two samples reads the linear mix of
+    /// them (time and energy are linear in s here, so the mix is exact).
+    #[test]
+    fn a_lap_line_between_samples_is_read_linearly() {
+        let trace: Vec<TracePoint> = (0..=150)
+            .map(|i| point(2.0 * i as f64, 2.0 * i as f64 / 5.0))
+            .collect();
+        let splits = lap_splits(&trace, 101.0, 2);
+        assert_eq!(splits.len(), 2);
+        assert!((splits[0].time_s - 101.0 / 5.0).abs() < 1e-12, "{splits:?}");
+        assert!((splits[0].energy_j - 1010.0).abs() < 1e-9, "{splits:?}");
+        assert!(
+            (splits[1].time_s - (60.0 - 101.0 / 5.0)).abs() < 1e-12,
+            "{splits:?}"
+        );
+    }
+
     #[test]
     fn a_lap_trace_counts_from_its_line() {
         let trace: Vec<TracePoint> = (0..=250).map(|i| point(i as f64, i as f64 / 5.0)).collect();

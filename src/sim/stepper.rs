@@ -509,3 +509,81 @@ pub(super) fn push(
         });
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Scenario;
+
+    /// Pulse and glide by hand: the drive-off, then 3 segments driven and 7
+    /// coasted up to the braking zone, braked through it.
+    fn plan(s: &Scenario) -> Vec<Action> {
+        let zone = s.brake_zone_first_segment();
+        (0..s.segment_count())
+            .map(|k| match k {
+                k if k >= zone => Action::Brake,
+                k if k < 4 || k % 10 < 3 => Action::Drive,
+                _ => Action::Coast,
+            })
+            .collect()
+    }
+
+    /// Self-consistency: the electric energy is booked twice, as the net of what
+    /// was drawn and recovered and as the traction's work plus the powertrain's
+    /// losses; the two agree to rounding over a lap that regenerates into the
+    /// hand-over speed inside a step and stops there.
+    #[test]
+    fn the_electric_energy_is_the_traction_work_plus_the_losses() {
+        let s = Scenario::default_embedded();
+        let course = Course::new(&s);
+        let stepper = LapStepper::new(&s, &course, BrakeMode::Regenerative);
+        let mut st = LapState::at_rest();
+        for (k, &a) in plan(&s).iter().enumerate() {
+            if stepper.segment(&mut st, k, a) {
+                break;
+            }
+        }
+        assert_eq!(
+            st.end,
+            Some(LapEnd::Stopped),
+            "{} m/s at {} m",
+            st.speed_mps,
+            st.s_m
+        );
+        assert!(st.recovered_j > 100.0, "{} J recovered", st.recovered_j);
+        let net_j = st.drive_j - st.recovered_j;
+        let booked_j = st.w_trac + st.loss_motor_j + st.loss_generator_j;
+        assert!(
+            (net_j - booked_j).abs() < 1e-9 * st.drive_j,
+            "{net_j} J against {booked_j} J"
+        );
+    }
+
+    /// Self-consistency with the scheme's own rule: a step carries the previous
+    /// step's acceleration over only for the same action; after a switch it
+    /// starts afresh, exactly as from a state with no history.
+    #[test]
+    fn a_switch_of_action_starts_the_predictor_afresh() {
+        let s = Scenario::default_embedded();
+        let course = Course::new(&s);
+        let stepper = LapStepper::new(&s, &course, BrakeMode::Regenerative);
+        let mut st = LapState::at_rest();
+        for k in 0..10 {
+            stepper.segment(&mut st, k, Action::Drive);
+        }
+        assert!(matches!(st.prev, Some((Action::Drive, _, _))));
+        let mut fresh = st;
+        fresh.prev = None;
+        let k = 10;
+        let i = course.segment_first_step[k];
+        let (mut a, mut b) = (st, fresh);
+        stepper.step(&mut a, i, Action::Coast, &mut None);
+        stepper.step(&mut b, i, Action::Coast, &mut None);
+        assert_eq!((a.speed_mps, a.t_s, a.e), (b.speed_mps, b.t_s, b.e));
+        // With the same action the carried acceleration is used, and differs.
+        let (mut a, mut b) = (st, fresh);
+        stepper.step(&mut a, i, Action::Drive, &mut None);
+        stepper.step(&mut b, i, Action::Drive, &mut None);
+        assert_ne!(a.e, b.e);
+    }
+}

@@ -240,3 +240,78 @@ fn time_after(grid: &Grid, time_to_go: &[f64], last: usize, next: Next) -> f64 {
     next.speed_mps()
         .map_or(0.0, |v| grid.clamped(time_to_go, last + 1, v))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Scenario;
+    use crate::sim::{BrakeMode, Course, LapStepper};
+
+    /// Independent answer, by brute force: each of the zone's 2^len sequences run
+    /// on its own, segment by segment until the car is at rest. The shared-prefix
+    /// walk must end every sequence where its own run ends, and count one segment
+    /// run per distinct prefix those runs went through (2^(len+1) − 2 when none
+    /// comes to rest early).
+    #[test]
+    fn the_zone_walk_runs_each_shared_prefix_once() {
+        let scenario = Scenario::default_embedded();
+        let course = Course::new(&scenario);
+        let rules = scenario.segment_rules();
+        let ctx = Ctx {
+            scenario: &scenario,
+            course: &course,
+            stepper: LapStepper::new(&scenario, &course, BrakeMode::Regenerative),
+            brake: BrakeMode::Regenerative,
+            runs: super::super::runs::Runs::new(&scenario, &rules, 1),
+            lines: scenario.rest_lines(),
+            n: scenario.segment_count(),
+            t_max_s: scenario.plan_time_max_s(),
+            rules,
+        };
+        let k = ctx
+            .rules
+            .iter()
+            .position(|r| *r == SegmentRule::BrakeZone)
+            .unwrap();
+        let len = ctx.rules[k..]
+            .iter()
+            .take_while(|r| **r == SegmentRule::BrakeZone)
+            .count();
+        assert!(len >= 3, "a zone of {len} segments");
+        let mut early_ends = 0;
+        for speed_mps in [2.0, 5.0, 9.0, 14.0] {
+            let before = early_ends;
+            let st = LapState::moving(speed_mps, ctx.segment_start_m(k));
+            let mut out = Vec::new();
+            let runs = enumerate_zone(&ctx, &st, k, len, &mut out);
+            assert_eq!(out.len(), 1 << len);
+            let mut prefixes = std::collections::BTreeSet::new();
+            for code in 0..1u32 << len {
+                let mut alone = st;
+                let mut ended = false;
+                for j in 0..len {
+                    prefixes.insert((j, code & ((1 << (j + 1)) - 1)));
+                    ended = ctx.stepper.segment(&mut alone, k + j, zone_action(code, j));
+                    if ended {
+                        early_ends += usize::from(j + 1 < len);
+                        break;
+                    }
+                }
+                let c = out.iter().find(|c| c.code == code).unwrap();
+                assert_eq!(
+                    (c.state, c.ended),
+                    (alone, ended),
+                    "sequence {code:b} from {speed_mps} m/s"
+                );
+            }
+            assert_eq!(runs, prefixes.len(), "from {speed_mps} m/s");
+            if early_ends == before {
+                assert_eq!(runs, (1 << (len + 1)) - 2, "from {speed_mps} m/s");
+            }
+        }
+        assert!(
+            early_ends > 0,
+            "no sequence came to rest early: the sharing went untested"
+        );
+    }
+}

@@ -224,8 +224,7 @@ impl Search<'_> {
             if self.cancelled() {
                 return None;
             }
-            let w = (hi - lo) / 3.0;
-            let (a, b) = (lo + w, lo + 2.0 * w);
+            let (a, b) = thirds(lo, hi);
             let [ca, cb] = self.solve_pair(a, b);
             tally.tell(&ca);
             tally.tell(&cb);
@@ -235,11 +234,7 @@ impl Search<'_> {
                     self.consider(c, best);
                 }
             }
-            (lo, hi) = match (fa, fb) {
-                (true, _) => (lo, a),
-                (false, true) => (a, b),
-                (false, false) => (b, hi),
-            };
+            (lo, hi) = narrowed((lo, hi), (a, b), (fa, fb));
         }
         (!self.cancelled()).then_some(hi)
     }
@@ -258,5 +253,46 @@ impl Search<'_> {
             .collect();
         guard.recycle(&self.pool);
         found
+    }
+}
+
+/// The two inner points of a trisection of [lo, hi], at a third and two thirds.
+fn thirds(lo: f64, hi: f64) -> (f64, f64) {
+    let w = (hi - lo) / 3.0;
+    (lo + w, lo + 2.0 * w)
+}
+
+/// The bracket [lo, hi] narrowed by its inner points `a` < `b` and whether each
+/// was fast enough: the fast-enough multipliers are those above a threshold, so
+/// the threshold lies below the first fast point and above the last slow one.
+fn narrowed((lo, hi): (f64, f64), (a, b): (f64, f64), fast: (bool, bool)) -> (f64, f64) {
+    match fast {
+        (true, _) => (lo, a),
+        (false, true) => (a, b),
+        (false, false) => (b, hi),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Independent answer: the trisection of [1, 4] probes 2 and 3, and keeps the
+    /// third that holds the threshold between slow and fast enough.
+    #[test]
+    fn the_trisection_keeps_the_third_that_holds_the_threshold() {
+        assert_eq!(thirds(1.0, 4.0), (2.0, 3.0));
+        let (lo, hi) = (1.0, 4.0);
+        let (a, b) = thirds(lo, hi);
+        assert_eq!(narrowed((lo, hi), (a, b), (true, true)), (1.0, 2.0));
+        assert_eq!(narrowed((lo, hi), (a, b), (false, true)), (2.0, 3.0));
+        assert_eq!(narrowed((lo, hi), (a, b), (false, false)), (3.0, 4.0));
+        // Bisected like this, a threshold at 2.7 is closed in on within a 1e-6 bracket.
+        let (mut lo, mut hi) = (0.0, 10.0);
+        for _ in 0..40 {
+            let (a, b) = thirds(lo, hi);
+            (lo, hi) = narrowed((lo, hi), (a, b), (a >= 2.7, b >= 2.7));
+        }
+        assert!(lo <= 2.7 && 2.7 <= hi && hi - lo < 1e-6, "[{lo}, {hi}]");
     }
 }
