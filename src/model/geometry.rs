@@ -307,8 +307,10 @@ mod tests {
     }
 
     /// Independent answer, by hand: a path that dips to touch its first segment at
-    /// one point and leaves again touches itself; one that stops 1 mm short, or
-    /// that runs on along the same line without overlapping, does not.
+    /// one point and leaves again touches itself, and so does one with any end
+    /// point of a segment on another; one that stops 1 mm short, that runs on
+    /// along the same line without overlapping, or whose segment's line alone
+    /// meets another segment, does not.
     #[test]
     fn a_path_that_touches_itself_at_a_point_intersects() {
         let dip = |y_m: f64| vec![(0.0, 0.0), (10.0, 0.0), (10.0, 8.0), (5.0, y_m), (0.0, 8.0)];
@@ -327,6 +329,47 @@ mod tests {
         // Collinear, end to end with a gap: no overlap.
         let line = [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (5.0, 0.0), (6.0, 0.0)];
         assert_eq!(self_intersection(&line, false), None);
+        // An end point on the first segment's line but past its end, with the
+        // boxes overlapping: no touch.
+        let beyond = [
+            (0.0, 0.0),
+            (10.0, 0.0),
+            (13.0, -2.0),
+            (12.0, 0.0),
+            (8.0, 5.0),
+        ];
+        assert_eq!(self_intersection(&beyond, false), None);
+        // The last segment's line cuts the first segment, but it stops short of it:
+        // one of the two straddles is not a crossing.
+        let short = [
+            (0.0, 0.0),
+            (10.0, 10.0),
+            (12.0, 4.0),
+            (10.0, 0.0),
+            (7.0, 2.0),
+        ];
+        assert_eq!(self_intersection(&short, false), None);
+        // Each end point of either segment on the other, alone: the first
+        // segment's start, its end, the later segment's start (the path doubled
+        // back along itself), its end (as in the dip).
+        let start_on = [
+            (0.0, 0.0),
+            (10.0, 0.0),
+            (10.0, 5.0),
+            (0.0, 5.0),
+            (0.0, -5.0),
+        ];
+        assert_eq!(self_intersection(&start_on, false), Some((0, 3)));
+        let end_on = [
+            (0.0, 0.0),
+            (10.0, 0.0),
+            (14.0, 3.0),
+            (10.0, 6.0),
+            (10.0, -6.0),
+        ];
+        assert_eq!(self_intersection(&end_on, false), Some((0, 3)));
+        let doubled = [(0.0, 0.0), (10.0, 0.0), (5.0, 0.0), (5.0, 5.0)];
+        assert_eq!(self_intersection(&doubled, false), Some((0, 2)));
         let back = [(0.0, 0.0), (4.0, 0.0), (4.0, 1.0), (3.0, 0.0), (2.0, 0.0)];
         assert_eq!(self_intersection(&back, false), Some((0, 2)));
     }

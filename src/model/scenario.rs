@@ -237,6 +237,20 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_unconstrained_scenario_differs_only_in_its_drivability() {
+        let s = Scenario::default_embedded();
+        assert!(s.drivability.constrains(s.limits.segment_m));
+        let u = s.unconstrained();
+        assert_eq!(u.drivability, Drivability::NONE);
+        assert!(!u.drivability.constrains(s.limits.segment_m));
+        let back = Scenario {
+            drivability: s.drivability,
+            ..u
+        };
+        assert_eq!(back, s);
+    }
+
+    #[test]
     fn embedded_default_loads() {
         let s = Scenario::default_embedded();
         assert_eq!(s.vehicle.mass_kg, 164.5);

@@ -341,6 +341,10 @@ mod tests {
         assert_eq!(run_moves(&rules, &z, 1), want);
         rules[10..].fill(SegmentRule::BrakeZone);
         assert!(run_moves(&rules, &z, 1).is_empty());
+        // After a drive-off of 5 segments it stays as well.
+        rules[10..].fill(SegmentRule::Free);
+        rules[..5].fill(SegmentRule::Drive);
+        assert!(run_moves(&rules, &z, 1).is_empty());
     }
 
     #[test]
@@ -350,16 +354,19 @@ mod tests {
     }
 
     /// Independent answer, by hand: savers by energy saved, buyers by joules per
-    /// second bought, a saver next to its buyer left out.
+    /// second bought (1.5 J/s before 4 J/s), a saver next to its buyer left out.
     #[test]
     fn the_biggest_savers_are_paired_with_the_cheapest_time_buyers() {
-        let moves = [at(10), at(20), at(11), at(40), at(60)];
+        // (A move that saves nothing, or buys no time, is neither.)
+        let moves = [at(10), at(20), at(11), at(40), at(60), at(80), at(100)];
         let tried = [
             outcome(-5.0, 2.0),
             outcome(-20.0, 4.0),
             outcome(3.0, -2.0),
-            outcome(10.0, -1.0),
+            outcome(4.0, -1.0),
             outcome(1.0, 1.0),
+            outcome(0.0, 3.0),
+            outcome(2.0, 0.0),
         ];
         assert_eq!(pairs(&tried, &moves, 10), [(1, 2), (1, 3), (0, 3)]);
         assert_eq!(pairs(&tried, &moves, 2), [(1, 2), (1, 3)]);

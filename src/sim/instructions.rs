@@ -248,8 +248,9 @@ mod tests {
             format!("brake at 460 m at {:.0} km/h", ins[4].from_kmh)
         );
 
-        // Stop lines go in distance order: each where the lap reaches it.
-        let stops = instructions(&z, &rules, &tr, 10.0, &[100.0, 300.0]);
+        // Stop lines go in distance order: each where the lap reaches it, before
+        // what starts on the line (the coast from 200 m).
+        let stops = instructions(&z, &rules, &tr, 10.0, &[200.0, 300.0]);
         let kinds: Vec<Kind> = stops.iter().map(|i| i.kind).collect();
         assert_eq!(
             kinds,
@@ -264,6 +265,6 @@ mod tests {
             ],
             "{stops:#?}"
         );
-        assert_eq!((stops[3].from_m, stops[5].from_m), (100.0, 300.0));
+        assert_eq!((stops[3].from_m, stops[5].from_m), (200.0, 300.0));
     }
 }
