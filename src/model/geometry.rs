@@ -349,6 +349,10 @@ mod tests {
             (7.0, 2.0),
         ];
         assert_eq!(self_intersection(&short, false), None);
+        // And the other way: the first segment's line cuts the last segment
+        // beyond the first segment's end.
+        let past_end = [(0.0, 0.0), (3.0, 3.0), (2.0, 5.0), (5.0, 1.0)];
+        assert_eq!(self_intersection(&past_end, false), None);
         // Each end point of either segment on the other, alone: the first
         // segment's start, its end, the later segment's start (the path doubled
         // back along itself), its end (as in the dip).
