@@ -381,7 +381,7 @@ pub fn build(
             source,
             "geometry",
             format!(
-                "the centreline crosses itself near {:.0} m and {:.0} m",
+                "the centreline crosses or touches itself near {:.0} m and {:.0} m",
                 points[i].s_m, points[j].s_m
             ),
         ));
@@ -636,7 +636,7 @@ mod tests {
             import(&cross, "x", &ImportOptions::default())
                 .unwrap_err()
                 .to_string()
-                .contains("crosses itself")
+                .contains("crosses or touches itself")
         );
         let nan = write("nan.csv", "x_m,y_m\n0,0\nNaN,3\n");
         assert!(

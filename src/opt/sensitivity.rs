@@ -160,6 +160,17 @@ mod tests {
 
     use super::*;
 
+    /// Independent answer: mass cases at resistance 1, then resistance cases at
+    /// mass 1, each in the order given.
+    #[test]
+    fn the_cases_vary_one_ratio_at_a_time() {
+        assert_eq!(
+            cases(&[0.9, 1.1], &[1.2]),
+            [(0.9, 1.0), (1.1, 1.0), (1.0, 1.2)]
+        );
+        assert!(cases(&[], &[]).is_empty());
+    }
+
     /// Independent answer for the ordering: at the same start speed a heavier car
     /// has more kinetic energy to recover, and more resistance takes more of it
     /// (the exact optimum, free of the GA's noise, shows both); the GA stays
