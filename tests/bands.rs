@@ -26,6 +26,16 @@ fn a_uniform_genome_decodes_to_the_pulse_and_glide_of_its_band() {
         let expected = pulse_and_glide(&s, &course, low, high, REGEN).into_actions();
         assert_eq!(z, expected, "band {low}–{high} km/h");
     }
+    // Independent answer, the drivability rule: a band this narrow wants every
+    // switch at once, so its shortest free run is the minimum action, 30 m.
+    let z = problem.actions(&problem.uniform(23.0, 23.5));
+    let rules = s.segment_rules();
+    let shortest = drivable::runs(&rules, &z)
+        .iter()
+        .filter(|r| r.free && r.last_segment + 1 < rules.len())
+        .map(|r| r.segments())
+        .min();
+    assert_eq!(shortest, Some(3));
     // A lap has one offset and 24 sections of 100 m; a 3-lap race shares them
     // and adds its opening (3) and its final glide (5).
     assert_eq!(problem.genes().len(), 1 + 2 * 24);
