@@ -120,9 +120,7 @@ impl GaSettings {
             seed,
         }
     }
-}
 
-impl GaSettings {
     /// The mutation's scale in `generation`: `mutation_scale`, shrunk linearly by
     /// `mutation_shrink` of itself over `max_generations`, never below zero.
     pub fn scale_at(&self, generation: usize) -> f64 {

@@ -183,20 +183,22 @@ mod tests {
         let mut settings = GaSettings::new(30, 1);
         settings.max_generations = 10;
         let pairs = [(0.8, 1.0), (1.0, 1.0), (1.2, 1.0), (1.0, 1.3)];
+        let sweep = |control: &mut Control<'_>| {
+            sensitivity(
+                &s.vehicle,
+                &s.powertrain,
+                setup,
+                &settings,
+                1,
+                &pairs,
+                control,
+            )
+        };
         let mut heard = Vec::new();
         let mut observe = |p: &Progress| heard.push(p.generation);
-        let mut control = Control::new(None, &mut observe);
-        let out = sensitivity(
-            &s.vehicle,
-            &s.powertrain,
-            setup,
-            &settings,
-            1,
-            &pairs,
-            &mut control,
-        )
-        .unwrap()
-        .expect("not cancelled");
+        let out = sweep(&mut Control::new(None, &mut observe))
+            .unwrap()
+            .expect("not cancelled");
         assert_eq!(heard, [0, 1, 1, 2, 2, 3, 3, 4]);
         assert_eq!(out.len(), 4);
         for (c, &(m, r)) in out.iter().zip(&pairs) {
@@ -212,16 +214,7 @@ mod tests {
 
         let cancel = AtomicBool::new(true);
         let mut quiet = |_: &Progress| {};
-        let mut control = Control::new(Some(&cancel), &mut quiet);
-        let none = sensitivity(
-            &s.vehicle,
-            &s.powertrain,
-            setup,
-            &settings,
-            1,
-            &pairs,
-            &mut control,
-        );
+        let none = sweep(&mut Control::new(Some(&cancel), &mut quiet));
         assert!(none.unwrap().is_none());
     }
 }
