@@ -41,9 +41,7 @@ impl Headless {
         let target = Target::new(&gpu.device, (setup.width, setup.height))?;
         let mut trace = Vec::new();
         simulate_lap(scenario, &Course::new(scenario), z, brake, Some(&mut trace));
-        let course = crate::model::Track::builtin("assen_gp")
-            .and_then(Result::ok)
-            .unwrap_or_else(|| scenario.track.clone());
+        let course = crate::render::scene::course_for(&scenario.track);
         let world = World::new(
             &WorldInput {
                 course: &course,

@@ -151,13 +151,7 @@ fn tr_speed(tr: &[TracePoint], s_m: f64) -> f64 {
 /// (m·v²/R)² / C_α at every speed, on top of the straight-line road load.
 #[test]
 fn cornering_drag_on_a_circle_is_the_slip_angle_drag() {
-    let r = Resistance {
-        a_n: 6.0,
-        b_n_per_mps: 0.8,
-        c_n_per_mps2: 0.02,
-        cornering_stiffness_n_per_rad: 20_000.0,
-        ratio: 1.0,
-    };
+    let r = Resistance::coast_down(6.0, 0.8, 0.02, 20_000.0);
     let m = 164.5;
     for radius_m in [15.0, 40.0, 120.0] {
         for kmh in [5.0, 15.0, 25.0, 30.0] {

@@ -39,13 +39,7 @@ fn braking_energy_balance_closes() {
 #[test]
 fn braking_coast_down_under_constant_force_matches_closed_form() {
     let mut s = Scenario::default_embedded();
-    s.vehicle.resistance = Resistance {
-        a_n: 12.0,
-        b_n_per_mps: 0.0,
-        c_n_per_mps2: 0.0,
-        cornering_stiffness_n_per_rad: 1e4,
-        ratio: 1.0,
-    };
+    s.vehicle.resistance = Resistance::coast_down(12.0, 0.0, 0.0, 1e4);
     s.braking_torque = BrakingTorque::new(&[0.0; 13]).unwrap();
     let setup = BrakingSetup::paper(&s);
     let r = simulate_braking(&s, setup, None);
@@ -110,13 +104,7 @@ fn lap_acceleration_under_constant_force_matches_closed_form() {
     // resistance: v² = 2·(F − A)/m·s.
     let mut s = Scenario::default_embedded();
     s.track = common::straight_track(30, 0.0);
-    s.vehicle.resistance = Resistance {
-        a_n: 10.0,
-        b_n_per_mps: 0.0,
-        c_n_per_mps2: 0.0,
-        cornering_stiffness_n_per_rad: 1e4,
-        ratio: 1.0,
-    };
+    s.vehicle.resistance = Resistance::coast_down(10.0, 0.0, 0.0, 1e4);
     let course = Course::new(&s);
     let z = vec![Action::Drive; s.segment_count()];
     let r = simulate_lap(&s, &course, &z, BrakeMode::Regenerative, None);
@@ -358,6 +346,7 @@ fn wind_acts_on_the_air_speed_along_the_heading() {
     still.weather = Weather {
         wind_speed_mps: 0.0,
         wind_from_deg: 123.0,
+        ..Weather::default()
     };
     assert_eq!(
         run(&still).0.energy_j.to_bits(),
@@ -389,6 +378,7 @@ fn wind_acts_on_the_air_speed_along_the_heading() {
         s.weather = Weather {
             wind_speed_mps: 3.0,
             wind_from_deg: from_deg,
+            ..Weather::default()
         };
         let (_, tr) = run(&s);
         segment_ledgers(&s, &z, &tr)
@@ -414,6 +404,7 @@ fn wind_acts_on_the_air_speed_along_the_heading() {
         s.weather = Weather {
             wind_speed_mps: 3.0,
             wind_from_deg: 45.0 * k as f64,
+            ..Weather::default()
         };
         let e = run(&s).0.energy_j;
         assert!(

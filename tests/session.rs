@@ -171,17 +171,6 @@ fn a_saved_scenario_opens_again_with_its_strategy() {
     assert_eq!(other.results.lap.energy_j, before.1);
 }
 
-/// Independent answer: a scenario on a track that is not built in is refused.
-#[test]
-fn a_scenario_on_an_unknown_track_is_refused() {
-    let mut s = session();
-    let mut sc = s.results.scenario.clone();
-    sc.track.name = "elsewhere".into();
-    let e = s.apply_scenario(&sc, None).unwrap_err();
-    assert!(matches!(e, SessionError::NotBuiltinTrack { .. }), "{e}");
-    assert_eq!(s.results.scenario.track.name, "assen_eco");
-}
-
 /// Self-consistency: the DP job's plan against the default plan's energy and ecolap's rule check.
 #[test]
 fn a_dp_job_lands_a_legal_strategy_that_costs_less() {

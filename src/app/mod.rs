@@ -12,7 +12,7 @@ use std::sync::Arc;
 
 use egui::RichText;
 
-use crate::model::{Scenario, Track};
+use crate::model::Scenario;
 use crate::render::LapColoring;
 use crate::session::Session;
 use crate::session::state::{Settings, Tab};
@@ -90,9 +90,7 @@ impl EcolapApp {
             } else {
                 LapColoring::Mode
             };
-            let course = Track::builtin("assen_gp")
-                .and_then(Result::ok)
-                .unwrap_or_else(|| base.track.clone());
+            let course = crate::render::scene::course_for(&base.track);
             View3d::install(
                 rs,
                 &course,

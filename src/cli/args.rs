@@ -44,6 +44,11 @@ pub enum Command {
         #[command(subcommand)]
         command: ScenarioCommand,
     },
+    /// Vehicle files: a commented template, and a check of your car as ecolap sees it.
+    Vehicle {
+        #[command(subcommand)]
+        command: VehicleCommand,
+    },
     /// Fit model parameters to measurements.
     Fit {
         #[command(subcommand)]
@@ -222,6 +227,44 @@ pub enum ScenarioCommand {
     Save(ScenarioSaveArgs),
 }
 
+#[derive(Subcommand, Debug)]
+pub enum VehicleCommand {
+    /// Write a commented vehicle template (every field with its unit, meaning and
+    /// typical values) that loads as it is.
+    New(VehicleNewArgs),
+    /// Print the car a vehicle file describes (A, B, C, the envelope at a few
+    /// speeds, peak efficiencies) or name every missing or invalid field at once.
+    Check(VehicleCheckArgs),
+}
+
+/// Which kind of Eco-Marathon car a template is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum VehicleClass {
+    Prototype,
+    UrbanConcept,
+}
+
+#[derive(Args, Debug)]
+pub struct VehicleNewArgs {
+    /// The file to write (folders are created).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Typical values for this class of car.
+    #[arg(long, value_enum, default_value_t = VehicleClass::Prototype)]
+    pub class: VehicleClass,
+    /// Replace the file if it exists.
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct VehicleCheckArgs {
+    /// The vehicle TOML file.
+    pub file: PathBuf,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
 #[derive(Args, Debug)]
 pub struct ScenarioSaveArgs {
     #[command(flatten)]
@@ -311,9 +354,13 @@ pub struct TrackImportArgs {
     /// The track file to write (e.g. tracks/NAME.csv).
     #[arg(long)]
     pub out: PathBuf,
-    /// The track is a loop: join its ends (they must be within --closure-tolerance-m).
-    #[arg(long)]
+    /// The track is a loop: join its ends (they must be within --closure-tolerance-m)
+    /// [default: a loop when its ends are within the tolerance].
+    #[arg(long, conflicts_with = "open")]
     pub closed: bool,
+    /// The track is open (a point-to-point course), even if its ends meet.
+    #[arg(long)]
+    pub open: bool,
     /// Track name [default: the output file's stem].
     #[arg(long)]
     pub name: Option<String>,
@@ -329,7 +376,8 @@ pub struct TrackImportArgs {
     /// Largest allowed gap between input points, m.
     #[arg(long, default_value_t = 50.0)]
     pub max_gap_m: f64,
-    /// Largest allowed distance between the ends of a closed track, m.
+    /// Largest distance between the ends of a closed track, m (also what makes a
+    /// track a loop when neither --closed nor --open is given).
     #[arg(long, default_value_t = 25.0)]
     pub closure_tolerance_m: f64,
     /// Keep the horizontal path as measured (by default it is smoothed, the amount

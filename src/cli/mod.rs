@@ -13,12 +13,13 @@ mod render;
 mod screenshot;
 mod simulate;
 mod track;
+mod vehicle;
 mod whatif;
 
 pub use args::Cli;
 use args::{
     Command, FitCommand, LogCommand, OptimizeCommand, ScenarioCommand, SimulateCommand,
-    TrackCommand,
+    TrackCommand, VehicleCommand,
 };
 
 /// Runs one parsed command line.
@@ -48,6 +49,10 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Render(a)) => render::render(a),
         Some(Command::Scenario { command }) => match command {
             ScenarioCommand::Save(a) => simulate::save_scenario(a),
+        },
+        Some(Command::Vehicle { command }) => match command {
+            VehicleCommand::New(a) => vehicle::new(a),
+            VehicleCommand::Check(a) => vehicle::check(a),
         },
         Some(Command::Fit { command }) => match command {
             FitCommand::Coastdown(a) => fit::coastdown(a),

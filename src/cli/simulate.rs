@@ -24,10 +24,15 @@ pub fn scenario_from(args: &ScenarioArgs) -> anyhow::Result<Scenario> {
     if let Some(path) = &args.vehicle {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("{}: cannot read file", path.display()))?;
-        s.vehicle = Vehicle::from_toml(&path.display().to_string(), &text)?;
+        let name = path.display().to_string();
+        let v = Vehicle::from_toml(&name, &text)?;
+        s.set_vehicle(v).with_context(|| format!("{name}: [motor]"))?;
     }
     if let Some(dir) = &args.powertrain_dir {
         s.powertrain = Powertrain::from_dir(dir)?;
+        s.powertrain_origin = ecolap::model::scenario::PowertrainOrigin::Maps {
+            dir: dir.display().to_string(),
+        };
     }
     if let Some(m) = args.mass_kg {
         s.vehicle = s.vehicle.with_mass(m).context("--mass-kg")?;
@@ -78,6 +83,7 @@ pub fn scenario_from(args: &ScenarioArgs) -> anyhow::Result<Scenario> {
     s.weather.validate().map_err(|e| {
         anyhow::anyhow!("wind (--wind-mps, --wind-from-deg or the scenario's [weather]): {e}")
     })?;
+    s.refresh_road_load();
     s.drivability.validate().map_err(|e| {
         anyhow::anyhow!(
             "drivability (--time-margin-s, --min-action-m, --max-pulses-per-lap or the scenario's [drivability]): {e}"
@@ -197,6 +203,12 @@ pub struct LapReport {
     pub end: LapEnd,
     pub feasible: bool,
     pub track: String,
+    /// The car: its name, mass and road load as resolved (A, B, C), and where its
+    /// powertrain comes from.
+    pub vehicle: String,
+    pub mass_kg: f64,
+    pub road_load: RoadLoad,
+    pub powertrain: String,
     pub laps: usize,
     pub stops_required: usize,
     pub stops_made: u32,
@@ -209,6 +221,28 @@ pub struct LapReport {
     /// Where the energy went (`ecolap::sim::ledger`), over the run and per lap.
     pub ledger: Ledger,
     pub lap_ledgers: Vec<Ledger>,
+}
+
+/// The road load F = A + B·v + C·v² as the run used it (derived terms resolved,
+/// the resistance ratio applied).
+#[derive(Serialize, Clone, Copy)]
+pub struct RoadLoad {
+    pub a_n: f64,
+    pub b_n_per_mps: f64,
+    pub c_n_per_mps2: f64,
+    pub air_density_kg_per_m3: f64,
+}
+
+impl RoadLoad {
+    pub fn of(s: &Scenario) -> Self {
+        let r = &s.vehicle.resistance;
+        Self {
+            a_n: r.ratio * r.a_n,
+            b_n_per_mps: r.ratio * r.b_n_per_mps,
+            c_n_per_mps2: r.ratio * r.c_n_per_mps2,
+            air_density_kg_per_m3: r.air_density_kg_per_m3,
+        }
+    }
 }
 
 /// The report of a run of strategy `z`: its summary, the splits read off its
@@ -233,6 +267,10 @@ pub fn lap_report(s: &Scenario, sum: &LapSummary, trace: &[TracePoint], z: &[Act
         end: sum.end,
         feasible: verdict.is_legal(),
         track: s.track.name.clone(),
+        vehicle: s.vehicle.name.clone(),
+        mass_kg: s.vehicle.mass_kg,
+        road_load: RoadLoad::of(s),
+        powertrain: s.powertrain_description(),
         laps: s.race.laps,
         stops_required: s.race.laps * s.race.stops_m.len(),
         stops_made: sum.stops_made,
@@ -367,20 +405,27 @@ pub fn strategy_for(
 pub fn print_lap(r: &LapReport, s: &Scenario) {
     if r.laps > 1 {
         println!(
-            "race of {} laps of {} ({:.0} m), {:.1} kg",
+            "race of {} laps of {} ({:.0} m), {}, {:.1} kg",
             r.laps,
             r.track,
             s.race_length_m(),
+            r.vehicle,
             s.vehicle.mass_kg
         );
     } else {
         println!(
-            "lap of {} ({:.0} m), {:.1} kg",
+            "lap of {} ({:.0} m), {}, {:.1} kg",
             r.track,
             s.track.length_m(),
+            r.vehicle,
             s.vehicle.mass_kg
         );
     }
+    let l = r.road_load;
+    println!(
+        "  road load         A {:.3} N, B {:.4} N/(m/s), C {:.5} N/(m/s)²; {}",
+        l.a_n, l.b_n_per_mps, l.c_n_per_mps2, r.powertrain
+    );
     println!(
         "  net energy        {:>9.1} J  ({:.0} km/kWh)",
         r.energy_j, r.km_per_kwh

@@ -4,7 +4,7 @@ use serde::Serialize;
 
 use super::args::{TrackImportArgs, TrackInfoArgs};
 use super::{print_json, write_atomic};
-use ecolap::io::import::{ImportOptions, import as import_track};
+use ecolap::io::import::{Closure, ImportOptions, import as import_track};
 use ecolap::model::Track;
 
 #[derive(Serialize)]
@@ -73,7 +73,13 @@ pub fn import(args: TrackImportArgs) -> anyhow::Result<()> {
         })
         .unwrap_or_else(|| "imported".into());
     let opt = ImportOptions {
-        closed: args.closed,
+        closure: if args.closed {
+            Closure::Closed
+        } else if args.open {
+            Closure::Open
+        } else {
+            Closure::Auto
+        },
         default_width_m: args.width_m,
         elevation_smoothing_m: args.elevation_smoothing_m,
         curvature_smoothing_m: args.curvature_smoothing_m,
@@ -83,6 +89,10 @@ pub fn import(args: TrackImportArgs) -> anyhow::Result<()> {
     };
     let imported = import_track(&args.input, &name, &opt)?;
     let (track, format) = (&imported.track, imported.format);
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| anyhow::anyhow!("--out: cannot create folder {}: {e}", dir.display()))?;
+    }
     write_atomic(&args.out, track.to_csv().as_bytes())?;
     let (lo, hi) = track.elevation_range_m();
     #[derive(Serialize)]
@@ -119,7 +129,19 @@ pub fn import(args: TrackImportArgs) -> anyhow::Result<()> {
         r.out,
         r.length_m,
         r.points,
-        if r.closed { "closed" } else { "open" },
+        match (r.closed, opt.closure) {
+            (true, Closure::Auto) => format!(
+                "a closed loop (its ends are within {} m; --open keeps it open)",
+                opt.closure_tolerance_m
+            ),
+            (false, Closure::Auto) => format!(
+                "open (its ends are more than {} m apart; --closed with a larger \
+                 --closure-tolerance-m joins them)",
+                opt.closure_tolerance_m
+            ),
+            (true, _) => "a closed loop".to_string(),
+            (false, _) => "open".to_string(),
+        },
         lo,
         hi
     );

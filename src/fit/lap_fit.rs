@@ -367,6 +367,9 @@ impl LapFit {
         v.resistance.c_n_per_mps2 = self.c_n_per_mps2;
         v.resistance.cornering_stiffness_n_per_rad = self.cornering_stiffness_n_per_rad;
         v.resistance.ratio = 1.0;
+        // Fitted terms are measured: they no longer follow the mass or the air.
+        v.resistance.rolling_coefficient = None;
+        v.resistance.drag = None;
         v.drive_efficiency_scale = self.drive_efficiency_scale;
         for (what, value) in [
             ("A (a_n)", self.a_n),

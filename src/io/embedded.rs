@@ -69,6 +69,7 @@ impl Scenario {
             race: Race::default(),
             drivability: Drivability::default(),
             weather: crate::model::Weather::default(),
+            powertrain_origin: crate::model::scenario::PowertrainOrigin::Surrogate,
         })
     }
 }

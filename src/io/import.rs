@@ -1,5 +1,6 @@
-//! Track import: GPX track walks, the competition's track-coordinate CSV, and
-//! centreline CSVs of public racetrack databases, into the one validated track
+//! Track import: GPX track walks, CSVs of latitude and longitude (a logger's or a
+//! phone's export), the competition's track-coordinate CSV, and centreline CSVs
+//! of public racetrack databases (x/y in metres), into the one validated track
 //! format (projection to local metres, resampling to 1 m, smoothing, checks).
 //!
 //! Choices (documented in tracks/README.md):
@@ -37,10 +38,22 @@ pub const MAX_COORDINATE_M: f64 = 1e7;
 /// The name a GPX track's projection is recorded under.
 pub const GPX_CRS: &str = "local transverse Mercator (WGS84)";
 
+/// Whether the track is a loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Closure {
+    /// A loop when its ends are within the closure tolerance, else open.
+    Auto,
+    /// A loop: its ends must be within the closure tolerance.
+    Closed,
+    /// Open, wherever its ends are.
+    Open,
+}
+
 /// Import parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ImportOptions {
-    pub closed: bool,
+    pub closure: Closure,
     /// Road width where the source has none, m.
     pub default_width_m: f64,
     pub elevation_smoothing_m: f64,
@@ -54,7 +67,7 @@ pub struct ImportOptions {
 impl Default for ImportOptions {
     fn default() -> Self {
         Self {
-            closed: false,
+            closure: Closure::Auto,
             default_width_m: 8.0,
             elevation_smoothing_m: 15.0,
             curvature_smoothing_m: 4.0,
@@ -70,9 +83,38 @@ impl Default for ImportOptions {
 #[serde(rename_all = "snake_case")]
 pub enum SourceFormat {
     Gpx,
+    LatLonCsv,
     CompetitionCsv,
     CentrelineCsv,
 }
+
+/// Column names read as latitude, longitude, elevation and distance (compared
+/// lower case, a unit in brackets dropped).
+pub const LATITUDE_NAMES: [&str; 4] = ["latitude", "lat", "latitude_deg", "lat_deg"];
+pub const LONGITUDE_NAMES: [&str; 6] = [
+    "longitude",
+    "lon",
+    "lng",
+    "long",
+    "longitude_deg",
+    "lon_deg",
+];
+pub const ELEVATION_NAMES: [&str; 7] = [
+    "elevation",
+    "elevation_m",
+    "altitude",
+    "altitude_m",
+    "alt",
+    "ele",
+    "height",
+];
+pub const DISTANCE_NAMES: [&str; 4] = ["distance", "distance_m", "dist", "s_m"];
+
+/// The layouts a track CSV may have, for messages.
+const CSV_LAYOUTS: &str = "latitude/longitude in degrees (Latitude | lat | latitude_deg, \
+    Longitude | lon | lng | longitude_deg, optional Elevation | altitude | ele | elevation_m \
+    and a distance column); x_m, y_m in metres (optional w_tr_right_m, w_tr_left_m, \
+    elevation_m); or the competition's Distance from Lap Line (m), Elevation (m), UTMX, UTMY";
 
 const COMPETITION_COLUMNS: [&str; 4] = [
     "Distance from Lap Line (m)",
@@ -105,12 +147,23 @@ fn from_gpx(
             "no track points (<trkpt>) found",
         ));
     }
+    project_lat_lon(name, "track point", &pts, opt)
+}
+
+/// Projects (latitude, longitude, elevation) points onto local metres by a
+/// transverse Mercator centred on their mean; also returns its PROJ definition.
+fn project_lat_lon(
+    name: &str,
+    what: &str,
+    pts: &[(f64, f64, Option<f64>)],
+    opt: &ImportOptions,
+) -> Result<(Vec<Vertex>, String), ModelError> {
     if let Some(i) = pts.iter().position(|p| {
         !(p.0.abs() <= 90.0 && p.1.abs() <= 180.0 && p.0.is_finite() && p.1.is_finite())
     }) {
         return Err(ModelError::invalid(
             name,
-            format!("track point {}", i + 1),
+            format!("{what} {}", i + 1),
             "latitude or longitude out of range",
         ));
     }
@@ -123,7 +176,7 @@ fn from_gpx(
         .enumerate()
         .map(|(i, &(lat, lon, ele))| {
             let (x_m, y_m) = frame.to_local(lat, lon).map_err(|e| {
-                ModelError::invalid(name, format!("track point {}", i + 1), e.to_string())
+                ModelError::invalid(name, format!("{what} {}", i + 1), e.to_string())
             })?;
             Ok(Vertex {
                 x_m,
@@ -134,6 +187,52 @@ fn from_gpx(
         })
         .collect::<Result<_, ModelError>>()?;
     Ok((vertices, proj))
+}
+
+/// Reads a CSV of latitude, longitude and (optionally) elevation columns, in
+/// file order; a distance column, if any, is not needed (the length is measured
+/// on the projected path) and is ignored.
+fn from_lat_lon_csv(
+    table: &Table,
+    opt: &ImportOptions,
+) -> Result<(Vec<Vertex>, String), ModelError> {
+    let name = table_name(table);
+    let (Some(clat), Some(clon)) = (
+        table.column_named(&LATITUDE_NAMES),
+        table.column_named(&LONGITUDE_NAMES),
+    ) else {
+        return Err(unknown_layout(table));
+    };
+    let cele = table.column_named(&ELEVATION_NAMES);
+    let headers = table.headers();
+    let mut pts = Vec::new();
+    for row in table.rows() {
+        let lat = row.number(clat, headers[clat])?;
+        let lon = row.number(clon, headers[clon])?;
+        let ele = cele.map(|c| row.number(c, headers[c])).transpose()?;
+        pts.push((lat, lon, ele));
+    }
+    if pts.is_empty() {
+        return Err(ModelError::invalid(name, "rows", "no points found"));
+    }
+    project_lat_lon(name, "row", &pts, opt)
+}
+
+/// The error for a CSV in none of the layouts: the columns found and the ones read.
+fn unknown_layout(table: &Table) -> ModelError {
+    ModelError::invalid(
+        table_name(table),
+        "header",
+        format!(
+            "not a track layout ecolap reads: found columns {}; expected {CSV_LAYOUTS}",
+            table
+                .headers()
+                .iter()
+                .map(|h| format!("'{h}'"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    )
 }
 
 fn from_competition_csv(table: &Table, opt: &ImportOptions) -> Result<Vec<Vertex>, ModelError> {
@@ -162,11 +261,9 @@ fn from_competition_csv(table: &Table, opt: &ImportOptions) -> Result<Vec<Vertex
 }
 
 fn from_centreline_csv(table: &Table, opt: &ImportOptions) -> Result<Vec<Vertex>, ModelError> {
-    let expected = "x_m, y_m[, w_tr_right_m, w_tr_left_m][, elevation_m]";
-    let (cx, cy) = (
-        table.column("x_m", expected)?,
-        table.column("y_m", expected)?,
-    );
+    let (Some(cx), Some(cy)) = (table.optional_column("x_m"), table.optional_column("y_m")) else {
+        return Err(unknown_layout(table));
+    };
     let (cr, cl) = (
         table.optional_column("w_tr_right_m"),
         table.optional_column("w_tr_left_m"),
@@ -220,6 +317,16 @@ pub fn detect(path: &Path, text: &str) -> SourceFormat {
         .is_some_and(|h| h.contains("UTMX"))
     {
         SourceFormat::CompetitionCsv
+    } else if text
+        .lines()
+        .find(|l| !l.starts_with('#'))
+        .is_some_and(|h| {
+            let names: Vec<String> = h.split(',').map(super::input::normal_name).collect();
+            let has = |aliases: &[&str]| names.iter().any(|n| aliases.contains(&n.as_str()));
+            has(&LATITUDE_NAMES) && has(&LONGITUDE_NAMES)
+        })
+    {
+        SourceFormat::LatLonCsv
     } else {
         SourceFormat::CentrelineCsv
     }
@@ -254,6 +361,10 @@ pub fn import(path: &Path, name: &str, opt: &ImportOptions) -> Result<Imported, 
     let (raw, proj) = match format {
         SourceFormat::Gpx => {
             let (raw, proj) = from_gpx(&source, &text, opt)?;
+            (raw, Some(proj))
+        }
+        SourceFormat::LatLonCsv => {
+            let (raw, proj) = from_lat_lon_csv(&Table::parse(&source, &text)?, opt)?;
             (raw, Some(proj))
         }
         SourceFormat::CompetitionCsv => (
@@ -327,15 +438,29 @@ pub fn build(
             ));
         }
     }
-    if opt.closed {
+    let ends_gap_m = {
         let (a, b) = (raw[0], raw[raw.len() - 1]);
-        let gap = (a.x_m - b.x_m).hypot(a.y_m - b.y_m);
+        (a.x_m - b.x_m).hypot(a.y_m - b.y_m)
+    };
+    let closed = match opt.closure {
+        Closure::Closed => true,
+        Closure::Open => false,
+        // A walk that ends where it started is a loop; a short one is not.
+        Closure::Auto => ends_gap_m <= opt.closure_tolerance_m && raw_length_m(&raw) > 4.0 * opt.closure_tolerance_m,
+    };
+    let opt = &ImportOptions {
+        closure: if closed { Closure::Closed } else { Closure::Open },
+        ..*opt
+    };
+    if closed {
+        let gap = ends_gap_m;
         if gap > opt.closure_tolerance_m {
             return Err(ModelError::invalid(
                 source,
                 "ends",
                 format!(
-                    "--closed, but the last point is {gap:.1} m from the first (tolerance {} m)",
+                    "--closed, but the last point is {gap:.1} m from the first (tolerance {} m; \
+                     --closure-tolerance-m sets it)",
                     opt.closure_tolerance_m
                 ),
             ));
@@ -344,8 +469,8 @@ pub fn build(
             raw.pop();
         }
     }
-    let path = opt.smooth_path.then(|| smooth_raw(&mut raw, opt.closed));
-    if opt.closed {
+    let path = opt.smooth_path.then(|| smooth_raw(&mut raw, closed));
+    if closed {
         raw.push(raw[0]);
     }
     let mut v = resample(&raw, 1.0);
@@ -365,18 +490,18 @@ pub fn build(
     let elev = smooth(
         &elev,
         (opt.elevation_smoothing_m / spacing).round() as usize,
-        opt.closed,
+        closed,
     );
     for (p, e) in v.iter_mut().zip(elev) {
         p.elevation_m = e;
     }
     let points = track_points(
         &v,
-        opt.closed,
+        closed,
         (opt.curvature_smoothing_m / spacing).round() as usize,
     );
     let xy: Vec<(f64, f64)> = points.iter().map(|p| (p.x_m, p.y_m)).collect();
-    if let Some((i, j)) = self_intersection(&xy, opt.closed) {
+    if let Some((i, j)) = self_intersection(&xy, closed) {
         return Err(ModelError::invalid(
             source,
             "geometry",
@@ -388,13 +513,20 @@ pub fn build(
     }
     let track = Track {
         name: name.to_string(),
-        closed: opt.closed,
+        closed,
         source: format!("imported from {source}"),
         points,
         geo: None,
     };
     // Round trip through the validated format.
     Ok((Track::from_csv(source, &track.to_csv())?, path))
+}
+
+/// Point-to-point length of raw vertices, m.
+fn raw_length_m(raw: &[Vertex]) -> f64 {
+    raw.windows(2)
+        .map(|w| (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m))
+        .sum()
 }
 
 /// Smooths the raw path's horizontal positions in place (a closed path without
@@ -452,7 +584,7 @@ mod tests {
             &p,
             "ring",
             &ImportOptions {
-                closed: true,
+                closure: Closure::Closed,
                 ..Default::default()
             },
         )
@@ -503,7 +635,7 @@ mod tests {
             gpx.push_str("</trkseg></trk></gpx>");
             let path = write(&format!("noisy-{seed}.gpx"), &gpx);
             let opt = ImportOptions {
-                closed: true,
+                closure: Closure::Closed,
                 ..Default::default()
             };
             let truth = std::f64::consts::TAU * 300.0;
@@ -617,7 +749,7 @@ mod tests {
             &open,
             "x",
             &ImportOptions {
-                closed: true,
+                closure: Closure::Closed,
                 ..Default::default()
             },
         )

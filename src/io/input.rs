@@ -83,6 +83,19 @@ impl<'a> Table<'a> {
         })
     }
 
+    /// The header's column names, in order.
+    pub fn headers(&self) -> Vec<&str> {
+        self.headers.iter().collect()
+    }
+
+    /// The first column whose name, lower-cased and without a unit in brackets
+    /// ("Elevation (m)" → "elevation"), is one of `aliases` (lower case).
+    pub fn column_named(&self, aliases: &[&str]) -> Option<usize> {
+        self.headers
+            .iter()
+            .position(|h| aliases.contains(&normal_name(h).as_str()))
+    }
+
     /// The index of an optional column.
     pub fn optional_column(&self, wanted: &str) -> Option<usize> {
         self.headers.iter().position(|h| h == wanted)
@@ -110,6 +123,17 @@ impl<'a> Table<'a> {
             record,
         })
     }
+}
+
+/// A column name as [`Table::column_named`] compares it: lower case, a trailing
+/// unit in brackets dropped, spaces as underscores.
+pub fn normal_name(header: &str) -> String {
+    let h = header.trim().trim_start_matches('\u{feff}');
+    let h = match h.find(['(', '[']) {
+        Some(i) => &h[..i],
+        None => h,
+    };
+    h.trim().to_lowercase().replace([' ', '-'], "_")
 }
 
 impl Row<'_> {

@@ -7,6 +7,7 @@
 //! vehicle = "szemission.toml"          # a vehicle file, relative to this file …
 //! # [vehicle_inline] …                  # … or the vehicle's fields inline
 //! powertrain_dir = "powertrain/"       # optional: motor_map.csv, generator_map.csv, envelope.csv
+//!                                      # (measured maps win over the vehicle's [motor])
 //! track = "assen_eco"                  # a built-in name or a track CSV (relative path)
 //! braking_torque_nm = [-12.5, …]       # optional, 13 values
 //! strategy = [1, 1, 1, 1, 0, …]        # optional, one per 10 m
@@ -24,6 +25,8 @@
 //! [weather]                            # optional, each field optional
 //! wind_speed_mps = 2.0                 # a steady wind (default calm)
 //! wind_from_deg = 270.0                # where it blows from, clockwise from north
+//! air_temperature_c = 20.0             # the air's density, for a drag area (default 20 °C
+//! air_pressure_pa = 101325.0           #   and 101 325 Pa: 1.2041 kg/m³)
 //! ```
 //! Unknown fields and unknown schema versions are refused with the field's name.
 
@@ -35,6 +38,8 @@ use super::input::read_text;
 use crate::model::powertrain::Powertrain;
 use crate::model::race::Race;
 use crate::model::scenario::{BrakingTorque, Scenario};
+use crate::model::scenario::PowertrainOrigin;
+use crate::model::vehicle_file::VehicleFile;
 use crate::model::{Action, Drivability, Limits, ModelError, Track, Vehicle, Weather};
 
 /// The schema version this build reads and writes.
@@ -76,7 +81,7 @@ struct ScenarioFile {
     #[serde(default)]
     vehicle: Option<PathBuf>,
     #[serde(default)]
-    vehicle_inline: Option<Vehicle>,
+    vehicle_inline: Option<VehicleFile>,
     #[serde(default)]
     powertrain_dir: Option<PathBuf>,
     #[serde(default)]
@@ -145,16 +150,31 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
         }
         (Some(p), None) => {
             let p = dir.join(p);
-            s.vehicle = Vehicle::from_toml(&p.display().to_string(), &read_text(&p)?)?;
+            let name = p.display().to_string();
+            let v = Vehicle::from_toml(&name, &read_text(&p)?)?;
+            s.set_vehicle(v)
+                .map_err(|e| ModelError::invalid(&name, "motor", e.to_string()))?;
         }
         (None, Some(v)) => {
-            v.validate(&format!("{source}: vehicle_inline"))?;
-            s.vehicle = v.clone();
+            let name = format!("{source}: vehicle_inline");
+            let v = v.resolve().map_err(|problems| ModelError::Fields {
+                source_name: name.clone(),
+                problems,
+            })?;
+            s.set_vehicle(v)
+                .map_err(|e| ModelError::invalid(&name, "motor", e.to_string()))?;
         }
         (None, None) => {}
     }
     if let Some(d) = &f.powertrain_dir {
-        s.powertrain = Powertrain::from_dir(&dir.join(d))?;
+        let d = dir.join(d);
+        s.powertrain = Powertrain::from_dir(&d)?;
+        s.powertrain_origin = PowertrainOrigin::Maps {
+            dir: std::fs::canonicalize(&d)
+                .unwrap_or(d)
+                .display()
+                .to_string(),
+        };
     }
     if let Some(t) = &f.track {
         s.track = match Track::builtin(t) {
@@ -240,6 +260,7 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
         })?;
         s.weather = w;
     }
+    s.refresh_road_load();
     let mut strategy = None;
     if let Some(z) = &f.strategy {
         let actions = Action::list_from_values(z).map_err(|b| {
@@ -285,8 +306,11 @@ pub fn save(
         schema_version: SCHEMA_VERSION,
         name: Some(name.to_string()),
         vehicle: None,
-        vehicle_inline: Some(scenario.vehicle.clone()),
-        powertrain_dir: None,
+        vehicle_inline: Some(VehicleFile::from(scenario.vehicle.clone())),
+        powertrain_dir: match &scenario.powertrain_origin {
+            PowertrainOrigin::Maps { dir } => Some(PathBuf::from(dir)),
+            _ => None,
+        },
         track: Some(track.to_string()),
         braking_torque_nm: Some(scenario.braking_torque.values_nm().to_vec()),
         strategy: strategy.map(|z| z.iter().map(|a| a.z()).collect()),

@@ -20,6 +20,12 @@ pub enum ModelError {
         place: String,
         message: String,
     },
+    /// Several fields of one file are missing or wrong: each line names one.
+    #[error("{source_name}: {} problem(s):\n{}", problems.len(), problems.iter().map(|p| format!("  - {p}")).collect::<Vec<_>>().join("\n"))]
+    Fields {
+        source_name: String,
+        problems: Vec<super::vehicle_file::FieldProblem>,
+    },
     /// A value given on the command line or through the API is out of its domain.
     #[error("{field}: {message}")]
     Parameter { field: String, message: String },

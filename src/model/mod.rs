@@ -11,6 +11,7 @@ pub mod interp;
 pub mod landmarks;
 pub mod limits;
 pub mod map_view;
+pub mod motor;
 pub mod path_smoothing;
 pub mod powertrain;
 pub mod race;
@@ -18,6 +19,7 @@ pub mod resistance;
 pub mod scenario;
 pub mod track;
 pub mod vehicle;
+pub mod vehicle_file;
 pub mod weather;
 
 pub use action::Action;

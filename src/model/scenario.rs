@@ -86,6 +86,17 @@ impl BrakingTorque {
     }
 }
 
+/// Where a scenario's powertrain maps come from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PowertrainOrigin {
+    /// The embedded SZEmission surrogate (assets/powertrain).
+    Surrogate,
+    /// Measured maps from a folder (`powertrain_dir`, `--powertrain-dir`).
+    Maps { dir: String },
+    /// The vehicle's own `[motor]` or `[powertrain]` table.
+    Vehicle,
+}
+
 /// Everything one simulation needs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
@@ -98,11 +109,42 @@ pub struct Scenario {
     pub race: Race,
     /// The team's drivability choices for plans (time margin, minimum action).
     pub drivability: Drivability,
-    /// The wind (default: calm).
+    /// The wind and the air (default: calm, 20 °C, 101 325 Pa).
     pub weather: Weather,
+    /// Where the powertrain maps come from.
+    pub powertrain_origin: PowertrainOrigin,
 }
 
 impl Scenario {
+    /// Takes a vehicle whole: a vehicle with its own drive (`[motor]` or
+    /// `[powertrain]`) brings its maps, one without keeps the scenario's; its
+    /// derived road-load terms are worked out in the scenario's air.
+    pub fn set_vehicle(&mut self, vehicle: Vehicle) -> Result<(), ModelError> {
+        if let Some(pt) = vehicle.drive_powertrain() {
+            self.powertrain = pt?;
+            self.powertrain_origin = PowertrainOrigin::Vehicle;
+        }
+        self.vehicle = vehicle;
+        self.refresh_road_load();
+        Ok(())
+    }
+
+    /// Works the derived road-load terms out again for the vehicle's mass and the
+    /// weather's air (after either changed).
+    pub fn refresh_road_load(&mut self) {
+        let rho = self.weather.air_density_kg_per_m3();
+        self.vehicle = self.vehicle.clone().in_air(rho);
+    }
+
+    /// What the powertrain is, in a line.
+    pub fn powertrain_description(&self) -> String {
+        match (&self.powertrain_origin, &self.vehicle.drive) {
+            (PowertrainOrigin::Vehicle, Some(d)) => d.describe(),
+            (PowertrainOrigin::Maps { dir }, _) => format!("measured maps from {dir}"),
+            _ => "the embedded SZEmission surrogate maps (assets/powertrain)".into(),
+        }
+    }
+
     /// Strategy decisions per lap, n = ⌊length / segment⌋ + 1 (paper Eq. 21–22:
     /// 232 for 2312 m).
     pub fn segments_per_lap(&self) -> usize {

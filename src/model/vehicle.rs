@@ -1,15 +1,21 @@
-//! The vehicle file (TOML): mass, wheel, the paper's Table 1, resistance and the
-//! hand-over to the hydraulic brake. Each field carries its unit in its name.
+//! The vehicle: mass, wheel, gearing, resistance, the hand-over to the hydraulic
+//! brake and, optionally, a powertrain from a datasheet. Each field carries its unit
+//! in its name. The file form (every field optional, problems reported together)
+//! is [`super::vehicle_file::VehicleFile`].
 
 use serde::{Deserialize, Serialize};
 
-use super::error::{ModelError, require_finite, require_non_negative, require_positive};
+use super::error::{ModelError, require_non_negative, require_positive};
+use super::motor::{DriveSpec, Gearing};
+use super::powertrain::Powertrain;
 use super::resistance::Resistance;
+use super::vehicle_file::VehicleFile;
 use crate::units::kmh_to_mps;
 
-/// A vehicle as described by `assets/vehicles/*.toml`.
+/// A vehicle as described by `assets/vehicles/*.toml` (resolved: derived road-load
+/// terms worked out for its mass).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "VehicleFile", into = "VehicleFile")]
 pub struct Vehicle {
     /// Display name.
     pub name: String,
@@ -17,14 +23,13 @@ pub struct Vehicle {
     pub mass_kg: f64,
     /// Dynamic wheel radius, m.
     pub wheel_radius_m: f64,
-    /// Motor-to-wheel gear ratio (belt), informative: the maps are at the wheel.
+    /// Motor-to-wheel gear ratio (motor speed ÷ wheel speed); used by `[motor]`,
+    /// informative with measured maps (they are at the wheel).
     pub gear_ratio: f64,
-    /// Aerodynamic drag coefficient, informative: the resistance uses c_n_per_mps2.
-    pub drag_coefficient: f64,
-    /// Frontal area, m², informative.
-    pub frontal_area_m2: f64,
+    /// Mechanical efficiency of the gear or belt, 0–1; used by `[motor]`.
+    pub gear_efficiency: f64,
     /// Battery nominal voltage, V, informative.
-    pub nominal_voltage_v: f64,
+    pub nominal_voltage_v: Option<f64>,
     /// Speed below which the hydraulic brake takes over from the regenerative one, km/h.
     pub brake_handover_speed_kmh: f64,
     /// Constant deceleration of the hydraulic (friction) brake, m/s².
@@ -32,19 +37,17 @@ pub struct Vehicle {
     /// Scale of the drive's efficiency against the motor map (η → scale·η, so the
     /// battery gives the map's electric power ÷ scale when driving); 1.0 is the
     /// map as it is. Fitted to a logged lap by `ecolap fit lap`.
-    #[serde(default = "one")]
     pub drive_efficiency_scale: f64,
     /// Driving resistance.
     pub resistance: Resistance,
+    /// A powertrain from a datasheet (`[motor]`) or an estimate (`[powertrain]`);
+    /// `None`: the scenario's maps (measured, or the embedded surrogate).
+    pub drive: Option<DriveSpec>,
 }
 
 /// The largest drive-efficiency scale accepted: the embedded motor map's best
 /// efficiency is 0.92, and 1/0.92 = 1.087 would take it to 1.
 pub const MAX_DRIVE_EFFICIENCY_SCALE: f64 = 1.08;
-
-fn one() -> f64 {
-    1.0
-}
 
 impl Vehicle {
     /// Checks every field's domain.
@@ -52,9 +55,17 @@ impl Vehicle {
         require_positive(source_name, "mass_kg", self.mass_kg)?;
         require_positive(source_name, "wheel_radius_m", self.wheel_radius_m)?;
         require_positive(source_name, "gear_ratio", self.gear_ratio)?;
-        require_non_negative(source_name, "drag_coefficient", self.drag_coefficient)?;
-        require_non_negative(source_name, "frontal_area_m2", self.frontal_area_m2)?;
-        require_finite(source_name, "nominal_voltage_v", self.nominal_voltage_v)?;
+        let e = self.gear_efficiency;
+        if !(e.is_finite() && e > 0.0 && e <= 1.0) {
+            return Err(ModelError::invalid(
+                source_name,
+                "gear_efficiency",
+                format!("expected a fraction in (0, 1], found {e}"),
+            ));
+        }
+        if let Some(v) = self.nominal_voltage_v {
+            require_non_negative(source_name, "nominal_voltage_v", v)?;
+        }
         require_positive(
             source_name,
             "brake_handover_speed_kmh",
@@ -76,7 +87,8 @@ impl Vehicle {
         self.resistance.validate(source_name)
     }
 
-    /// The same vehicle with another mass (validated).
+    /// The same vehicle with another mass (validated); a rolling resistance given
+    /// as a coefficient follows it (A = Crr·m·g).
     pub fn with_mass(mut self, mass_kg: f64) -> Result<Self, ModelError> {
         if !(mass_kg.is_finite() && mass_kg > 0.0) {
             return Err(ModelError::parameter(
@@ -85,7 +97,33 @@ impl Vehicle {
             ));
         }
         self.mass_kg = mass_kg;
+        self.resistance = self
+            .resistance
+            .resolved(mass_kg, self.resistance.air_density_kg_per_m3);
         Ok(self)
+    }
+
+    /// The same vehicle with its aerodynamic term for air of this density (when it
+    /// is given as a drag area) and its rolling term for its mass.
+    pub fn in_air(mut self, air_density_kg_per_m3: f64) -> Self {
+        self.resistance = self
+            .resistance
+            .resolved(self.mass_kg, air_density_kg_per_m3);
+        self
+    }
+
+    /// The gear between the machine and the wheel.
+    pub fn gearing(&self) -> Gearing {
+        Gearing {
+            ratio: self.gear_ratio,
+            efficiency: self.gear_efficiency,
+            wheel_radius_m: self.wheel_radius_m,
+        }
+    }
+
+    /// The powertrain of the vehicle's own drive specification, if it has one.
+    pub fn drive_powertrain(&self) -> Option<Result<Powertrain, ModelError>> {
+        self.drive.as_ref().map(|d| d.powertrain(&self.gearing()))
     }
 
     /// Speed below which the hydraulic brake takes over, m/s.

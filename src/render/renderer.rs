@@ -246,7 +246,9 @@ impl Renderer {
         trace: &[crate::sim::TracePoint],
         coloring: LapColoring,
     ) {
-        self.world.set_lap_trace(lap, trace, coloring);
+        if self.world.set_lap_trace(lap, trace, coloring) {
+            self.terrain = GpuMesh::new(&self.device, &self.world.terrain, "terrain");
+        }
         self.roads = GpuMesh::new(&self.device, &self.world.roads, "roads");
     }
 

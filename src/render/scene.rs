@@ -137,15 +137,34 @@ impl World {
     }
 
     /// Recolours the lap from another run (a new strategy or scenario), taking a new
-    /// lap track if it changed, and rebuilds the roads; the terrain stays.
-    pub fn set_lap_trace(&mut self, lap: &Track, trace: &[TracePoint], coloring: LapColoring) {
-        if lap.name != self.lap.name || lap.points.len() != self.lap.points.len() {
+    /// lap track if it changed, and rebuilds the roads; the terrain stays unless
+    /// the new lap lies on other ground ([`course_for`]), when the whole world is
+    /// built anew for it. Returns whether the terrain was rebuilt.
+    pub fn set_lap_trace(&mut self, lap: &Track, trace: &[TracePoint], coloring: LapColoring) -> bool {
+        let new_lap = lap.name != self.lap.name || lap.points != self.lap.points;
+        if new_lap {
+            let course = course_for(lap);
+            if course.name != self.course.name || course.points != self.course.points {
+                *self = World::new(
+                    &WorldInput {
+                        course: &course,
+                        lap,
+                        trace,
+                        coloring,
+                    },
+                    self.frame.exaggeration,
+                );
+                return true;
+            }
+        }
+        if new_lap {
             self.lap = lap.clone();
             self.frame_lap();
         }
         self.coloring = coloring;
         self.colors = lap_colors(trace, coloring);
         self.rebuild_roads();
+        false
     }
 
     /// The lap's bounding box in world space (for the cameras).
@@ -219,6 +238,21 @@ impl World {
             .map(|p| self.frame.world(p.x_m, p.y_m, p.elevation_m))
             .collect()
     }
+}
+
+/// The roads drawn around a lap: the Assen GP circuit for a lap inside its
+/// grounds (the built-in tracks share its map frame), else the lap itself, so a
+/// team's own circuit gets terrain from its own elevation.
+pub fn course_for(lap: &Track) -> Track {
+    if let Some(Ok(gp)) = Track::builtin("assen_gp") {
+        let (lo, hi) = bounds(&gp);
+        let (a, b) = bounds(lap);
+        let margin = Vec2::splat(200.0);
+        if a.cmpge(lo - margin).all() && b.cmple(hi + margin).all() {
+            return gp;
+        }
+    }
+    lap.clone()
 }
 
 fn bounds(track: &Track) -> (Vec2, Vec2) {

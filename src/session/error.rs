@@ -22,11 +22,6 @@ pub enum SessionError {
     /// A track name that is not built in.
     #[error("unknown track '{name}' (built in: {builtins})")]
     UnknownTrack { name: String, builtins: String },
-    /// A scenario for a track the app cannot show (it runs on built-in tracks).
-    #[error(
-        "the app runs on built-in tracks ({builtins}), the scenario is for '{name}'; use the command line for other tracks"
-    )]
-    NotBuiltinTrack { name: String, builtins: String },
 }
 
 /// The built-in track names, comma-separated, for messages.

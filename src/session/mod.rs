@@ -86,8 +86,26 @@ impl Session {
         if settings.torque_nm.len() != base.braking_torque.values_nm().len() {
             settings = Settings::default();
         }
-        if let Some(Ok(t)) = Track::builtin(&settings.track) {
-            base.track = t;
+        // The car, powertrain and track of the scenario last opened come back
+        // with the settings (which keep the edits made since).
+        let mut reopened = None;
+        if !settings.base_scenario.is_empty() {
+            match crate::io::scenario_file::load(Path::new(&settings.base_scenario)) {
+                Ok(l) => {
+                    base = l.scenario;
+                    reopened = Some(format!("Reopened {}.", settings.base_scenario));
+                }
+                Err(e) => {
+                    reopened = Some(format!(
+                        "The last scenario could not be reopened, so the default car is back: {e}"
+                    ));
+                    settings.base_scenario.clear();
+                }
+            }
+        }
+        match Track::builtin(&settings.track) {
+            Some(Ok(t)) => base.track = t,
+            _ => settings.track = base.track.name.clone(),
         }
         match settings.race(&base) {
             Ok(race) => base.race = race,
@@ -108,7 +126,7 @@ impl Session {
             base,
             results,
             job: None,
-            message: String::new(),
+            message: reopened.unwrap_or_default(),
             sensitivity: Vec::new(),
             playback_s_m: 300.0,
             trace_changed: true,
@@ -180,7 +198,7 @@ impl Session {
             || s.regen != before.regen
             || s.torque_nm != before.torque_nm
             || s.drivability() != before.drivability()
-            || s.weather() != before.weather();
+            || s.weather(self.base.weather) != before.weather(self.base.weather);
         if scenario || s.strategy != before.strategy {
             self.resimulate();
         }
@@ -377,42 +395,46 @@ impl Session {
     pub fn open_scenario(&mut self, path: &Path) {
         self.message = match crate::io::scenario_file::load(path) {
             Ok(l) => match self.apply_scenario(&l.scenario, l.strategy) {
-                Ok(()) => format!("Opened {} ({})", path.display(), l.name),
+                Ok(()) => {
+                    self.settings.base_scenario = path.display().to_string();
+                    let s = &l.scenario;
+                    let r = &s.vehicle.resistance;
+                    format!(
+                        "Opened {} ({}): {} at {:.1} kg on {} ({:.0} m); road load A {:.2} N{}, B {:.3} N/(m/s), C {:.4} N/(m/s)²{}; powertrain: {}.",
+                        path.display(),
+                        l.name,
+                        s.vehicle.name,
+                        s.vehicle.mass_kg,
+                        s.track.name,
+                        s.track.length_m(),
+                        r.a_n,
+                        if r.a_follows_mass() { " (Crr·m·g: follows the mass)" } else { "" },
+                        r.b_n_per_mps,
+                        r.c_n_per_mps2,
+                        if r.drag.is_some() { " (½·ρ·Cd·A)" } else { "" },
+                        s.powertrain_description()
+                    )
+                }
                 Err(e) => format!("{}: {e}", path.display()),
             },
             Err(e) => format!("Not opened: {e}"),
         };
     }
 
-    /// Takes over a scenario's vehicle mass, resistance ratio, limits, torque
-    /// function, race and (if it fits) strategy, else a pulse-and-glide one. The
-    /// scenario's track must be built in, and its race must fit the app's strategy
-    /// grid; otherwise nothing changes.
+    /// Takes over a scenario whole: vehicle, powertrain, track (built in or from
+    /// a file), limits, torque function, race, drivability, weather and (if it
+    /// fits) its strategy, else a pulse-and-glide one. A race that does not fit
+    /// the track changes nothing.
     pub fn apply_scenario(
         &mut self,
         s: &Scenario,
         strategy: Option<Vec<Action>>,
     ) -> Result<(), SessionError> {
-        let new_track = s.track.name != self.base.track.name;
-        let track = if new_track {
-            match Track::builtin(&s.track.name) {
-                Some(Ok(t)) if t == s.track => t,
-                _ => {
-                    return Err(SessionError::NotBuiltinTrack {
-                        name: s.track.name.clone(),
-                        builtins: builtin_list(),
-                    });
-                }
-            }
-        } else {
-            self.base.track.clone()
-        };
         s.race
-            .validate(track.length_m(), track.closed, &self.base.limits)
+            .validate(s.track.length_m(), s.track.closed, &s.limits)
             .map_err(SessionError::RaceDoesNotFit)?;
-        if new_track {
-            self.set_track(&s.track.name)?;
-        }
+        self.base = s.clone();
+        self.settings.track = s.track.name.clone();
         self.settings.mass_kg = s.vehicle.mass_kg;
         self.settings.resistance_ratio = s.vehicle.resistance.ratio;
         self.settings.lap_time_limit_s = s.limits.lap_time_max_s;
@@ -424,7 +446,9 @@ impl Session {
         self.settings.wind_mps = s.weather.wind_speed_mps;
         // The slider's range: the same direction, 0–360°.
         self.settings.wind_from_deg = s.weather.wind_from_deg.rem_euclid(360.0);
-        self.base.race = s.race.clone();
+        // What the file's car needs from the view and the braking tab is new.
+        self.braking_optimum = None;
+        self.baseline = None;
         match strategy.filter(|z| z.len() == self.base.segment_count()) {
             Some(z) => {
                 self.settings.strategy = z;
@@ -438,8 +462,71 @@ impl Session {
                 self.scenario_changed(true);
             }
         }
+        self.trace_changed = true;
         self.saw();
         Ok(())
+    }
+
+    /// Imports a track file (GPX, or a CSV of latitude/longitude or x/y; see
+    /// [`crate::io::import`]) and runs the scenario on it; the message says what
+    /// was found, and a file that cannot be used changes nothing.
+    pub fn open_track(&mut self, path: &Path) {
+        let name = path
+            .file_stem()
+            .map_or_else(|| "imported".to_string(), |s| s.to_string_lossy().to_string());
+        let track = match Track::builtin(&name) {
+            Some(Ok(t)) => Ok(t),
+            _ => {
+                let text = std::fs::read_to_string(path);
+                // A track CSV in ecolap's own format loads as it is; anything else is imported.
+                match text {
+                    Ok(t) if t.starts_with("# ecolap track") => {
+                        Track::from_csv(&path.display().to_string(), &t)
+                    }
+                    _ => crate::io::import::import(path, &name, &Default::default())
+                        .map(|i| i.track),
+                }
+            }
+        };
+        let track = match track {
+            Ok(t) => t,
+            Err(e) => {
+                self.message = format!("Track not opened: {e}");
+                return;
+            }
+        };
+        let mut s = self.base.clone();
+        s.track = track;
+        if s.race.validate(s.track.length_m(), s.track.closed, &s.limits).is_err() {
+            s.race.stops_m.clear();
+        }
+        if let Err(e) = s.race.validate(s.track.length_m(), s.track.closed, &s.limits) {
+            s.race = crate::model::Race::default();
+            self.message = format!("Race reset to one lap ({e}). ");
+        }
+        let note = std::mem::take(&mut self.message);
+        match self.apply_scenario(&s, None) {
+            Ok(()) => {
+                self.message = format!(
+                    "{note}Track {} from {}: {:.0} m, {}, elevation {:.1}–{:.1} m; a pulse-and-glide plan until the optimum lands.",
+                    s.track.name,
+                    path.display(),
+                    s.track.length_m(),
+                    if s.track.closed { "a closed loop" } else { "open" },
+                    s.track.elevation_range_m().0,
+                    s.track.elevation_range_m().1,
+                );
+            }
+            Err(e) => self.message = format!("Track not used: {e}"),
+        }
+    }
+
+    /// The title for the window: the car and the track.
+    pub fn title(&self) -> String {
+        format!(
+            "ecolap — {} on {}",
+            self.base.vehicle.name, self.base.track.name
+        )
     }
 }
 

@@ -68,6 +68,11 @@ pub struct Settings {
     pub playback_speed: f32,
     /// Scenario file for Save/Open.
     pub scenario_path: String,
+    /// The scenario file last opened (its car, powertrain and track come back at
+    /// the next start); empty: the embedded default.
+    pub base_scenario: String,
+    /// Track file for Open track (GPX or CSV).
+    pub track_path: String,
     /// Logger CSV for Open log.
     pub log_path: String,
     /// Race: laps, mandatory stop lines (m, comma-separated as typed), dwell time.
@@ -111,6 +116,8 @@ impl Default for Settings {
             pan_north_m: 0.0,
             playback_speed: 10.0,
             scenario_path: "ecolap-scenario.toml".into(),
+            base_scenario: String::new(),
+            track_path: "my-track.gpx".into(),
             log_path: "ecolap-log.csv".into(),
             laps: 1,
             stops_text: String::new(),
@@ -155,18 +162,21 @@ impl Settings {
         if d.validate().is_ok() {
             s.drivability = d;
         }
-        let w = self.weather();
+        let w = self.weather(base.weather);
         if w.validate().is_ok() {
             s.weather = w;
         }
+        // A rolling coefficient follows the mass, a drag area the air.
+        s.refresh_road_load();
         s
     }
 
-    /// The wind these settings describe.
-    pub fn weather(&self) -> Weather {
+    /// The wind these settings describe, in `base`'s air (temperature, pressure).
+    pub fn weather(&self, base: Weather) -> Weather {
         Weather {
             wind_speed_mps: self.wind_mps,
             wind_from_deg: self.wind_from_deg,
+            ..base
         }
     }
 
