@@ -57,6 +57,8 @@ pub struct EcolapApp {
     has_3d: bool,
     /// Whether the session's waker (a repaint) is installed.
     waker_set: bool,
+    /// The window title last sent (the car and the track).
+    title: String,
     /// The track the orbit view was last framed for (None: frame it at the next
     /// frame, if the view is the default one).
     framed_track: Option<String>,
@@ -118,6 +120,7 @@ impl EcolapApp {
             shown_lap: 0,
             has_3d: rs.is_some(),
             waker_set: false,
+            title: String::new(),
         }
     }
 
@@ -217,10 +220,20 @@ impl eframe::App for EcolapApp {
         if let Some(wait) = self.session.tick(std::time::Instant::now()) {
             ui.ctx().request_repaint_after(wait);
         }
+        let title = self.session.title();
+        if title != self.title {
+            ui.ctx()
+                .send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.title = title;
+        }
         egui::Panel::top("top").show(ui, |ui| {
             ui.horizontal(|ui| {
                 ui.label(RichText::new("ecolap").strong().size(18.0));
-                ui.label("· SZEmission at TT Circuit Assen ·");
+                ui.label(format!(
+                    "· {} on {} ·",
+                    self.session.base().vehicle.name,
+                    self.session.base().track.name
+                ));
                 for tab in Tab::ALL {
                     ui.selectable_value(&mut self.session.settings.tab, tab, tab.label());
                 }
@@ -249,6 +262,21 @@ impl eframe::App for EcolapApp {
                     self.session.open_scenario(&path);
                 }
                 ui.separator();
+                let label = ui.label("track file");
+                ui.add(
+                    egui::TextEdit::singleline(&mut self.session.settings.track_path)
+                        .desired_width(160.0),
+                )
+                .labelled_by(label.id);
+                if ui
+                    .button("Open track")
+                    .on_hover_text("A GPX walk, a CSV of latitude/longitude or x/y, or an ecolap track file: the scenario runs on it")
+                    .clicked()
+                {
+                    let path = std::path::PathBuf::from(&self.session.settings.track_path);
+                    self.session.open_track(&path);
+                }
+                ui.separator();
                 let label = ui.label("log file");
                 ui.add(
                     egui::TextEdit::singleline(&mut self.session.settings.log_path)
@@ -266,10 +294,11 @@ impl eframe::App for EcolapApp {
                 if self.session.logged.is_some() && ui.button("Close log").clicked() {
                     self.session.logged = None;
                 }
-                if !self.session.message.is_empty() {
-                    ui.label(&self.session.message);
-                }
             });
+            if !self.session.message.is_empty() {
+                // The whole message, wrapped: a refusal says all of why.
+                ui.add(egui::Label::new(&self.session.message).wrap());
+            }
         });
         egui::CentralPanel::default().show(ui, |ui| {
             let h = ui.available_height();
@@ -336,7 +365,7 @@ pub fn screenshot(
     tab: Tab,
     scenario: Option<(&Scenario, Option<Vec<crate::model::Action>>)>,
     log: Option<&std::path::Path>,
-) -> Result<image::RgbaImage, ScreenshotError> {
+) -> Result<(image::RgbaImage, ShownFigures), ScreenshotError> {
     // Say what to install rather than fail inside the harness.
     crate::render::Gpu::headless()?;
     let settings = Settings {
@@ -372,7 +401,58 @@ pub fn screenshot(
     }
     // A new window is invisible on its first frame; let the layout settle.
     h.run_steps(4);
-    h.render().map_err(ScreenshotError::Render)
+    let img = h.render().map_err(ScreenshotError::Render)?;
+    Ok((img, ShownFigures::of(&h.state().session)))
+}
+
+/// The lap panel's figures as the frame drew them, for headless checks of what
+/// the app shows (`ecolap screenshot --json`).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ShownFigures {
+    pub vehicle: String,
+    pub track: String,
+    pub mass_kg: f64,
+    pub laps: usize,
+    /// Net energy of the lap or race, J.
+    pub energy_j: f64,
+    /// Time of the lap or race, s, and its limit.
+    pub lap_time_s: f64,
+    pub time_limit_s: f64,
+    /// Whether the plan shown meets the rules, and the rules it breaks.
+    pub legal: bool,
+    pub violations: Vec<String>,
+    /// What the figures are: `optimum` (the DP optimum of the scenario shown),
+    /// `pending` (out of date), `your_strategy`, `replaced` (a strategy set by
+    /// hand or by an optimiser job, not the live optimum), `infeasible` or `failed`.
+    pub state: &'static str,
+    pub powertrain: String,
+}
+
+impl ShownFigures {
+    pub fn of(session: &crate::session::Session) -> Self {
+        use crate::session::live::LiveState;
+        let r = &session.results;
+        Self {
+            vehicle: r.scenario.vehicle.name.clone(),
+            track: r.scenario.track.name.clone(),
+            mass_kg: r.scenario.vehicle.mass_kg,
+            laps: r.scenario.race.laps,
+            energy_j: r.lap.energy_j,
+            lap_time_s: r.lap.lap_time_s,
+            time_limit_s: r.scenario.race_time_max_s(),
+            legal: r.verdict.is_legal(),
+            violations: r.verdict.violations.iter().map(|v| v.to_string()).collect(),
+            state: match session.live_state() {
+                LiveState::Off => "your_strategy",
+                LiveState::Pending => "pending",
+                LiveState::Optimal { .. } => "optimum",
+                LiveState::Infeasible => "infeasible",
+                LiveState::Failed(_) => "failed",
+                LiveState::Replaced => "replaced",
+            },
+            powertrain: r.scenario.powertrain_description(),
+        }
+    }
 }
 
 /// Why a whole-app screenshot could not be taken.

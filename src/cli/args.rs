@@ -634,6 +634,10 @@ pub struct ScreenshotArgs {
     /// A logger CSV to open over the plan (as "Open log" does).
     #[arg(long)]
     pub log: Option<PathBuf>,
+    /// Also print the lap panel's figures as drawn (energy_j, lap_time_s, legal,
+    /// state, vehicle, track) as JSON, for CI checks of what the app shows.
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 #[cfg(feature = "gui")]

@@ -52,14 +52,18 @@ pub fn screenshot(args: ScreenshotArgs) -> anyhow::Result<()> {
         None
     };
     let t0 = std::time::Instant::now();
-    let img = ecolap::app::screenshot(
+    let (img, shown) = ecolap::app::screenshot(
         args.width,
         args.height,
         tab,
         Some((&s, z)),
         args.log.as_deref(),
     )?;
-    write_timed(&args.out, &img, t0)
+    write_timed(&args.out, &img, t0)?;
+    if args.output.json {
+        super::print_json(&shown)?;
+    }
+    Ok(())
 }
 
 pub fn briefing(args: BriefingArgs) -> anyhow::Result<()> {

@@ -17,10 +17,14 @@ use ecolap::units::{j_to_kwh, mps_to_kmh};
 
 /// The default scenario with the command line's changes applied.
 pub fn scenario_from(args: &ScenarioArgs) -> anyhow::Result<Scenario> {
-    let mut s = match &args.scenario {
-        Some(p) => ecolap::io::scenario_file::load(p)?.scenario,
-        None => Scenario::default_embedded(),
+    let (mut s, mut torque_given) = match &args.scenario {
+        Some(p) => {
+            let l = ecolap::io::scenario_file::load(p)?;
+            (l.scenario, l.torque_given)
+        }
+        None => (Scenario::default_embedded(), false),
     };
+    torque_given |= args.torque_nm.is_some() || args.torque_file.is_some();
     if let Some(path) = &args.vehicle {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("{}: cannot read file", path.display()))?;
@@ -44,6 +48,8 @@ pub fn scenario_from(args: &ScenarioArgs) -> anyhow::Result<Scenario> {
             .with_ratio(r)
             .context("--resistance-ratio")?;
     }
+    // A powertrain of the car's own brakes by its own optimum unless told otherwise.
+    ecolap::opt::exact::own_torque_unless_given(&mut s, torque_given);
     if let Some(t) = &args.torque_nm {
         s.braking_torque = BrakingTorque::new(t).context("--torque-nm")?;
     }

@@ -161,7 +161,7 @@ fn report(file: &str, s: &Scenario) -> Check {
         envelope,
         peak_drive_efficiency: drive_eta,
         peak_regen_efficiency: regen_eta,
-        top_speed_flat_kmh: top_speed_kmh(s),
+        top_speed_flat_kmh: mps_to_kmh(s.top_speed_flat_mps()),
     }
 }
 
@@ -183,19 +183,4 @@ pub fn peak_efficiencies(pt: &Powertrain) -> (f64, f64) {
         }
     }
     (drive, regen)
-}
-
-/// The speed where full drive meets the road load on a flat straight, km/h.
-fn top_speed_kmh(s: &Scenario) -> f64 {
-    let v = &s.vehicle;
-    let mut top = 0.0;
-    for i in 1..=1500 {
-        let speed = 0.05 * i as f64;
-        let force = s.powertrain.max_drive_torque_nm(v.wheel_speed_radps(speed)) / v.wheel_radius_m;
-        if force <= v.resistance.straight_force_n(speed) {
-            break;
-        }
-        top = speed;
-    }
-    mps_to_kmh(top)
 }

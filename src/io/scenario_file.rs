@@ -106,6 +106,8 @@ pub struct LoadedScenario {
     pub name: String,
     pub scenario: Scenario,
     pub strategy: Option<Vec<Action>>,
+    /// Whether the file gives a braking-torque function (else the embedded one).
+    pub torque_given: bool,
 }
 
 /// Reads a scenario file; relative paths inside it are relative to its folder.
@@ -289,6 +291,7 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
         name: f.name.unwrap_or_else(|| source.clone()),
         scenario: s,
         strategy,
+        torque_given: f.braking_torque_nm.is_some(),
     })
 }
 

@@ -136,6 +136,25 @@ impl Scenario {
         self.vehicle = self.vehicle.clone().in_air(rho);
     }
 
+    /// The car's top speed on a flat straight, m/s: where the drive envelope's
+    /// force meets the road load (scanned in 0.01 m/s steps up to 60 m/s).
+    pub fn top_speed_flat_mps(&self) -> f64 {
+        let v = &self.vehicle;
+        let mut top = 0.0;
+        for i in 1..=6000 {
+            let speed = 0.01 * i as f64;
+            let force = self
+                .powertrain
+                .max_drive_torque_nm(v.wheel_speed_radps(speed))
+                / v.wheel_radius_m;
+            if force <= v.resistance.straight_force_n(speed) {
+                break;
+            }
+            top = speed;
+        }
+        top
+    }
+
     /// What the powertrain is, in a line.
     pub fn powertrain_description(&self) -> String {
         match (&self.powertrain_origin, &self.vehicle.drive) {

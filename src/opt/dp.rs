@@ -56,12 +56,18 @@ fn max_action_states(row_bytes: usize) -> usize {
     (MAX_POLICY_BYTES / row_bytes.max(1)).max(1)
 }
 
+/// How far the speed grid reaches above the car's top speed on the flat, m/s
+/// (descents carry a car past it; the SZEmission's 8.3 m/s stays under the
+/// default 9 m/s top).
+pub const TOP_SPEED_HEADROOM_MPS: f64 = 0.6;
+
 /// DP settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct DpSettings {
     /// Speed grid step, m/s.
     pub speed_step_mps: f64,
-    /// Top of the speed grid, m/s (above the car's top speed).
+    /// Top of the speed grid, m/s; raised to the car's top speed on the flat plus
+    /// [`TOP_SPEED_HEADROOM_MPS`] for a faster car.
     pub speed_max_mps: f64,
     /// Most rounds of the λ search's trisection (it usually stops earlier, at
     /// `lambda_tolerance`).
@@ -154,6 +160,14 @@ pub fn optimize_strategy_dp_observed(
 ) -> Option<DpOutcome> {
     let course = Course::new(scenario);
     let rules = scenario.segment_rules();
+    // The grid covers what the car can reach: at least the setting, and its top
+    // speed on the flat with room for a descent.
+    let settings = &DpSettings {
+        speed_max_mps: settings
+            .speed_max_mps
+            .max(scenario.top_speed_flat_mps() + TOP_SPEED_HEADROOM_MPS),
+        ..*settings
+    };
     // The value functions in flight (a guard and the roll-outs beside it) must fit
     // in memory: at most MAX_POLICY_BYTES each on the finest grid solved.
     let finest_mps = if settings.resolution_check {

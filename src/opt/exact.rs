@@ -66,6 +66,34 @@ pub fn best_torque_nm(vehicle: &Vehicle, pt: &Powertrain, speed_mps: f64) -> f64
     if gain(m) > best_g { -m } else { -best_m }
 }
 
+/// The pointwise best torque at the 13 nodes of the braking-torque function: the
+/// function a car starts from when its powertrain is its own (a datasheet or
+/// measured maps) and no function is given, since the embedded one was optimised
+/// for the SZEmission's machine.
+pub fn node_optimum(vehicle: &Vehicle, pt: &Powertrain) -> crate::model::scenario::BrakingTorque {
+    let torques: Vec<f64> = crate::model::scenario::brake_node_speeds_kmh()
+        .iter()
+        .map(|&kmh| best_torque_nm(vehicle, pt, crate::units::kmh_to_mps(kmh)).min(0.0))
+        .collect();
+    match crate::model::scenario::BrakingTorque::new(&torques) {
+        Ok(t) => t,
+        // best_torque_nm returns finite torques ≤ 0; reaching this is a defect.
+        Err(e) => panic!("the pointwise optimum is not a torque function: {e}"),
+    }
+}
+
+/// Gives `s` the pointwise optimum of its own powertrain as its braking-torque
+/// function when its powertrain is not the embedded surrogate and `torque_given`
+/// is false; says whether it did.
+pub fn own_torque_unless_given(s: &mut crate::model::Scenario, torque_given: bool) -> bool {
+    use crate::model::scenario::PowertrainOrigin;
+    if torque_given || s.powertrain_origin == PowertrainOrigin::Surrogate {
+        return false;
+    }
+    s.braking_torque = node_optimum(&s.vehicle, &s.powertrain);
+    true
+}
+
 /// The exact optimum over the braking run.
 pub fn exact_braking(vehicle: &Vehicle, pt: &Powertrain, setup: BrakingSetup) -> ExactBraking {
     let s = integrate_braking(vehicle, pt, setup, |v| best_torque_nm(vehicle, pt, v), None);

@@ -240,15 +240,23 @@ impl World {
     }
 }
 
-/// The roads drawn around a lap: the Assen GP circuit for a lap inside its
-/// grounds (the built-in tracks share its map frame), else the lap itself, so a
-/// team's own circuit gets terrain from its own elevation.
+/// The roads drawn around a lap: the Assen GP circuit for a lap in its map frame
+/// and inside its grounds (the built-in tracks share that frame), else the lap
+/// itself, so a team's own circuit gets terrain from its own elevation.
 pub fn course_for(lap: &Track) -> Track {
     if let Some(Ok(gp)) = Track::builtin("assen_gp") {
+        let same_frame = match (&lap.geo, &gp.geo) {
+            (Some(a), Some(b)) => {
+                a.crs == b.crs
+                    && a.origin_east_m == b.origin_east_m
+                    && a.origin_north_m == b.origin_north_m
+            }
+            _ => false,
+        };
         let (lo, hi) = bounds(&gp);
         let (a, b) = bounds(lap);
         let margin = Vec2::splat(200.0);
-        if a.cmpge(lo - margin).all() && b.cmple(hi + margin).all() {
+        if same_frame && a.cmpge(lo - margin).all() && b.cmple(hi + margin).all() {
             return gp;
         }
     }

@@ -91,7 +91,8 @@ impl Session {
         let mut reopened = None;
         if !settings.base_scenario.is_empty() {
             match crate::io::scenario_file::load(Path::new(&settings.base_scenario)) {
-                Ok(l) => {
+                Ok(mut l) => {
+                    crate::opt::exact::own_torque_unless_given(&mut l.scenario, l.torque_given);
                     base = l.scenario;
                     reopened = Some(format!("Reopened {}.", settings.base_scenario));
                 }
@@ -192,7 +193,9 @@ impl Session {
     /// [`Session::settings_edited`]); the session then has seen them.
     pub(super) fn edited_from(&mut self, before: &Settings) {
         let s = &self.settings;
-        let vehicle = s.mass_kg != before.mass_kg || s.resistance_ratio != before.resistance_ratio;
+        let vehicle = s.mass_kg != before.mass_kg
+            || s.resistance_ratio != before.resistance_ratio
+            || s.car != before.car;
         let scenario = vehicle
             || s.lap_time_limit_s != before.lap_time_limit_s
             || s.regen != before.regen
@@ -394,7 +397,10 @@ impl Session {
     /// message says what happened.
     pub fn open_scenario(&mut self, path: &Path) {
         self.message = match crate::io::scenario_file::load(path) {
-            Ok(l) => match self.apply_scenario(&l.scenario, l.strategy) {
+            Ok(mut l) => match {
+                crate::opt::exact::own_torque_unless_given(&mut l.scenario, l.torque_given);
+                self.apply_scenario(&l.scenario, l.strategy)
+            } {
                 Ok(()) => {
                     self.settings.base_scenario = path.display().to_string();
                     let s = &l.scenario;
@@ -437,6 +443,7 @@ impl Session {
         self.settings.track = s.track.name.clone();
         self.settings.mass_kg = s.vehicle.mass_kg;
         self.settings.resistance_ratio = s.vehicle.resistance.ratio;
+        self.settings.car = state::CarSettings::of(&s.vehicle);
         self.settings.lap_time_limit_s = s.limits.lap_time_max_s;
         self.settings.torque_nm = s.braking_torque.values_nm().to_vec();
         self.settings.laps = s.race.laps;

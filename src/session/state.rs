@@ -44,12 +44,96 @@ impl Tab {
     }
 }
 
+/// The car's physical parameters as the Car section edits them. Each road-load
+/// term is edited in the form the vehicle gives it (Crr or A, Cd·A or C); the
+/// motor's resistance and the gear ratio rebuild a datasheet powertrain.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct CarSettings {
+    pub a_n: f64,
+    pub rolling_coefficient: f64,
+    pub b_n_per_mps: f64,
+    pub c_n_per_mps2: f64,
+    pub drag_area_m2: f64,
+    pub wheel_radius_m: f64,
+    pub gear_ratio: f64,
+    pub motor_resistance_ohm: f64,
+}
+
+impl Default for CarSettings {
+    fn default() -> Self {
+        Self::of(&Scenario::default_embedded().vehicle)
+    }
+}
+
+impl CarSettings {
+    /// The parameters of `v` (a form it does not use shows its equivalent).
+    pub fn of(v: &crate::model::Vehicle) -> Self {
+        let r = &v.resistance;
+        let mg = v.mass_kg * crate::units::GRAVITY_MPS2;
+        Self {
+            a_n: r.a_n,
+            rolling_coefficient: r.rolling_coefficient.unwrap_or(r.a_n / mg),
+            b_n_per_mps: r.b_n_per_mps,
+            c_n_per_mps2: r.c_n_per_mps2,
+            drag_area_m2: r
+                .drag
+                .map_or(2.0 * r.c_n_per_mps2 / r.air_density_kg_per_m3, |d| d.area_m2()),
+            wheel_radius_m: v.wheel_radius_m,
+            gear_ratio: v.gear_ratio,
+            motor_resistance_ohm: match v.drive {
+                Some(crate::model::motor::DriveSpec::Motor(m)) => m.terminal_resistance_ohm,
+                _ => 0.0,
+            },
+        }
+    }
+
+    /// Applies the parameters to `s`'s vehicle, each road-load term in its own
+    /// form, and rebuilds a datasheet powertrain whose motor or gear changed.
+    fn apply(&self, s: &mut Scenario) {
+        use crate::model::motor::DriveSpec;
+        use crate::model::resistance::Drag;
+        let v = &mut s.vehicle;
+        let r = &mut v.resistance;
+        if r.rolling_coefficient.is_some() {
+            r.rolling_coefficient = Some(self.rolling_coefficient.max(0.0));
+        } else {
+            r.a_n = self.a_n.max(0.0);
+        }
+        r.b_n_per_mps = self.b_n_per_mps.max(0.0);
+        if r.drag.is_some() {
+            r.drag = Some(Drag::Area {
+                drag_area_m2: self.drag_area_m2.max(0.0),
+            });
+        } else {
+            r.c_n_per_mps2 = self.c_n_per_mps2.max(0.0);
+        }
+        if self.wheel_radius_m > 0.0 {
+            v.wheel_radius_m = self.wheel_radius_m;
+        }
+        let before = (v.gear_ratio, v.drive);
+        if self.gear_ratio > 0.0 {
+            v.gear_ratio = self.gear_ratio;
+        }
+        if let Some(DriveSpec::Motor(m)) = &mut v.drive {
+            m.terminal_resistance_ohm = self.motor_resistance_ohm.max(0.0);
+        }
+        if v.drive.is_some() && (v.gear_ratio, v.drive) != before {
+            if let Some(Ok(pt)) = v.drive_powertrain() {
+                s.powertrain = pt;
+            }
+        }
+    }
+}
+
 /// What the user edits; saved with eframe's storage.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Settings {
     pub mass_kg: f64,
     pub resistance_ratio: f64,
+    /// The car's physical parameters (the Car section).
+    pub car: CarSettings,
     pub lap_time_limit_s: f64,
     pub regen: bool,
     pub track: String,
@@ -100,6 +184,7 @@ impl Default for Settings {
         Self {
             mass_kg: s.vehicle.mass_kg,
             resistance_ratio: s.vehicle.resistance.ratio,
+            car: CarSettings::of(&s.vehicle),
             lap_time_limit_s: s.limits.lap_time_max_s,
             regen: true,
             track: s.track.name.clone(),
@@ -154,6 +239,7 @@ impl Settings {
         let mut s = base.clone();
         s.vehicle.mass_kg = self.mass_kg.max(1.0);
         s.vehicle.resistance.ratio = self.resistance_ratio.max(0.0);
+        self.car.apply(&mut s);
         s.limits.lap_time_max_s = self.lap_time_limit_s.max(1.0);
         if let Ok(t) = BrakingTorque::new(&self.torque_nm) {
             s.braking_torque = t;

@@ -5,7 +5,7 @@ use egui::{Color32, RichText, Ui};
 use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
 
 use super::BRAKE;
-use super::efficiency::{loss_lines, map_heatmap};
+use super::efficiency::{MapRange, loss_lines, map_heatmap};
 use crate::model::Machine;
 use crate::model::scenario::{BRAKE_NODE_STEP_KMH, BRAKE_NODES, brake_node_speeds_kmh};
 use crate::session::live::BrakingOptimum;
@@ -99,6 +99,8 @@ fn plot_ui(
         .iter()
         .map(|p| [mps_to_kmh(p.speed_mps), p.torque_nm])
         .collect();
+    // The torque function's speeds, and the generator's torques over them.
+    let range = MapRange::over(r, 32.0);
     let plot = Plot::new("braking_plot")
         .height((ui.available_height() - 70.0).max(160.0))
         // Bottom left: slow and hard braking, where the torque function never is.
@@ -110,14 +112,14 @@ fn plot_ui(
         .allow_scroll(false)
         .allow_boxed_zoom(false)
         .include_x(0.0)
-        .include_x(32.0)
+        .include_x(range.speed_max_kmh)
         .include_y(0.0)
-        .include_y(-45.0);
+        .include_y(-range.torque_max_nm);
     let out = plot.show(ui, |p| {
         let name = "generator efficiency (0-1)";
-        p.heatmap(map_heatmap(&sc.powertrain, Machine::Generator, rw, name));
+        p.heatmap(map_heatmap(&sc.powertrain, Machine::Generator, rw, name, range));
         let levels_w = [25.0, 50.0, 100.0, 200.0];
-        for line in loss_lines(&sc.powertrain, Machine::Generator, &levels_w, rw) {
+        for line in loss_lines(&sc.powertrain, Machine::Generator, &levels_w, rw, range) {
             p.line(line);
         }
         p.line(

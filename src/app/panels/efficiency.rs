@@ -10,35 +10,78 @@ use crate::session::state::Results;
 use crate::units::{kmh_to_mps, mps_to_kmh, radps_to_rpm};
 
 /// The plotted speed range, km/h, and torque range, Nm.
-pub(super) const SPEED_MAX_KMH: f64 = 32.0;
-pub(super) const TORQUE_MAX_NM: f64 = 45.0;
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct MapRange {
+    pub speed_max_kmh: f64,
+    pub torque_max_nm: f64,
+}
 
-/// A machine's efficiency as a heatmap over 0…32 km/h × 0…45 Nm (drawn with
-/// negative torques for the generator), named `name` in the legend.
+/// The least speed range plotted, km/h (the braking-torque function's 0–30 km/h
+/// with a margin).
+const SPEED_MIN_RANGE_KMH: f64 = 32.0;
+
+impl MapRange {
+    /// The lap's speeds (at least 0–32 km/h) and the envelope's largest torque
+    /// over them: for the SZEmission 0–32 km/h × 0–45 Nm.
+    pub fn of(r: &Results) -> Self {
+        let top_kmh = r
+            .lap_trace
+            .iter()
+            .map(|p| mps_to_kmh(p.speed_mps))
+            .fold(0.0, f64::max);
+        Self::over(r, SPEED_MIN_RANGE_KMH.max((1.06 * top_kmh).ceil()))
+    }
+
+    /// Speeds 0…`speed_max_kmh` and the envelope's largest torque over them.
+    pub fn over(r: &Results, speed_max_kmh: f64) -> Self {
+        let sc = &r.scenario;
+        let torque_max_nm = (0..=64)
+            .map(|k| {
+                let w = kmh_to_mps(speed_max_kmh * k as f64 / 64.0) / sc.vehicle.wheel_radius_m;
+                sc.powertrain
+                    .max_drive_torque_nm(w)
+                    .max(sc.powertrain.max_brake_torque_nm(w))
+            })
+            .fold(0.0, f64::max)
+            .max(1.0);
+        Self {
+            speed_max_kmh,
+            torque_max_nm,
+        }
+    }
+}
+
+/// A machine's efficiency as a heatmap over the range (drawn with negative
+/// torques for the generator), named `name` in the legend.
 pub(super) fn map_heatmap(
     pt: &Powertrain,
     machine: Machine,
     wheel_radius_m: f64,
     name: &str,
+    range: MapRange,
 ) -> Heatmap {
+    let MapRange {
+        speed_max_kmh,
+        torque_max_nm,
+    } = range;
     let (cols, rows) = (64, 45);
     let speeds_radps: Vec<f64> = (0..cols)
-        .map(|i| kmh_to_mps(SPEED_MAX_KMH * (i as f64 + 0.5) / cols as f64) / wheel_radius_m)
+        .map(|i| kmh_to_mps(speed_max_kmh * (i as f64 + 0.5) / cols as f64) / wheel_radius_m)
         .collect();
     // egui_plot fills rows from the bottom of the plot: the smallest drive torque
     // first, the largest braking torque (the most negative) first.
     let mut torques_nm: Vec<f64> = (0..rows)
-        .map(|j| TORQUE_MAX_NM * (j as f64 + 0.5) / rows as f64)
+        .map(|j| torque_max_nm * (j as f64 + 0.5) / rows as f64)
         .collect();
     let generator = machine == Machine::Generator;
     if generator {
         torques_nm.reverse();
     }
     let grid = pt.efficiency_grid(machine, &speeds_radps, &torques_nm);
-    let at = PlotPoint::new(0.0, if generator { -TORQUE_MAX_NM } else { 0.0 });
+    let at = PlotPoint::new(0.0, if generator { -torque_max_nm } else { 0.0 });
     Heatmap::new(grid, cols)
         .at(at)
-        .size(SPEED_MAX_KMH as f32, TORQUE_MAX_NM as f32)
+        .size(speed_max_kmh as f32, torque_max_nm as f32)
         .show_labels(false)
         .name(name)
 }
@@ -49,6 +92,7 @@ pub(super) fn loss_lines(
     machine: Machine,
     levels_w: &[f64],
     wheel_radius_m: f64,
+    range: MapRange,
 ) -> Vec<Line<'static>> {
     let sign = if machine == Machine::Generator {
         -1.0
@@ -56,7 +100,7 @@ pub(super) fn loss_lines(
         1.0
     };
     let speeds_radps: Vec<f64> = (0..=64)
-        .map(|k| kmh_to_mps(k as f64 * 0.5) / wheel_radius_m)
+        .map(|k| kmh_to_mps(range.speed_max_kmh * k as f64 / 64.0) / wheel_radius_m)
         .collect();
     // One legend entry for all levels (egui_plot groups items by name).
     let name = match levels_w {
@@ -68,7 +112,7 @@ pub(super) fn loss_lines(
         .iter()
         .map(|&level| {
             let c: Vec<[f64; 2]> = pt
-                .loss_contour(machine, level, &speeds_radps, TORQUE_MAX_NM)
+                .loss_contour(machine, level, &speeds_radps, range.torque_max_nm)
                 .into_iter()
                 .map(|(w, m)| [mps_to_kmh(w * wheel_radius_m), sign * m])
                 .collect();
@@ -85,9 +129,10 @@ fn map_plot(ui: &mut Ui, id: &str, r: &Results, machine: Machine, height: f32) {
     let rw = sc.vehicle.wheel_radius_m;
     let generator = machine == Machine::Generator;
     let sign = if generator { -1.0 } else { 1.0 };
+    let range = MapRange::of(r);
     let env: Vec<[f64; 2]> = (0..=64)
         .map(|k| {
-            let v = k as f64 * 0.5;
+            let v = range.speed_max_kmh * k as f64 / 64.0;
             let w = kmh_to_mps(v) / rw;
             let max_nm = if generator {
                 sc.powertrain.max_brake_torque_nm(w)
@@ -121,17 +166,17 @@ fn map_plot(ui: &mut Ui, id: &str, r: &Results, machine: Machine, height: f32) {
             "drive torque (Nm)"
         })
         .include_x(0.0)
-        .include_x(SPEED_MAX_KMH)
+        .include_x(range.speed_max_kmh)
         .include_y(0.0)
-        .include_y(sign * TORQUE_MAX_NM)
+        .include_y(sign * range.torque_max_nm)
         .show(ui, |p| {
             let name = if generator {
                 "generator efficiency"
             } else {
                 "motor efficiency"
             };
-            p.heatmap(map_heatmap(&sc.powertrain, machine, rw, name));
-            for line in loss_lines(&sc.powertrain, machine, &[50.0, 100.0, 200.0], rw) {
+            p.heatmap(map_heatmap(&sc.powertrain, machine, rw, name, range));
+            for line in loss_lines(&sc.powertrain, machine, &[50.0, 100.0, 200.0], rw, range) {
                 p.line(line);
             }
             p.line(

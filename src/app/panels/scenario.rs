@@ -21,6 +21,7 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) {
             .fixed_decimals(2)
             .text("resistance ratio"),
     );
+    car_ui(ui, s, r);
     ui.add(
         egui::Slider::new(&mut s.lap_time_limit_s, 200.0..=1200.0)
             .suffix(" s")
@@ -48,6 +49,11 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) {
         .show_ui(ui, |ui| {
             for name in crate::model::Track::builtin_names() {
                 ui.selectable_value(&mut s.track, name.to_string(), name);
+            }
+            // A track from a file stays in the list while it is the one run on.
+            let current = r.scenario.track.name.clone();
+            if !crate::model::Track::builtin_names().contains(&current.as_str()) {
+                ui.selectable_value(&mut s.track, current.clone(), format!("{current} (file)"));
             }
         });
     ui.separator();
@@ -90,6 +96,87 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) {
     if ui.button("Reset to defaults").clicked() {
         *s = Settings::default();
     }
+}
+
+/// The car's physical parameters, each road-load term in the form the vehicle
+/// file gives it, with what it resolves to.
+fn car_ui(ui: &mut Ui, s: &mut Settings, r: &Results) {
+    let v = &r.scenario.vehicle;
+    let res = &v.resistance;
+    egui::CollapsingHeader::new(format!("Car: {}", v.name))
+        .id_salt("car_section")
+        .default_open(false)
+        .show(ui, |ui| {
+            let c = &mut s.car;
+            if res.rolling_coefficient.is_some() {
+                ui.add(
+                    egui::Slider::new(&mut c.rolling_coefficient, 0.0005..=0.02)
+                        .logarithmic(true)
+                        .fixed_decimals(4)
+                        .text("rolling coefficient Crr"),
+                );
+                ui.weak(format!(
+                    "A = Crr·m·g = {:.2} N (follows the mass)",
+                    res.a_n
+                ));
+            } else {
+                ui.add(
+                    egui::Slider::new(&mut c.a_n, 0.0..=40.0)
+                        .suffix(" N")
+                        .fixed_decimals(2)
+                        .text("rolling term A"),
+                );
+            }
+            ui.add(
+                egui::Slider::new(&mut c.b_n_per_mps, 0.0..=5.0)
+                    .suffix(" N/(m/s)")
+                    .fixed_decimals(3)
+                    .text("drivetrain term B"),
+            );
+            if res.drag.is_some() {
+                ui.add(
+                    egui::Slider::new(&mut c.drag_area_m2, 0.005..=1.5)
+                        .logarithmic(true)
+                        .suffix(" m²")
+                        .fixed_decimals(3)
+                        .text("drag area Cd·A"),
+                );
+                ui.weak(format!(
+                    "C = ½·ρ·Cd·A = {:.4} N/(m/s)² (ρ {:.3} kg/m³)",
+                    res.c_n_per_mps2, res.air_density_kg_per_m3
+                ));
+            } else {
+                ui.add(
+                    egui::Slider::new(&mut c.c_n_per_mps2, 0.0..=0.5)
+                        .logarithmic(true)
+                        .suffix(" N/(m/s)²")
+                        .fixed_decimals(4)
+                        .text("aerodynamic term C"),
+                );
+            }
+            ui.add(
+                egui::Slider::new(&mut c.wheel_radius_m, 0.15..=0.4)
+                    .suffix(" m")
+                    .fixed_decimals(3)
+                    .text("wheel radius"),
+            );
+            if matches!(v.drive, Some(crate::model::motor::DriveSpec::Motor(_))) {
+                ui.add(
+                    egui::Slider::new(&mut c.gear_ratio, 1.0..=40.0)
+                        .logarithmic(true)
+                        .fixed_decimals(2)
+                        .text("gear ratio"),
+                );
+                ui.add(
+                    egui::Slider::new(&mut c.motor_resistance_ohm, 0.0..=3.0)
+                        .suffix(" Ω")
+                        .fixed_decimals(3)
+                        .text("motor resistance R"),
+                );
+            }
+            ui.weak(format!("powertrain: {}", r.scenario.powertrain_description()))
+                .on_hover_text("Measured maps come from a scenario's powertrain_dir; a vehicle file's [motor] or [powertrain] table makes them from a datasheet");
+        });
 }
 
 /// What makes a plan drivable: margin, minimum action, pulse cap.
