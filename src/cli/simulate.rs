@@ -30,7 +30,8 @@ pub fn scenario_from(args: &ScenarioArgs) -> anyhow::Result<Scenario> {
             .with_context(|| format!("{}: cannot read file", path.display()))?;
         let name = path.display().to_string();
         let v = Vehicle::from_toml(&name, &text)?;
-        s.set_vehicle(v).with_context(|| format!("{name}: [motor]"))?;
+        s.set_vehicle(v)
+            .with_context(|| format!("{name}: [motor]"))?;
     }
     if let Some(dir) = &args.powertrain_dir {
         s.powertrain = Powertrain::from_dir(dir)?;

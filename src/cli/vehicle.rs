@@ -11,8 +11,7 @@ use ecolap::model::{Mode, Powertrain, Scenario, Vehicle};
 use ecolap::units::{kmh_to_mps, mps_to_kmh};
 
 /// The templates `vehicle new` writes.
-pub const PROTOTYPE_TEMPLATE: &str =
-    include_str!("../../assets/vehicles/template_prototype.toml");
+pub const PROTOTYPE_TEMPLATE: &str = include_str!("../../assets/vehicles/template_prototype.toml");
 pub const URBAN_CONCEPT_TEMPLATE: &str =
     include_str!("../../assets/vehicles/template_urban_concept.toml");
 
@@ -78,8 +77,8 @@ struct Check {
 
 pub fn check(args: VehicleCheckArgs) -> anyhow::Result<()> {
     let name = args.file.display().to_string();
-    let text = std::fs::read_to_string(&args.file)
-        .with_context(|| format!("{name}: cannot read file"))?;
+    let text =
+        std::fs::read_to_string(&args.file).with_context(|| format!("{name}: cannot read file"))?;
     let vehicle = Vehicle::from_toml(&name, &text)?;
     let mut s = Scenario::default_embedded();
     s.set_vehicle(vehicle)?;
@@ -101,7 +100,11 @@ pub fn check(args: VehicleCheckArgs) -> anyhow::Result<()> {
     for p in &c.envelope {
         println!(
             "  {:>10.0} {:>10.2} {:>9.1} {:>10.2} {:>13.2}",
-            p.speed_kmh, p.max_drive_torque_nm, p.max_drive_force_n, p.max_brake_torque_nm, p.road_load_n
+            p.speed_kmh,
+            p.max_drive_torque_nm,
+            p.max_drive_force_n,
+            p.max_brake_torque_nm,
+            p.road_load_n
         );
     }
     println!(

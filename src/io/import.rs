@@ -317,15 +317,11 @@ pub fn detect(path: &Path, text: &str) -> SourceFormat {
         .is_some_and(|h| h.contains("UTMX"))
     {
         SourceFormat::CompetitionCsv
-    } else if text
-        .lines()
-        .find(|l| !l.starts_with('#'))
-        .is_some_and(|h| {
-            let names: Vec<String> = h.split(',').map(super::input::normal_name).collect();
-            let has = |aliases: &[&str]| names.iter().any(|n| aliases.contains(&n.as_str()));
-            has(&LATITUDE_NAMES) && has(&LONGITUDE_NAMES)
-        })
-    {
+    } else if text.lines().find(|l| !l.starts_with('#')).is_some_and(|h| {
+        let names: Vec<String> = h.split(',').map(super::input::normal_name).collect();
+        let has = |aliases: &[&str]| names.iter().any(|n| aliases.contains(&n.as_str()));
+        has(&LATITUDE_NAMES) && has(&LONGITUDE_NAMES)
+    }) {
         SourceFormat::LatLonCsv
     } else {
         SourceFormat::CentrelineCsv
@@ -446,10 +442,17 @@ pub fn build(
         Closure::Closed => true,
         Closure::Open => false,
         // A walk that ends where it started is a loop; a short one is not.
-        Closure::Auto => ends_gap_m <= opt.closure_tolerance_m && raw_length_m(&raw) > 4.0 * opt.closure_tolerance_m,
+        Closure::Auto => {
+            ends_gap_m <= opt.closure_tolerance_m
+                && raw_length_m(&raw) > 4.0 * opt.closure_tolerance_m
+        }
     };
     let opt = &ImportOptions {
-        closure: if closed { Closure::Closed } else { Closure::Open },
+        closure: if closed {
+            Closure::Closed
+        } else {
+            Closure::Open
+        },
         ..*opt
     };
     if closed {

@@ -37,8 +37,8 @@ use serde::{Deserialize, Serialize};
 use super::input::read_text;
 use crate::model::powertrain::Powertrain;
 use crate::model::race::Race;
-use crate::model::scenario::{BrakingTorque, Scenario};
 use crate::model::scenario::PowertrainOrigin;
+use crate::model::scenario::{BrakingTorque, Scenario};
 use crate::model::vehicle_file::VehicleFile;
 use crate::model::{Action, Drivability, Limits, ModelError, Track, Vehicle, Weather};
 
@@ -172,10 +172,7 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
         let d = dir.join(d);
         s.powertrain = Powertrain::from_dir(&d)?;
         s.powertrain_origin = PowertrainOrigin::Maps {
-            dir: std::fs::canonicalize(&d)
-                .unwrap_or(d)
-                .display()
-                .to_string(),
+            dir: std::fs::canonicalize(&d).unwrap_or(d).display().to_string(),
         };
     }
     if let Some(t) = &f.track {

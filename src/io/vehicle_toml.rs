@@ -11,12 +11,13 @@ impl Vehicle {
         let file: VehicleFile = toml::from_str(text).map_err(|e| {
             ModelError::invalid(source_name, "TOML", e.to_string().trim_end().to_string())
         })?;
-        file.resolve().map_err(|problems| match problems.as_slice() {
-            [one] => ModelError::invalid(source_name, one.field.clone(), one.message.clone()),
-            _ => ModelError::Fields {
-                source_name: source_name.to_string(),
-                problems,
-            },
-        })
+        file.resolve()
+            .map_err(|problems| match problems.as_slice() {
+                [one] => ModelError::invalid(source_name, one.field.clone(), one.message.clone()),
+                _ => ModelError::Fields {
+                    source_name: source_name.to_string(),
+                    problems,
+                },
+            })
     }
 }

@@ -261,7 +261,9 @@ impl ConstantEfficiencySpec {
         };
         maps(
             1.1 * top_radps,
-            self.max_drive_torque_nm.max(self.max_brake_torque_nm).max(1.0),
+            self.max_drive_torque_nm
+                .max(self.max_brake_torque_nm)
+                .max(1.0),
             envelope,
             |w, m| m * w * (1.0 / eta - 1.0),
             |w, m| m * w * (1.0 - eta),
@@ -386,10 +388,16 @@ mod tests {
         for (w, t) in [(10.0, 3.0), (55.3, 7.7), (90.0, 12.1)] {
             let p = pt.point(Mode::Motor, w, t).electric_power_w;
             let exact = m.drive_power_w(&g, w, t);
-            assert!((p - exact).abs() <= 1e-3 * exact.abs() + 1e-6, "{p} vs {exact}");
+            assert!(
+                (p - exact).abs() <= 1e-3 * exact.abs() + 1e-6,
+                "{p} vs {exact}"
+            );
             let p = pt.point(Mode::Generator, w, -t).electric_power_w;
             let exact = m.brake_power_w(&g, w, t);
-            assert!((p - exact).abs() <= 1e-3 * exact.abs() + 1e-6, "{p} vs {exact}");
+            assert!(
+                (p - exact).abs() <= 1e-3 * exact.abs() + 1e-6,
+                "{p} vs {exact}"
+            );
         }
     }
 
@@ -446,7 +454,10 @@ mod tests {
                 terminal_resistance_ohm: r,
                 ..motor()
             };
-            (m.drive_power_w(&g, 30.0, 8.0), m.brake_power_w(&g, 30.0, 8.0))
+            (
+                m.drive_power_w(&g, 30.0, 8.0),
+                m.brake_power_w(&g, 30.0, 8.0),
+            )
         };
         let (d0, b0) = at(0.0);
         let (d1, b1) = at(0.1);

@@ -201,7 +201,10 @@ impl VehicleFile {
                 }
             }
         }
-        if let Some(Err(e)) = (p.0.is_empty()).then(|| vehicle.drive_powertrain()).flatten() {
+        if let Some(Err(e)) = (p.0.is_empty())
+            .then(|| vehicle.drive_powertrain())
+            .flatten()
+        {
             p.push("motor", e.to_string());
         }
         if p.0.is_empty() {
@@ -536,7 +539,10 @@ mod tests {
             .map(|p| p.to_string())
             .collect::<Vec<_>>()
             .join("\n");
-        assert!(all.contains("resistance.a_n and resistance.rolling_coefficient"), "{all}");
+        assert!(
+            all.contains("resistance.a_n and resistance.rolling_coefficient"),
+            "{all}"
+        );
         assert!(
             all.contains("resistance.c_n_per_mps2 and drag_coefficient × frontal_area_m2"),
             "{all}"

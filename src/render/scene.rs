@@ -140,7 +140,12 @@ impl World {
     /// lap track if it changed, and rebuilds the roads; the terrain stays unless
     /// the new lap lies on other ground ([`course_for`]), when the whole world is
     /// built anew for it. Returns whether the terrain was rebuilt.
-    pub fn set_lap_trace(&mut self, lap: &Track, trace: &[TracePoint], coloring: LapColoring) -> bool {
+    pub fn set_lap_trace(
+        &mut self,
+        lap: &Track,
+        trace: &[TracePoint],
+        coloring: LapColoring,
+    ) -> bool {
         let new_lap = lap.name != self.lap.name || lap.points != self.lap.points;
         if new_lap {
             let course = course_for(lap);

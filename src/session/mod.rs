@@ -414,10 +414,18 @@ impl Session {
                         s.track.name,
                         s.track.length_m(),
                         r.a_n,
-                        if r.a_follows_mass() { " (Crr·m·g: follows the mass)" } else { "" },
+                        if r.a_follows_mass() {
+                            " (Crr·m·g: follows the mass)"
+                        } else {
+                            ""
+                        },
                         r.b_n_per_mps,
                         r.c_n_per_mps2,
-                        if r.drag.is_some() { " (½·ρ·Cd·A)" } else { "" },
+                        if r.drag.is_some() {
+                            " (½·ρ·Cd·A)"
+                        } else {
+                            ""
+                        },
                         s.powertrain_description()
                     )
                 }
@@ -478,9 +486,10 @@ impl Session {
     /// [`crate::io::import`]) and runs the scenario on it; the message says what
     /// was found, and a file that cannot be used changes nothing.
     pub fn open_track(&mut self, path: &Path) {
-        let name = path
-            .file_stem()
-            .map_or_else(|| "imported".to_string(), |s| s.to_string_lossy().to_string());
+        let name = path.file_stem().map_or_else(
+            || "imported".to_string(),
+            |s| s.to_string_lossy().to_string(),
+        );
         let track = match Track::builtin(&name) {
             Some(Ok(t)) => Ok(t),
             _ => {
@@ -490,8 +499,9 @@ impl Session {
                     Ok(t) if t.starts_with("# ecolap track") => {
                         Track::from_csv(&path.display().to_string(), &t)
                     }
-                    _ => crate::io::import::import(path, &name, &Default::default())
-                        .map(|i| i.track),
+                    _ => {
+                        crate::io::import::import(path, &name, &Default::default()).map(|i| i.track)
+                    }
                 }
             }
         };
@@ -504,10 +514,16 @@ impl Session {
         };
         let mut s = self.base.clone();
         s.track = track;
-        if s.race.validate(s.track.length_m(), s.track.closed, &s.limits).is_err() {
+        if s.race
+            .validate(s.track.length_m(), s.track.closed, &s.limits)
+            .is_err()
+        {
             s.race.stops_m.clear();
         }
-        if let Err(e) = s.race.validate(s.track.length_m(), s.track.closed, &s.limits) {
+        if let Err(e) = s
+            .race
+            .validate(s.track.length_m(), s.track.closed, &s.limits)
+        {
             s.race = crate::model::Race::default();
             self.message = format!("Race reset to one lap ({e}). ");
         }
@@ -519,7 +535,11 @@ impl Session {
                     s.track.name,
                     path.display(),
                     s.track.length_m(),
-                    if s.track.closed { "a closed loop" } else { "open" },
+                    if s.track.closed {
+                        "a closed loop"
+                    } else {
+                        "open"
+                    },
                     s.track.elevation_range_m().0,
                     s.track.elevation_range_m().1,
                 );

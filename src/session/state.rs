@@ -78,7 +78,9 @@ impl CarSettings {
             c_n_per_mps2: r.c_n_per_mps2,
             drag_area_m2: r
                 .drag
-                .map_or(2.0 * r.c_n_per_mps2 / r.air_density_kg_per_m3, |d| d.area_m2()),
+                .map_or(2.0 * r.c_n_per_mps2 / r.air_density_kg_per_m3, |d| {
+                    d.area_m2()
+                }),
             wheel_radius_m: v.wheel_radius_m,
             gear_ratio: v.gear_ratio,
             motor_resistance_ohm: match v.drive {

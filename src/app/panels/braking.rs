@@ -117,7 +117,13 @@ fn plot_ui(
         .include_y(-range.torque_max_nm);
     let out = plot.show(ui, |p| {
         let name = "generator efficiency (0-1)";
-        p.heatmap(map_heatmap(&sc.powertrain, Machine::Generator, rw, name, range));
+        p.heatmap(map_heatmap(
+            &sc.powertrain,
+            Machine::Generator,
+            rw,
+            name,
+            range,
+        ));
         let levels_w = [25.0, 50.0, 100.0, 200.0];
         for line in loss_lines(&sc.powertrain, Machine::Generator, &levels_w, rw, range) {
             p.line(line);
