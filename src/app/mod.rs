@@ -246,7 +246,8 @@ impl eframe::App for EcolapApp {
             });
         egui::Panel::bottom("playback").show(ui, |ui| {
             self.playback_ui(ui);
-            ui.horizontal(|ui| {
+            // Wrapped: on a narrow window the file fields take a second row.
+            ui.horizontal_wrapped(|ui| {
                 let label = ui.label("scenario file");
                 ui.add(
                     egui::TextEdit::singleline(&mut self.session.settings.scenario_path)
