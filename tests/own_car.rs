@@ -339,4 +339,27 @@ fn the_app_shows_the_cli_optimum_for_the_teams_car_and_circuit() {
             .iter()
             .all(|t| -t <= max_brake + 1e-9)
     );
+    // The Car section: twice the rolling coefficient doubles A, and the optimum
+    // follows (more energy); a higher motor resistance costs energy too.
+    let (a0, e0) = (r.scenario.vehicle.resistance.a_n, r.lap.energy_j);
+    h.state_mut().session.settings.car.rolling_coefficient *= 2.0;
+    h.state_mut().session.settings_edited();
+    assert!(
+        h.state_mut()
+            .session
+            .wait_for_optimum(std::time::Duration::from_secs(120))
+    );
+    let r = &h.state().session.results;
+    assert!((r.scenario.vehicle.resistance.a_n - 2.0 * a0).abs() < 1e-9);
+    assert!(r.lap.energy_j > e0 + 100.0, "{} vs {e0}", r.lap.energy_j);
+    assert!(r.verdict.is_legal());
+    let e1 = r.lap.energy_j;
+    h.state_mut().session.settings.car.motor_resistance_ohm *= 2.0;
+    h.state_mut().session.settings_edited();
+    assert!(
+        h.state_mut()
+            .session
+            .wait_for_optimum(std::time::Duration::from_secs(120))
+    );
+    assert!(h.state().session.results.lap.energy_j > e1);
 }

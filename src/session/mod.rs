@@ -396,43 +396,32 @@ impl Session {
     /// Opens a scenario file and takes it over ([`Session::apply_scenario`]); the
     /// message says what happened.
     pub fn open_scenario(&mut self, path: &Path) {
-        self.message = match crate::io::scenario_file::load(path) {
-            Ok(mut l) => match {
-                crate::opt::exact::own_torque_unless_given(&mut l.scenario, l.torque_given);
-                self.apply_scenario(&l.scenario, l.strategy)
-            } {
-                Ok(()) => {
-                    self.settings.base_scenario = path.display().to_string();
-                    let s = &l.scenario;
-                    let r = &s.vehicle.resistance;
-                    format!(
-                        "Opened {} ({}): {} at {:.1} kg on {} ({:.0} m); road load A {:.2} N{}, B {:.3} N/(m/s), C {:.4} N/(m/s)²{}; powertrain: {}.",
-                        path.display(),
-                        l.name,
-                        s.vehicle.name,
-                        s.vehicle.mass_kg,
-                        s.track.name,
-                        s.track.length_m(),
-                        r.a_n,
-                        if r.a_follows_mass() {
-                            " (Crr·m·g: follows the mass)"
-                        } else {
-                            ""
-                        },
-                        r.b_n_per_mps,
-                        r.c_n_per_mps2,
-                        if r.drag.is_some() {
-                            " (½·ρ·Cd·A)"
-                        } else {
-                            ""
-                        },
-                        s.powertrain_description()
-                    )
-                }
-                Err(e) => format!("{}: {e}", path.display()),
-            },
-            Err(e) => format!("Not opened: {e}"),
+        let mut l = match crate::io::scenario_file::load(path) {
+            Ok(l) => l,
+            Err(e) => {
+                self.message = format!("Not opened: {e}");
+                return;
+            }
         };
+        // A car with a powertrain of its own brakes by its own optimum.
+        let own_torque =
+            crate::opt::exact::own_torque_unless_given(&mut l.scenario, l.torque_given);
+        if let Err(e) = self.apply_scenario(&l.scenario, l.strategy.clone()) {
+            self.message = format!("{}: {e}", path.display());
+            return;
+        }
+        self.settings.base_scenario = path.display().to_string();
+        self.message = format!(
+            "Opened {} ({}): {}{}.",
+            path.display(),
+            l.name,
+            describe_car(&l.scenario),
+            if own_torque {
+                "; braking-torque function: this car's own optimum (the file gives none)"
+            } else {
+                ""
+            }
+        );
     }
 
     /// Takes over a scenario whole: vehicle, powertrain, track (built in or from
@@ -555,6 +544,33 @@ impl Session {
             self.base.vehicle.name, self.base.track.name
         )
     }
+}
+
+/// The car and track of a scenario in a line: mass, road load (and where each
+/// term comes from) and powertrain.
+fn describe_car(s: &Scenario) -> String {
+    let r = &s.vehicle.resistance;
+    format!(
+        "{} at {:.1} kg on {} ({:.0} m); road load A {:.2} N{}, B {:.3} N/(m/s), C {:.4} N/(m/s)²{}; powertrain: {}",
+        s.vehicle.name,
+        s.vehicle.mass_kg,
+        s.track.name,
+        s.track.length_m(),
+        r.a_n,
+        if r.a_follows_mass() {
+            " (Crr·m·g: follows the mass)"
+        } else {
+            ""
+        },
+        r.b_n_per_mps,
+        r.c_n_per_mps2,
+        if r.drag.is_some() {
+            " (½·ρ·Cd·A)"
+        } else {
+            ""
+        },
+        s.powertrain_description()
+    )
 }
 
 /// The best pulse-and-glide strategy for a scenario and the session's brake mode.

@@ -120,10 +120,11 @@ impl CarSettings {
         if let Some(DriveSpec::Motor(m)) = &mut v.drive {
             m.terminal_resistance_ohm = self.motor_resistance_ohm.max(0.0);
         }
-        if v.drive.is_some() && (v.gear_ratio, v.drive) != before {
-            if let Some(Ok(pt)) = v.drive_powertrain() {
-                s.powertrain = pt;
-            }
+        if v.drive.is_some()
+            && (v.gear_ratio, v.drive) != before
+            && let Some(Ok(pt)) = v.drive_powertrain()
+        {
+            s.powertrain = pt;
         }
     }
 }
