@@ -2,14 +2,17 @@
 //! (the bench also copies the precomputed course, which the app does not), and
 //! the live optimum (an edit until its DP optimum is on screen), and
 //! one frame of the whole UI at 1600×900 (egui + the 3D view, rendered and read
-//! back) on whatever adapter wgpu picks. `cargo bench --bench app`.
+//! back) on whatever adapter wgpu picks: with the 3D view redrawn, with it
+//! unchanged (idle), and unchanged while a 7-lap race DP runs on the optimiser
+//! pool. `cargo bench --bench app`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ecolap::app::harness;
+use ecolap::app::window_like_harness;
 use ecolap::model::Scenario;
 use ecolap::session::Session;
 use ecolap::session::live::{DEBOUNCE, LiveState};
 use ecolap::session::state::{Results, Settings};
+use ecolap::session::worker::JobKind;
 use ecolap::sim::Course;
 use std::time::{Duration, Instant};
 
@@ -62,13 +65,42 @@ fn app(c: &mut Criterion) {
         })
     });
     g.finish();
-    let mut h = harness(1600, 900, Settings::default());
+    // egui's renderer as the desktop window sets it (not the snapshots' options).
+    let mut h = window_like_harness(1600, 900, Settings::default());
     h.run_steps(3);
     let mut g = c.benchmark_group("ui");
     g.sample_size(10);
     g.bench_function("frame_1600x900", |b| {
         b.iter(|| {
             h.state_mut().session.settings.yaw_deg += 1.0; // a change, so the frame is really redrawn
+            h.step();
+            h.render().expect("render")
+        })
+    });
+    // A frame with nothing in the 3D view changed: the last texture is drawn.
+    h.run_steps(2);
+    g.bench_function("frame_idle", |b| {
+        b.iter(|| {
+            h.step();
+            h.render().expect("render")
+        })
+    });
+    // The same frame while the optimiser solves a 7-lap race with a stop a lap
+    // (restarted whenever it ends), on the pool that leaves the UI a core.
+    {
+        let session = &mut h.state_mut().session;
+        session.settings.laps = 7;
+        session.settings.stops_text = "1200".into();
+        session.settings_edited();
+        session.set_follow(false);
+    }
+    h.run_steps(2);
+    g.bench_function("frame_while_optimising", |b| {
+        b.iter(|| {
+            let session = &mut h.state_mut().session;
+            if session.job.as_ref().is_none_or(|j| j.finished) {
+                session.start_job(JobKind::StrategyDp);
+            }
             h.step();
             h.render().expect("render")
         })

@@ -111,8 +111,9 @@ fn a_mass_edit_lands_its_legal_optimum_beside_the_pinned_baseline() {
     assert!(app.results.verdict.is_legal(), "{:?}", app.results.verdict);
     let d = app.difference().expect("baseline pinned");
     let now_j = app.results.lap.energy_j;
-    assert!((d.race_energy_j - (now_j - base_j)).abs() < 1e-9);
-    let shown = format!("{:+.0} J ({:+.2} %)", d.race_energy_j, d.energy_pct);
+    let race_j = d.race_energy_j.expect("the same race shape");
+    assert!((race_j - (now_j - base_j)).abs() < 1e-9);
+    let shown = format!("{race_j:+.0} J ({:+.2} %)", d.energy_pct);
     assert!(
         h.query_by_label_contains("the DP optimum of this scenario")
             .is_some()

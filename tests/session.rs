@@ -269,7 +269,7 @@ fn the_optimum_follows_a_mass_edit_and_shows_its_difference_from_the_baseline() 
         "5 kg change the optimum: {e1} vs {e0}"
     );
     let d = s.difference().expect("a baseline is pinned");
-    assert!((d.race_energy_j - (e1 - e0)).abs() < 1e-9);
+    assert!((d.race_energy_j.expect("the same shape") - (e1 - e0)).abs() < 1e-9);
     assert!((d.energy_pct - 100.0 * (e1 - e0) / e0).abs() < 1e-9);
 }
 
@@ -515,4 +515,52 @@ fn a_drivability_edit_re_optimises_keeps_the_plan_drivable_and_shows_its_price()
         s.results.drivability.short_runs
     );
     assert!(!s.results.drivability.is_drivable());
+}
+
+/// While an edit's optimum is on its way the lap panel shows the last legal
+/// result, marked out of date, never the old plan re-run on the new scenario
+/// (which a much heavier car cannot finish in time); the new optimum then shows.
+#[test]
+fn an_edit_shows_the_last_legal_result_until_its_optimum_lands() {
+    let mut s = session();
+    settle(&mut s);
+    let before = s.panel_figures();
+    assert!(before.legal && !before.stale);
+    s.settings.mass_kg = 320.0;
+    s.settings_edited();
+    assert!(matches!(s.live_state(), LiveState::Pending));
+    assert!(
+        !s.results.verdict.is_legal(),
+        "the old plan on the heavier car breaks a rule (the case the panel must not show)"
+    );
+    let shown = s.panel_figures();
+    assert!(shown.stale && shown.legal, "{shown:?}");
+    assert_eq!(shown.lap, before.lap);
+    settle(&mut s);
+    let after = s.panel_figures();
+    assert!(!after.stale && after.legal);
+    assert!(after.lap.energy_j > before.lap.energy_j);
+}
+
+/// A pinned 1-lap baseline against a 7-lap race: no race percentage across the
+/// shapes, the energy per lap compared, and both shapes named.
+#[test]
+fn a_baseline_of_another_shape_is_compared_per_lap() {
+    let mut s = session();
+    settle(&mut s);
+    s.pin_baseline();
+    let one_lap_j = s.results.lap.energy_j;
+    s.settings.laps = 7;
+    s.settings_edited();
+    settle(&mut s);
+    let d = s.difference().expect("pinned");
+    assert_eq!(d.race_energy_j, None);
+    assert_eq!(d.time_s, None);
+    assert_eq!(d.shapes.as_deref(), Some("baseline 1 lap, now 7 laps"));
+    let per_lap = s.results.lap.energy_j / 7.0;
+    assert!((d.lap_energy_j - (per_lap - one_lap_j)).abs() < 1e-9);
+    assert!(
+        d.energy_pct.abs() < 50.0,
+        "not the +600 % of a race against a lap"
+    );
 }

@@ -296,10 +296,8 @@ impl eframe::App for EcolapApp {
                     self.session.logged = None;
                 }
             });
-            if !self.session.message.is_empty() {
-                // The whole message, wrapped: a refusal says all of why.
-                ui.add(egui::Label::new(&self.session.message).wrap());
-            }
+            self.session.log_message();
+            messages_ui(ui, &self.session);
         });
         egui::CentralPanel::default().show(ui, |ui| {
             let h = ui.available_height();
@@ -318,6 +316,31 @@ impl eframe::App for EcolapApp {
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         eframe::set_value(storage, STORAGE_KEY, &self.session.settings);
+    }
+}
+
+/// The status message, whole and wrapped (a refusal says all of why), and the
+/// log of every message, newest first, selectable and copyable.
+fn messages_ui(ui: &mut egui::Ui, session: &crate::session::Session) {
+    if !session.message.is_empty() {
+        ui.add(egui::Label::new(&session.message).wrap().selectable(true));
+    }
+    if session.messages.len() > 1 {
+        egui::CollapsingHeader::new(format!("Messages ({})", session.messages.len()))
+            .id_salt("message_log")
+            .show(ui, |ui| {
+                if ui.button("Copy all").clicked() {
+                    let all: Vec<&str> = session.messages.iter().map(String::as_str).collect();
+                    ui.ctx().copy_text(all.join("\n"));
+                }
+                egui::ScrollArea::vertical()
+                    .max_height(120.0)
+                    .show(ui, |ui| {
+                        for m in &session.messages {
+                            ui.add(egui::Label::new(m).wrap().selectable(true));
+                        }
+                    });
+            });
     }
 }
 
@@ -349,9 +372,40 @@ pub fn harness(
     height: u32,
     settings: Settings,
 ) -> egui_kittest::Harness<'static, EcolapApp> {
+    harness_with(
+        width,
+        height,
+        settings,
+        egui_wgpu::RendererOptions::PREDICTABLE,
+    )
+}
+
+/// [`harness`] with egui's renderer set as the desktop window sets it
+/// (hardware texture filtering, dithering): what a real frame costs, for
+/// benchmarks. Snapshots use [`harness`]'s predictable options.
+pub fn window_like_harness(
+    width: u32,
+    height: u32,
+    settings: Settings,
+) -> egui_kittest::Harness<'static, EcolapApp> {
+    harness_with(
+        width,
+        height,
+        settings,
+        egui_wgpu::RendererOptions::default(),
+    )
+}
+
+fn harness_with(
+    width: u32,
+    height: u32,
+    settings: Settings,
+    options: egui_wgpu::RendererOptions,
+) -> egui_kittest::Harness<'static, EcolapApp> {
     egui_kittest::Harness::builder()
         .with_size(egui::vec2(width as f32, height as f32))
         .wgpu()
+        .with_render_options(options)
         .build_eframe(move |cc| EcolapApp::with_settings(settings, cc.wgpu_render_state.as_ref()))
 }
 
@@ -433,16 +487,17 @@ impl ShownFigures {
     pub fn of(session: &crate::session::Session) -> Self {
         use crate::session::live::LiveState;
         let r = &session.results;
+        let f = session.panel_figures();
         Self {
             vehicle: r.scenario.vehicle.name.clone(),
             track: r.scenario.track.name.clone(),
             mass_kg: r.scenario.vehicle.mass_kg,
-            laps: r.scenario.race.laps,
-            energy_j: r.lap.energy_j,
-            lap_time_s: r.lap.lap_time_s,
-            time_limit_s: r.scenario.race_time_max_s(),
-            legal: r.verdict.is_legal(),
-            violations: r.verdict.violations.iter().map(|v| v.to_string()).collect(),
+            laps: f.laps,
+            energy_j: f.lap.energy_j,
+            lap_time_s: f.lap.lap_time_s,
+            time_limit_s: f.time_limit_s,
+            legal: f.legal,
+            violations: f.violations,
             state: match session.live_state() {
                 LiveState::Off => "your_strategy",
                 LiveState::Pending => "pending",

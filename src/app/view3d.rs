@@ -16,6 +16,11 @@ pub struct View3d {
     device: wgpu::Device,
     /// The revision of the ribbon the renderer shows ([`Ribbon::rev`]).
     ribbon_rev: u64,
+    /// What the texture holds (scene, size, ribbon revision): a frame asking for
+    /// the same is drawn from it without rendering the 3D view again.
+    drawn: Option<(Scene, (u32, u32), u64)>,
+    /// 3D renders so far (frames that reused the texture do not count).
+    pub renders: u64,
 }
 
 /// The lap the ribbon shows and what colours it, with a revision: every frame's
@@ -131,6 +136,8 @@ impl View3d {
             pipeline,
             device: device.clone(),
             ribbon_rev: 0,
+            drawn: None,
+            renders: 0,
         });
     }
 
@@ -191,15 +198,23 @@ impl egui_wgpu::CallbackTrait for View3dCallback {
         let Some(view) = resources.get_mut::<View3d>() else {
             return Vec::new();
         };
+        let size = (self.size_px.0.max(16), self.size_px.1.max(16));
+        let key = (self.scene, size, self.ribbon.rev);
+        // Nothing the 3D view shows has changed: the last texture is drawn again.
+        // Software rendering makes a 3D frame cost a fifth of a second here.
+        if view.drawn == Some(key) && view.texture.as_ref().is_some_and(|t| t.2 == size) {
+            return Vec::new();
+        }
         if view.ribbon_rev != self.ribbon.rev {
             let r = &self.ribbon;
             view.renderer.set_lap_trace(&r.lap, &r.trace, r.coloring);
             view.ribbon_rev = r.rev;
         }
-        let size = (self.size_px.0.max(16), self.size_px.1.max(16));
         let target = view.target(size).create_view(&Default::default());
         view.renderer.resize(size);
         view.renderer.render(&target, &self.scene);
+        view.drawn = Some(key);
+        view.renders += 1;
         Vec::new()
     }
 

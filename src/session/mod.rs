@@ -7,6 +7,7 @@
 
 pub mod baseline;
 pub mod error;
+pub mod figures;
 pub mod jobs;
 pub mod live;
 pub mod logged;
@@ -28,6 +29,9 @@ use live::{BrakingOptimum, Live};
 use state::{Results, Settings};
 use worker::{Job, JobKind};
 
+/// How many messages the log keeps.
+pub const MESSAGE_LOG_LEN: usize = 200;
+
 /// The session: settings, scenario, results, the running job and the last message.
 pub struct Session {
     pub settings: Settings,
@@ -37,6 +41,8 @@ pub struct Session {
     pub job: Option<Job>,
     /// What the last action did, for the status line.
     pub message: String,
+    /// Every message so far, newest first (at most [`MESSAGE_LOG_LEN`]).
+    pub messages: std::collections::VecDeque<String>,
     pub sensitivity: Vec<Case>,
     /// Playback position along the race, m.
     pub playback_s_m: f64,
@@ -48,6 +54,8 @@ pub struct Session {
     pub braking_optimum: Option<BrakingOptimum>,
     /// The pinned baseline, if any.
     pub baseline: Option<Baseline>,
+    /// The last legal result shown, kept while an edit's optimum is on its way.
+    last_legal: Option<figures::PanelFigures>,
     /// An opened log, drawn over the plan ([`logged`]).
     pub logged: Option<logged::LoggedRun>,
     /// Called when a worker has a message (the app asks for a repaint).
@@ -128,12 +136,14 @@ impl Session {
             results,
             job: None,
             message: reopened.unwrap_or_default(),
+            messages: Default::default(),
             sensitivity: Vec::new(),
             playback_s_m: 300.0,
             trace_changed: true,
             live,
             braking_optimum: None,
             baseline: None,
+            last_legal: None,
             logged: None,
             wake: Arc::new(|| {}),
             sensitivity_started: false,
@@ -147,6 +157,14 @@ impl Session {
             job_started: std::time::Instant::now(),
             sensitivity_rev: 0,
             regen: None,
+        }
+    }
+
+    /// Logs the status message if it is new (the app calls this every frame).
+    pub fn log_message(&mut self) {
+        if !self.message.is_empty() && self.messages.front() != Some(&self.message) {
+            self.messages.push_front(self.message.clone());
+            self.messages.truncate(MESSAGE_LOG_LEN);
         }
     }
 
@@ -356,6 +374,7 @@ impl Session {
 
     /// Runs the lap and the braking manoeuvre again for the current settings.
     pub fn resimulate(&mut self) {
+        self.keep_if_legal();
         let course = std::mem::replace(&mut self.results.course, Course::new(&self.base));
         self.results = Results::compute(&self.settings, &self.base, Some(course));
         self.trace_changed = true;
@@ -370,6 +389,7 @@ impl Session {
     }
 
     fn recompute(&mut self) {
+        self.keep_if_legal();
         self.results = Results::compute(&self.settings, &self.base, None);
         self.playback_s_m = self.playback_s_m.min(self.base.race_length_m());
         self.trace_changed = true;

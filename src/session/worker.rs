@@ -89,20 +89,66 @@ pub struct Job {
     pub finished: bool,
 }
 
+/// The least time between two repaints asked for by progress messages: each
+/// repaint costs the UI a whole frame (a tenth of a second with software
+/// rendering), which the optimiser would otherwise pay for in every generation.
+pub const PROGRESS_REPAINT: std::time::Duration = std::time::Duration::from_millis(100);
+
+thread_local! {
+    /// When this job thread last woke the UI for progress.
+    static LAST_PROGRESS_WAKE: std::cell::Cell<Option<std::time::Instant>> =
+        const { std::cell::Cell::new(None) };
+}
+
 fn send(tx: &SyncSender<Message>, msg: Message, wake: &(dyn Fn() + Send + Sync)) {
-    // Progress may be dropped when the UI lags behind (the channel is bounded);
-    // the final message is always delivered.
+    // Progress may be dropped when the UI lags behind (the channel is bounded),
+    // and wakes the UI at most every PROGRESS_REPAINT; the final message is
+    // always delivered and wakes it at once.
     match msg {
         Message::Progress { .. } => {
             if let Err(TrySendError::Disconnected(_)) = tx.try_send(msg) {
                 return;
             }
+            let now = std::time::Instant::now();
+            let due = LAST_PROGRESS_WAKE
+                .with(|t| t.get().is_none_or(|last| now - last >= PROGRESS_REPAINT));
+            if !due {
+                return;
+            }
+            LAST_PROGRESS_WAKE.with(|t| t.set(Some(now)));
         }
         _ => {
             let _ = tx.send(msg);
         }
     }
     wake();
+}
+
+/// The optimisers' threads: all cores but one, which stays the UI's (at least
+/// one). Every job runs inside it, so its parallel loops never take the core the
+/// frames are drawn on; results do not depend on the thread count.
+pub fn optimiser_pool() -> &'static rayon::ThreadPool {
+    static POOL: std::sync::OnceLock<rayon::ThreadPool> = std::sync::OnceLock::new();
+    POOL.get_or_init(|| {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(optimiser_threads(cores))
+            .thread_name(|i| format!("ecolap optimiser {i}"))
+            .build()
+            .unwrap_or_else(|_| {
+                // No thread for a pool: run on the caller's (the job's own thread).
+                rayon::ThreadPoolBuilder::new()
+                    .use_current_thread()
+                    .num_threads(1)
+                    .build()
+                    .expect("a pool on the current thread needs no new thread")
+            })
+    })
+}
+
+/// How many optimiser threads `cores` cores get: cores − 1, at least 1.
+pub fn optimiser_threads(cores: usize) -> usize {
+    cores.saturating_sub(1).max(1)
 }
 
 impl Job {
@@ -123,7 +169,9 @@ impl Job {
             .spawn(move || {
                 let tx2 = tx.clone();
                 let wake2 = wake.clone();
-                let msg = guarded(|| run(kind, &scenario, brake, seed, &flag, &tx2, &*wake2));
+                let msg = optimiser_pool().install(|| {
+                    guarded(|| run(kind, &scenario, brake, seed, &flag, &tx2, &*wake2))
+                });
                 send(&tx, msg, &*wake);
             })?;
         Ok(Self {

@@ -33,18 +33,24 @@ pub fn lap_ui(ui: &mut Ui, session: &mut Session) {
         session.set_follow(follow);
     }
     status_ui(ui, session.live_state());
-    figures_ui(ui, session);
+    let shown = session.panel_figures();
+    figures_ui(ui, session, &shown);
     let r = &session.results;
     let rules = if race || !r.scenario.race.stops_m.is_empty() {
         "race rules"
     } else {
         "lap rules"
     };
-    if r.verdict.is_legal() {
+    if shown.stale {
+        ui.colored_label(
+            PENDING,
+            format!("the last legal result: it meets the {rules}"),
+        );
+    } else if shown.legal {
         ui.colored_label(DRIVE, format!("meets the {rules}"));
     } else {
         ui.colored_label(BRAKE, format!("violates the {rules}:"));
-        for v in &r.verdict.violations {
+        for v in &shown.violations {
             ui.colored_label(BRAKE, format!("• {v}"));
         }
     }
@@ -77,7 +83,7 @@ fn status_ui(ui: &mut Ui, state: &LiveState) {
         LiveState::Off => ui.label("your strategy, re-simulated (not optimised)"),
         LiveState::Pending => ui.colored_label(
             PENDING,
-            "optimising for the edit… (out of date: the last strategy on the new scenario)",
+            "optimising for the edit… (out of date: the last legal result, before the edit)",
         ),
         LiveState::Optimal { solve_s } => ui
             .colored_label(DRIVE, "the DP optimum of this scenario")
@@ -94,12 +100,15 @@ fn status_ui(ui: &mut Ui, state: &LiveState) {
 }
 
 /// The figures, with the difference from the baseline beside each when pinned.
-fn figures_ui(ui: &mut Ui, session: &Session) {
-    let r = &session.results;
-    let lap = &r.lap;
-    let laps = r.scenario.race.laps;
-    let diff = session.difference();
-    let stale = matches!(session.live_state(), LiveState::Pending);
+fn figures_ui(ui: &mut Ui, session: &Session, shown: &crate::session::figures::PanelFigures) {
+    let lap = &shown.lap;
+    let laps = shown.laps;
+    let diff = if shown.stale {
+        None
+    } else {
+        session.difference()
+    };
+    let stale = shown.stale;
     let value = |text: String| {
         if stale {
             RichText::new(text).color(Color32::GRAY)
@@ -119,13 +128,32 @@ fn figures_ui(ui: &mut Ui, session: &Session) {
         ui.label(value(format!("{:.0} J", lap.energy_j)).strong());
         delta(
             ui,
-            diff.map(|d| format!("{:+.0} J ({:+.2} %)", d.race_energy_j, d.energy_pct)),
+            diff.as_ref().and_then(|d| {
+                d.race_energy_j
+                    .map(|j| format!("{j:+.0} J ({:+.2} %)", d.energy_pct))
+            }),
         );
         ui.end_row();
-        if laps > 1 {
+        if let Some(shapes) = diff.as_ref().and_then(|d| d.shapes.clone()) {
+            ui.label("Baseline");
+            ui.label(
+                RichText::new(format!("{shapes}: compared per lap")).color(Color32::LIGHT_BLUE),
+            );
+            ui.end_row();
+        }
+        if laps > 1 || diff.as_ref().is_some_and(|d| d.shapes.is_some()) {
             ui.label("Per lap");
             ui.label(value(format!("{:.0} J", lap.energy_j / laps as f64)));
-            delta(ui, diff.map(|d| format!("{:+.0} J", d.lap_energy_j)));
+            delta(
+                ui,
+                diff.as_ref().map(|d| {
+                    if d.shapes.is_some() {
+                        format!("{:+.0} J ({:+.2} %)", d.lap_energy_j, d.energy_pct)
+                    } else {
+                        format!("{:+.0} J", d.lap_energy_j)
+                    }
+                }),
+            );
             ui.end_row();
         }
         ui.label("Efficiency");
@@ -135,7 +163,8 @@ fn figures_ui(ui: &mut Ui, session: &Session) {
         )));
         delta(
             ui,
-            diff.map(|d: Difference| format!("{:+.1} km/kWh", d.km_per_kwh)),
+            diff.as_ref()
+                .map(|d: &Difference| format!("{:+.1} km/kWh", d.km_per_kwh)),
         );
         ui.end_row();
         ui.label("Drive / recovered");
@@ -147,17 +176,20 @@ fn figures_ui(ui: &mut Ui, session: &Session) {
         ui.label(if laps > 1 { "Race time" } else { "Lap time" });
         ui.label(value(format!(
             "{:.1} s (limit {:.0} s)",
-            lap.lap_time_s,
-            r.scenario.race_time_max_s()
+            lap.lap_time_s, shown.time_limit_s
         )));
-        delta(ui, diff.map(|d| format!("{:+.1} s", d.time_s)));
+        delta(
+            ui,
+            diff.as_ref()
+                .and_then(|d| d.time_s.map(|t| format!("{t:+.1} s"))),
+        );
         ui.end_row();
-        if !r.scenario.race.stops_m.is_empty() {
+        if shown.stops_per_lap > 0 {
             ui.label("Stops made");
             ui.label(value(format!(
                 "{} of {}",
                 lap.stops_made,
-                laps * r.scenario.race.stops_m.len()
+                laps * shown.stops_per_lap
             )));
             ui.end_row();
         }
