@@ -480,6 +480,55 @@ fn a_race_with_a_stop_is_set_up_in_the_panel() {
         "1200",
         "the field shows the race that holds"
     );
+    h.run();
+    assert_eq!(
+        h.get_by_label("stops (m)").value().as_deref(),
+        Some("1200"),
+        "the refused value leaves the field"
+    );
+    // The whole reason is on screen, not cut at the window's edge.
+    let message = h.state().session.message.clone();
+    assert!(
+        h.query_by_label(&message).is_some(),
+        "the message is shown whole: {message}"
+    );
+}
+
+#[test]
+fn ctrl_z_undoes_an_edit_and_a_baseline_of_another_shape_says_so() {
+    let mut h = app();
+    let e0 = h.state().session.results.lap.energy_j;
+    h.get_by_label("Pin as baseline").click();
+    h.run();
+    let laps = h.get_by_role_and_label(Role::Slider, "laps");
+    laps.focus();
+    h.run();
+    h.key_press(egui::Key::ArrowRight);
+    h.run();
+    settle(&mut h);
+    assert_eq!(h.state().session.settings.laps, 2);
+    assert!(
+        h.query_by_label_contains("baseline 1 lap, now 2 laps")
+            .is_some(),
+        "both shapes are named"
+    );
+    // Ctrl+Z, with no text field focused.
+    h.get_by_label("Strategy").click();
+    h.run();
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run();
+    settle(&mut h);
+    assert_eq!(h.state().session.settings.laps, 1);
+    assert_eq!(
+        h.state().session.settings.tab,
+        Tab::Strategy,
+        "the view stays"
+    );
+    assert!((h.state().session.results.lap.energy_j - e0).abs() < 1e-6);
+    h.get_by_label("Redo").click();
+    h.run();
+    settle(&mut h);
+    assert_eq!(h.state().session.settings.laps, 2);
 }
 
 #[test]
@@ -539,11 +588,12 @@ fn regen_on_and_off_are_compared_in_one_click() {
     h.run();
     finish_job(&mut h, 60, "no comparison");
     h.run_steps(3);
-    let c = *h
+    let c = h
         .state()
         .session
         .regen_comparison()
-        .expect("the comparison landed");
+        .expect("the comparison landed")
+        .clone();
     assert!(c.regen_optimum.energy_j < c.friction_optimum.energy_j);
     for row in [
         "regen, its optimum",
@@ -553,8 +603,9 @@ fn regen_on_and_off_are_compared_in_one_click() {
         assert!(h.query_by_label(row).is_some(), "{row}");
     }
     let saved = format!(
-        "{:+.0} J",
-        c.friction_optimum.energy_j - c.regen_optimum.energy_j
+        "{:+.0} J ({:+.1} %)",
+        c.friction_optimum.energy_j - c.regen_optimum.energy_j,
+        c.friction_optimum.pct_of(&c.regen_optimum)
     );
     assert!(h.query_by_label(&saved).is_some(), "{saved}");
 }

@@ -564,3 +564,35 @@ fn a_baseline_of_another_shape_is_compared_per_lap() {
         "not the +600 % of a race against a lap"
     );
 }
+
+/// Undo puts the scenario back as it was before the edit (its optimum too) and
+/// leaves the view alone; redo brings the edit back; a drag is one step.
+#[test]
+fn undo_and_redo_walk_the_scenario_edits() {
+    let mut s = session();
+    settle(&mut s);
+    let e0 = s.results.lap.energy_j;
+    assert!(!s.history().can_undo());
+    s.settings.mass_kg = 180.0;
+    s.settings_edited();
+    // The rest of the same drag, within the coalescing window: the same step.
+    s.settings.mass_kg = 185.0;
+    s.settings_edited();
+    settle(&mut s);
+    let e1 = s.results.lap.energy_j;
+    s.settings.yaw_deg += 30.0;
+    s.settings_edited();
+    let yaw = s.settings.yaw_deg;
+    assert!(s.undo_edit());
+    settle(&mut s);
+    assert_eq!(s.settings.mass_kg, 164.5);
+    assert_eq!(s.settings.yaw_deg, yaw, "the view stays");
+    assert!((s.results.lap.energy_j - e0).abs() < 1e-6);
+    assert!(!s.history().can_undo(), "the drag was one step");
+    assert!(s.redo_edit());
+    settle(&mut s);
+    assert_eq!(s.settings.mass_kg, 185.0);
+    assert!((s.results.lap.energy_j - e1).abs() < 1e-6);
+    assert!(!s.redo_edit());
+    assert!(s.message.starts_with("Redone"), "{}", s.message);
+}

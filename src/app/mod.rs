@@ -124,6 +124,23 @@ impl EcolapApp {
         }
     }
 
+    /// Ctrl+Z undoes the last scenario edit, Ctrl+Shift+Z (or Ctrl+Y) redoes it,
+    /// unless a text field has the keyboard.
+    fn shortcuts(&mut self, ctx: &egui::Context) {
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        use egui::{Key, KeyboardShortcut, Modifiers};
+        let redo = KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
+        let redo_y = KeyboardShortcut::new(Modifiers::COMMAND, Key::Y);
+        let undo = KeyboardShortcut::new(Modifiers::COMMAND, Key::Z);
+        if ctx.input_mut(|i| i.consume_shortcut(&redo) || i.consume_shortcut(&redo_y)) {
+            self.session.redo_edit();
+        } else if ctx.input_mut(|i| i.consume_shortcut(&undo)) {
+            self.session.undo_edit();
+        }
+    }
+
     /// The aspect ratio and orbit distance of the view's last framing of the lap.
     pub fn framed_view(&self) -> Option<(f32, f32)> {
         self.framed_view.map(|(a, d, _, _)| (a, d))
@@ -237,8 +254,28 @@ impl eframe::App for EcolapApp {
                 for tab in Tab::ALL {
                     ui.selectable_value(&mut self.session.settings.tab, tab, tab.label());
                 }
+                ui.separator();
+                let h = self.session.history();
+                let (can_undo, can_redo) = (h.can_undo(), h.can_redo());
+                if ui
+                    .add_enabled(can_undo, egui::Button::new("Undo"))
+                    .on_hover_text("Undo the last scenario edit (Ctrl+Z)")
+                    .clicked()
+                {
+                    self.session.undo_edit();
+                }
+                if ui
+                    .add_enabled(can_redo, egui::Button::new("Redo"))
+                    .on_hover_text("Redo (Ctrl+Shift+Z)")
+                    .clicked()
+                {
+                    self.session.redo_edit();
+                }
+                ui.checkbox(&mut self.session.settings.energy_in_wh, "Wh")
+                    .on_hover_text("Show energies in Wh instead of J");
             });
         });
+        self.shortcuts(ui.ctx());
         egui::Panel::left("scenario")
             .default_size(300.0)
             .show(ui, |ui| {

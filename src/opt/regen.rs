@@ -10,18 +10,27 @@ use crate::sim::BrakeMode;
 use crate::sim::rules::verdict;
 
 /// One row of the regeneration comparison.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RegenRow {
     /// Race energy, J.
     pub energy_j: f64,
     pub time_s: f64,
     pub legal: bool,
+    /// The rules the row's run breaks, each with its numbers (empty when legal).
+    pub broken: Vec<String>,
+}
+
+impl RegenRow {
+    /// The row's energy against `base`'s, %.
+    pub fn pct_of(&self, base: &RegenRow) -> f64 {
+        100.0 * (self.energy_j - base.energy_j) / base.energy_j
+    }
 }
 
 /// Regen on and off, each at its own optimum, and the regen optimum driven with
 /// friction brakes only: what regeneration saves, and how much of that is the
 /// strategy.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RegenComparison {
     pub regen_optimum: RegenRow,
     pub friction_optimum: RegenRow,
@@ -36,10 +45,18 @@ pub fn regen_comparison(s: &Scenario, dp: &DpSettings) -> RegenComparison {
         || optimize_strategy_dp(s, on, dp),
         || optimize_strategy_dp(s, off, dp),
     );
-    let row = |z: &[crate::model::Action], run: &crate::sim::LapSummary, ok: bool| RegenRow {
-        energy_j: run.energy_j,
-        time_s: run.lap_time_s,
-        legal: ok && verdict(s, z, run).is_legal(),
+    let row = |z: &[crate::model::Action], run: &crate::sim::LapSummary, ok: bool| {
+        let v = verdict(s, z, run);
+        let mut broken: Vec<String> = v.violations.iter().map(|x| x.to_string()).collect();
+        if !ok && broken.is_empty() {
+            broken.push("no plan met the rules".into());
+        }
+        RegenRow {
+            energy_j: run.energy_j,
+            time_s: run.lap_time_s,
+            legal: ok && v.is_legal(),
+            broken,
+        }
     };
     let course = crate::sim::Course::new(s);
     let mixed = crate::sim::simulate_lap(s, &course, &regen.z, off, None);

@@ -8,6 +8,7 @@
 pub mod baseline;
 pub mod error;
 pub mod figures;
+pub mod history;
 pub mod jobs;
 pub mod live;
 pub mod logged;
@@ -56,6 +57,10 @@ pub struct Session {
     pub baseline: Option<Baseline>,
     /// The last legal result shown, kept while an edit's optimum is on its way.
     last_legal: Option<figures::PanelFigures>,
+    /// Undo and redo of scenario edits.
+    history: history::History,
+    /// True while undo or redo applies settings (they are not a new edit).
+    restoring: bool,
     /// An opened log, drawn over the plan ([`logged`]).
     pub logged: Option<logged::LoggedRun>,
     /// Called when a worker has a message (the app asks for a repaint).
@@ -144,6 +149,8 @@ impl Session {
             braking_optimum: None,
             baseline: None,
             last_legal: None,
+            history: Default::default(),
+            restoring: false,
             logged: None,
             wake: Arc::new(|| {}),
             sensitivity_started: false,
@@ -205,6 +212,9 @@ impl Session {
             }
         }
         self.edited_from(&before);
+        if !self.restoring && !before.same_scenario(&self.settings) {
+            self.history.record(before, std::time::Instant::now());
+        }
     }
 
     /// Applies the change of the scenario's settings from `before` (see
@@ -457,6 +467,8 @@ impl Session {
             .validate(s.track.length_m(), s.track.closed, &s.limits)
             .map_err(SessionError::RaceDoesNotFit)?;
         self.base = s.clone();
+        // The edits so far were of another scenario.
+        self.history.clear();
         self.settings.track = s.track.name.clone();
         self.settings.mass_kg = s.vehicle.mass_kg;
         self.settings.resistance_ratio = s.vehicle.resistance.ratio;

@@ -160,6 +160,8 @@ pub struct Settings {
     pub base_scenario: String,
     /// Track file for Open track (GPX or CSV).
     pub track_path: String,
+    /// Energies shown in Wh rather than J.
+    pub energy_in_wh: bool,
     /// Logger CSV for Open log.
     pub log_path: String,
     /// Race: laps, mandatory stop lines (m, comma-separated as typed), dwell time.
@@ -206,6 +208,7 @@ impl Default for Settings {
             scenario_path: "ecolap-scenario.toml".into(),
             base_scenario: String::new(),
             track_path: "my-track.gpx".into(),
+            energy_in_wh: false,
             log_path: "ecolap-log.csv".into(),
             laps: 1,
             stops_text: String::new(),
@@ -258,6 +261,15 @@ impl Settings {
         // A rolling coefficient follows the mass, a drag area the air.
         s.refresh_road_load();
         s
+    }
+
+    /// An energy as the settings show it: "35423 J" or "9.840 Wh".
+    pub fn energy(&self, energy_j: f64) -> String {
+        if self.energy_in_wh {
+            format!("{:.3} Wh", energy_j / 3600.0)
+        } else {
+            format!("{energy_j:.0} J")
+        }
     }
 
     /// The wind these settings describe, in `base`'s air (temperature, pressure).

@@ -125,7 +125,7 @@ fn figures_ui(ui: &mut Ui, session: &Session, shown: &crate::session::figures::P
         } else {
             "Net energy"
         });
-        ui.label(value(format!("{:.0} J", lap.energy_j)).strong());
+        ui.label(value(session.settings.energy(lap.energy_j)).strong());
         delta(
             ui,
             diff.as_ref().and_then(|d| {
@@ -143,7 +143,7 @@ fn figures_ui(ui: &mut Ui, session: &Session, shown: &crate::session::figures::P
         }
         if laps > 1 || diff.as_ref().is_some_and(|d| d.shapes.is_some()) {
             ui.label("Per lap");
-            ui.label(value(format!("{:.0} J", lap.energy_j / laps as f64)));
+            ui.label(value(session.settings.energy(lap.energy_j / laps as f64)));
             delta(
                 ui,
                 diff.as_ref().map(|d| {
@@ -169,8 +169,9 @@ fn figures_ui(ui: &mut Ui, session: &Session, shown: &crate::session::figures::P
         ui.end_row();
         ui.label("Drive / recovered");
         ui.label(value(format!(
-            "{:.0} J / {:.0} J",
-            lap.drive_energy_j, lap.recovered_energy_j
+            "{} / {}",
+            session.settings.energy(lap.drive_energy_j),
+            session.settings.energy(lap.recovered_energy_j)
         )));
         ui.end_row();
         ui.label(if laps > 1 { "Race time" } else { "Lap time" });
@@ -263,23 +264,38 @@ fn regen_ui(ui: &mut Ui, session: &mut Session) {
     let Some(c) = session.regen_comparison() else {
         return;
     };
+    let c = c.clone();
+    let base = &c.regen_optimum;
     egui::Grid::new("regen").num_columns(3).show(ui, |ui| {
-        let base = c.regen_optimum.energy_j;
         for (name, row) in [
-            ("regen, its optimum", c.regen_optimum),
-            ("friction, its optimum", c.friction_optimum),
-            ("regen strategy, friction", c.regen_strategy_friction),
+            ("regen, its optimum", &c.regen_optimum),
+            ("friction, its optimum", &c.friction_optimum),
+            ("regen strategy, friction", &c.regen_strategy_friction),
         ] {
             ui.label(name);
-            ui.label(format!(
-                "{:.0} J{}",
-                row.energy_j,
-                if row.legal { "" } else { " (breaks the rules)" }
-            ));
+            ui.label(format!("{:.0} J", row.energy_j));
             ui.label(
-                RichText::new(format!("{:+.0} J", row.energy_j - base)).color(Color32::LIGHT_BLUE),
+                RichText::new(if std::ptr::eq(row, base) {
+                    "the reference".to_string()
+                } else {
+                    format!(
+                        "{:+.0} J ({:+.1} %)",
+                        row.energy_j - base.energy_j,
+                        row.pct_of(base)
+                    )
+                })
+                .color(Color32::LIGHT_BLUE),
             );
             ui.end_row();
         }
     });
+    for (name, row) in [
+        ("regen, its optimum", &c.regen_optimum),
+        ("friction, its optimum", &c.friction_optimum),
+        ("regen strategy, friction", &c.regen_strategy_friction),
+    ] {
+        for b in &row.broken {
+            ui.colored_label(BRAKE, format!("{name} breaks a rule: {b}"));
+        }
+    }
 }

@@ -89,6 +89,25 @@ pub fn optimizer_ui(ui: &mut Ui, session: &mut Session) -> Option<JobKind> {
 /// The job's state line and its plot: the GA's best cost per generation, or the
 /// DP's search for the multiplier of the time limit.
 fn progress_ui(ui: &mut Ui, j: &Job, feasible: Option<bool>) {
+    // Jobs without generations say what they were and where their result is.
+    let what = match j.kind {
+        JobKind::RegenComparison => Some(
+            "both brake modes optimised by the DP, and the regen plan driven on friction brakes: the table is in the Lap panel",
+        ),
+        JobKind::Sensitivity => Some("the mass and resistance sweeps: see the Sensitivity tab"),
+        JobKind::Unconstrained => Some(
+            "the unconstrained DP optimum, which prices the drivable plan (the Lap panel's price of drivability)",
+        ),
+        _ => None,
+    };
+    if let Some(what) = what {
+        ui.label(format!(
+            "last job: {} ({}) · {what}",
+            j.kind.label(),
+            if j.finished { "finished" } else { "running" }
+        ));
+        return;
+    }
     let last = j.history.last().copied();
     let dp = j.kind == JobKind::StrategyDp;
     let best = match (feasible, last) {

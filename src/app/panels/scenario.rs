@@ -93,9 +93,7 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) {
             .text("stop dwell"),
     );
     drivability_ui(ui, s);
-    if ui.button("Reset to defaults").clicked() {
-        *s = Settings::default();
-    }
+    reset_ui(ui, s);
 }
 
 /// The car's physical parameters, each road-load term in the form the vehicle
@@ -177,6 +175,29 @@ fn car_ui(ui: &mut Ui, s: &mut Settings, r: &Results) {
             ui.weak(format!("powertrain: {}", r.scenario.powertrain_description()))
                 .on_hover_text("Measured maps come from a scenario's powertrain_dir; a vehicle file's [motor] or [powertrain] table makes them from a datasheet");
         });
+}
+
+/// "Reset to defaults", asked first; the view (tab, camera, files) stays, and the
+/// reset is one step of undo.
+fn reset_ui(ui: &mut Ui, s: &mut Settings) {
+    let id = ui.make_persistent_id("reset_asked");
+    let asked = ui.data(|d| d.get_temp::<bool>(id)).unwrap_or(false);
+    if !asked {
+        if ui.button("Reset to defaults").clicked() {
+            ui.data_mut(|d| d.insert_temp(id, true));
+        }
+        return;
+    }
+    ui.horizontal(|ui| {
+        ui.label("Reset the scenario settings to the defaults?");
+        if ui.button("Reset").clicked() {
+            *s = Settings::default().with_view_of(s);
+            ui.data_mut(|d| d.insert_temp(id, false));
+        }
+        if ui.button("Cancel").clicked() {
+            ui.data_mut(|d| d.insert_temp(id, false));
+        }
+    });
 }
 
 /// What makes a plan drivable: margin, minimum action, pulse cap.
