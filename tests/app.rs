@@ -854,3 +854,45 @@ fn unreadable_saved_settings_start_on_defaults_with_a_note() {
     let (s, note) = ecolap::app::restore_settings(None);
     assert!(note.is_none() && s.mass_kg == Settings::default().mass_kg);
 }
+
+/// Export writes the plan, the trace, the ledger and the briefing into the
+/// folder named; a file that is there is replaced only when the user says so.
+#[test]
+fn exports_land_in_the_folder_and_ask_before_replacing() {
+    let mut h = app();
+    let dir = std::env::temp_dir().join(format!("ecolap-export-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    h.state_mut().session.settings.export_folder = dir.display().to_string();
+    h.run();
+    for label in ["plan JSON", "trace CSV", "ledger CSV"] {
+        h.get_by_label(label).click();
+        h.run();
+    }
+    let plan = ecolap::sim::Strategy::load(&dir.join("ecolap-plan.json")).expect("a strategy file");
+    assert_eq!(plan.actions(), &h.state().session.settings.strategy[..]);
+    let trace = std::fs::read_to_string(dir.join("ecolap-trace.csv")).unwrap();
+    assert!(trace.lines().count() > 100);
+    let ledger = std::fs::read_to_string(dir.join("ecolap-ledger.csv")).unwrap();
+    assert!(ledger.lines().count() > 200, "a row per segment");
+    // Again: the app asks; Cancel leaves the file as it was.
+    std::fs::write(dir.join("ecolap-plan.json"), "keep me").unwrap();
+    h.get_by_label("plan JSON").click();
+    h.run();
+    assert!(h.query_by_label_contains("Replace it?").is_some());
+    h.get_by_label("Cancel").click();
+    h.run();
+    assert_eq!(
+        std::fs::read_to_string(dir.join("ecolap-plan.json")).unwrap(),
+        "keep me"
+    );
+    h.get_by_label("plan JSON").click();
+    h.run();
+    h.get_by_label("Replace").click();
+    h.run();
+    assert!(ecolap::sim::Strategy::load(&dir.join("ecolap-plan.json")).is_ok());
+    assert!(
+        h.state().session.message.contains("plan JSON written"),
+        "{}",
+        h.state().session.message
+    );
+}

@@ -4,6 +4,7 @@
 //! repaints when the worker reports.
 
 pub mod briefing;
+mod export;
 pub mod panels;
 pub mod view3d;
 mod viewport;
@@ -181,15 +182,13 @@ impl EcolapApp {
             Tab::Efficiency => panels::efficiency_ui(ui, &session.results),
             Tab::Strategy => {
                 let cursor_s_m = session.playback_s_m;
-                if panels::strategy_ui(
+                panels::strategy_ui(
                     ui,
                     &session.results,
                     session.baseline.as_ref(),
                     session.logged.as_ref(),
                     cursor_s_m,
-                ) {
-                    self.export_briefing(std::path::Path::new("ecolap-briefing.png"));
-                }
+                );
             }
             Tab::Optimizer => {
                 if let Some(kind) = panels::optimizer_ui(ui, session) {
@@ -204,24 +203,6 @@ impl EcolapApp {
                 }
             }
         }
-    }
-
-    /// Writes the driver briefing for the current scenario and strategy.
-    pub fn export_briefing(&mut self, path: &std::path::Path) {
-        let s = &self.session;
-        let r = briefing::briefing(
-            &s.results.scenario,
-            &s.settings.strategy,
-            s.settings.brake_mode(),
-            self.shown_lap,
-            2400,
-            1700,
-        )
-        .and_then(|img| Ok(crate::io::write_png(path, &img)?));
-        self.session.message = match r {
-            Ok(()) => format!("Briefing written to {}", path.display()),
-            Err(e) => format!("The briefing could not be written: {e}"),
-        };
     }
 }
 
@@ -283,6 +264,7 @@ impl eframe::App for EcolapApp {
             });
         egui::Panel::bottom("playback").show(ui, |ui| {
             self.playback_ui(ui);
+            self.export_ui(ui);
             // Wrapped: on a narrow window the file fields take a second row.
             ui.horizontal_wrapped(|ui| {
                 let label = ui.label("scenario file");

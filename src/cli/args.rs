@@ -645,7 +645,8 @@ pub struct ScreenshotArgs {
 pub struct BriefingArgs {
     #[command(flatten)]
     pub scenario: ScenarioArgs,
-    /// Strategy JSON (`z`); default: the scenario file's, else the best pulse-and-glide.
+    /// Strategy JSON (`z`); default: the scenario file's, else the DP optimum of the
+    /// scenario (drivable as it asks).
     #[arg(long)]
     pub strategy: Option<PathBuf>,
     /// Output PNG.

@@ -71,6 +71,7 @@ impl Settings {
             track_path: view.track_path.clone(),
             base_scenario: view.base_scenario.clone(),
             energy_in_wh: view.energy_in_wh,
+            export_folder: view.export_folder.clone(),
             ..self.clone()
         }
     }

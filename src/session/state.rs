@@ -162,6 +162,8 @@ pub struct Settings {
     pub track_path: String,
     /// Energies shown in Wh rather than J.
     pub energy_in_wh: bool,
+    /// The folder exports go to.
+    pub export_folder: String,
     /// Logger CSV for Open log.
     pub log_path: String,
     /// Race: laps, mandatory stop lines (m, comma-separated as typed), dwell time.
@@ -209,6 +211,7 @@ impl Default for Settings {
             base_scenario: String::new(),
             track_path: "my-track.gpx".into(),
             energy_in_wh: false,
+            export_folder: "ecolap-export".into(),
             log_path: "ecolap-log.csv".into(),
             laps: 1,
             stops_text: String::new(),

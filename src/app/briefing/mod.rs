@@ -34,11 +34,12 @@ pub const MARGIN_WARNING_S: f64 = 2.0;
 /// The instruction table's column headers.
 pub const INSTRUCTION_HEADERS: [&str; 4] = ["#", "from (m)", "instruction", "where"];
 /// The race splits' column headers.
-pub const SPLIT_HEADERS: [&str; 5] = [
+pub const SPLIT_HEADERS: [&str; 6] = [
     "lap",
     "target time (s)",
     "energy (J)",
-    "speed at the line (km/h)",
+    "speed entering the lap (km/h)",
+    "speed at its end (km/h)",
     "stops",
 ];
 
@@ -610,8 +611,12 @@ fn instructions_ui(ui: &mut egui::Ui, st: &mut Sheet, bottom: f32) {
             ink(
                 l,
                 format!(
-                    "This sheet: lap {k}: {:.1} s, {:.0} J, from {:.1} km/h at the line",
-                    split.time_s, split.energy_j, split.start_speed_kmh
+                    "This sheet: lap {k}: {:.1} s, {:.0} J, entering it at {:.1} km/h, leaving it at {:.1} km/h{}",
+                    split.time_s,
+                    split.energy_j,
+                    split.start_speed_kmh,
+                    split.end_speed_kmh,
+                    if *k == splits.len() { " (the finish)" } else { "" }
                 ),
                 22.0,
                 INK,
@@ -795,6 +800,7 @@ fn splits_ui(ui: &mut egui::Ui, st: &mut Sheet) {
                     format!("{:.1}", sp.time_s),
                     format!("{:.0}", sp.energy_j),
                     format!("{:.1}", sp.start_speed_kmh),
+                    format!("{:.1}", sp.end_speed_kmh),
                     st.stops_per_lap.to_string(),
                 ];
                 for c in &cells {

@@ -9,13 +9,17 @@ use crate::session::state::{Results, Settings};
 /// Vehicle & scenario and the race; the session compares the settings before and
 /// after the frame to see what changed.
 pub fn scenario_ui(ui: &mut Ui, s: &mut Settings, r: &Results) {
+    ui.weak("Start here: set the car and the race on the left; the lap panel below follows with the optimum of every edit.");
     ui.heading("Vehicle & scenario");
     ui.add(
-        egui::Slider::new(&mut s.mass_kg, 80.0..=400.0)
+        egui::Slider::new(&mut s.mass_kg, 50.0..=300.0)
             .suffix(" kg")
+            .step_by(0.5)
+            .drag_value_speed(0.1)
             .fixed_decimals(1)
             .text("vehicle mass"),
-    );
+    )
+    .on_hover_text("Drag the number for 0.1 kg steps, or type a value");
     ui.add(
         egui::Slider::new(&mut s.resistance_ratio, 0.0..=2.0)
             .fixed_decimals(2)

@@ -1,7 +1,7 @@
 //! The Strategy tab: speed and cumulative energy along the lap with the
 //! drive / coast / brake band (the paper's Figures 13–14), the pinned baseline's
 //! speed and energy dashed, lap and stop lines, the playback cursor, a readout
-//! under the pointer, the briefing export, and where the energy goes: a stacked
+//! under the pointer, and where the energy goes: a stacked
 //! bar per lap of the energy ledger ([`crate::sim::ledger`]), the pinned
 //! baseline's beside it.
 
@@ -28,10 +28,7 @@ pub fn strategy_ui(
     baseline: Option<&Baseline>,
     logged: Option<&LoggedRun>,
     cursor_s_m: f64,
-) -> bool {
-    let export = ui
-        .button("Export driver briefing (ecolap-briefing.png)")
-        .clicked();
+) {
     if let Some(l) = logged {
         match &l.comparison {
             Ok(c) => {
@@ -160,7 +157,6 @@ pub fn strategy_ui(
     if laps > 1 {
         splits_ui(ui, r);
     }
-    export
 }
 
 /// The ledger's colours, one per loss term, in [`crate::sim::ledger::Ledger::terms`] order.
