@@ -896,3 +896,58 @@ fn exports_land_in_the_folder_and_ask_before_replacing() {
         h.state().session.message
     );
 }
+
+/// The Trade-off tab: the optimum at nine lap-time limits around the one on
+/// screen, less energy for more time; setting a value from the curve is an
+/// edit whose optimum lands, and the curve follows it.
+#[test]
+fn the_trade_off_curve_follows_the_scenario_and_sets_the_limit() {
+    let mut h = app();
+    h.get_by_label("Trade-off").click();
+    h.run();
+    let wait_curve = |h: &mut Harness<'static, EcolapApp>| {
+        let t0 = Instant::now();
+        while h.state().session.trade_off().is_none_or(|(_, stale)| stale) {
+            assert!(t0.elapsed() < Duration::from_secs(120), "no curve");
+            std::thread::sleep(Duration::from_millis(20));
+            h.step();
+        }
+    };
+    wait_curve(&mut h);
+    let (t, _) = h.state().session.trade_off().unwrap();
+    let t = t.clone();
+    assert_eq!(t.current, 342.0);
+    assert_eq!(t.points.len(), 9);
+    let legal: Vec<_> = t.points.iter().filter(|p| p.feasible).collect();
+    assert!(legal.len() >= 7, "{:?}", t.points);
+    for w in legal.windows(2) {
+        assert!(
+            w[1].energy_j < w[0].energy_j,
+            "more time, less energy: {w:?}"
+        );
+    }
+    let at_342 = legal
+        .iter()
+        .find(|p| p.value == 342.0)
+        .expect("the value on screen");
+    let shown = h.state().session.results.lap.energy_j;
+    assert!(
+        (at_342.energy_j - shown).abs() < 1e-6,
+        "the curve passes through the optimum on screen"
+    );
+    // A value taken from the curve.
+    ecolap::app::panels::trade_off::set_value(
+        &mut h.state_mut().session,
+        ecolap::opt::whatif::Param::LapTimeS,
+        legal[6].value,
+    );
+    settle(&mut h);
+    assert_eq!(h.state().session.settings.lap_time_limit_s, legal[6].value);
+    assert!((h.state().session.results.lap.energy_j - legal[6].energy_j).abs() < 1e-6);
+    h.run();
+    wait_curve(&mut h);
+    assert_eq!(
+        h.state().session.trade_off().unwrap().0.current,
+        legal[6].value
+    );
+}

@@ -195,6 +195,7 @@ impl EcolapApp {
                     session.start_job(kind);
                 }
             }
+            Tab::TradeOff => panels::trade_off::trade_off_ui(ui, session),
             Tab::Sensitivity => {
                 session.sensitivity_shown();
                 let stale = session.sensitivity_stale();
@@ -475,6 +476,20 @@ pub fn screenshot(
     }
     // A new window is invisible on its first frame; let the layout settle.
     h.run_steps(4);
+    if tab == Tab::TradeOff {
+        // The curve is solved when the tab is first drawn: wait for it.
+        let t0 = std::time::Instant::now();
+        while h.state().session.trade_off().is_none_or(|(_, stale)| stale) {
+            if t0.elapsed() > std::time::Duration::from_secs(120) {
+                return Err(ScreenshotError::Render(
+                    "the trade-off curve did not arrive within 120 s".into(),
+                ));
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+            h.step();
+        }
+        h.run_steps(3);
+    }
     let img = h.render().map_err(ScreenshotError::Render)?;
     Ok((img, ShownFigures::of(&h.state().session)))
 }

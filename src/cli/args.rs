@@ -610,6 +610,7 @@ pub enum TabArg {
     Strategy,
     Optimizer,
     Sensitivity,
+    TradeOff,
 }
 
 #[cfg(feature = "gui")]
@@ -628,7 +629,7 @@ pub struct ScreenshotArgs {
     pub width: u32,
     #[arg(long, default_value_t = 900)]
     pub height: u32,
-    /// The tab to show.
+    /// The tab to show (the trade-off waits for its curve).
     #[arg(long, value_enum, default_value = "braking")]
     pub tab: TabArg,
     /// A logger CSV to open over the plan (as "Open log" does).

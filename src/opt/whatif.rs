@@ -14,7 +14,7 @@ use crate::sim::{BrakeMode, Violation};
 use crate::units::j_to_kwh;
 
 /// A setting a what-if case may change.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Param {
     MassKg,

@@ -72,6 +72,7 @@ impl Settings {
             base_scenario: view.base_scenario.clone(),
             energy_in_wh: view.energy_in_wh,
             export_folder: view.export_folder.clone(),
+            trade_off_param: view.trade_off_param,
             ..self.clone()
         }
     }

@@ -190,6 +190,14 @@ impl Session {
                 self.message = "Regen on/off compared.".into();
                 self.regen = Some((self.job_rev, c));
             }
+            Outcome::TradeOff(t) => {
+                self.message = format!(
+                    "Trade-off: the optimum at {} values of the {}.",
+                    t.points.len(),
+                    t.param.axis_label()
+                );
+                self.trade_off = Some((self.job_rev, t));
+            }
             Outcome::Sensitivity(cases) => {
                 self.message = format!("Sensitivity: {} cases.", cases.len());
                 self.sensitivity = cases;
@@ -217,6 +225,27 @@ impl Session {
     /// The GA's gap to the DP, if both solved the scenario on screen.
     pub fn ga_gap(&self) -> Option<GaGap> {
         self.ga_gap.filter(|g| g.rev == self.live.rev)
+    }
+
+    /// The Trade-off tab was shown: its sweep of `param` runs when there is none
+    /// for the scenario on screen (after the live optimum has landed, and when no
+    /// other job runs), so it follows every edit.
+    pub fn trade_off_shown(&mut self, param: crate::opt::whatif::Param) {
+        let idle = self.job.as_ref().is_none_or(|j| j.finished);
+        let fresh = self
+            .trade_off
+            .as_ref()
+            .is_some_and(|(rev, t)| *rev == self.live.rev && t.param == param);
+        if idle && !fresh && !self.optimum_pending() {
+            self.start_job(JobKind::TradeOff(param));
+        }
+    }
+
+    /// The last trade-off curve, and whether the scenario changed after it.
+    pub fn trade_off(&self) -> Option<(&super::worker::TradeOff, bool)> {
+        self.trade_off
+            .as_ref()
+            .map(|(rev, t)| (t, *rev != self.live.rev))
     }
 
     /// Whether the sensitivity cases are for an earlier scenario.

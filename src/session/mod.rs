@@ -87,6 +87,8 @@ pub struct Session {
     job_started: std::time::Instant,
     /// The revision the sensitivity cases are for.
     sensitivity_rev: u64,
+    /// The last trade-off curve and the revision it is for.
+    trade_off: Option<(u64, worker::TradeOff)>,
     /// The last regen on/off comparison and the revision it is for.
     regen: Option<(u64, crate::opt::regen::RegenComparison)>,
 }
@@ -163,6 +165,7 @@ impl Session {
             undo: None,
             job_started: std::time::Instant::now(),
             sensitivity_rev: 0,
+            trade_off: None,
             regen: None,
         }
     }

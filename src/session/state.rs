@@ -22,15 +22,17 @@ pub enum Tab {
     Strategy,
     Optimizer,
     Sensitivity,
+    TradeOff,
 }
 
 impl Tab {
-    pub const ALL: [Tab; 5] = [
+    pub const ALL: [Tab; 6] = [
         Tab::Braking,
         Tab::Efficiency,
         Tab::Strategy,
         Tab::Optimizer,
         Tab::Sensitivity,
+        Tab::TradeOff,
     ];
 
     pub fn label(self) -> &'static str {
@@ -40,6 +42,7 @@ impl Tab {
             Tab::Strategy => "Strategy",
             Tab::Optimizer => "Optimizer",
             Tab::Sensitivity => "Sensitivity",
+            Tab::TradeOff => "Trade-off",
         }
     }
 }
@@ -164,6 +167,8 @@ pub struct Settings {
     pub energy_in_wh: bool,
     /// The folder exports go to.
     pub export_folder: String,
+    /// What the Trade-off tab sweeps.
+    pub trade_off_param: crate::opt::whatif::Param,
     /// Logger CSV for Open log.
     pub log_path: String,
     /// Race: laps, mandatory stop lines (m, comma-separated as typed), dwell time.
@@ -212,6 +217,7 @@ impl Default for Settings {
             track_path: "my-track.gpx".into(),
             energy_in_wh: false,
             export_folder: "ecolap-export".into(),
+            trade_off_param: crate::opt::whatif::Param::LapTimeS,
             log_path: "ecolap-log.csv".into(),
             laps: 1,
             stops_text: String::new(),

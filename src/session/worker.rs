@@ -28,6 +28,8 @@ pub enum JobKind {
     RegenComparison,
     /// The unconstrained DP optimum, to price a drivable plan.
     Unconstrained,
+    /// The DP optimum across a sweep of one setting (the trade-off curve).
+    TradeOff(crate::opt::whatif::Param),
 }
 
 impl JobKind {
@@ -39,6 +41,7 @@ impl JobKind {
             JobKind::Sensitivity => "Sensitivity",
             JobKind::RegenComparison => "Regen on/off",
             JobKind::Unconstrained => "Unconstrained DP",
+            JobKind::TradeOff(_) => "Trade-off",
         }
     }
 }
@@ -59,6 +62,43 @@ pub enum Outcome {
     Unconstrained(Option<(f64, f64)>),
     Sensitivity(Vec<Case>),
     Regen(RegenComparison),
+    TradeOff(TradeOff),
+}
+
+/// The DP optimum at each value of a swept setting.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TradeOff {
+    pub param: crate::opt::whatif::Param,
+    /// The setting's value on screen when the sweep ran.
+    pub current: f64,
+    /// (value, race energy J, race time s, legal) at each point, in value order.
+    pub points: Vec<TradePoint>,
+}
+
+/// One point of a trade-off curve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TradePoint {
+    pub value: f64,
+    pub energy_j: f64,
+    pub time_s: f64,
+    pub feasible: bool,
+}
+
+/// The values a trade-off sweeps around `current`: nine, ±15 % for the lap-time
+/// limit and the resistance ratio, ±25 % for the mass.
+pub fn trade_off_values(param: crate::opt::whatif::Param, current: f64) -> Vec<f64> {
+    use crate::opt::whatif::Param;
+    let (span, decimals) = match param {
+        Param::LapTimeS => (0.15, 0),
+        Param::MassKg => (0.25, 1),
+        _ => (0.15, 2),
+    };
+    let k = 10f64.powi(decimals);
+    let mut v: Vec<f64> = (0..9)
+        .map(|i| (current * (1.0 - span + 2.0 * span * i as f64 / 8.0) * k).round() / k)
+        .collect();
+    v.dedup();
+    v
 }
 
 /// Messages from the worker (owned snapshots).
@@ -306,6 +346,49 @@ fn run(
                 s,
                 &DpSettings::default(),
             ))))
+        }
+        JobKind::TradeOff(param) => {
+            use crate::opt::whatif::{Change, Param};
+            let current = match param {
+                Param::LapTimeS => s.limits.lap_time_max_s,
+                Param::MassKg => s.vehicle.mass_kg,
+                _ => s.vehicle.resistance.ratio,
+            };
+            let values = trade_off_values(param, current);
+            let cases: Vec<Vec<Change>> = values
+                .iter()
+                .map(|&v| {
+                    vec![Change {
+                        param,
+                        values: vec![v],
+                    }]
+                })
+                .collect();
+            let done = std::sync::atomic::AtomicUsize::new(0);
+            let solved = || {
+                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                progress(n, f64::NAN, n);
+            };
+            let report = crate::opt::whatif::run(s, brake, &cases, &DpSettings::default(), &solved)
+                .map_err(|e| ModelError::parameter("trade-off", e.to_string()))?;
+            if cancel.load(Ordering::Relaxed) {
+                return Ok(None);
+            }
+            let points = values
+                .iter()
+                .zip(&report.cases)
+                .map(|(&value, c)| TradePoint {
+                    value,
+                    energy_j: c.race_energy_j,
+                    time_s: c.lap_time_s,
+                    feasible: c.feasible,
+                })
+                .collect();
+            Ok(Some(Outcome::TradeOff(TradeOff {
+                param,
+                current,
+                points,
+            })))
         }
         JobKind::Sensitivity => {
             let pairs = cases(

@@ -10,6 +10,7 @@ mod optimizer;
 mod scenario;
 mod sensitivity;
 mod strategy;
+pub mod trade_off;
 
 pub use braking::braking_ui;
 pub use efficiency::efficiency_ui;
