@@ -72,6 +72,7 @@ impl Session {
                 self.job = Some(job);
                 self.job_kind = Some(kind);
                 self.job_rev = self.live.rev;
+                self.job_scenario = Some(self.results.scenario.clone());
                 self.job_started = std::time::Instant::now();
                 self.last_feasible = None;
                 self.message.clear();
@@ -196,12 +197,12 @@ impl Session {
                     t.points.len(),
                     t.param.axis_label()
                 );
-                self.trade_off = Some((self.job_rev, t));
+                self.trade_off = self.job_scenario.clone().map(|s| (s, t));
             }
             Outcome::Sensitivity(cases) => {
                 self.message = format!("Sensitivity: {} cases.", cases.len());
                 self.sensitivity = cases;
-                self.sensitivity_rev = self.job_rev;
+                self.sensitivity_for = self.job_scenario.clone();
             }
         }
         self.saw();
@@ -235,7 +236,7 @@ impl Session {
         let fresh = self
             .trade_off
             .as_ref()
-            .is_some_and(|(rev, t)| *rev == self.live.rev && t.param == param);
+            .is_some_and(|(s, t)| *s == self.results.scenario && t.param == param);
         if idle && !fresh && !self.optimum_pending() {
             self.start_job(JobKind::TradeOff(param));
         }
@@ -245,12 +246,15 @@ impl Session {
     pub fn trade_off(&self) -> Option<(&super::worker::TradeOff, bool)> {
         self.trade_off
             .as_ref()
-            .map(|(rev, t)| (t, *rev != self.live.rev))
+            .map(|(s, t)| (t, *s != self.results.scenario))
     }
 
     /// Whether the sensitivity cases are for an earlier scenario.
     pub fn sensitivity_stale(&self) -> bool {
-        !self.sensitivity.is_empty() && self.sensitivity_rev != self.live.rev
+        // Stale only when the scenario changed after the sweep (not on a new
+        // revision that changed nothing the sweep depends on).
+        !self.sensitivity.is_empty()
+            && self.sensitivity_for.as_ref() != Some(&self.results.scenario)
     }
 
     /// Puts back what the last applied result replaced.

@@ -85,10 +85,12 @@ pub struct Session {
     undo: Option<jobs::Undo>,
     /// When the last job started.
     job_started: std::time::Instant,
-    /// The revision the sensitivity cases are for.
-    sensitivity_rev: u64,
-    /// The last trade-off curve and the revision it is for.
-    trade_off: Option<(u64, worker::TradeOff)>,
+    /// The scenario the sensitivity cases are for.
+    sensitivity_for: Option<Scenario>,
+    /// The last trade-off curve and the scenario it is for.
+    trade_off: Option<(Scenario, worker::TradeOff)>,
+    /// The scenario the running (or last) job solves.
+    job_scenario: Option<Scenario>,
     /// The last regen on/off comparison and the revision it is for.
     regen: Option<(u64, crate::opt::regen::RegenComparison)>,
 }
@@ -164,8 +166,9 @@ impl Session {
             ga_gap: None,
             undo: None,
             job_started: std::time::Instant::now(),
-            sensitivity_rev: 0,
+            sensitivity_for: None,
             trade_off: None,
+            job_scenario: None,
             regen: None,
         }
     }

@@ -5,7 +5,7 @@ use egui::{Color32, RichText, Ui};
 use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
 
 use super::BRAKE;
-use super::efficiency::{MapRange, loss_lines, map_heatmap};
+use super::efficiency::{COLOUR_BAR_W, MapRange, colour_bar, loss_lines, map_heatmap};
 use crate::model::Machine;
 use crate::model::scenario::{BRAKE_NODE_STEP_KMH, BRAKE_NODES, brake_node_speeds_kmh};
 use crate::session::live::BrakingOptimum;
@@ -101,8 +101,9 @@ fn plot_ui(
         .collect();
     // The torque function's speeds, and the generator's torques over them.
     let range = MapRange::over(r, 32.0);
+    let plot_h = (ui.available_height() - 70.0).max(160.0);
     let plot = Plot::new("braking_plot")
-        .height((ui.available_height() - 70.0).max(160.0))
+        .height(plot_h)
         // Bottom left: slow and hard braking, where the torque function never is.
         .legend(Legend::default().position(egui_plot::Corner::LeftBottom))
         .x_axis_label("speed (km/h)")
@@ -115,64 +116,78 @@ fn plot_ui(
         .include_x(range.speed_max_kmh)
         .include_y(0.0)
         .include_y(-range.torque_max_nm);
-    let out = plot.show(ui, |p| {
-        let name = "generator efficiency (0-1)";
-        p.heatmap(map_heatmap(
-            &sc.powertrain,
-            Machine::Generator,
-            rw,
-            name,
-            range,
-        ));
-        let levels_w = [25.0, 50.0, 100.0, 200.0];
-        for line in loss_lines(&sc.powertrain, Machine::Generator, &levels_w, rw, range) {
-            p.line(line);
-        }
-        p.line(
-            Line::new("envelope", PlotPoints::from(envelope))
-                .color(Color32::BLACK)
-                .width(2.0),
-        );
-        p.points(
-            Points::new("braking run", PlotPoints::from(ops))
-                .color(Color32::from_rgb(255, 200, 40))
-                .radius(2.0),
-        );
-        p.line(
-            Line::new("torque function", PlotPoints::from(nodes.clone()))
-                .color(BRAKE)
-                .width(2.0),
-        );
-        if let Some(o) = optimum {
-            let ghost: Vec<[f64; 2]> = brake_node_speeds_kmh()
-                .iter()
-                .zip(&o.torque_nm)
-                .map(|(v, t)| [*v, *t])
-                .collect();
-            p.line(
-                Line::new("optimum", PlotPoints::from(ghost))
-                    .color(Color32::from_gray(250))
-                    .style(egui_plot::LineStyle::dashed_loose())
-                    .width(2.0),
-            );
-        }
-        p.points(
-            Points::new("torque function", PlotPoints::from(nodes.clone()))
-                .color(BRAKE)
-                .radius(5.0),
-        );
-        if !clamped.is_empty() {
-            p.points(
-                Points::new("clamped to the envelope", PlotPoints::from(clamped.clone()))
-                    .color(BRAKE)
-                    .filled(false)
-                    .radius(6.0),
-            );
-        }
-        let resp = p.response().clone();
-        let pointer = p.pointer_coordinate();
-        (resp, pointer)
+    let row = ui.horizontal(|ui| {
+        let w = (ui.available_width() - COLOUR_BAR_W).max(200.0);
+        let out = ui
+            .allocate_ui(egui::vec2(w, plot_h), |ui| {
+                plot.show(ui, |p| {
+                    let name = "generator efficiency (0-1)";
+                    p.heatmap(map_heatmap(
+                        &sc.powertrain,
+                        Machine::Generator,
+                        rw,
+                        name,
+                        range,
+                    ));
+                    let levels_w = [25.0, 50.0, 100.0, 200.0];
+                    for line in loss_lines(&sc.powertrain, Machine::Generator, &levels_w, rw, range)
+                    {
+                        p.line(line);
+                    }
+                    p.line(
+                        Line::new("envelope", PlotPoints::from(envelope))
+                            .color(Color32::BLACK)
+                            .width(2.0),
+                    );
+                    p.points(
+                        Points::new("braking run", PlotPoints::from(ops))
+                            .color(Color32::from_rgb(255, 200, 40))
+                            .radius(2.0),
+                    );
+                    p.line(
+                        Line::new("torque function", PlotPoints::from(nodes.clone()))
+                            .color(BRAKE)
+                            .width(2.0),
+                    );
+                    if let Some(o) = optimum {
+                        let ghost: Vec<[f64; 2]> = brake_node_speeds_kmh()
+                            .iter()
+                            .zip(&o.torque_nm)
+                            .map(|(v, t)| [*v, *t])
+                            .collect();
+                        p.line(
+                            Line::new("optimum", PlotPoints::from(ghost))
+                                .color(Color32::from_gray(250))
+                                .style(egui_plot::LineStyle::dashed_loose())
+                                .width(2.0),
+                        );
+                    }
+                    p.points(
+                        Points::new("torque function", PlotPoints::from(nodes.clone()))
+                            .color(BRAKE)
+                            .radius(5.0),
+                    );
+                    if !clamped.is_empty() {
+                        p.points(
+                            Points::new(
+                                "clamped to the envelope",
+                                PlotPoints::from(clamped.clone()),
+                            )
+                            .color(BRAKE)
+                            .filled(false)
+                            .radius(6.0),
+                        );
+                    }
+                    let resp = p.response().clone();
+                    let pointer = p.pointer_coordinate();
+                    (resp, pointer)
+                })
+            })
+            .inner;
+        colour_bar(ui, "braking_bar", plot_h);
+        out
     });
+    let out = row.inner;
     *transform = Some(out.transform);
     let (resp, pointer) = out.inner;
     drag_nodes(&resp, pointer, &nodes, s, dragging);

@@ -197,12 +197,52 @@ pub fn efficiency_ui(ui: &mut Ui, r: &Results) {
     let h = (ui.available_height() - 30.0).max(200.0);
     let count = |m: Mode| r.lap_trace.iter().filter(|p| p.mode == m).count();
     ui.label(format!(
-        "Colour: efficiency from 0 (dark violet) to 1 (dark red). Operating points of the lap: {} in motor mode, {} in generator mode",
+        "Colour: efficiency (the bar beside each map). Operating points of the lap: {} in motor mode, {} in generator mode",
         count(Mode::Motor),
         count(Mode::Generator)
     ));
     ui.columns(2, |c| {
-        map_plot(&mut c[0], "motor_map", r, Machine::Motor, h);
-        map_plot(&mut c[1], "generator_map", r, Machine::Generator, h);
+        for (ui, (id, machine)) in c.iter_mut().zip([
+            ("motor_map", Machine::Motor),
+            ("generator_map", Machine::Generator),
+        ]) {
+            ui.horizontal(|ui| {
+                let w = (ui.available_width() - COLOUR_BAR_W).max(100.0);
+                ui.allocate_ui(egui::vec2(w, h), |ui| map_plot(ui, id, r, machine, h));
+                colour_bar(ui, &format!("{id}_bar"), h);
+            });
+        }
     });
+}
+
+/// Width of a colour bar with its numbers, px.
+pub(super) const COLOUR_BAR_W: f32 = 78.0;
+
+/// The efficiency colour scale, 0 to 1, numbered: the heat map's own palette
+/// (a one-column heat map of the values themselves).
+pub(super) fn colour_bar(ui: &mut Ui, id: &str, height: f32) {
+    let rows = 50;
+    let values: Vec<f64> = (0..rows).map(|j| (j as f64 + 0.5) / rows as f64).collect();
+    Plot::new(id)
+        .width(COLOUR_BAR_W - 8.0)
+        .height(height)
+        .show_x(false)
+        .show_y(false)
+        .x_axis_formatter(|_, _| String::new())
+        .y_axis_label("efficiency")
+        .allow_drag(false)
+        .allow_zoom(false)
+        .allow_scroll(false)
+        .allow_boxed_zoom(false)
+        .include_y(0.0)
+        .include_y(1.0)
+        .show(ui, |p| {
+            p.heatmap(
+                Heatmap::new(values, 1)
+                    .at(PlotPoint::new(0.0, 0.0))
+                    .size(1.0, 1.0)
+                    .show_labels(false)
+                    .name("efficiency"),
+            );
+        });
 }

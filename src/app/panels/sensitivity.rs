@@ -103,15 +103,27 @@ fn ratio_bars(ui: &mut Ui, id: &str, cases: &[Case], mass: bool, height: f32) {
     } else {
         "resistance ratio"
     };
-    Plot::new(id)
-        .height(height)
-        .legend(Legend::default())
-        .x_axis_label(format!("{what} (1 = reference)"))
-        .y_axis_label("energy (J)")
-        .show(ui, |p| {
-            p.bar_chart(BarChart::new("recovered in the braking test", recovered).color(DRIVE));
-            p.bar_chart(BarChart::new("race energy at the optimum − reference", race).color(BRAKE));
-        });
+    // One quantity per plot: the recovery is thousands of joules, the race's
+    // difference tens to hundreds.
+    let plot = |id: String, y: &str, h: f32| {
+        Plot::new(id)
+            .height(h)
+            .legend(Legend::default())
+            .x_axis_label(format!("{what} (1 = reference)"))
+            .y_axis_label(y.to_string())
+            .y_axis_min_width(48.0)
+    };
+    plot(format!("{id}_recovered"), "recovered (J)", 0.5 * height).show(ui, |p| {
+        p.bar_chart(BarChart::new("recovered in the braking test", recovered).color(DRIVE));
+    });
+    plot(
+        format!("{id}_race"),
+        "race energy − reference (J)",
+        0.5 * height,
+    )
+    .show(ui, |p| {
+        p.bar_chart(BarChart::new("race energy at the optimum − reference", race).color(BRAKE));
+    });
 }
 
 fn table(ui: &mut Ui, cases: &[Case]) {
