@@ -97,7 +97,7 @@ impl Difference {
             }
         };
         Self {
-            race_energy_j: same.then(|| now.race_energy_j - base.race_energy_j),
+            race_energy_j: same.then_some(now.race_energy_j - base.race_energy_j),
             lap_energy_j: now.lap_energy_j - base.lap_energy_j,
             energy_pct: if same {
                 pct(now.race_energy_j, base.race_energy_j)
@@ -105,7 +105,7 @@ impl Difference {
                 pct(now.lap_energy_j, base.lap_energy_j)
             },
             km_per_kwh: now.km_per_kwh - base.km_per_kwh,
-            time_s: same.then(|| now.time_s - base.time_s),
+            time_s: same.then_some(now.time_s - base.time_s),
             shapes: (!same).then(|| format!("baseline {}, now {}", base.shape(), now.shape())),
         }
     }
