@@ -245,10 +245,20 @@ fn dp_plan(s: &ecolap::model::Scenario) -> Vec<ecolap::model::Action> {
 }
 
 /// What every briefing must be: labels inside the map and on top of none other,
-/// one marker per instruction, every table column headed, every text readable.
+/// no leader line through another label (START/FINISH and STOP across the
+/// numbered markers, say), one marker per instruction, every table column
+/// headed, every text readable.
 fn check_sheet(layout: &ecolap::app::briefing::SheetLayout, map_px: f32) {
-    use ecolap::app::briefing::layout::{LabelKind, overlaps};
+    use ecolap::app::briefing::layout::{LabelKind, crossed_leaders, overlaps};
     use ecolap::app::briefing::texts_readable;
+    assert!(
+        crossed_leaders(&layout.labels).is_empty(),
+        "leaders through labels: {:?}",
+        crossed_leaders(&layout.labels)
+            .iter()
+            .map(|&(i, j)| (&layout.labels[i].text, &layout.labels[j].text))
+            .collect::<Vec<_>>()
+    );
     assert!(
         overlaps(&layout.labels).is_empty(),
         "overlapping labels: {:?}",
