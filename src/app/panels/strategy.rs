@@ -75,9 +75,14 @@ pub fn strategy_ui(
         .iter()
         .map(|p| [p.s_m, mps_to_kmh(p.speed_mps)])
         .collect();
+    // Room past the end of the run, where the legends sit clear of the data.
+    let end_m = r.lap_trace.last().map_or(1.0, |p| p.s_m);
+    let legend_room_m = end_m * 1.2;
     Plot::new("speed_plot")
         .height(h)
-        .legend(Legend::default())
+        .legend(Legend::default().position(egui_plot::Corner::RightTop))
+        .include_x(0.0)
+        .include_x(legend_room_m)
         .label_formatter(|pos| Some(readout(r, hover_x(pos))))
         .y_axis_label("speed (km/h)")
         .include_y(-2.0)
@@ -128,7 +133,9 @@ pub fn strategy_ui(
         .collect();
     Plot::new("energy_plot")
         .height(h)
-        .legend(Legend::default())
+        .legend(Legend::default().position(egui_plot::Corner::RightBottom))
+        .include_x(0.0)
+        .include_x(legend_room_m)
         .x_axis_label("distance (m)")
         .y_axis_label("cumulative energy (kJ)")
         .label_formatter(|pos| Some(readout(r, hover_x(pos))))
