@@ -596,3 +596,38 @@ fn undo_and_redo_walk_the_scenario_edits() {
     assert!(!s.redo_edit());
     assert!(s.message.starts_with("Redone"), "{}", s.message);
 }
+
+/// A race set up in two edits (a stop, then seven laps): whatever the panel
+/// shows while the optimum is on its way is a legal result of its own scenario.
+#[test]
+fn the_last_legal_result_is_legal_for_its_own_race() {
+    let mut s = session();
+    settle(&mut s);
+    s.settings.stops_text = "1200".into();
+    s.settings_edited();
+    s.settings.laps = 7;
+    s.settings_edited();
+    let f = s.panel_figures();
+    assert!(f.legal);
+    assert_eq!(f.lap.stops_made as usize, f.laps * f.stops_per_lap, "{f:?}");
+    // One edit at a time, the optimum landing in between: what shows while the
+    // next optimum is computed is the one before the edit (one lap with a stop),
+    // not the new race's interim plan.
+    let mut s = session();
+    settle(&mut s);
+    s.settings.stops_text = "1200".into();
+    s.settings_edited();
+    settle(&mut s);
+    let one_lap = s.panel_figures();
+    s.settings.laps = 7;
+    s.settings_edited();
+    let f = s.panel_figures();
+    assert!(f.stale && f.legal);
+    assert_eq!(f.laps, 1, "the result before the edit: {f:?}");
+    assert_eq!(f.lap, one_lap.lap);
+    assert_eq!(f.lap.stops_made as usize, f.laps * f.stops_per_lap, "{f:?}");
+    settle(&mut s);
+    let f = s.panel_figures();
+    assert!(f.legal && !f.stale);
+    assert_eq!(f.lap.stops_made, 7);
+}

@@ -49,8 +49,9 @@ impl Session {
         }
     }
 
-    /// Before the results are replaced: keeps them as the last legal result if
-    /// they are one (an interim plan while an optimum is pending is not kept).
+    /// At the start of an edit (the entry points call it once, before any step
+    /// re-runs the lap): keeps what is on screen as the last legal result if it
+    /// is one (an interim plan while an optimum is pending is not kept).
     pub(super) fn keep_if_legal(&mut self) {
         let pending = matches!(self.live_state(), LiveState::Pending);
         if !pending && self.results.verdict.is_legal() {

@@ -202,6 +202,8 @@ impl Session {
     /// optimised (debounced); view settings change nothing. The session's own
     /// actions are never taken for edits.
     pub fn settings_edited(&mut self) {
+        // What is on screen before this edit (its steps may re-run the lap twice).
+        self.keep_if_legal();
         let before = self.seen.clone();
         let s = &self.settings;
         if (s.laps, &s.stops_text, s.stop_dwell_s)
@@ -322,6 +324,7 @@ impl Session {
     /// Switches to another built-in track: a new default strategy for its length;
     /// stops that do not fit it are dropped (and said so).
     pub fn set_track(&mut self, name: &str) -> Result<(), SessionError> {
+        self.keep_if_legal();
         let track = match Track::builtin(name) {
             Some(Ok(t)) => t,
             Some(Err(e)) => return Err(e.into()),
@@ -390,7 +393,6 @@ impl Session {
 
     /// Runs the lap and the braking manoeuvre again for the current settings.
     pub fn resimulate(&mut self) {
-        self.keep_if_legal();
         let course = std::mem::replace(&mut self.results.course, Course::new(&self.base));
         self.results = Results::compute(&self.settings, &self.base, Some(course));
         self.trace_changed = true;
@@ -405,7 +407,6 @@ impl Session {
     }
 
     fn recompute(&mut self) {
-        self.keep_if_legal();
         self.results = Results::compute(&self.settings, &self.base, None);
         self.playback_s_m = self.playback_s_m.min(self.base.race_length_m());
         self.trace_changed = true;
@@ -472,6 +473,7 @@ impl Session {
         s.race
             .validate(s.track.length_m(), s.track.closed, &s.limits)
             .map_err(SessionError::RaceDoesNotFit)?;
+        self.keep_if_legal();
         self.base = s.clone();
         // The edits so far were of another scenario.
         self.history.clear();
