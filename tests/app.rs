@@ -459,9 +459,11 @@ fn a_race_with_a_stop_is_set_up_in_the_panel() {
     assert_eq!(lap.stops_made, 2);
     assert!(app.results.verdict.is_legal(), "{:?}", app.results.verdict);
     assert!(lap.distance_m > 2.0 * 2312.0 - 3.0);
+    // The panel shows the race's result once its optimum has landed (until
+    // then, the last legal result before the edit).
+    settle(&mut h);
     assert!(h.query_by_label_contains("Stops made").is_some());
     // A stop off the 10 m grid is refused with the reason, and the race stays.
-    settle(&mut h);
     h.get_by_label("stops (m)").click();
     h.run();
     for _ in 0..4 {

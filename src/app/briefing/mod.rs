@@ -730,12 +730,17 @@ fn speed_ui(ui: &mut egui::Ui, st: &mut Sheet, height: f32) {
     let l = &mut st.layout;
     let x_label = ink(l, "distance from the lap line (m)", 20.0, text, PAPER);
     let y_label = ink(l, "speed (km/h)", 20.0, text, PAPER);
+    // The instruction numbers sit in rows above the fastest point of the curve,
+    // never on it.
+    let top_kmh = speed.iter().map(|p| p[1]).fold(30.0, f64::max);
+    let row_kmh = 0.09 * top_kmh;
+    let number_y = move |row: usize| top_kmh + 0.6 * row_kmh + row_kmh * row as f64;
     Plot::new("briefing-speed")
         .height(height)
         .x_axis_label(x_label)
         .y_axis_label(y_label)
         .include_y(0.0)
-        .include_y(34.0)
+        .include_y(number_y(2) + 0.6 * row_kmh)
         .show_grid(true)
         .allow_drag(false)
         .allow_zoom(false)
@@ -765,7 +770,7 @@ fn speed_ui(ui: &mut egui::Ui, st: &mut Sheet, height: f32) {
                 last = Some((ins.from_m, row));
                 p.text(Text::new(
                     "number",
-                    PlotPoint::new(ins.from_m + 12.0, 32.5 - 2.6 * row as f64),
+                    PlotPoint::new(ins.from_m + 12.0, number_y(row)),
                     RichText::new((k + 1).to_string()).size(18.0).color(INK),
                 ));
             }
