@@ -747,7 +747,7 @@ fn a_writer_killed_mid_write_leaves_the_old_file_or_the_new_one() {
     assert_eq!(as_old + as_new, 30);
 }
 
-/// Bad files through the binary (issue 16): every subcommand that reads a file,
+/// Bad files through the binary: every subcommand that reads a file,
 /// given each file of a corpus of bad ones, exits non-zero with a message on
 /// stderr that names the file, never "panicked", and leaves no output file.
 #[test]
@@ -794,8 +794,16 @@ fn every_reading_subcommand_refuses_bad_files_cleanly() {
             vec!["fit", "coastdown", &f, "--residuals-csv", &o],
             vec!["fit", "powertrain", &f, "--out-dir", &o],
             vec!["fit", "lap", &f, "--out", &o],
-            vec!["render", "--strategy", &f, "--out", &o],
+            vec!["vehicle", "check", &f],
         ];
+        // The renderer's command, in the builds that have it (the physics-only
+        // build has no `render`).
+        #[cfg(feature = "render")]
+        let commands = {
+            let mut c = commands;
+            c.push(vec!["render", "--strategy", &f, "--out", &o]);
+            c
+        };
         for args in commands {
             // "nan" and "truncated" are a log with a damaged line: some readers
             // of other formats may take the header as theirs and refuse later.
