@@ -135,12 +135,12 @@ impl EcolapApp {
     pub(super) fn export_ui(&mut self, ui: &mut egui::Ui) {
         let id = ui.make_persistent_id("export_replace");
         ui.horizontal_wrapped(|ui| {
-            let label = ui.label("export to folder");
-            ui.add(
-                egui::TextEdit::singleline(&mut self.session.settings.export_folder)
-                    .desired_width(160.0),
-            )
-            .labelled_by(label.id);
+            super::path_field(
+                ui,
+                "export to folder",
+                &mut self.session.settings.export_folder,
+                160.0,
+            );
             for what in Export::ALL {
                 if what == Export::LogComparison && self.session.logged.is_none() {
                     continue;

@@ -125,6 +125,92 @@ impl EcolapApp {
         }
     }
 
+    /// The top bar: the car and track, the tabs, undo/redo and the energy unit.
+    fn top_bar_ui(&mut self, ui: &mut egui::Ui) {
+        egui::Panel::top("top").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.label(RichText::new("ecolap").strong().size(18.0));
+                ui.label(format!(
+                    "· {} on {} ·",
+                    self.session.base().vehicle.name,
+                    self.session.base().track.name
+                ));
+                for tab in Tab::ALL {
+                    ui.selectable_value(&mut self.session.settings.tab, tab, tab.label());
+                }
+                ui.separator();
+                let h = self.session.history();
+                let (can_undo, can_redo) = (h.can_undo(), h.can_redo());
+                if ui
+                    .add_enabled(can_undo, egui::Button::new("Undo"))
+                    .on_hover_text("Undo the last scenario edit (Ctrl+Z)")
+                    .clicked()
+                {
+                    self.session.undo_edit();
+                }
+                if ui
+                    .add_enabled(can_redo, egui::Button::new("Redo"))
+                    .on_hover_text("Redo (Ctrl+Shift+Z)")
+                    .clicked()
+                {
+                    self.session.redo_edit();
+                }
+                ui.checkbox(&mut self.session.settings.energy_in_wh, "Wh")
+                    .on_hover_text("Show energies in Wh instead of J");
+            });
+        });
+    }
+
+    /// The bottom bar: playback, export, the scenario, track and log files, and
+    /// the messages.
+    fn bottom_bar_ui(&mut self, ui: &mut egui::Ui) {
+        self.playback_ui(ui);
+        self.export_ui(ui);
+        // Wrapped: on a narrow window the file fields take a second row.
+        ui.horizontal_wrapped(|ui| {
+            let s = &mut self.session.settings;
+            let path = path_field(ui, "scenario file", &mut s.scenario_path, 260.0);
+            if ui.button("Save scenario").clicked() {
+                // The outcome is said in the message.
+                let _ = self.session.save_scenario(&path);
+            }
+            if ui.button("Open scenario").clicked() {
+                self.session.open_scenario(&path);
+            }
+            ui.separator();
+            let s = &mut self.session.settings;
+            let path = path_field(ui, "track file", &mut s.track_path, 160.0);
+            if ui
+                .button("Open track")
+                .on_hover_text(
+                    "A GPX walk, a CSV of latitude/longitude or x/y, or an ecolap track \
+                     file: the scenario runs on it",
+                )
+                .clicked()
+            {
+                self.session.open_track(&path);
+            }
+            ui.separator();
+            let s = &mut self.session.settings;
+            let path = path_field(ui, "log file", &mut s.log_path, 200.0);
+            if ui
+                .button("Open log")
+                .on_hover_text(
+                    "A logger CSV (see the README): drawn over the plan, its car a ghost \
+                     in playback",
+                )
+                .clicked()
+            {
+                self.session.open_log(&path);
+            }
+            if self.session.logged.is_some() && ui.button("Close log").clicked() {
+                self.session.logged = None;
+            }
+        });
+        self.session.log_message();
+        messages_ui(ui, &self.session);
+    }
+
     /// Ctrl+Z undoes the last scenario edit, Ctrl+Shift+Z (or Ctrl+Y) redoes it,
     /// unless a text field has the keyboard.
     fn shortcuts(&mut self, ctx: &egui::Context) {
@@ -225,100 +311,14 @@ impl eframe::App for EcolapApp {
                 .send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
             self.title = title;
         }
-        egui::Panel::top("top").show(ui, |ui| {
-            ui.horizontal(|ui| {
-                ui.label(RichText::new("ecolap").strong().size(18.0));
-                ui.label(format!(
-                    "· {} on {} ·",
-                    self.session.base().vehicle.name,
-                    self.session.base().track.name
-                ));
-                for tab in Tab::ALL {
-                    ui.selectable_value(&mut self.session.settings.tab, tab, tab.label());
-                }
-                ui.separator();
-                let h = self.session.history();
-                let (can_undo, can_redo) = (h.can_undo(), h.can_redo());
-                if ui
-                    .add_enabled(can_undo, egui::Button::new("Undo"))
-                    .on_hover_text("Undo the last scenario edit (Ctrl+Z)")
-                    .clicked()
-                {
-                    self.session.undo_edit();
-                }
-                if ui
-                    .add_enabled(can_redo, egui::Button::new("Redo"))
-                    .on_hover_text("Redo (Ctrl+Shift+Z)")
-                    .clicked()
-                {
-                    self.session.redo_edit();
-                }
-                ui.checkbox(&mut self.session.settings.energy_in_wh, "Wh")
-                    .on_hover_text("Show energies in Wh instead of J");
-            });
-        });
+        self.top_bar_ui(ui);
         self.shortcuts(ui.ctx());
         egui::Panel::left("scenario")
             .default_size(300.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| self.side_panel_ui(ui));
             });
-        egui::Panel::bottom("playback").show(ui, |ui| {
-            self.playback_ui(ui);
-            self.export_ui(ui);
-            // Wrapped: on a narrow window the file fields take a second row.
-            ui.horizontal_wrapped(|ui| {
-                let label = ui.label("scenario file");
-                ui.add(
-                    egui::TextEdit::singleline(&mut self.session.settings.scenario_path)
-                        .desired_width(260.0),
-                )
-                .labelled_by(label.id);
-                let path = std::path::PathBuf::from(&self.session.settings.scenario_path);
-                if ui.button("Save scenario").clicked() {
-                    // The outcome is said in the message.
-                    let _ = self.session.save_scenario(&path);
-                }
-                if ui.button("Open scenario").clicked() {
-                    self.session.open_scenario(&path);
-                }
-                ui.separator();
-                let label = ui.label("track file");
-                ui.add(
-                    egui::TextEdit::singleline(&mut self.session.settings.track_path)
-                        .desired_width(160.0),
-                )
-                .labelled_by(label.id);
-                if ui
-                    .button("Open track")
-                    .on_hover_text("A GPX walk, a CSV of latitude/longitude or x/y, or an ecolap track file: the scenario runs on it")
-                    .clicked()
-                {
-                    let path = std::path::PathBuf::from(&self.session.settings.track_path);
-                    self.session.open_track(&path);
-                }
-                ui.separator();
-                let label = ui.label("log file");
-                ui.add(
-                    egui::TextEdit::singleline(&mut self.session.settings.log_path)
-                        .desired_width(200.0),
-                )
-                .labelled_by(label.id);
-                if ui
-                    .button("Open log")
-                    .on_hover_text("A logger CSV (see the README): drawn over the plan, its car a ghost in playback")
-                    .clicked()
-                {
-                    let path = std::path::PathBuf::from(&self.session.settings.log_path);
-                    self.session.open_log(&path);
-                }
-                if self.session.logged.is_some() && ui.button("Close log").clicked() {
-                    self.session.logged = None;
-                }
-            });
-            self.session.log_message();
-            messages_ui(ui, &self.session);
-        });
+        egui::Panel::bottom("playback").show(ui, |ui| self.bottom_bar_ui(ui));
         egui::CentralPanel::default().show(ui, |ui| {
             let h = ui.available_height();
             let w = ui.available_width();
@@ -337,6 +337,14 @@ impl eframe::App for EcolapApp {
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         eframe::set_value(storage, STORAGE_KEY, &self.session.settings);
     }
+}
+
+/// A labelled single-line path field; returns the path it holds.
+fn path_field(ui: &mut egui::Ui, label: &str, text: &mut String, width: f32) -> std::path::PathBuf {
+    let label = ui.label(label);
+    ui.add(egui::TextEdit::singleline(text).desired_width(width))
+        .labelled_by(label.id);
+    std::path::PathBuf::from(text.as_str())
 }
 
 /// The status message, whole and wrapped (a refusal says all of why), and the

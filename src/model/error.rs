@@ -21,7 +21,7 @@ pub enum ModelError {
         message: String,
     },
     /// Several fields of one file are missing or wrong: each line names one.
-    #[error("{source_name}: {} problem(s):\n{}", problems.len(), problems.iter().map(|p| format!("  - {p}")).collect::<Vec<_>>().join("\n"))]
+    #[error("{source_name}: {}", super::vehicle_file::ProblemList(problems))]
     Fields {
         source_name: String,
         problems: Vec<super::vehicle_file::FieldProblem>,

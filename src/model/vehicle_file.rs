@@ -107,6 +107,25 @@ impl std::fmt::Display for FieldProblem {
     }
 }
 
+/// Every problem of a file, one line each: "N problem(s):" then "  - field: why".
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProblemList<'a>(pub &'a [FieldProblem]);
+
+impl std::fmt::Display for ProblemList<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} problem(s):", self.0.len())?;
+        for p in self.0 {
+            write!(f, "\n  - {p}")?;
+        }
+        Ok(())
+    }
+}
+
+/// A vehicle file that cannot be resolved: every problem found.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}", ProblemList(.0))]
+pub struct VehicleFileError(pub Vec<FieldProblem>);
+
 /// The values a field takes when the file leaves it out.
 pub mod defaults {
     /// Informative without `[motor]`.
@@ -132,6 +151,16 @@ impl Problems {
             field: field.into(),
             message: message.into(),
         });
+    }
+
+    /// A table's domain problems, leaving out the fields already named as
+    /// missing (they stand as NaN).
+    fn domains(&mut self, table: &str, problems: Vec<(&'static str, String)>) {
+        for (field, message) in problems {
+            if !message.contains("NaN") {
+                self.push(format!("{table}.{field}"), message);
+            }
+        }
     }
 
     fn required(&mut self, field: &str, value: Option<f64>, what: &str) -> f64 {
@@ -256,11 +285,7 @@ impl VehicleFile {
                         "the controller's efficiency, 0–1",
                     ),
                 };
-                for (field, message) in spec.problems() {
-                    if !message.contains("NaN") {
-                        p.push(format!("motor.{field}"), message);
-                    }
-                }
+                p.domains("motor", spec.problems());
                 Some(DriveSpec::Motor(spec))
             }
             (None, Some(c)) => {
@@ -283,11 +308,7 @@ impl VehicleFile {
                         "top speed, km/h",
                     ),
                 };
-                for (field, message) in spec.problems() {
-                    if !message.contains("NaN") {
-                        p.push(format!("powertrain.{field}"), message);
-                    }
-                }
+                p.domains("powertrain", spec.problems());
                 Some(DriveSpec::ConstantEfficiency(spec))
             }
             (None, None) => None,
@@ -402,16 +423,10 @@ impl VehicleFile {
 }
 
 impl TryFrom<VehicleFile> for Vehicle {
-    type Error = String;
+    type Error = VehicleFileError;
 
-    fn try_from(f: VehicleFile) -> Result<Self, String> {
-        f.resolve().map_err(|problems| {
-            problems
-                .iter()
-                .map(|p| p.to_string())
-                .collect::<Vec<_>>()
-                .join("; ")
-        })
+    fn try_from(f: VehicleFile) -> Result<Self, VehicleFileError> {
+        f.resolve().map_err(VehicleFileError)
     }
 }
 
@@ -530,9 +545,11 @@ mod tests {
     /// Two forms of one term are refused, naming both.
     #[test]
     fn both_forms_of_one_term_are_refused_by_name() {
-        let e = read(
-            "mass_kg = 95.0\nwheel_radius_m = 0.25\ndrag_coefficient = 0.1\nfrontal_area_m2 = 0.3\n[resistance]\na_n = 3.0\nrolling_coefficient = 0.002\nc_n_per_mps2 = 0.02\n",
-        )
+        let e = read(concat!(
+            "mass_kg = 95.0\nwheel_radius_m = 0.25\n",
+            "drag_coefficient = 0.1\nfrontal_area_m2 = 0.3\n",
+            "[resistance]\na_n = 3.0\nrolling_coefficient = 0.002\nc_n_per_mps2 = 0.02\n",
+        ))
         .unwrap_err();
         let all = e
             .iter()
@@ -552,7 +569,14 @@ mod tests {
     /// What is written reads back as the same vehicle, each term in its own form.
     #[test]
     fn the_file_form_round_trips() {
-        let text = "name = \"Mk2\"\nmass_kg = 95.0\nwheel_radius_m = 0.25\ngear_ratio = 5.0\n[resistance]\nrolling_coefficient = 0.0025\ndrag_coefficient = 0.12\nfrontal_area_m2 = 0.35\n[motor]\ntorque_constant_nm_per_a = 0.07\nterminal_resistance_ohm = 0.15\nno_load_current_a = 0.4\nsupply_voltage_v = 48.0\nmax_current_a = 30.0\ncontroller_efficiency = 0.96\n";
+        let text = concat!(
+            "name = \"Mk2\"\nmass_kg = 95.0\nwheel_radius_m = 0.25\ngear_ratio = 5.0\n",
+            "[resistance]\nrolling_coefficient = 0.0025\n",
+            "drag_coefficient = 0.12\nfrontal_area_m2 = 0.35\n",
+            "[motor]\ntorque_constant_nm_per_a = 0.07\nterminal_resistance_ohm = 0.15\n",
+            "no_load_current_a = 0.4\nsupply_voltage_v = 48.0\n",
+            "max_current_a = 30.0\ncontroller_efficiency = 0.96\n",
+        );
         let v = read(text).unwrap();
         let back: Vehicle = toml::from_str(&toml::to_string(&v).unwrap()).unwrap();
         assert_eq!(back, v);

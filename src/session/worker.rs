@@ -347,49 +347,7 @@ fn run(
                 &DpSettings::default(),
             ))))
         }
-        JobKind::TradeOff(param) => {
-            use crate::opt::whatif::{Change, Param};
-            let current = match param {
-                Param::LapTimeS => s.limits.lap_time_max_s,
-                Param::MassKg => s.vehicle.mass_kg,
-                _ => s.vehicle.resistance.ratio,
-            };
-            let values = trade_off_values(param, current);
-            let cases: Vec<Vec<Change>> = values
-                .iter()
-                .map(|&v| {
-                    vec![Change {
-                        param,
-                        values: vec![v],
-                    }]
-                })
-                .collect();
-            let done = std::sync::atomic::AtomicUsize::new(0);
-            let solved = || {
-                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                progress(n, f64::NAN, n);
-            };
-            let report = crate::opt::whatif::run(s, brake, &cases, &DpSettings::default(), &solved)
-                .map_err(|e| ModelError::parameter("trade-off", e.to_string()))?;
-            if cancel.load(Ordering::Relaxed) {
-                return Ok(None);
-            }
-            let points = values
-                .iter()
-                .zip(&report.cases)
-                .map(|(&value, c)| TradePoint {
-                    value,
-                    energy_j: c.race_energy_j,
-                    time_s: c.lap_time_s,
-                    feasible: c.feasible,
-                })
-                .collect();
-            Ok(Some(Outcome::TradeOff(TradeOff {
-                param,
-                current,
-                points,
-            })))
-        }
+        JobKind::TradeOff(param) => trade_off(s, brake, param, cancel, &progress),
         JobKind::Sensitivity => {
             let pairs = cases(
                 &defaults::SWEEP_MASS_RATIOS,
@@ -416,6 +374,58 @@ fn run(
             Ok(Some(Outcome::Sensitivity(cases)))
         }
     }
+}
+
+/// The DP optimum at each of [`trade_off_values`] of `param` around the
+/// scenario's own value.
+fn trade_off(
+    s: &Scenario,
+    brake: BrakeMode,
+    param: crate::opt::whatif::Param,
+    cancel: &AtomicBool,
+    progress: &(dyn Fn(usize, f64, usize) + Sync),
+) -> Result<Option<Outcome>, ModelError> {
+    use crate::opt::whatif::{Change, Param};
+    let current = match param {
+        Param::LapTimeS => s.limits.lap_time_max_s,
+        Param::MassKg => s.vehicle.mass_kg,
+        _ => s.vehicle.resistance.ratio,
+    };
+    let values = trade_off_values(param, current);
+    let cases: Vec<Vec<Change>> = values
+        .iter()
+        .map(|&v| {
+            vec![Change {
+                param,
+                values: vec![v],
+            }]
+        })
+        .collect();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let solved = || {
+        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+        progress(n, f64::NAN, n);
+    };
+    let report = crate::opt::whatif::run(s, brake, &cases, &DpSettings::default(), &solved)
+        .map_err(|e| ModelError::parameter("trade-off", e.to_string()))?;
+    if cancel.load(Ordering::Relaxed) {
+        return Ok(None);
+    }
+    let points = values
+        .iter()
+        .zip(&report.cases)
+        .map(|(&value, c)| TradePoint {
+            value,
+            energy_j: c.race_energy_j,
+            time_s: c.lap_time_s,
+            feasible: c.feasible,
+        })
+        .collect();
+    Ok(Some(Outcome::TradeOff(TradeOff {
+        param,
+        current,
+        points,
+    })))
 }
 
 /// A job's end as the message the session shows: its outcome, a cancellation, its

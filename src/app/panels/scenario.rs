@@ -117,10 +117,7 @@ fn car_ui(ui: &mut Ui, s: &mut Settings, r: &Results) {
                         .fixed_decimals(4)
                         .text("rolling coefficient Crr"),
                 );
-                ui.weak(format!(
-                    "A = Crr·m·g = {:.2} N (follows the mass)",
-                    res.a_n
-                ));
+                ui.weak(format!("A = Crr·m·g = {:.2} N (follows the mass)", res.a_n));
             } else {
                 ui.add(
                     egui::Slider::new(&mut c.a_n, 0.0..=40.0)
@@ -176,8 +173,14 @@ fn car_ui(ui: &mut Ui, s: &mut Settings, r: &Results) {
                         .text("motor resistance R"),
                 );
             }
-            ui.weak(format!("powertrain: {}", r.scenario.powertrain_description()))
-                .on_hover_text("Measured maps come from a scenario's powertrain_dir; a vehicle file's [motor] or [powertrain] table makes them from a datasheet");
+            ui.weak(format!(
+                "powertrain: {}",
+                r.scenario.powertrain_description()
+            ))
+            .on_hover_text(
+                "Measured maps come from a scenario's powertrain_dir; a vehicle file's \
+                     [motor] or [powertrain] table makes them from a datasheet",
+            );
         });
 }
 
