@@ -1,8 +1,8 @@
 //! Benchmarks of the app: one full re-simulation after an edit (lap + braking), and
 //! (the bench also copies the precomputed course, which the app does not), and
 //! the live optimum (an edit until its DP optimum is on screen), and
-//! one frame of the whole UI at 1600×900 (egui + the 3D view, rendered and read
-//! back) on whatever adapter wgpu picks: with the 3D view redrawn, with it
+//! one frame of the whole UI at 1600×900 (laid out, tessellated and painted
+//! with the 3D view as the window paints it, less the present) on whatever adapter wgpu picks: with the 3D view redrawn, with it
 //! unchanged (idle), and unchanged while a 7-lap race DP runs on the optimiser
 //! pool. `cargo bench --bench app`.
 
@@ -66,25 +66,23 @@ fn app(c: &mut Criterion) {
     });
     g.finish();
     // egui's renderer as the desktop window sets it (not the snapshots' options).
-    let mut h = window_like_harness(1600, 900, Settings::default());
+    let (mut h, painter) = window_like_harness(1600, 900, Settings::default());
+    let frame = |h: &mut egui_kittest::Harness<'static, ecolap::app::EcolapApp>| {
+        h.step();
+        painter.paint(&h.ctx, h.output()).expect("paint")
+    };
     h.run_steps(3);
     let mut g = c.benchmark_group("ui");
     g.sample_size(10);
     g.bench_function("frame_1600x900", |b| {
         b.iter(|| {
             h.state_mut().session.settings.yaw_deg += 1.0; // a change, so the frame is really redrawn
-            h.step();
-            h.render().expect("render")
+            frame(&mut h)
         })
     });
     // A frame with nothing in the 3D view changed: the last texture is drawn.
     h.run_steps(2);
-    g.bench_function("frame_idle", |b| {
-        b.iter(|| {
-            h.step();
-            h.render().expect("render")
-        })
-    });
+    g.bench_function("frame_idle", |b| b.iter(|| frame(&mut h)));
     // The same frame while the optimiser solves a 7-lap race with a stop a lap
     // (restarted whenever it ends), on the pool that leaves the UI a core.
     {
@@ -101,8 +99,7 @@ fn app(c: &mut Criterion) {
             if session.job.as_ref().is_none_or(|j| j.finished) {
                 session.start_job(JobKind::StrategyDp);
             }
-            h.step();
-            h.render().expect("render")
+            frame(&mut h)
         })
     });
     g.finish();

@@ -5,6 +5,7 @@
 
 pub mod briefing;
 mod export;
+pub mod painter;
 pub mod panels;
 pub mod view3d;
 mod viewport;
@@ -127,38 +128,40 @@ impl EcolapApp {
 
     /// The top bar: the car and track, the tabs, undo/redo and the energy unit.
     fn top_bar_ui(&mut self, ui: &mut egui::Ui) {
-        egui::Panel::top("top").show(ui, |ui| {
-            ui.horizontal(|ui| {
-                ui.label(RichText::new("ecolap").strong().size(18.0));
-                ui.label(format!(
-                    "· {} on {} ·",
-                    self.session.base().vehicle.name,
-                    self.session.base().track.name
-                ));
-                for tab in Tab::ALL {
-                    ui.selectable_value(&mut self.session.settings.tab, tab, tab.label());
-                }
-                ui.separator();
-                let h = self.session.history();
-                let (can_undo, can_redo) = (h.can_undo(), h.can_redo());
-                if ui
-                    .add_enabled(can_undo, egui::Button::new("Undo"))
-                    .on_hover_text("Undo the last scenario edit (Ctrl+Z)")
-                    .clicked()
-                {
-                    self.session.undo_edit();
-                }
-                if ui
-                    .add_enabled(can_redo, egui::Button::new("Redo"))
-                    .on_hover_text("Redo (Ctrl+Shift+Z)")
-                    .clicked()
-                {
-                    self.session.redo_edit();
-                }
-                ui.checkbox(&mut self.session.settings.energy_in_wh, "Wh")
-                    .on_hover_text("Show energies in Wh instead of J");
+        egui::Panel::top("top")
+            .frame(panel_frame(ui))
+            .show(ui, |ui| {
+                ui.horizontal(|ui| {
+                    ui.label(RichText::new("ecolap").strong().size(18.0));
+                    ui.label(format!(
+                        "· {} on {} ·",
+                        self.session.base().vehicle.name,
+                        self.session.base().track.name
+                    ));
+                    for tab in Tab::ALL {
+                        ui.selectable_value(&mut self.session.settings.tab, tab, tab.label());
+                    }
+                    ui.separator();
+                    let h = self.session.history();
+                    let (can_undo, can_redo) = (h.can_undo(), h.can_redo());
+                    if ui
+                        .add_enabled(can_undo, egui::Button::new("Undo"))
+                        .on_hover_text("Undo the last scenario edit (Ctrl+Z)")
+                        .clicked()
+                    {
+                        self.session.undo_edit();
+                    }
+                    if ui
+                        .add_enabled(can_redo, egui::Button::new("Redo"))
+                        .on_hover_text("Redo (Ctrl+Shift+Z)")
+                        .clicked()
+                    {
+                        self.session.redo_edit();
+                    }
+                    ui.checkbox(&mut self.session.settings.energy_in_wh, "Wh")
+                        .on_hover_text("Show energies in Wh instead of J");
+                });
             });
-        });
     }
 
     /// The bottom bar: playback, export, the scenario, track and log files, and
@@ -314,12 +317,16 @@ impl eframe::App for EcolapApp {
         self.top_bar_ui(ui);
         self.shortcuts(ui.ctx());
         egui::Panel::left("scenario")
+            .frame(panel_frame(ui))
             .default_size(300.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| self.side_panel_ui(ui));
             });
-        egui::Panel::bottom("playback").show(ui, |ui| self.bottom_bar_ui(ui));
-        egui::CentralPanel::default().show(ui, |ui| {
+        egui::Panel::bottom("playback")
+            .frame(panel_frame(ui))
+            .show(ui, |ui| self.bottom_bar_ui(ui));
+        let central = egui::Frame::central_panel(ui.style()).fill(egui::Color32::TRANSPARENT);
+        egui::CentralPanel::default().frame(central).show(ui, |ui| {
             let h = ui.available_height();
             let w = ui.available_width();
             ui.allocate_ui(egui::vec2(w, h * 0.5), |ui| self.view3d_ui(ui));
@@ -334,9 +341,19 @@ impl eframe::App for EcolapApp {
         }
     }
 
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        painter::background(visuals).to_normalized_gamma_f32()
+    }
+
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         eframe::set_value(storage, STORAGE_KEY, &self.session.settings);
     }
+}
+
+/// A side or top panel's frame without a fill: the window's clear colour is
+/// the panels' background ([`painter::background`]).
+fn panel_frame(ui: &egui::Ui) -> egui::Frame {
+    egui::Frame::side_top_panel(ui.style()).fill(egui::Color32::TRANSPARENT)
 }
 
 /// A labelled single-line path field; returns the path it holds.
@@ -406,16 +423,18 @@ pub fn harness(
         settings,
         egui_wgpu::RendererOptions::PREDICTABLE,
     )
+    .0
 }
 
 /// [`harness`] with egui's renderer set as the desktop window sets it
-/// (hardware texture filtering, dithering): what a real frame costs, for
-/// benchmarks. Snapshots use [`harness`]'s predictable options.
+/// (hardware texture filtering, dithering), and its painter, which paints a
+/// frame as the window does without reading it back: what a real frame costs,
+/// for benchmarks. Snapshots use [`harness`]'s predictable options.
 pub fn window_like_harness(
     width: u32,
     height: u32,
     settings: Settings,
-) -> egui_kittest::Harness<'static, EcolapApp> {
+) -> (egui_kittest::Harness<'static, EcolapApp>, painter::Painter) {
     harness_with(
         width,
         height,
@@ -429,12 +448,13 @@ fn harness_with(
     height: u32,
     settings: Settings,
     options: egui_wgpu::RendererOptions,
-) -> egui_kittest::Harness<'static, EcolapApp> {
-    egui_kittest::Harness::builder()
+) -> (egui_kittest::Harness<'static, EcolapApp>, painter::Painter) {
+    let painter = painter::Painter::new(options);
+    let harness = egui_kittest::Harness::builder()
         .with_size(egui::vec2(width as f32, height as f32))
-        .wgpu()
-        .with_render_options(options)
-        .build_eframe(move |cc| EcolapApp::with_settings(settings, cc.wgpu_render_state.as_ref()))
+        .renderer(painter.clone())
+        .build_eframe(move |cc| EcolapApp::with_settings(settings, cc.wgpu_render_state.as_ref()));
+    (harness, painter)
 }
 
 /// The whole app showing `tab`, as an image: on the default scenario, or on
