@@ -67,6 +67,10 @@ pub enum Command {
     /// the driver's actions replayed through the model, the plan), with the speed
     /// residual and where the driver's action differed from the plan.
     Compare(CompareArgs),
+    /// A plan driven many times as a driver drives it (switch points and speeds
+    /// missed, a reaction delay) with an uncertain car (mass, resistance, wind):
+    /// energy and finish time as distributions, the chance of finishing on time.
+    Robustness(RobustnessArgs),
     /// Logged runs from the car's logger.
     Log {
         #[command(subcommand)]
@@ -101,6 +105,57 @@ pub struct CompareArgs {
     pub scenario: ScenarioArgs,
     #[command(flatten)]
     pub output: OutputArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct RobustnessArgs {
+    /// The plan (JSON with `z`) [default: the scenario's strategy, else its DP
+    /// optimum].
+    #[arg(long)]
+    pub strategy: Option<PathBuf>,
+    /// Runs of the Monte Carlo.
+    #[arg(long, default_value_t = 10_000)]
+    pub runs: usize,
+    /// Seed of the draws (run k draws from stream k: the same for any thread count).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub spreads: SpreadArgs,
+    /// Write histograms of energy and finish time to this PNG.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Regenerative braking in the model (off: the hydraulic-brake reference).
+    #[arg(long, value_enum, default_value = "on")]
+    pub regen: OnOff,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+/// How far a driver and the car stray from the plan (docs/robustness.md gives
+/// the defaults' sources).
+#[derive(Args, Debug, Clone)]
+pub struct SpreadArgs {
+    /// Standard deviation of a switch made by the track (a marker), m.
+    #[arg(long, allow_negative_numbers = true, default_value_t = ecolap::sim::robustness::Spreads::DEFAULT.switch_sd_m)]
+    pub switch_sd_m: f64,
+    /// Standard deviation of a switch made by the speedometer (inside a pulse
+    /// stretch, the end of a drive-off), km/h.
+    #[arg(long, allow_negative_numbers = true, default_value_t = ecolap::sim::robustness::Spreads::DEFAULT.speed_sd_kmh)]
+    pub speed_sd_kmh: f64,
+    /// The driver's delay at every switch, s.
+    #[arg(long, allow_negative_numbers = true, default_value_t = ecolap::sim::robustness::Spreads::DEFAULT.reaction_s)]
+    pub reaction_s: f64,
+    /// Standard deviation of the car's mass, kg.
+    #[arg(long, allow_negative_numbers = true, default_value_t = ecolap::sim::robustness::Spreads::DEFAULT.mass_sd_kg)]
+    pub mass_sd_kg: f64,
+    /// Relative standard deviation of the resistance ratio (0.03: 3 %).
+    #[arg(long, allow_negative_numbers = true, default_value_t = ecolap::sim::robustness::Spreads::DEFAULT.resistance_sd)]
+    pub resistance_sd: f64,
+    /// Standard deviation of each component (east, north) of a steady wind, m/s.
+    #[arg(long, allow_negative_numbers = true, default_value_t = ecolap::sim::robustness::Spreads::DEFAULT.wind_sd_mps)]
+    pub wind_sd_mps: f64,
 }
 
 #[derive(Args, Debug)]

@@ -9,6 +9,7 @@ mod optimize;
 mod progress;
 #[cfg(feature = "render")]
 mod render;
+mod robustness;
 #[cfg(feature = "gui")]
 mod screenshot;
 mod simulate;
@@ -64,6 +65,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             TrackCommand::Import(a) => track::import(a),
         },
         Some(Command::Compare(a)) => compare::compare(a),
+        Some(Command::Robustness(a)) => robustness::robustness(a),
         Some(Command::Log { command }) => match command {
             LogCommand::Import(a) => log::import(a),
         },

@@ -8,6 +8,8 @@
 //! - [`rules`]: whether a run is legal, which rules it broke, and the penalty;
 //! - [`drivable`]: whether a plan is drivable (time margin, minimum action, pulses);
 //! - [`instructions`]: a lap plan grouped as a driver says it;
+//! - [`robustness`]: a plan as a driver drives it (Monte Carlo of execution error
+//!   and an uncertain car);
 //! - [`splits`], [`trace`]: per-lap figures and the sampled trace.
 
 pub mod braking;
@@ -16,6 +18,7 @@ pub mod drivable;
 pub mod instructions;
 pub mod lap;
 pub mod ledger;
+pub mod robustness;
 pub mod rules;
 pub mod splits;
 pub mod stepper;
