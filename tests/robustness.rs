@@ -171,3 +171,44 @@ fn bad_spreads_runs_and_plans_are_refused_by_name_and_nothing_is_written() {
     );
     assert!(!plot.exists());
 }
+
+#[test]
+fn a_margin_chosen_by_risk_reaches_the_probability_on_its_seed_and_says_its_cost() {
+    let j = common::json(&[
+        "optimize",
+        "strategy",
+        "--on-time-probability",
+        "0.8",
+        "--risk-runs",
+        "300",
+        "--json",
+    ]);
+    let p = j["p_on_time_choosing"].as_f64().unwrap();
+    assert!(
+        p >= 0.8,
+        "the chosen margin reaches P on the seed it was chosen on: {p}"
+    );
+    assert_eq!(
+        j["report_seed"].as_u64(),
+        Some(j["choose_seed"].as_u64().unwrap() + 1)
+    );
+    let margin = j["margin_s"].as_f64().unwrap();
+    let tried = j["tried"].as_array().unwrap();
+    // Every margin tried below the chosen one fell short of P.
+    for t in tried {
+        if t["margin_s"].as_f64().unwrap() < margin {
+            assert!(t["p_on_time"].as_f64().unwrap() < 0.8, "{t}");
+        }
+    }
+    let cost = j["cost_j"].as_f64().unwrap();
+    assert!(
+        cost >= 0.0,
+        "a margin never makes the optimum cheaper: {cost}"
+    );
+    assert!(
+        (j["energy_j"].as_f64().unwrap() - j["nominal_optimum_j"].as_f64().unwrap() - cost).abs()
+            < 1e-6
+    );
+    let err = common::fails(&["optimize", "strategy", "--on-time-probability", "1.5"]);
+    assert!(err.contains("--on-time-probability"), "{err}");
+}

@@ -219,6 +219,17 @@ pub struct OptStrategyArgs {
     /// Write the trace of the optimal lap to this CSV file.
     #[arg(long)]
     pub trace_csv: Option<PathBuf>,
+    /// Choose the time margin by risk: the smallest margin whose DP plan,
+    /// driven as a driver drives it (the spreads below, `ecolap robustness`),
+    /// finishes on time with this probability (e.g. 0.95). Chosen on `--seed`,
+    /// reported on the next seed.
+    #[arg(long)]
+    pub on_time_probability: Option<f64>,
+    /// Runs of the Monte Carlo per margin tried with `--on-time-probability`.
+    #[arg(long, default_value_t = 2000)]
+    pub risk_runs: usize,
+    #[command(flatten)]
+    pub spreads: SpreadArgs,
     #[command(flatten)]
     pub output: OutputArgs,
 }

@@ -5,6 +5,7 @@ mod args;
 mod compare;
 mod fit;
 mod log;
+mod on_time;
 mod optimize;
 mod progress;
 #[cfg(feature = "render")]

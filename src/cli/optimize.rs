@@ -432,6 +432,9 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
             args.dp_speed_step_mps
         );
     }
+    if let Some(p) = args.on_time_probability {
+        return super::on_time::by_risk(&args, &s, p);
+    }
     // (Validated as for every GA command.)
     let checked = ga_settings(&args.ga, args.population)?;
     let genome = GaGenome::from(args.ga_genome);
