@@ -124,6 +124,22 @@ pub struct RobustnessArgs {
     /// Write histograms of energy and finish time to this PNG.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Also find a plan for the expected energy: a local search from the plan
+    /// (switches moved a segment at a time) costed by the mean of `--search-runs`
+    /// runs with the same draws, never less often on time; both plans are then
+    /// reported on `--runs` runs of the next seed.
+    #[arg(long)]
+    pub expected: bool,
+    /// Runs per plan tried by `--expected`.
+    #[arg(long, default_value_t = 400)]
+    pub search_runs: usize,
+    /// Most moves of the `--expected` search.
+    #[arg(long, default_value_t = 40)]
+    pub search_rounds: usize,
+    /// With `--expected`: write the plan for the expected energy (JSON with `z`,
+    /// loadable by `--strategy` anywhere).
+    #[arg(long)]
+    pub save: Option<PathBuf>,
     /// Regenerative braking in the model (off: the hydraulic-brake reference).
     #[arg(long, value_enum, default_value = "on")]
     pub regen: OnOff,

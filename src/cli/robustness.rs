@@ -15,7 +15,9 @@ use ecolap::io::atomic::write_png;
 use ecolap::io::plot_png::{self, LinePlot, Series};
 use ecolap::model::Scenario;
 use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
-use ecolap::sim::robustness::{Robustness, Spreads, drive_plan};
+use ecolap::io::atomic::write_atomic;
+use ecolap::opt::expected::expected_energy_plan;
+use ecolap::sim::robustness::{Robustness, Spreads, Trials, drive_plan};
 use ecolap::sim::{Action, BrakeMode, Course};
 
 /// Bins of each histogram.
@@ -28,7 +30,52 @@ struct Report<'a> {
     #[serde(flatten)]
     result: &'a Robustness,
     race_time_limit_s: f64,
+    /// With `--expected`: the plan and the plan for the expected energy, both on
+    /// the reporting seed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    expected: Option<ExpectedReport>,
     elapsed_s: f64,
+}
+
+/// One plan's figures on the reporting runs.
+#[derive(Serialize)]
+struct PlanFigures {
+    nominal_energy_j: f64,
+    nominal_time_s: f64,
+    expected_energy_j: f64,
+    p_on_time: f64,
+    p_legal: f64,
+}
+
+impl PlanFigures {
+    fn of(r: &Robustness) -> Self {
+        Self {
+            nominal_energy_j: r.nominal_energy_j,
+            nominal_time_s: r.nominal_time_s,
+            expected_energy_j: r.energy_j.mean,
+            p_on_time: r.p_on_time,
+            p_legal: r.p_legal,
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct ExpectedReport {
+    search_seed: u64,
+    search_runs: usize,
+    report_seed: u64,
+    report_runs: usize,
+    rounds: usize,
+    evaluations: usize,
+    /// Segments whose action differs from the plan's.
+    segments_changed: usize,
+    plan: PlanFigures,
+    expected_plan: PlanFigures,
+    /// True when the search moved nothing: the plan is already the best found
+    /// for the expected energy.
+    robustness_costs_nothing: bool,
+    #[serde(skip)]
+    z: Vec<Action>,
 }
 
 impl SpreadArgs {
@@ -57,14 +104,24 @@ pub fn robustness(args: RobustnessArgs) -> anyhow::Result<()> {
     let (plan, z) = plan_for(&s, &args, brake)?;
     let t0 = Instant::now();
     let r = drive_plan(&s, brake, &z, &spreads, args.runs, args.seed)?;
+    let expected = if args.expected {
+        Some(expected_plan(&s, brake, &z, &spreads, &args)?)
+    } else {
+        None
+    };
     let elapsed_s = t0.elapsed().as_secs_f64();
     if let Some(path) = &args.plot {
         write_histograms(path, &r, s.race_time_max_s())?;
+    }
+    if let (Some(path), Some(e)) = (&args.save, &expected) {
+        let z: Vec<i8> = e.z.iter().map(|a| a.z()).collect();
+        write_atomic(path, serde_json::to_string_pretty(&serde_json::json!({ "z": z }))?.as_bytes())?;
     }
     let report = Report {
         plan: &plan,
         result: &r,
         race_time_limit_s: s.race_time_max_s(),
+        expected,
         elapsed_s,
     };
     if args.output.json {
@@ -72,6 +129,36 @@ pub fn robustness(args: RobustnessArgs) -> anyhow::Result<()> {
     }
     print_report(&report);
     Ok(())
+}
+
+/// The search for the plan for the expected energy, and both plans on the
+/// reporting seed.
+fn expected_plan(
+    s: &Scenario,
+    brake: BrakeMode,
+    z: &[Action],
+    spreads: &Spreads,
+    args: &RobustnessArgs,
+) -> anyhow::Result<ExpectedReport> {
+    let search = Trials::new(s, brake, *spreads, args.search_runs, args.seed)
+        .map_err(|e| anyhow::anyhow!("--search-runs: {e}"))?;
+    let found = expected_energy_plan(s, brake, &search, z, args.search_rounds)?;
+    let report_seed = args.seed.wrapping_add(1);
+    let report = Trials::new(s, brake, *spreads, args.runs, report_seed)?;
+    let (plan, better) = (report.drive(z)?, report.drive(&found.z)?);
+    Ok(ExpectedReport {
+        search_seed: args.seed,
+        search_runs: args.search_runs,
+        report_seed,
+        report_runs: args.runs,
+        rounds: found.rounds,
+        evaluations: found.evaluations,
+        segments_changed: z.iter().zip(&found.z).filter(|(a, b)| a != b).count(),
+        plan: PlanFigures::of(&plan),
+        expected_plan: PlanFigures::of(&better),
+        robustness_costs_nothing: found.rounds == 0,
+        z: found.z,
+    })
 }
 
 /// The plan to drive: `--strategy`, else the scenario file's, else its DP optimum.
@@ -135,7 +222,38 @@ fn print_report(r: &Report) {
             b.runs
         );
     }
+    if let Some(e) = &r.expected {
+        print_expected(e);
+    }
     println!("  {} runs in {:.3} s", x.runs, r.elapsed_s);
+}
+
+fn print_expected(e: &ExpectedReport) {
+    println!(
+        "  for the expected energy ({} runs of seed {} per plan tried; reported on {} runs of seed {}):",
+        e.search_runs, e.search_seed, e.report_runs, e.report_seed
+    );
+    for (name, f) in [("the plan", &e.plan), ("expected plan", &e.expected_plan)] {
+        println!(
+            "    {name:<14} {:.1} J as planned, {:.1} J expected, on time {:.1} %, legal {:.1} %",
+            f.nominal_energy_j,
+            f.expected_energy_j,
+            100.0 * f.p_on_time,
+            100.0 * f.p_legal
+        );
+    }
+    if e.robustness_costs_nothing {
+        println!("    robustness costs nothing: no switch moved lowers the expected energy");
+    } else {
+        println!(
+            "    {} moves ({} segments changed, {} plans driven): {:+.1} J expected, {:+.1} J as planned",
+            e.rounds,
+            e.segments_changed,
+            e.evaluations,
+            e.expected_plan.expected_energy_j - e.plan.expected_energy_j,
+            e.expected_plan.nominal_energy_j - e.plan.nominal_energy_j
+        );
+    }
 }
 
 /// A histogram as a stepped line: the share of runs (%) in each of [`BINS`] bins.

@@ -6,6 +6,7 @@ pub mod braking;
 pub mod defaults;
 pub mod dp;
 pub mod exact;
+pub mod expected;
 pub mod ga;
 pub mod heuristic;
 pub mod polish;

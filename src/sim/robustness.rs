@@ -5,10 +5,13 @@
 //! the switches a driver makes by the speedometer (inside a pulse stretch, and
 //! where a drive-off ends) happen when the car's own speed, in this run, reaches
 //! the planned speed off by a draw N(0, `speed_sd_kmh`) (the driver watches for
-//! it over the stretch where the plan's speed approaches it); every switch comes
-//! `reaction_s` late (the distance the car covers meanwhile). The braking
-//! zones and the stops are driven as planned (the torque function acts as it
-//! does today). The car's mass, its resistance ratio and a steady wind (each
+//! it over the stretch where the plan's speed approaches it); every such switch
+//! comes `reaction_s` late (the distance the car covers meanwhile). In a braking
+//! zone the brake acts by the torque function as in every plan; the driver starts
+//! it by the distance left to the line, scaled by the car's braking distances
+//! from the speed it has and the speed planned, and takes the friction brake
+//! where the car would otherwise run past the line (a driver's stop at a line).
+//! The car's mass, its resistance ratio and a steady wind (each
 //! component, from east and from north, drawn) change per run.
 //!
 //! Run `k` draws from its own stream of seed `seed` (ChaCha8, stream `k`), so a
@@ -30,8 +33,14 @@ use super::stepper::{LapState, LapStepper};
 use super::strategy::{Action, BrakeMode};
 use crate::model::{Scenario, SegmentRule};
 
-/// Runs per chunk of work (one copy of the scenario and course per chunk).
-const CHUNK: usize = 250;
+/// How much longer than planned a braking distance in a braking zone may grow
+/// before the driver uses the friction brake, m.
+const HOLD_TOLERANCE_M: f64 = 1e-6;
+/// The room a driver keeps between where the car would come to rest and the
+/// line before reaching for the friction brake, m.
+const BRAKING_RESERVE_M: f64 = 1.5;
+/// The most runs per chunk of work (one copy of the scenario and course each).
+const MAX_CHUNK: usize = 250;
 /// A moved switch keeps at least this much of the runs beside it, m.
 const MIN_RUN_M: f64 = 2.0;
 
@@ -124,6 +133,8 @@ enum Cue {
     Place,
     /// By the speedometer.
     Speed,
+    /// The brake at a line (a stop, the finish): by the distance left to it.
+    Line,
 }
 
 /// A switch between two runs of the plan, as the nominal run meets it.
@@ -141,6 +152,10 @@ struct Switch {
     watch_from_step: usize,
     /// The latest the switch may come: [`MIN_RUN_M`] before the next one, m.
     latest_m: f64,
+    /// For a brake at a line: where its braking zone starts (the earliest the
+    /// brake may act) and the line, m.
+    zone_from_m: f64,
+    line_m: f64,
 }
 
 /// The statistics of one quantity over the runs.
@@ -229,44 +244,74 @@ pub fn drive_plan(
     runs: usize,
     seed: u64,
 ) -> Result<Robustness, RobustnessError> {
-    spreads.validate()?;
-    if runs == 0 {
-        return Err(RobustnessError::NoRuns);
-    }
-    let expected = scenario.segment_count();
-    if z.len() != expected {
-        return Err(RobustnessError::PlanLength {
-            found: z.len(),
-            expected,
-        });
-    }
-    let course = Course::new(scenario);
-    let nominal = simulate_lap(scenario, &course, z, brake, None);
-    let driver = Driver::new(
-        scenario,
-        &course,
-        z,
-        &step_speeds(scenario, &course, z, brake),
-    );
-    let chunks = runs.div_ceil(CHUNK);
-    let driven: Vec<DrivenRun> = (0..chunks)
-        .into_par_iter()
-        .map(|c| {
-            let mut car = scenario.clone();
-            let mut road = course.clone();
-            (c * CHUNK..((c + 1) * CHUNK).min(runs))
-                .map(|k| {
-                    driver.drive(
-                        scenario, &course, &mut car, &mut road, brake, spreads, seed, k,
-                    )
-                })
-                .collect::<Vec<_>>()
+    Trials::new(scenario, brake, *spreads, runs, seed)?.drive(z)
+}
+
+/// One Monte Carlo set-up (scenario, spreads, runs, seed) for driving plans: the
+/// course is built once, and every plan driven meets the same draws run by run.
+pub struct Trials<'a> {
+    scenario: &'a Scenario,
+    course: Course,
+    brake: BrakeMode,
+    spreads: Spreads,
+    runs: usize,
+    seed: u64,
+}
+
+impl<'a> Trials<'a> {
+    /// Checks the spreads and the run count.
+    pub fn new(
+        scenario: &'a Scenario,
+        brake: BrakeMode,
+        spreads: Spreads,
+        runs: usize,
+        seed: u64,
+    ) -> Result<Self, RobustnessError> {
+        spreads.validate()?;
+        if runs == 0 {
+            return Err(RobustnessError::NoRuns);
+        }
+        Ok(Self {
+            scenario,
+            course: Course::new(scenario),
+            brake,
+            spreads,
+            runs,
+            seed,
         })
-        .collect::<Vec<_>>()
-        .into_iter()
-        .flatten()
-        .collect();
-    Ok(summarise(&nominal, driven, spreads, seed))
+    }
+
+    /// The plan `z` driven every run.
+    pub fn drive(&self, z: &[Action]) -> Result<Robustness, RobustnessError> {
+        let (scenario, course, brake, runs) = (self.scenario, &self.course, self.brake, self.runs);
+        let expected = scenario.segment_count();
+        if z.len() != expected {
+            return Err(RobustnessError::PlanLength {
+                found: z.len(),
+                expected,
+            });
+        }
+        let nominal = simulate_lap(scenario, course, z, brake, None);
+        let driver = Driver::new(scenario, course, z, &step_speeds(scenario, course, z, brake));
+        // Chunks only share out the work: every run draws from its own stream.
+        let chunk = runs.div_ceil(4 * rayon::current_num_threads()).clamp(8, MAX_CHUNK);
+        let driven: Vec<DrivenRun> = (0..runs.div_ceil(chunk))
+            .into_par_iter()
+            .map(|c| {
+                let mut car = scenario.clone();
+                let mut road = course.clone();
+                (c * chunk..((c + 1) * chunk).min(runs))
+                    .map(|k| {
+                        driver.drive(scenario, course, &mut car, &mut road, brake, &self.spreads, self.seed, k)
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .collect::<Vec<_>>()
+            .into_iter()
+            .flatten()
+            .collect();
+        Ok(summarise(&nominal, driven, &self.spreads, self.seed))
+    }
 }
 
 /// The aggregate of the runs.
@@ -334,32 +379,54 @@ struct Driver {
     switches: Vec<Switch>,
     /// Each step's (cos, sin) of the heading at its midpoint.
     headings: Vec<(f64, f64)>,
+    braking: BrakingDistances,
+    /// The plan's speed at the start of every step, m/s (NaN after it ends).
+    planned_speed: Vec<f64>,
+    /// For every step in a braking zone, the zone's line, m (NaN elsewhere).
+    zone_line_m: Vec<f64>,
 }
 
 impl Driver {
     fn new(scenario: &Scenario, course: &Course, z: &[Action], speed: &[f64]) -> Self {
         let rules = scenario.segment_rules();
         let plan_runs = runs(&rules, z);
+        let braking = BrakingDistances::new(scenario);
         let step_of = |k: usize| course.segment_first_step[k].min(course.s_m.len() - 1);
+        let seg_end_m = |k: usize| {
+            let i = course.segment_first_step[k + 1];
+            course.s_m.get(i).copied().unwrap_or_else(|| course.step_end_m(course.s_m.len() - 1))
+        };
         let mut switches: Vec<Switch> = (1..plan_runs.len())
             .map(|r| {
                 let at = step_of(plan_runs[r].first_segment);
                 let before = &plan_runs[r - 1];
                 let v = speed[at];
                 let rising = before.action == Action::Drive;
+                let cue = cue(&plan_runs, r, &rules, scenario.limits.segment_m);
+                let (zone_first, zone_end) = zone_around(&rules, plan_runs[r].first_segment);
+                let (zone_from, line_m) = (step_of(zone_first), seg_end_m(zone_end));
+                let watch_from_step = match cue {
+                    Cue::Line => {
+                        let left_m = line_m - course.s_m[at];
+                        let mut from = at;
+                        while from > zone_from
+                            && !braking.brakes_now(line_m - course.s_m[from - 1], speed[from - 1], left_m, v)
+                        {
+                            from -= 1;
+                        }
+                        from
+                    }
+                    _ => watch_from(speed, at, v, rising, step_of(before.first_segment)),
+                };
                 Switch {
                     at_m: course.s_m[at],
-                    cue: cue(&plan_runs, r, &rules, scenario.limits.segment_m),
+                    cue,
                     speed_mps: v,
                     rising,
-                    watch_from_step: watch_from(
-                        speed,
-                        at,
-                        v,
-                        rising,
-                        step_of(before.first_segment),
-                    ),
+                    watch_from_step,
                     latest_m: f64::INFINITY,
+                    zone_from_m: course.s_m[zone_from],
+                    line_m,
                 }
             })
             .collect();
@@ -382,6 +449,17 @@ impl Driver {
             runs: plan_runs,
             switches,
             headings,
+            braking,
+            planned_speed: speed.to_vec(),
+            zone_line_m: (0..course.s_m.len())
+                .map(|i| {
+                    if course.in_zone[i] {
+                        seg_end_m(zone_around(&rules, course.segment[i]).1)
+                    } else {
+                        f64::NAN
+                    }
+                })
+                .collect(),
         }
     }
 
@@ -422,12 +500,17 @@ impl Driver {
         }
         let draws: Vec<f64> = (0..self.switches.len()).map(|_| normal()).collect();
         let stepper = LapStepper::new(car, road, brake);
+        let friction = LapStepper::new(car, road, BrakeMode::Hydraulic);
         let mut st = LapState::at_rest();
         let mut stops = Vec::new();
         let mut at = DriverState::default();
         for i in 0..road.s_m.len() {
             let action = self.action_at(&mut at, road, i, st.speed_mps, spreads, &draws);
-            let ended = stepper.advance(&mut st, i, action, &mut None);
+            let ended = if self.holds_to_plan(road, i, action, st.speed_mps) {
+                friction.advance(&mut st, i, Action::Brake, &mut None)
+            } else {
+                stepper.advance(&mut st, i, action, &mut None)
+            };
             stops.extend(st.last_stop.take());
             if ended {
                 break;
@@ -444,6 +527,29 @@ impl Driver {
             legal: v.is_legal(),
             broken: v.rules(),
         }
+    }
+
+    /// Whether the driver uses the friction brake over step `i` of a braking
+    /// zone: where the car, not driving, would brake past the zone's line by more
+    /// than the plan would from there (its braking distance against the distance
+    /// left, as the driver knows the car) plus [`HOLD_TOLERANCE_M`], as a driver
+    /// stopping at a line does. (Never at zero spread: the car is then exactly as
+    /// planned.)
+    fn holds_to_plan(&self, course: &Course, i: usize, action: Action, speed_mps: f64) -> bool {
+        let line_m = self.zone_line_m[i];
+        if !(course.in_zone[i] && action != Action::Drive && line_m.is_finite()) {
+            return false;
+        }
+        // Past where the plan came to rest, it asks for rest.
+        let planned = if self.planned_speed[i].is_finite() {
+            self.planned_speed[i]
+        } else {
+            0.0
+        };
+        let left_m = line_m - course.s_m[i];
+        let over = |v: f64| self.braking.at(v) - left_m;
+        let over_m = over(speed_mps);
+        over_m > over(planned) + HOLD_TOLERANCE_M && over_m > -BRAKING_RESERVE_M
     }
 
     /// The action the driver takes over step `i`, starting it at `speed_mps`:
@@ -490,6 +596,20 @@ impl Driver {
                     }
                     at.pending_m.unwrap_or(f64::INFINITY).min(sw.latest_m)
                 }
+                Cue::Line => {
+                    if at.pending_m.is_none()
+                        && i >= sw.watch_from_step
+                        && self
+                            .braking
+                            .brakes_now(sw.line_m - s_m, speed_mps, sw.line_m - sw.at_m, sw.speed_mps)
+                    {
+                        at.pending_m = Some(s_m);
+                    }
+                    at.pending_m
+                        .unwrap_or(f64::INFINITY)
+                        .min(sw.latest_m)
+                        .max(sw.zone_from_m)
+                }
             };
             if due_m >= mid_m {
                 break;
@@ -526,8 +646,75 @@ fn watch_from(speed: &[f64], at: usize, v_mps: f64, rising: bool, run_from: usiz
     from
 }
 
-/// How the switch into run `r` is cued: fixed where either run is not the
-/// driver's (a zone, a stop, the drive-off segments) unless it ends a drive-off;
+/// The braking distance of the car (as planned) by the torque function on the
+/// flat, from a speed down to the hydraulic hand-over, tabulated: what a trained
+/// driver knows of the car.
+struct BrakingDistances {
+    step_mps: f64,
+    distance_m: Vec<f64>,
+}
+
+impl BrakingDistances {
+    const STEP_MPS: f64 = 0.25;
+
+    fn new(scenario: &Scenario) -> Self {
+        let end = scenario.vehicle.brake_handover_speed_mps();
+        let top = scenario.top_speed_flat_mps() + 5.0;
+        let distance_m = (0..=(top / Self::STEP_MPS).ceil() as usize)
+            .map(|k| {
+                let v = k as f64 * Self::STEP_MPS;
+                if v <= end {
+                    return 0.0;
+                }
+                let setup = super::braking::BrakingSetup {
+                    start_speed_mps: v,
+                    end_speed_mps: end,
+                };
+                super::braking::simulate_braking(scenario, setup, None).braking_distance_m
+            })
+            .collect();
+        Self {
+            step_mps: Self::STEP_MPS,
+            distance_m,
+        }
+    }
+
+    /// The distance from `v_mps`, m (linear between the table's speeds).
+    fn at(&self, v_mps: f64) -> f64 {
+        let t = (v_mps / self.step_mps).max(0.0);
+        let i = (t as usize).min(self.distance_m.len() - 2);
+        let f = (t - i as f64).min(1.0);
+        self.distance_m[i] + (self.distance_m[i + 1] - self.distance_m[i]) * f
+    }
+
+    /// Whether a driver brakes now for a line `left_m` ahead at `speed_mps`, where
+    /// the plan brakes `planned_left_m` before it at `planned_mps`: once the
+    /// distance left is no more than the plan's, scaled by the braking distances
+    /// from the two speeds.
+    fn brakes_now(&self, left_m: f64, speed_mps: f64, planned_left_m: f64, planned_mps: f64) -> bool {
+        let planned = self.at(planned_mps);
+        let ratio = if planned > 0.0 { self.at(speed_mps) / planned } else { 1.0 };
+        left_m <= planned_left_m * ratio
+    }
+}
+
+/// The braking zone around segment `k`: its first and last segment (`k` alone
+/// where `k` is in none).
+fn zone_around(rules: &[SegmentRule], k: usize) -> (usize, usize) {
+    let zone = |j: usize| rules.get(j) == Some(&SegmentRule::BrakeZone);
+    let (mut a, mut b) = (k, k);
+    while a > 0 && zone(a - 1) {
+        a -= 1;
+    }
+    while zone(b + 1) {
+        b += 1;
+    }
+    (a, b)
+}
+
+/// How the switch into run `r` is cued: the brake at a line by the distance left
+/// to it; fixed where either run is otherwise not the driver's (a zone, a stop,
+/// the drive-off segments) unless it ends a drive-off;
 /// by the speedometer inside a pulse stretch (drives with coasts shorter than
 /// [`LONG_COAST_M`] between them) and at the end of a drive-off; by the track
 /// otherwise.
@@ -540,6 +727,12 @@ fn cue(plan: &[Run], r: usize, rules: &[SegmentRule], segment_m: f64) -> Cue {
         && rules.get(before.first_segment) == Some(&SegmentRule::Drive);
     if drive_off && after.free {
         return Cue::Speed;
+    }
+    let brake_at_line = after.action == Action::Brake
+        && rules.get(after.first_segment) == Some(&SegmentRule::BrakeZone)
+        && before.action != Action::Brake;
+    if brake_at_line {
+        return Cue::Line;
     }
     if !before.free || !after.free {
         return Cue::Fixed;
