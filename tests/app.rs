@@ -963,3 +963,53 @@ fn the_trade_off_curve_follows_the_scenario_and_sets_the_limit() {
         legal[6].value
     );
 }
+
+/// Runs frames until a label containing `text` shows, failing after `secs` s.
+fn wait_for_label(h: &mut Harness<'static, EcolapApp>, text: &str, secs: u64) {
+    let t0 = Instant::now();
+    while h.query_by_label_contains(text).is_none() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(secs),
+            "no label with {text:?}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+        h.step();
+    }
+}
+
+#[test]
+fn the_robustness_section_drives_the_plan_on_screen_and_follows_the_spreads() {
+    use ecolap::session::robustness::{APP_RUNS, APP_SEED};
+    use ecolap::sim::robustness::{Spreads, drive_plan};
+    let mut h = harness(1400, 1700, Settings::default());
+    h.run_steps(3);
+    settle(&mut h);
+    h.get_by_label("Robustness (as driven)").click();
+    h.run_steps(2);
+    wait_for_label(&mut h, "of 2000 runs", 60);
+    // The figures are the command line's for the plan on screen.
+    let session = &h.state().session;
+    let expect = drive_plan(
+        &session.results.scenario,
+        ecolap::sim::BrakeMode::with_regen(session.settings.regen),
+        &session.settings.strategy,
+        &Spreads::DEFAULT,
+        APP_RUNS,
+        APP_SEED,
+    )
+    .unwrap();
+    let line = format!(
+        "on time {:.0} % · legal {:.0} % of {APP_RUNS} runs",
+        100.0 * expect.p_on_time,
+        100.0 * expect.p_legal
+    );
+    assert!(h.query_by_label_contains(&line).is_some(), "{line}");
+    // No spread at all: every run is the plan, on time and legal.
+    h.state_mut().session.robustness.spreads = Spreads::ZERO;
+    h.step();
+    assert!(
+        h.query_by_label_contains("driving the plan").is_some(),
+        "figures for other spreads are not shown as these"
+    );
+    wait_for_label(&mut h, "on time 100 % · legal 100 %", 60);
+}

@@ -242,6 +242,7 @@ impl EcolapApp {
         // Before the result is drawn, so that it never shows an edit as optimal.
         self.session.settings_edited();
         panels::lap_ui(ui, &mut self.session);
+        panels::robustness_ui(ui, &mut self.session);
         let by_speed = self.session.settings.color_by_speed;
         if panels::view_ui(ui, &mut self.session.settings) {
             self.frame_request = true;
@@ -337,6 +338,9 @@ impl eframe::App for EcolapApp {
         self.session.settings_edited();
         // An edit this frame schedules the optimum: wake for its debounce.
         if let Some(wait) = self.session.tick(std::time::Instant::now()) {
+            ui.ctx().request_repaint_after(wait);
+        }
+        if let Some(wait) = self.session.robustness_tick(std::time::Instant::now()) {
             ui.ctx().request_repaint_after(wait);
         }
     }

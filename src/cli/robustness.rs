@@ -11,11 +11,11 @@ use serde::Serialize;
 use super::args::{OnOff, RobustnessArgs, SpreadArgs};
 use super::print_json;
 use super::simulate::{scenario_from, scenario_strategy, strategy_for};
+use ecolap::io::atomic::write_atomic;
 use ecolap::io::atomic::write_png;
 use ecolap::io::plot_png::{self, LinePlot, Series};
 use ecolap::model::Scenario;
 use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
-use ecolap::io::atomic::write_atomic;
 use ecolap::opt::expected::expected_energy_plan;
 use ecolap::sim::robustness::{Robustness, Spreads, Trials, drive_plan};
 use ecolap::sim::{Action, BrakeMode, Course};
@@ -115,7 +115,10 @@ pub fn robustness(args: RobustnessArgs) -> anyhow::Result<()> {
     }
     if let (Some(path), Some(e)) = (&args.save, &expected) {
         let z: Vec<i8> = e.z.iter().map(|a| a.z()).collect();
-        write_atomic(path, serde_json::to_string_pretty(&serde_json::json!({ "z": z }))?.as_bytes())?;
+        write_atomic(
+            path,
+            serde_json::to_string_pretty(&serde_json::json!({ "z": z }))?.as_bytes(),
+        )?;
     }
     let report = Report {
         plan: &plan,

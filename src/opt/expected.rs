@@ -31,7 +31,9 @@ pub fn expected_energy_plan(
 ) -> Result<ExpectedPlan, RobustnessError> {
     let rules = scenario.segment_rules();
     let course = Course::new(scenario);
-    let min_run = scenario.drivability.min_run_segments(scenario.limits.segment_m);
+    let min_run = scenario
+        .drivability
+        .min_run_segments(scenario.limits.segment_m);
     let legal = |z: &[Action]| {
         let run = simulate_lap(scenario, &course, z, brake, None);
         verdict(scenario, z, &run).is_legal()
@@ -46,7 +48,10 @@ pub fn expected_energy_plan(
             evaluations += 1;
             let r = trials.drive(&y)?;
             let better = r.energy_j.mean
-                < best.as_ref().map_or(driven.energy_j.mean, |b| b.1.energy_j.mean) - 1e-9;
+                < best
+                    .as_ref()
+                    .map_or(driven.energy_j.mean, |b| b.1.energy_j.mean)
+                    - 1e-9;
             if better && r.p_on_time >= floor && legal(&y) {
                 best = Some((y, r));
             }

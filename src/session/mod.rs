@@ -12,6 +12,7 @@ pub mod history;
 pub mod jobs;
 pub mod live;
 pub mod logged;
+pub mod robustness;
 pub mod state;
 pub mod worker;
 
@@ -93,6 +94,8 @@ pub struct Session {
     job_scenario: Option<Scenario>,
     /// The last regen on/off comparison and the revision it is for.
     regen: Option<(u64, crate::opt::regen::RegenComparison)>,
+    /// The plan on screen as a driver drives it ([`robustness`]).
+    pub robustness: robustness::RobustnessView,
 }
 
 impl Session {
@@ -170,10 +173,24 @@ impl Session {
             trade_off: None,
             job_scenario: None,
             regen: None,
+            robustness: Default::default(),
         }
     }
 
     /// Logs the status message if it is new (the app calls this every frame).
+    /// Follows the plan on screen with the robustness section's figures
+    /// ([`robustness::RobustnessView::tick`]); how soon to look again.
+    pub fn robustness_tick(&mut self, now: std::time::Instant) -> Option<std::time::Duration> {
+        let wake = self.wake.clone();
+        self.robustness.tick(
+            &self.results.scenario,
+            &self.settings.strategy,
+            self.settings.regen,
+            now,
+            &wake,
+        )
+    }
+
     pub fn log_message(&mut self) {
         if !self.message.is_empty() && self.messages.front() != Some(&self.message) {
             self.messages.push_front(self.message.clone());

@@ -292,9 +292,16 @@ impl<'a> Trials<'a> {
             });
         }
         let nominal = simulate_lap(scenario, course, z, brake, None);
-        let driver = Driver::new(scenario, course, z, &step_speeds(scenario, course, z, brake));
+        let driver = Driver::new(
+            scenario,
+            course,
+            z,
+            &step_speeds(scenario, course, z, brake),
+        );
         // Chunks only share out the work: every run draws from its own stream.
-        let chunk = runs.div_ceil(4 * rayon::current_num_threads()).clamp(8, MAX_CHUNK);
+        let chunk = runs
+            .div_ceil(4 * rayon::current_num_threads())
+            .clamp(8, MAX_CHUNK);
         let driven: Vec<DrivenRun> = (0..runs.div_ceil(chunk))
             .into_par_iter()
             .map(|c| {
@@ -302,7 +309,16 @@ impl<'a> Trials<'a> {
                 let mut road = course.clone();
                 (c * chunk..((c + 1) * chunk).min(runs))
                     .map(|k| {
-                        driver.drive(scenario, course, &mut car, &mut road, brake, &self.spreads, self.seed, k)
+                        driver.drive(
+                            scenario,
+                            course,
+                            &mut car,
+                            &mut road,
+                            brake,
+                            &self.spreads,
+                            self.seed,
+                            k,
+                        )
                     })
                     .collect::<Vec<_>>()
             })
@@ -394,7 +410,11 @@ impl Driver {
         let step_of = |k: usize| course.segment_first_step[k].min(course.s_m.len() - 1);
         let seg_end_m = |k: usize| {
             let i = course.segment_first_step[k + 1];
-            course.s_m.get(i).copied().unwrap_or_else(|| course.step_end_m(course.s_m.len() - 1))
+            course
+                .s_m
+                .get(i)
+                .copied()
+                .unwrap_or_else(|| course.step_end_m(course.s_m.len() - 1))
         };
         let mut switches: Vec<Switch> = (1..plan_runs.len())
             .map(|r| {
@@ -410,7 +430,12 @@ impl Driver {
                         let left_m = line_m - course.s_m[at];
                         let mut from = at;
                         while from > zone_from
-                            && !braking.brakes_now(line_m - course.s_m[from - 1], speed[from - 1], left_m, v)
+                            && !braking.brakes_now(
+                                line_m - course.s_m[from - 1],
+                                speed[from - 1],
+                                left_m,
+                                v,
+                            )
                         {
                             from -= 1;
                         }
@@ -599,9 +624,12 @@ impl Driver {
                 Cue::Line => {
                     if at.pending_m.is_none()
                         && i >= sw.watch_from_step
-                        && self
-                            .braking
-                            .brakes_now(sw.line_m - s_m, speed_mps, sw.line_m - sw.at_m, sw.speed_mps)
+                        && self.braking.brakes_now(
+                            sw.line_m - s_m,
+                            speed_mps,
+                            sw.line_m - sw.at_m,
+                            sw.speed_mps,
+                        )
                     {
                         at.pending_m = Some(s_m);
                     }
@@ -691,9 +719,19 @@ impl BrakingDistances {
     /// the plan brakes `planned_left_m` before it at `planned_mps`: once the
     /// distance left is no more than the plan's, scaled by the braking distances
     /// from the two speeds.
-    fn brakes_now(&self, left_m: f64, speed_mps: f64, planned_left_m: f64, planned_mps: f64) -> bool {
+    fn brakes_now(
+        &self,
+        left_m: f64,
+        speed_mps: f64,
+        planned_left_m: f64,
+        planned_mps: f64,
+    ) -> bool {
         let planned = self.at(planned_mps);
-        let ratio = if planned > 0.0 { self.at(speed_mps) / planned } else { 1.0 };
+        let ratio = if planned > 0.0 {
+            self.at(speed_mps) / planned
+        } else {
+            1.0
+        };
         left_m <= planned_left_m * ratio
     }
 }

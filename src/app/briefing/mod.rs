@@ -126,6 +126,9 @@ struct Sheet {
     stops_per_lap: usize,
     /// The plan's drivability ([`crate::sim::drivable::check`]).
     drivability: drivable::Report,
+    /// How the plan holds up as driven ([`crate::sim::robustness`], the
+    /// default spreads), in words.
+    tolerance: String,
     layout: SheetLayout,
 }
 
@@ -310,6 +313,7 @@ pub fn briefing_sheet(
             });
     let race = (laps > 1).then(|| (lap + 1, lap_splits(&race_trace, length, laps)));
     let drivability = drivable::check(scenario, z, &summary);
+    let tolerance = tolerance_line(scenario, brake, z);
     let map = egui::ColorImage::from_rgba_unmultiplied(
         [img.width() as usize, img.height() as usize],
         img.as_raw(),
@@ -346,6 +350,7 @@ pub fn briefing_sheet(
         race,
         stops_per_lap: scenario.race.stops_m.len(),
         drivability,
+        tolerance,
         layout: SheetLayout {
             labels,
             ..SheetLayout::default()
@@ -448,6 +453,27 @@ fn sheet_ui(ui: &mut egui::Ui, st: &mut Sheet) {
                 }
             });
         });
+}
+
+/// Runs of the sheet's robustness line.
+const TOLERANCE_RUNS: usize = 2000;
+
+/// The plan's tolerance in a driver's words: how often it finishes on time and
+/// legal when driven with the default spreads (`ecolap robustness`, seed 1).
+fn tolerance_line(scenario: &Scenario, brake: BrakeMode, z: &[Action]) -> String {
+    use crate::sim::robustness::{Spreads, drive_plan};
+    let sp = Spreads::DEFAULT;
+    match drive_plan(scenario, brake, z, &sp, TOLERANCE_RUNS, 1) {
+        Ok(r) => format!(
+            "As driven, switches within ±{:.0} m and speeds ±{:.1} km/h: on time {:.0} %, legal {:.0} % of {} runs",
+            sp.switch_sd_m,
+            sp.speed_sd_kmh,
+            100.0 * r.p_on_time,
+            100.0 * r.p_legal,
+            r.runs
+        ),
+        Err(e) => format!("As driven: not worked out ({e})"),
+    }
 }
 
 /// Title on the left; the time margin in large type on the right.
@@ -652,6 +678,7 @@ fn instructions_ui(ui: &mut egui::Ui, st: &mut Sheet, bottom: f32) {
             .strong(),
         );
     }
+    ui.label(ink(l, st.tolerance.clone(), 22.0, INK, PAPER));
     ui.add_space(12.0);
     l.instruction_headers = INSTRUCTION_HEADERS.iter().map(|h| h.to_string()).collect();
     let row_h = 34.0;
