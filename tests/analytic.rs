@@ -1,4 +1,4 @@
-//! Physics against independent answers (issue 17, item 1): each case is checked
+//! Physics against independent answers: each case is checked
 //! against a formula written here, with the constants written here (g = 9.81
 //! m/s², the car's numbers read from its file), not against another ecolap
 //! output. The lap integrator is second order in the step (the midpoint rule on

@@ -795,7 +795,7 @@ fn a_log_opens_over_the_plan_with_its_ghost_and_comparison() {
     );
 }
 
-/// The wind control (issue 15): a westerly set on the slider lands in the
+/// The wind control: a westerly set on the slider lands in the
 /// scenario on screen, and its DP optimum costs more than calm air's.
 #[test]
 fn the_wind_control_changes_the_scenario_and_its_optimum() {
@@ -826,7 +826,7 @@ fn the_wind_control_changes_the_scenario_and_its_optimum() {
 
 /// Saved settings that cannot be read (corrupt, or from another version) start
 /// the app on the defaults with a note saying so; readable ones are restored;
-/// none at all starts quietly on the defaults (issue 16).
+/// none at all starts quietly on the defaults.
 #[test]
 fn unreadable_saved_settings_start_on_defaults_with_a_note() {
     use std::collections::HashMap;

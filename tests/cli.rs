@@ -607,7 +607,7 @@ fn compare_reports_each_lap_and_writes_its_plot() {
     assert_eq!((img.width(), img.height()), (1400, 600));
 }
 
-/// `optimize strategy --compare` reports both regen comparisons (issue 15): the
+/// `optimize strategy --compare` reports both regen comparisons: the
 /// regen optimum against itself on the friction brake, and best against best;
 /// each is the figure it names, recomputed here from its parts.
 #[test]
@@ -699,7 +699,7 @@ fn wind_is_saved_in_the_scenario_and_refused_when_bad() {
     );
 }
 
-/// Saves survive a kill (issue 16): a writer killed at any moment leaves the file
+/// Saves survive a kill: a writer killed at any moment leaves the file
 /// it was replacing either as it was or as the complete new file, never a mix,
 /// because every file goes through one atomic write (a temporary file, synced,
 /// then renamed).
@@ -865,7 +865,7 @@ fn the_ledger_csv_has_a_row_per_segment_that_sums_to_the_lap() {
     assert!(ledger["rolling_j"].as_f64().unwrap() > ledger["aerodynamic_j"].as_f64().unwrap());
 }
 
-/// Numbers that cannot go wrong silently (issue 16): NaN or infinite values on
+/// Numbers that cannot go wrong silently: NaN or infinite values on
 /// every numeric option are refused at the boundary, naming the option, before
 /// anything is integrated.
 #[test]

@@ -1,4 +1,4 @@
-//! The fast DP and braking GA (issue 12): the DP's energy is no worse than the
+//! The fast DP and braking GA: the DP's energy is no worse than the
 //! reference figures of the exhaustive 30-step bisection on the whole grid, its
 //! answer is legal, a re-run of its strategy, and the same with any thread count;
 //! so is the braking GA's.
@@ -10,7 +10,7 @@ use ecolap::opt::ga::GaSettings;
 use ecolap::sim::rules::verdict;
 use ecolap::sim::{BrakeMode, BrakingSetup, Course, simulate_lap};
 
-/// The DP before issue 12 (full grid, integrated transitions, 30 bisections), J.
+/// The reference DP (full grid, integrated transitions, 30 bisections), J: the figure the fast DP must not exceed.
 const ONE_LAP_REFERENCE_J: f64 = 35_420.71;
 const SEVEN_LAPS_REFERENCE_J: f64 = 246_656.8;
 
@@ -45,7 +45,7 @@ fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
         .install(f)
 }
 
-/// Self-consistency: against the pre-issue-12 DP's own figure, its re-run, and 1 thread against 2.
+/// Self-consistency: against the reference DP's own figure, its re-run, and 1 thread against 2.
 #[test]
 fn one_lap_dp_is_legal_and_no_worse_than_the_reference_with_any_thread_count() {
     let s = Scenario::default_embedded().unconstrained();
@@ -59,7 +59,7 @@ fn one_lap_dp_is_legal_and_no_worse_than_the_reference_with_any_thread_count() {
     assert!(one.resolution_j.is_none(), "the check is opt-in");
 }
 
-/// Self-consistency: against the pre-issue-12 DP's own figure and its re-run (the 7 stops aside).
+/// Self-consistency: against the reference DP's own figure and its re-run (the 7 stops aside).
 #[test]
 fn seven_lap_race_dp_is_legal_and_no_worse_than_the_reference() {
     let s = seven_laps();
@@ -86,7 +86,7 @@ fn the_resolution_check_measures_half_the_step() {
     assert!(d.abs() < 0.01 * o.summary.energy_j, "{d} J");
 }
 
-/// Self-consistency: 1 thread against 2, and the optimum against the pre-issue-12 run's 4151.5 J.
+/// Self-consistency: 1 thread against 2, and the optimum against the reference run's 4151.5 J.
 #[test]
 fn braking_ga_is_the_same_with_any_thread_count_and_keeps_its_optimum() {
     let s = Scenario::default_embedded();
@@ -112,7 +112,7 @@ fn braking_ga_is_the_same_with_any_thread_count_and_keeps_its_optimum() {
         "the observer hears the attempts in order"
     );
     assert!(seen_one.windows(2).all(|w| w[0].0 <= w[1].0));
-    // Before issue 12: 4151.5 J recovered, 83.84 %.
+    // The reference run: 4151.5 J recovered, 83.84 %.
     let e = one.summary.recovered_energy_j;
     assert!((e - 4151.532).abs() <= 1e-4 * 4151.532, "{e} J");
     assert!((one.summary.recovery_efficiency - 0.83838).abs() <= 1e-4);

@@ -1,4 +1,4 @@
-//! Drivable plans (issue 13): the DP keeps the time margin, the minimum action and
+//! Drivable plans: the DP keeps the time margin, the minimum action and
 //! the pulse cap exactly (checked against brute force on a short track), the GA
 //! keeps them through its repair, and every plan either returns is legal and
 //! drivable by the one check ([`ecolap::sim::drivable`]).

@@ -1,4 +1,4 @@
-//! Recalibration from a logged run (issue 14 item 5): a log made by the simulator
+//! Recalibration from a logged run: a log made by the simulator
 //! from a car whose road load, drive efficiency and mass differ from the default,
 //! with a logger's noise (GPS ±2 m, speed ±0.2 km/h, current ±0.5 A), gives those
 //! parameters back; the vehicle file written from the fit is read by `--vehicle`.

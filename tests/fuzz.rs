@@ -1,4 +1,4 @@
-//! Every reader fuzzed (issue 16, item 1): a valid file of each format is mutated
+//! Every reader fuzzed: a valid file of each format is mutated
 //! by a seeded loop (bytes flipped, lines and fields deleted or duplicated,
 //! numbers replaced by NaN, inf, 1e308, −0 or huge values, a very long line, a
 //! BOM, CRLF, UTF-16, empty, truncated) and random input is tried. Each case must

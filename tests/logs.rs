@@ -1,4 +1,4 @@
-//! Logged laps (issue 14): a log made by the simulator from a known strategy is
+//! Logged laps: a log made by the simulator from a known strategy is
 //! cut into its laps with the energy and time the simulator gave, and the driver's
 //! actions replayed from it are that strategy; a plan compared with it shows where
 //! the two differ.

@@ -241,7 +241,7 @@ fn lap_integration_is_converged() {
     assert!((coarse.distance_m - fine.distance_m).abs() < 0.2);
 }
 
-/// The energy ledger (issue 15): its eight loss terms, each computed on its own
+/// The energy ledger: its eight loss terms, each computed on its own
 /// from the trace and the track, close on the simulator's net energy within 0.1 %,
 /// with and without regen, on a lap, a race with a stop, the GP course and a
 /// drive-efficiency scale; per lap and per segment they add up to the whole; the
@@ -315,7 +315,7 @@ fn the_energy_ledger_closes_on_the_net_energy() {
     }
 }
 
-/// Wind (issue 15): calm air is today's model to the bit (a self-consistency
+/// Wind: calm air is today's model to the bit (a self-consistency
 /// check of the switch: any direction of a zero wind takes the calm code path);
 /// a headwind along the
 /// longest straight costs more aerodynamic work there than the same wind behind;
@@ -429,7 +429,7 @@ fn wind_acts_on_the_air_speed_along_the_heading() {
     }
 }
 
-/// Self-consistency, over random plans (issue 16): the lap integrator's energy
+/// Self-consistency, over random plans: the lap integrator's energy
 /// balance closes to rounding for 300 seeded random strategies on the lap, a
 /// race with a stop and the GP course, whatever they do (stall, miss the stop,
 /// cross the line too fast); `simulate_lap` asserts the same in debug builds.

@@ -305,7 +305,7 @@ fn the_app_state_gives_the_same_verdict_as_the_cli() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The finish as the paper states it (issue 15): the distance driven lies within
+/// The finish as the paper states it: the distance driven lies within
 /// the 3 m *short of* the race length, never past it. A stop that rolls past the
 /// line breaks the rule by the metres past it, and so does reaching the line still
 /// moving (it rolls on by v²/2a on the friction brake); every optimiser's plan,

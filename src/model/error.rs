@@ -21,10 +21,10 @@ pub enum ModelError {
         message: String,
     },
     /// Several fields of one file are missing or wrong: each line names one.
-    #[error("{source_name}: {}", super::vehicle_file::ProblemList(problems))]
+    #[error("{source_name}: {}", ProblemList(problems))]
     Fields {
         source_name: String,
-        problems: Vec<super::vehicle_file::FieldProblem>,
+        problems: Vec<FieldProblem>,
     },
     /// A value given on the command line or through the API is out of its domain.
     #[error("{field}: {message}")]
@@ -95,5 +95,32 @@ pub fn require_non_negative(source_name: &str, place: &str, value: f64) -> Resul
             place,
             format!("expected a number ≥ 0, found {value}"),
         ))
+    }
+}
+
+/// One thing wrong with a vehicle file: the field (dotted for tables) and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldProblem {
+    pub field: String,
+    pub message: String,
+}
+
+impl std::fmt::Display for FieldProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.field, self.message)
+    }
+}
+
+/// Every problem of a file, one line each: "N problem(s):" then "  - field: why".
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProblemList<'a>(pub &'a [FieldProblem]);
+
+impl std::fmt::Display for ProblemList<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} problem(s):", self.0.len())?;
+        for p in self.0 {
+            write!(f, "\n  - {p}")?;
+        }
+        Ok(())
     }
 }

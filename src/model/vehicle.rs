@@ -1,21 +1,17 @@
 //! The vehicle: mass, wheel, gearing, resistance, the hand-over to the hydraulic
 //! brake and, optionally, a powertrain from a datasheet. Each field carries its unit
-//! in its name. The file form (every field optional, problems reported together)
-//! is [`super::vehicle_file::VehicleFile`].
-
-use serde::{Deserialize, Serialize};
+//! in its name. Its file form (every field optional, problems reported together),
+//! and its serde through that form, live in the vehicle file module.
 
 use super::error::{ModelError, require_non_negative, require_positive};
 use super::motor::{DriveSpec, Gearing};
 use super::powertrain::Powertrain;
 use super::resistance::Resistance;
-use super::vehicle_file::VehicleFile;
 use crate::units::kmh_to_mps;
 
 /// A vehicle as described by `assets/vehicles/*.toml` (resolved: derived road-load
 /// terms worked out for its mass).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "VehicleFile", into = "VehicleFile")]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Vehicle {
     /// Display name.
     pub name: String,

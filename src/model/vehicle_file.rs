@@ -94,32 +94,7 @@ pub struct VehicleFile {
     pub powertrain: Option<PowertrainFile>,
 }
 
-/// One thing wrong with a vehicle file: the field (dotted for tables) and why.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FieldProblem {
-    pub field: String,
-    pub message: String,
-}
-
-impl std::fmt::Display for FieldProblem {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}: {}", self.field, self.message)
-    }
-}
-
-/// Every problem of a file, one line each: "N problem(s):" then "  - field: why".
-#[derive(Debug, Clone, PartialEq)]
-pub struct ProblemList<'a>(pub &'a [FieldProblem]);
-
-impl std::fmt::Display for ProblemList<'_> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} problem(s):", self.0.len())?;
-        for p in self.0 {
-            write!(f, "\n  - {p}")?;
-        }
-        Ok(())
-    }
-}
+pub use super::error::{FieldProblem, ProblemList};
 
 /// A vehicle file that cannot be resolved: every problem found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -419,6 +394,21 @@ impl VehicleFile {
                 (f64::NAN, None)
             }
         }
+    }
+}
+
+/// A vehicle is read and written in its file form: every field checked, the
+/// problems reported together.
+impl serde::Serialize for Vehicle {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        VehicleFile::from(self.clone()).serialize(s)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Vehicle {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let file = VehicleFile::deserialize(d)?;
+        Vehicle::try_from(file).map_err(serde::de::Error::custom)
     }
 }
 

@@ -28,8 +28,8 @@ use rand_distr::{Distribution, Normal};
 
 use super::ga::{self, GaSettings, Gene, Problem, Progress};
 use super::heuristic::{banded_pulse_and_glide, best_band_kmh};
+use super::plan::{PlanJudge, StrategyOutcome};
 use super::polish::ActionSearch;
-use super::strategy::{PlanJudge, StrategyOutcome};
 use crate::model::Scenario;
 use crate::sim::{Action, BrakeMode, Course};
 use crate::units::kmh_to_mps;

@@ -31,6 +31,7 @@ mod runs;
 mod samples;
 mod search;
 mod table;
+mod transition;
 
 use std::sync::atomic::AtomicBool;
 

@@ -9,6 +9,7 @@ pub mod exact;
 pub mod expected;
 pub mod ga;
 pub mod heuristic;
+pub mod plan;
 pub mod polish;
 pub mod price;
 pub mod regen;

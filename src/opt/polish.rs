@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
-use super::strategy::PlanJudge;
+use super::plan::PlanJudge;
 use crate::model::{Scenario, SegmentRule};
 use crate::sim::{Action, BrakeMode, Course, drivable};
 

@@ -23,6 +23,7 @@ pub mod rules;
 pub mod splits;
 pub mod stepper;
 pub mod strategy;
+pub mod summary;
 pub mod trace;
 
 pub use braking::{

@@ -19,8 +19,8 @@
 //! stopping is booked as missed.
 
 use super::course::Course;
-use super::lap::{LapEnd, LapSummary, StopOutcome, StopRecord};
 use super::strategy::{Action, BrakeMode};
+use super::summary::{LapEnd, LapSummary, StopOutcome, StopRecord};
 use super::trace::TracePoint;
 use crate::model::{Mode, OperatingPoint, RestLine, Scenario};
 use crate::units::{GRAVITY_MPS2, radps_to_rpm};
@@ -104,6 +104,19 @@ impl LapState {
     }
 }
 
+/// The forces on the car at one speed and action.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Forces {
+    pub accel_mps2: f64,
+    /// The machine's operating point.
+    pub op: OperatingPoint,
+    /// Traction at the wheel (negative: regenerative braking), road load and
+    /// friction brake, N.
+    pub trac_n: f64,
+    pub res_n: f64,
+    pub hyd_n: f64,
+}
+
 /// The lap integrator for one scenario, course and brake mode: advances a
 /// [`LapState`] step by step. [`simulate_lap`] runs it over a whole lap; the DP runs
 /// it one segment at a time.
@@ -173,8 +186,56 @@ impl<'a> LapStepper<'a> {
         }
     }
 
-    /// Forces at speed v for `action`: (accel, op, trac_n, res_n, hyd_n). Divisions
-    /// are replaced by reciprocals: this sits on the loop's dependency chain.
+    /// What `action` does at speed `v` (wheel speed `omega`): the machine's mode,
+    /// its wheel torque (clamped to the envelope), Nm, and the friction brake's
+    /// force, N. The one law of action → force: the step's forces and the
+    /// predictor both take it.
+    #[inline]
+    fn actuation(&self, v: f64, omega: f64, action: Action) -> (Mode, f64, f64) {
+        let pt = &self.scenario.powertrain;
+        match action {
+            Action::Drive => (Mode::Motor, pt.max_drive_torque_nm(omega), 0.0),
+            Action::Brake => match self.brake {
+                BrakeMode::Regenerative => {
+                    let t = self.scenario.braking_torque.torque_nm(v);
+                    if t < 0.0 {
+                        (Mode::Generator, t.max(-pt.max_brake_torque_nm(omega)), 0.0)
+                    } else {
+                        (Mode::Coast, 0.0, 0.0)
+                    }
+                }
+                BrakeMode::Hydraulic => (
+                    Mode::Coast,
+                    0.0,
+                    if v > 0.0 { self.hyd_n_full } else { 0.0 },
+                ),
+            },
+            Action::Coast => (Mode::Coast, 0.0, 0.0),
+        }
+    }
+
+    /// The acceleration and the road load at speed `v` under traction `trac_n`
+    /// and friction brake `hyd_n` (no road load at rest without traction).
+    #[inline]
+    fn accel_under(
+        &self,
+        v: f64,
+        trac_n: f64,
+        hyd_n: f64,
+        corner: f64,
+        grade_n: f64,
+        headwind_mps: f64,
+    ) -> (f64, f64) {
+        let res_n = if v > 0.0 || trac_n > 0.0 {
+            self.resistance_n(v, corner, headwind_mps)
+        } else {
+            0.0
+        };
+        ((trac_n - res_n - hyd_n - grade_n) * self.inv_m, res_n)
+    }
+
+    /// Forces at speed v for `action`. Divisions are replaced by reciprocals:
+    /// this sits on the loop's dependency chain.
     #[inline]
     pub(super) fn forces(
         &self,
@@ -183,35 +244,22 @@ impl<'a> LapStepper<'a> {
         corner: f64,
         grade_n: f64,
         headwind_mps: f64,
-    ) -> (f64, OperatingPoint, f64, f64, f64) {
-        let pt = &self.scenario.powertrain;
+    ) -> Forces {
         let omega = v * self.inv_r;
-        let (op, hyd_n) = match action {
-            Action::Drive => (
-                pt.point(Mode::Motor, omega, pt.max_drive_torque_nm(omega))
-                    .with_drive_efficiency_scale(self.scenario.vehicle.drive_efficiency_scale),
-                0.0,
-            ),
-            Action::Brake => match self.brake {
-                BrakeMode::Regenerative => (
-                    pt.operate(omega, self.scenario.braking_torque.torque_nm(v)),
-                    0.0,
-                ),
-                BrakeMode::Hydraulic => (
-                    pt.point(Mode::Coast, omega, 0.0),
-                    if v > 0.0 { self.hyd_n_full } else { 0.0 },
-                ),
-            },
-            Action::Coast => (pt.point(Mode::Coast, omega, 0.0), 0.0),
-        };
+        let (mode, torque_nm, hyd_n) = self.actuation(v, omega, action);
+        let mut op = self.scenario.powertrain.point(mode, omega, torque_nm);
+        if action == Action::Drive {
+            op = op.with_drive_efficiency_scale(self.scenario.vehicle.drive_efficiency_scale);
+        }
         let trac_n = op.torque_nm * self.inv_r;
-        let res_n = if v > 0.0 || trac_n > 0.0 {
-            self.resistance_n(v, corner, headwind_mps)
-        } else {
-            0.0
-        };
-        let accel = (trac_n - res_n - hyd_n - grade_n) * self.inv_m;
-        (accel, op, trac_n, res_n, hyd_n)
+        let (accel_mps2, res_n) = self.accel_under(v, trac_n, hyd_n, corner, grade_n, headwind_mps);
+        Forces {
+            accel_mps2,
+            op,
+            trac_n,
+            res_n,
+            hyd_n,
+        }
     }
 
     /// The acceleration alone (the predictor): no loss-map lookup.
@@ -224,29 +272,16 @@ impl<'a> LapStepper<'a> {
         grade_n: f64,
         headwind_mps: f64,
     ) -> f64 {
-        let pt = &self.scenario.powertrain;
-        let omega = v * self.inv_r;
-        let (trac_n, hyd_n) = match action {
-            Action::Drive => (pt.max_drive_torque_nm(omega) * self.inv_r, 0.0),
-            Action::Brake => match self.brake {
-                BrakeMode::Regenerative => (
-                    self.scenario
-                        .braking_torque
-                        .torque_nm(v)
-                        .max(-pt.max_brake_torque_nm(omega))
-                        * self.inv_r,
-                    0.0,
-                ),
-                BrakeMode::Hydraulic => (0.0, if v > 0.0 { self.hyd_n_full } else { 0.0 }),
-            },
-            Action::Coast => (0.0, 0.0),
-        };
-        let res_n = if v > 0.0 || trac_n > 0.0 {
-            self.resistance_n(v, corner, headwind_mps)
-        } else {
-            0.0
-        };
-        (trac_n - res_n - hyd_n - grade_n) * self.inv_m
+        let (_, torque_nm, hyd_n) = self.actuation(v, v * self.inv_r, action);
+        self.accel_under(
+            v,
+            torque_nm * self.inv_r,
+            hyd_n,
+            corner,
+            grade_n,
+            headwind_mps,
+        )
+        .0
     }
 
     /// Advances over course step `i` with `action`; returns true when the car came
@@ -283,8 +318,13 @@ impl<'a> LapStepper<'a> {
             _ => self.accel_only(v0, action, corner, grade_n, hw),
         };
         let e_mid = e + 0.5 * ds * a0;
-        let (a_mid, op, trac_n, res_n, hyd_n) =
-            self.forces((2.0 * e_mid.max(0.0)).sqrt(), action, corner, grade_n, hw);
+        let Forces {
+            accel_mps2: a_mid,
+            op,
+            trac_n,
+            res_n,
+            hyd_n,
+        } = self.forces((2.0 * e_mid.max(0.0)).sqrt(), action, corner, grade_n, hw);
         let e1 = e + ds * a_mid;
         if action == Action::Brake && st.brake_start.is_none() {
             st.brake_start = Some((s0, v0));

@@ -14,7 +14,8 @@
 
 use super::Ctx;
 use super::grid::Grid;
-use super::table::{Next, Policy, judge};
+use super::table::Policy;
+use super::transition::{Next, judge};
 use crate::model::SegmentRule;
 use crate::sim::{Action, LapState, LapSummary, simulate_lap};
 
@@ -228,7 +229,10 @@ fn keep_drivable(
 fn continuation(grid: &Grid, values: &[f64], last: usize, next: Next) -> f64 {
     match next {
         Next::Speed(v) => grid.value(values, last + 1, v),
-        Next::Penalized(v, penalty) => grid.value(values, last + 1, v) + penalty,
+        Next::Penalized {
+            speed_mps: v,
+            penalty_j,
+        } => grid.value(values, last + 1, v) + penalty_j,
         Next::Done => 0.0,
         Next::Fail(penalty) => penalty,
     }

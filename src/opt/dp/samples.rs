@@ -15,7 +15,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rayon::prelude::*;
 
 use super::Ctx;
-use super::table::{Next, judge};
+use super::transition::{Next, judge};
 use crate::model::SegmentRule;
 
 /// Spacing of the exact samples, m/s.
@@ -44,10 +44,14 @@ struct Sample {
 
 /// An interpolated transition.
 pub(super) enum Interpolated {
-    /// Goes on at this speed, with this energy (J) and time (s).
-    Goes(f64, f64, f64),
-    /// Fails, costing this (energy plus penalty, J) after this time (s).
-    Fails(f64, f64),
+    /// Goes on at a speed, having spent an energy and a time.
+    Goes {
+        speed_mps: f64,
+        cost_j: f64,
+        time_s: f64,
+    },
+    /// Fails, costing energy plus penalty after a time.
+    Fails { cost_j: f64, time_s: f64 },
 }
 
 /// The samples of every stage: `None` where a stage is always integrated exactly.
@@ -135,8 +139,12 @@ impl Samples {
         let dot = |f: fn(&Sample) -> f64| w.iter().zip(&p).map(|(w, q)| w * f(q)).sum::<f64>();
         let (cost_j, time_s) = (dot(|q| q.cost_j), dot(|q| q.time_s));
         Some(match ending {
-            Ending::Goes => Interpolated::Goes(dot(|q| q.speed_mps), cost_j, time_s),
-            _ => Interpolated::Fails(cost_j, time_s),
+            Ending::Goes => Interpolated::Goes {
+                speed_mps: dot(|q| q.speed_mps),
+                cost_j,
+                time_s,
+            },
+            _ => Interpolated::Fails { cost_j, time_s },
         })
     }
 
@@ -164,7 +172,7 @@ fn sample_stage(ctx: &Ctx, k: usize, step: f64, count: usize) -> Vec<Sample> {
                 ending: match next {
                     Next::Speed(_) => Ending::Goes,
                     Next::Fail(_) => Ending::Fails,
-                    Next::Done | Next::Penalized(..) => Ending::Other,
+                    Next::Done | Next::Penalized { .. } => Ending::Other,
                 },
             });
         }

@@ -16,80 +16,10 @@ use super::Ctx;
 use super::grid::{BIG, Grid, lerp};
 use super::runs::Runs;
 use super::samples::{Interpolated, Samples};
-use crate::model::Scenario;
-use crate::sim::LapState;
-use crate::sim::rules;
-
-/// What any broken rule costs the DP on top of its penalty
-/// ([`rules`](crate::sim::rules)), J-equivalent: above any lap energy difference,
-/// yet finite, so the value function stays finite and interpolates across the
-/// narrow bands of speeds that stop exactly in the 3 m window. Only strategies whose
-/// re-run meets the rules are ever reported.
-const FAIL_BASE_J: f64 = 2e4;
+use super::transition::{Next, judge};
 
 /// The time to go of a node no policy can use, s (above any race time).
 const BIG_TIME_S: f64 = 1e9;
-
-/// Where a segment run leaves the car.
-#[derive(Clone, Copy)]
-pub(super) enum Next {
-    /// Continues at this speed into the next stage.
-    Speed(f64),
-    /// The race ended here within the rules.
-    Done,
-    /// The race ended here against the rules (stall, short stop, too fast at the
-    /// line), with a penalty that grows with the violation (J-equivalent).
-    Fail(f64),
-    /// Continues at this speed after breaking a stop rule (stopped outside the
-    /// stop box, or crossed the line), with a penalty on top of the cost to go.
-    Penalized(f64, f64),
-}
-
-impl Next {
-    /// The penalty it carries, J-equivalent.
-    pub fn penalty_j(self) -> f64 {
-        match self {
-            Next::Speed(_) | Next::Done => 0.0,
-            Next::Fail(p) | Next::Penalized(_, p) => p,
-        }
-    }
-
-    /// The speed it continues at, if the race goes on.
-    pub fn speed_mps(self) -> Option<f64> {
-        match self {
-            Next::Speed(v) | Next::Penalized(v, _) => Some(v),
-            Next::Done | Next::Fail(_) => None,
-        }
-    }
-}
-
-/// How a segment run from `before` to `after` ended, judged by the rules: `ended`
-/// when the run came to rest inside it, `last_segment` when it is the race's last.
-pub(super) fn judge(
-    scenario: &Scenario,
-    before: &LapState,
-    after: &LapState,
-    ended: bool,
-    last_segment: bool,
-) -> Next {
-    let stop_penalty_j = rules::stop_fault_penalty_j(before, after);
-    if stop_penalty_j > 0.0 {
-        return if ended || last_segment {
-            Next::Fail(FAIL_BASE_J + stop_penalty_j)
-        } else {
-            Next::Penalized(after.speed_mps, FAIL_BASE_J + stop_penalty_j)
-        };
-    }
-    if ended || last_segment {
-        let penalty_j = rules::finish_penalty_j(scenario, after, ended);
-        return if penalty_j > 0.0 {
-            Next::Fail(FAIL_BASE_J + penalty_j)
-        } else {
-            Next::Done
-        };
-    }
-    Next::Speed(after.speed_mps)
-}
 
 /// The policy for one λ: one row per action state ([`Runs`]), each flat over the
 /// grid's nodes and sentinel cells.
@@ -328,9 +258,13 @@ fn stage(ctx: &Ctx, grid: &Grid, samples: &Samples, k: usize) -> Stage {
         for (ai, &a) in actions.iter().enumerate() {
             let smooth = weights.and_then(|w| samples.interpolate(k, ai, w));
             let (energy_j, time_s, next) = match smooth {
-                Some(Interpolated::Goes(v1, e, t)) => (e, t, Next::Speed(v1)),
+                Some(Interpolated::Goes {
+                    speed_mps,
+                    cost_j,
+                    time_s,
+                }) => (cost_j, time_s, Next::Speed(speed_mps)),
                 // The penalty is in the interpolated cost.
-                Some(Interpolated::Fails(c, t)) => (c, t, Next::Done),
+                Some(Interpolated::Fails { cost_j, time_s }) => (cost_j, time_s, Next::Done),
                 None => {
                     let start = ctx.stepper.state_at(v, s0_m);
                     let mut st = start;
