@@ -1,6 +1,7 @@
 //! Benchmarks: one braking run, one lap run, one 7-lap race with a stop per lap,
 //! the full 10-attempt braking optimisation (population 260), the strategy GA
-//! (580 × 100 generations) and DP on one lap, and the DP on the 7-lap race.
+//! (580 × 100 generations) and DP on one lap, the DP on the 7-lap race, and the
+//! robustness Monte Carlo (10 000 runs of the lap).
 //! `cargo bench --bench sim`.
 
 use std::hint::black_box;
@@ -121,5 +122,29 @@ fn optimisation(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, runs, optimisation);
+/// The default lap's DP plan driven 10 000 times with the default spreads
+/// (`ecolap robustness`'s Monte Carlo, less its DP solve).
+fn robustness(c: &mut Criterion) {
+    use ecolap::sim::robustness::{Spreads, drive_plan};
+    let s = Scenario::default_embedded();
+    let z = optimize_strategy_dp(&s, BrakeMode::Regenerative, &DpSettings::default()).z;
+    let mut g = c.benchmark_group("robustness");
+    g.sample_size(10);
+    g.bench_function("10000_runs", |b| {
+        b.iter(|| {
+            drive_plan(
+                &s,
+                BrakeMode::Regenerative,
+                &z,
+                &Spreads::DEFAULT,
+                10_000,
+                1,
+            )
+            .unwrap()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, runs, optimisation, robustness);
 criterion_main!(benches);
