@@ -149,6 +149,7 @@ fn band_ga_above_the_dp(s: &Scenario) -> (StrategyOutcome, f64) {
 /// paper's budget (population 580, 100 generations) the band GA's lap is within
 /// 0.5 % of it, where the paper's genome stays about 2 % above.
 #[test]
+#[ignore = "slow tier: .ci/run runs it with --ignored"]
 fn band_ga_with_the_papers_budget_is_within_half_a_percent_of_the_dp_on_the_lap() {
     let s = Scenario::default_embedded();
     let (ga, above) = band_ga_above_the_dp(&s);
@@ -169,6 +170,7 @@ fn band_ga_with_the_papers_budget_is_within_half_a_percent_of_the_dp_on_the_lap(
 /// Independent answer: the DP's optimum of the 7-lap race with a stop at 1200 m
 /// in every lap: the band GA is within 1 % of it with the paper's budget.
 #[test]
+#[ignore = "slow tier: .ci/run runs it with --ignored"]
 fn band_ga_with_the_papers_budget_is_within_one_percent_of_the_dp_on_the_race() {
     let mut s = Scenario::default_embedded();
     s.race.laps = 7;

@@ -158,6 +158,7 @@ fn outputs(args: &[String]) -> Vec<String> {
 }
 
 #[test]
+#[ignore = "slow tier: .ci/run runs it with --ignored"]
 fn every_command_in_the_readme_and_the_docs_runs_as_written() {
     let readme = std::fs::read_to_string(repo().join("README.md")).unwrap();
     let mut ran = 0;

@@ -219,6 +219,7 @@ fn asset(path: &str) -> String {
 }
 
 #[test]
+#[ignore = "slow tier: .ci/run runs it with --ignored"]
 fn every_reader_survives_mutated_and_random_input() {
     use ecolap::fit::{read_bench, read_coastdown};
     use ecolap::io::import::{ImportOptions, import};

@@ -255,6 +255,7 @@ fn a_latitude_longitude_csv_imports_like_the_gpx_and_bad_layouts_are_named() {
 /// headless app through kittest: the lap panel's figures), for the team's car.
 #[cfg(feature = "gui")]
 #[test]
+#[ignore = "slow tier: .ci/run runs it with --ignored"]
 fn the_app_shows_the_cli_optimum_for_the_teams_car_and_circuit() {
     let dir = team("own-app");
     let scenario = dir.join("scenario.toml");

@@ -311,6 +311,7 @@ fn the_app_state_gives_the_same_verdict_as_the_cli() {
 /// moving (it rolls on by v²/2a on the friction brake); every optimiser's plan,
 /// with regen and without, ends inside the window.
 #[test]
+#[ignore = "slow tier: .ci/run runs it with --ignored"]
 fn no_run_may_come_to_rest_past_the_finish_line() {
     use ecolap::sim::LapEnd;
     use ecolap::sim::rules::past_finish_m;

@@ -344,6 +344,7 @@ fn a_vehicle_edit_brings_the_braking_optimum_to_use() {
 
 /// Self-consistency: the GA against the DP's landed optimum, and undo against the DP's plan.
 #[test]
+#[ignore = "slow tier: .ci/run runs it with --ignored"]
 fn a_ga_result_shows_its_gap_to_the_dp_and_can_be_undone() {
     let mut s = session();
     settle(&mut s);

@@ -238,8 +238,71 @@ pub fn briefing_sheet(
     let mut lines: Vec<(Pos2, egui::Vec2)> = across(0.0).into_iter().collect();
     lines.extend(scenario.race.stops_m.iter().filter_map(|&d| across(d)));
 
-    // Labels, most important first: the instruction numbers, then the lines, then
-    // the turns.
+    let wanted = map_labels(scenario, &plan, &turns, &at);
+    let side = map_px as f32;
+    let keep_clear = [
+        // The scale bar (bottom right) and the north arrow (top right).
+        Rect::from_min_max(
+            pos2(side - bar_m as f32 * px_per_m - 40.0, side - 80.0),
+            pos2(side, side),
+        ),
+        Rect::from_min_size(pos2(side - 90.0, 0.0), vec2(90.0, 120.0)),
+    ];
+    let labels = place(wanted, map_bounds(side), &keep_clear);
+
+    let bands = action_bands(
+        lap_z,
+        scenario.limits.segment_m,
+        trace.last().map_or(0.0, |p| p.s_m),
+    );
+    let race = (laps > 1).then(|| (lap + 1, lap_splits(&race_trace, length, laps)));
+    let drivability = drivable::check(scenario, z, &summary);
+    let tolerance = tolerance_line(scenario, brake, z);
+    let map = egui::ColorImage::from_rgba_unmultiplied(
+        [img.width() as usize, img.height() as usize],
+        img.as_raw(),
+    );
+    let title = sheet_title(scenario, lap);
+    let state = Sheet {
+        map,
+        texture: None,
+        arrow,
+        scale: (bar_m as f32 * px_per_m, bar_m),
+        north,
+        lines,
+        instructions: plan,
+        places,
+        trace,
+        bands,
+        summary,
+        limit_s: scenario.race_time_max_s(),
+        title,
+        race,
+        stops_per_lap: scenario.race.stops_m.len(),
+        drivability,
+        tolerance,
+        layout: SheetLayout {
+            labels,
+            ..SheetLayout::default()
+        },
+    };
+    let mut harness = egui_kittest::Harness::builder()
+        .with_size(egui::vec2(width as f32, height as f32))
+        .wgpu()
+        .build_ui_state(sheet_ui, state);
+    harness.run_steps(3);
+    let img = harness.render().map_err(BriefingError::Compose)?;
+    Ok((img, harness.state().layout.clone()))
+}
+
+/// The map's labels, most important first: the instruction numbers, then the
+/// start and stop lines, then the turns; `at` places a lap distance on the map.
+fn map_labels(
+    scenario: &Scenario,
+    plan: &[Instruction],
+    turns: &[Turn],
+    at: &impl Fn(f64) -> Option<Pos2>,
+) -> Vec<Wanted> {
     let mut wanted: Vec<Wanted> = plan
         .iter()
         .enumerate()
@@ -274,51 +337,41 @@ pub fn briefing_sheet(
             });
         }
     }
-    for t in &turns {
+    for t in turns {
         if let Some(a) = at(t.apex_m) {
             wanted.push(Wanted {
                 kind: LabelKind::Turn(t.number),
                 text: format!("T{}", t.number),
                 size: vec2(50.0, 30.0),
-                anchor: turn_label_anchor(a, t, &at),
+                anchor: turn_label_anchor(a, t, at),
             });
         }
     }
-    let side = map_px as f32;
-    let keep_clear = [
-        // The scale bar (bottom right) and the north arrow (top right).
-        Rect::from_min_max(
-            pos2(side - bar_m as f32 * px_per_m - 40.0, side - 80.0),
-            pos2(side, side),
-        ),
-        Rect::from_min_size(pos2(side - 90.0, 0.0), vec2(90.0, 120.0)),
-    ];
-    let labels = place(wanted, map_bounds(side), &keep_clear);
+    wanted
+}
 
-    let bands =
-        lap_z
-            .iter()
-            .enumerate()
-            .fold(Vec::<(f64, f64, Action)>::new(), |mut v, (k, &a)| {
-                let s0 = k as f64 * scenario.limits.segment_m;
-                let end = trace.last().map_or(0.0, |p| p.s_m);
-                if s0 < end {
-                    let s1 = (s0 + scenario.limits.segment_m).min(end);
-                    match v.last_mut() {
-                        Some(b) if b.2 == a => b.1 = s1,
-                        _ => v.push((s0, s1, a)),
-                    }
-                }
-                v
-            });
-    let race = (laps > 1).then(|| (lap + 1, lap_splits(&race_trace, length, laps)));
-    let drivability = drivable::check(scenario, z, &summary);
-    let tolerance = tolerance_line(scenario, brake, z);
-    let map = egui::ColorImage::from_rgba_unmultiplied(
-        [img.width() as usize, img.height() as usize],
-        img.as_raw(),
-    );
-    let title = if laps > 1 {
+/// The speed plot's action bands: (from, to, action) per run of the lap's plan,
+/// up to where the trace ends (`end_m`).
+fn action_bands(lap_z: &[Action], segment_m: f64, end_m: f64) -> Vec<(f64, f64, Action)> {
+    let mut bands: Vec<(f64, f64, Action)> = Vec::new();
+    for (k, &a) in lap_z.iter().enumerate() {
+        let s0 = k as f64 * segment_m;
+        if s0 >= end_m {
+            continue;
+        }
+        let s1 = (s0 + segment_m).min(end_m);
+        match bands.last_mut() {
+            Some(b) if b.2 == a => b.1 = s1,
+            _ => bands.push((s0, s1, a)),
+        }
+    }
+    bands
+}
+
+/// The sheet's title: the car, the track, and for a race the lap.
+fn sheet_title(scenario: &Scenario, lap: usize) -> String {
+    let (laps, length) = (scenario.race.laps, scenario.track.length_m());
+    if laps > 1 {
         format!(
             "{} · {} · lap {} of {} ({:.0} m each)",
             scenario.vehicle.name,
@@ -332,37 +385,7 @@ pub fn briefing_sheet(
             "{} · {} · {:.0} m lap",
             scenario.vehicle.name, scenario.track.name, length
         )
-    };
-    let state = Sheet {
-        map,
-        texture: None,
-        arrow,
-        scale: (bar_m as f32 * px_per_m, bar_m),
-        north,
-        lines,
-        instructions: plan,
-        places,
-        trace,
-        bands,
-        summary,
-        limit_s: scenario.race_time_max_s(),
-        title,
-        race,
-        stops_per_lap: scenario.race.stops_m.len(),
-        drivability,
-        tolerance,
-        layout: SheetLayout {
-            labels,
-            ..SheetLayout::default()
-        },
-    };
-    let mut harness = egui_kittest::Harness::builder()
-        .with_size(egui::vec2(width as f32, height as f32))
-        .wgpu()
-        .build_ui_state(sheet_ui, state);
-    harness.run_steps(3);
-    let img = harness.render().map_err(BriefingError::Compose)?;
-    Ok((img, harness.state().layout.clone()))
+    }
 }
 
 /// A turn's label goes on the outside of the bend: away from the centre of the
