@@ -148,3 +148,30 @@ fn a_gps_only_log_is_matched_onto_the_track() {
     let e = place_on_track(&mut again, &local).unwrap_err().to_string();
     assert!(e.contains("no geographic coordinates"), "{e}");
 }
+
+/// A 3-lap log against the default 1-lap scenario: `compare` takes every complete
+/// lap of the log (the race follows it, and says so) rather than dropping laps 2
+/// and 3; with `--laps 1` given, the race is the one asked for.
+#[test]
+fn compare_takes_every_complete_lap_of_the_log_and_says_the_race_follows_it() {
+    let s = common::race(3, &[]);
+    let z = common::pulse_and_glide(&s);
+    let (csv, _) = common::log_csv(&s, &z, 2.0, |t, v, d, w| format!("{t},{v},{d},{w}\n"));
+    let dir = common::tmp_dir("compare-laps");
+    let path = dir.join("three_laps.csv");
+    std::fs::write(&path, csv).unwrap();
+    let p = path.to_str().unwrap();
+    let j = common::json(&["compare", "--log", p, "--json"]);
+    assert_eq!(j["laps"].as_array().unwrap().len(), 3, "{j}");
+    assert_eq!(j["race_laps"], 3);
+    assert_eq!(j["race_laps_from_log"], true);
+    let text = common::ecolap(&["compare", "--log", p]);
+    let out = String::from_utf8_lossy(&text.stdout);
+    assert!(
+        out.contains("the race follows the log: 3 complete laps"),
+        "{out}"
+    );
+    let one = common::json(&["compare", "--log", p, "--laps", "1", "--json"]);
+    assert_eq!(one["race_laps"], 1);
+    assert_eq!(one["race_laps_from_log"], false);
+}

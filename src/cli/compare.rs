@@ -13,10 +13,11 @@ use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
 use ecolap::sim::{BrakeMode, Course};
 
 pub fn compare(args: CompareArgs) -> anyhow::Result<()> {
-    let s = scenario_from(&args.scenario)?;
+    let mut s = scenario_from(&args.scenario)?;
     let brake = BrakeMode::with_regen(args.regen == OnOff::On);
     let mut log = Log::load(&args.log)?;
     place_on_track(&mut log, &s.track)?;
+    let follows = race_follows_log(&mut s, &args, &log)?;
     let given = scenario_strategy(&args.scenario)?;
     let plan = if args.strategy.is_none() && given.is_none() {
         let o = optimize_strategy_dp(&s, brake, &DpSettings::default());
@@ -82,7 +83,15 @@ pub fn compare(args: CompareArgs) -> anyhow::Result<()> {
         plot_png::write(out, &plot, 1400, 600).context("writing the comparison plot")?;
     }
     if args.output.json {
-        return print_json(&c);
+        let mut j = serde_json::to_value(&c)?;
+        j["race_laps"] = s.race.laps.into();
+        j["race_laps_from_log"] = follows.is_some().into();
+        return print_json(&j);
+    }
+    if let Some(n) = follows {
+        println!(
+            "the race follows the log: {n} complete laps (the scenario's race has 1; --laps sets it)"
+        );
     }
     println!(
         "{:>4} {:>11} {:>9} {:>11} {:>9} {:>11} {:>9} {:>9} {:>10}",
@@ -115,4 +124,26 @@ pub fn compare(args: CompareArgs) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// Without a race of its own (`--laps`, or more than one lap in the scenario), the
+/// race is as many laps as the log completes, so that no logged lap is dropped;
+/// returns that count when it changed the race.
+fn race_follows_log(
+    s: &mut ecolap::model::Scenario,
+    args: &CompareArgs,
+    log: &Log,
+) -> anyhow::Result<Option<usize>> {
+    if args.scenario.laps.is_some() || s.race.laps > 1 || !s.track.closed {
+        return Ok(None);
+    }
+    let complete = ecolap::fit::log_laps::laps(log, &s.track, s.limits.distance_tolerance_m)?.len();
+    if complete <= 1 {
+        return Ok(None);
+    }
+    let mut race = s.race.clone();
+    race.laps = complete;
+    race.validate(s.track.length_m(), s.track.closed, &s.limits)?;
+    s.race = race;
+    Ok(Some(complete))
 }

@@ -473,37 +473,12 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
         reports[0].elapsed_s = t_command.elapsed().as_secs_f64();
     }
     let first = &reports[0];
-    if let Some(p) = &args.save {
-        write_atomic(p, serde_json::to_string_pretty(first)?.as_bytes())?;
-    }
-    if let Some(p) = &args.trace_csv {
-        let brake = BrakeMode::with_regen(first.regen);
-        let (_, tr) = run_report(&s, &Course::new(&s), &first.z, brake);
-        let mut buf = Vec::new();
-        ecolap::sim::trace::write_csv(&tr, &mut buf)?;
-        write_atomic(p, &buf)?;
-    }
-    let pct = |worse: f64, better: f64| 100.0 * (worse - better) / worse;
-    // The paper's comparison: the regen optimum driven again with the friction
-    // brake (the same driving, without recovery), for GA (case 0) and DP (case 2).
+    write_outputs(&args, &s, first)?;
     let same: Vec<SameStrategy> = if args.compare {
+        // The paper's comparison, for GA (case 0) and DP (case 2).
         [0, 2]
             .iter()
-            .map(|&i| {
-                let r = &reports[i];
-                let (friction, _) = run_report(&s, &Course::new(&s), &r.z, BrakeMode::Hydraulic);
-                SameStrategy {
-                    percent: pct(friction.energy_j, r.run.energy_j),
-                    friction_energy_j: friction.energy_j,
-                    regen_energy_j: r.run.energy_j,
-                    friction_legal: friction.violations.is_empty(),
-                    friction_violations: friction
-                        .violations
-                        .iter()
-                        .map(|v| v.to_string())
-                        .collect(),
-                }
-            })
+            .map(|&i| same_strategy(&s, &reports[i]))
             .collect()
     } else {
         Vec::new()
@@ -521,6 +496,66 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
         }
         return print_json(first);
     }
+    print_cases(&reports);
+    if !args.compare && (s.race.laps > 1 || !s.race.stops_m.is_empty()) {
+        print_lap(&first.run, &s);
+    }
+    for r in &reports {
+        print_drivability(r);
+    }
+    for r in reports.iter().filter(|r| r.method == "dp") {
+        if let (Some(l), Some(d)) = (r.lambda_j_per_s, r.dp_resolution_j) {
+            println!(
+                "DP ({}): λ = {l:.2} J/s; halving the speed grid moves the energy by {d:+.2} J",
+                if r.regen { "regen" } else { "no regen" }
+            );
+        }
+    }
+    if reports.len() == 4 {
+        print_regen_comparison(&reports, &same);
+    }
+    Ok(())
+}
+
+/// `--save` and `--trace-csv` for the first case.
+fn write_outputs(
+    args: &OptStrategyArgs,
+    s: &ecolap::model::Scenario,
+    first: &StrategyReport,
+) -> anyhow::Result<()> {
+    if let Some(p) = &args.save {
+        write_atomic(p, serde_json::to_string_pretty(first)?.as_bytes())?;
+    }
+    if let Some(p) = &args.trace_csv {
+        let brake = BrakeMode::with_regen(first.regen);
+        let (_, tr) = run_report(s, &Course::new(s), &first.z, brake);
+        let mut buf = Vec::new();
+        ecolap::sim::trace::write_csv(&tr, &mut buf)?;
+        write_atomic(p, &buf)?;
+    }
+    Ok(())
+}
+
+/// How much more `worse` is than `better`, % of `worse`.
+fn pct(worse: f64, better: f64) -> f64 {
+    100.0 * (worse - better) / worse
+}
+
+/// The paper's comparison: a regen optimum driven again with the friction brake
+/// (the same driving, without recovery).
+fn same_strategy(s: &ecolap::model::Scenario, r: &StrategyReport) -> SameStrategy {
+    let (friction, _) = run_report(s, &Course::new(s), &r.z, BrakeMode::Hydraulic);
+    SameStrategy {
+        percent: pct(friction.energy_j, r.run.energy_j),
+        friction_energy_j: friction.energy_j,
+        regen_energy_j: r.run.energy_j,
+        friction_legal: friction.violations.is_empty(),
+        friction_violations: friction.violations.iter().map(|v| v.to_string()).collect(),
+    }
+}
+
+/// One row per case: energy, drive, recovered, km/kWh, time, distance, braking.
+fn print_cases(reports: &[StrategyReport]) {
     println!(
         "{:<20} {:>10} {:>10} {:>10} {:>8} {:>8} {:>8} {:>13} {:>8}",
         "case",
@@ -557,50 +592,37 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
             r.elapsed_s
         );
     }
-    if !args.compare && (s.race.laps > 1 || !s.race.stops_m.is_empty()) {
-        print_lap(&first.run, &s);
-    }
-    for r in &reports {
-        print_drivability(r);
-    }
-    for r in reports.iter().filter(|r| r.method == "dp") {
-        if let (Some(l), Some(d)) = (r.lambda_j_per_s, r.dp_resolution_j) {
+}
+
+/// `--compare`'s summary: the two regen savings and the GA's gap to the DP.
+fn print_regen_comparison(reports: &[StrategyReport], same: &[SameStrategy]) {
+    let e = |i: usize| reports[i].run.energy_j;
+    println!(
+        "regen saving, same strategy (the regen optimum driven again on the friction brake): \
+         {:.2} % (GA, {:.1} J → {:.1} J) and {:.2} % (DP, {:.1} J → {:.1} J)",
+        same[0].percent,
+        same[0].friction_energy_j,
+        same[0].regen_energy_j,
+        same[1].percent,
+        same[1].friction_energy_j,
+        same[1].regen_energy_j
+    );
+    for (name, x) in ["GA", "DP"].iter().zip(same) {
+        if !x.friction_legal {
             println!(
-                "DP ({}): λ = {l:.2} J/s; halving the speed grid moves the energy by {d:+.2} J",
-                if r.regen { "regen" } else { "no regen" }
+                "  (not legal on the friction brake, an energy comparison only: the {name} plan {})",
+                x.friction_violations.join("; ")
             );
         }
     }
-    if reports.len() == 4 {
-        let e = |i: usize| reports[i].run.energy_j;
-        println!(
-            "regen saving, same strategy (the regen optimum driven again on the friction brake): \
-             {:.2} % (GA, {:.1} J → {:.1} J) and {:.2} % (DP, {:.1} J → {:.1} J)",
-            same[0].percent,
-            same[0].friction_energy_j,
-            same[0].regen_energy_j,
-            same[1].percent,
-            same[1].friction_energy_j,
-            same[1].regen_energy_j
-        );
-        for (name, x) in ["GA", "DP"].iter().zip(&same) {
-            if !x.friction_legal {
-                println!(
-                    "  (not legal on the friction brake, an energy comparison only: the {name} plan {})",
-                    x.friction_violations.join("; ")
-                );
-            }
-        }
-        println!(
-            "regen saving, re-optimised (the best plan without regen against the best with): {:.2} % (GA) and {:.2} % (DP)",
-            pct(e(1), e(0)),
-            pct(e(3), e(2))
-        );
-        println!(
-            "GA above the DP optimum by {:.2} % (regen) and {:.2} % (no regen)",
-            100.0 * (e(0) - e(2)) / e(2),
-            100.0 * (e(1) - e(3)) / e(3)
-        );
-    }
-    Ok(())
+    println!(
+        "regen saving, re-optimised (the best plan without regen against the best with): {:.2} % (GA) and {:.2} % (DP)",
+        pct(e(1), e(0)),
+        pct(e(3), e(2))
+    );
+    println!(
+        "GA above the DP optimum by {:.2} % (regen) and {:.2} % (no regen)",
+        100.0 * (e(0) - e(2)) / e(2),
+        100.0 * (e(1) - e(3)) / e(3)
+    );
 }
