@@ -38,49 +38,7 @@ pub fn compare(args: CompareArgs) -> anyhow::Result<()> {
         );
     }
     if let Some(out) = &args.out {
-        let logged: Vec<(f64, f64)> = log
-            .samples
-            .iter()
-            .filter_map(|p| p.distance_m.map(|d| (d, 3.6 * p.speed_mps)))
-            .collect();
-        let end = logged.last().map_or(0.0, |p| p.0);
-        let planned: Vec<(f64, f64)> = c
-            .planned_trace
-            .iter()
-            .filter(|p| p.s_m <= end)
-            .map(|p| (p.s_m, 3.6 * p.speed_mps))
-            .collect();
-        let length = s.track.length_m();
-        let shaded = c
-            .laps
-            .iter()
-            .flat_map(|l| {
-                let base = (l.lap - 1) as f64 * length;
-                l.deviations
-                    .iter()
-                    .map(move |d| (base + d.from_m, base + d.to_m))
-            })
-            .collect();
-        let plot = LinePlot {
-            title: "Logged against planned speed",
-            x_label: "distance from the start line (m)",
-            y_label: "speed (km/h)",
-            series: vec![
-                Series {
-                    name: "logged",
-                    points: logged,
-                    dots: false,
-                },
-                Series {
-                    name: "plan",
-                    points: planned,
-                    dots: false,
-                },
-            ],
-            marked: None,
-            shaded: Some(("action differs from the plan", shaded)),
-        };
-        plot_png::write(out, &plot, 1400, 600).context("writing the comparison plot")?;
+        write_plot(out, &s, &log, &c)?;
     }
     if args.output.json {
         let mut j = serde_json::to_value(&c)?;
@@ -93,6 +51,87 @@ pub fn compare(args: CompareArgs) -> anyhow::Result<()> {
             "the race follows the log: {n} complete laps (the scenario's race has 1; --laps sets it)"
         );
     }
+    print_laps(&c);
+    Ok(())
+}
+
+/// Without a race of its own (`--laps`, or more than one lap in the scenario), the
+/// race is as many laps as the log completes, so that no logged lap is dropped;
+/// returns that count when it changed the race.
+fn race_follows_log(
+    s: &mut ecolap::model::Scenario,
+    args: &CompareArgs,
+    log: &Log,
+) -> anyhow::Result<Option<usize>> {
+    if args.scenario.laps.is_some() || s.race.laps > 1 || !s.track.closed {
+        return Ok(None);
+    }
+    let complete = ecolap::fit::log_laps::laps(log, &s.track, s.limits.distance_tolerance_m)?.len();
+    if complete <= 1 {
+        return Ok(None);
+    }
+    let mut race = s.race.clone();
+    race.laps = complete;
+    race.validate(s.track.length_m(), s.track.closed, &s.limits)?;
+    s.race = race;
+    Ok(Some(complete))
+}
+
+/// The plot of logged and planned speed by distance, the deviations shaded.
+fn write_plot(
+    out: &std::path::Path,
+    s: &ecolap::model::Scenario,
+    log: &Log,
+    c: &ecolap::fit::compare::Comparison,
+) -> anyhow::Result<()> {
+    let logged: Vec<(f64, f64)> = log
+        .samples
+        .iter()
+        .filter_map(|p| p.distance_m.map(|d| (d, 3.6 * p.speed_mps)))
+        .collect();
+    let end = logged.last().map_or(0.0, |p| p.0);
+    let planned: Vec<(f64, f64)> = c
+        .planned_trace
+        .iter()
+        .filter(|p| p.s_m <= end)
+        .map(|p| (p.s_m, 3.6 * p.speed_mps))
+        .collect();
+    let length = s.track.length_m();
+    let shaded = c
+        .laps
+        .iter()
+        .flat_map(|l| {
+            let base = (l.lap - 1) as f64 * length;
+            l.deviations
+                .iter()
+                .map(move |d| (base + d.from_m, base + d.to_m))
+        })
+        .collect();
+    let plot = LinePlot {
+        title: "Logged against planned speed",
+        x_label: "distance from the start line (m)",
+        y_label: "speed (km/h)",
+        series: vec![
+            Series {
+                name: "logged",
+                points: logged,
+                dots: false,
+            },
+            Series {
+                name: "plan",
+                points: planned,
+                dots: false,
+            },
+        ],
+        marked: None,
+        shaded: Some(("action differs from the plan", shaded)),
+    };
+    plot_png::write(out, &plot, 1400, 600).context("writing the comparison plot")?;
+    Ok(())
+}
+
+/// The comparison lap by lap, with the first deviations of each.
+fn print_laps(c: &ecolap::fit::compare::Comparison) {
     println!(
         "{:>4} {:>11} {:>9} {:>11} {:>9} {:>11} {:>9} {:>9} {:>10}",
         "lap", "measured J", "s", "replayed J", "s", "planned J", "s", "RMS km/h", "deviations"
@@ -123,27 +162,4 @@ pub fn compare(args: CompareArgs) -> anyhow::Result<()> {
             println!("       … {} more (see --json)", l.deviations.len() - 8);
         }
     }
-    Ok(())
-}
-
-/// Without a race of its own (`--laps`, or more than one lap in the scenario), the
-/// race is as many laps as the log completes, so that no logged lap is dropped;
-/// returns that count when it changed the race.
-fn race_follows_log(
-    s: &mut ecolap::model::Scenario,
-    args: &CompareArgs,
-    log: &Log,
-) -> anyhow::Result<Option<usize>> {
-    if args.scenario.laps.is_some() || s.race.laps > 1 || !s.track.closed {
-        return Ok(None);
-    }
-    let complete = ecolap::fit::log_laps::laps(log, &s.track, s.limits.distance_tolerance_m)?.len();
-    if complete <= 1 {
-        return Ok(None);
-    }
-    let mut race = s.race.clone();
-    race.laps = complete;
-    race.validate(s.track.length_m(), s.track.closed, &s.limits)?;
-    s.race = race;
-    Ok(Some(complete))
 }

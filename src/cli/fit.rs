@@ -4,7 +4,7 @@ use super::args::{FitCoastdownArgs, FitLapArgs, FitPowertrainArgs};
 use super::simulate::scenario_from;
 use super::{print_json, write_atomic};
 use ecolap::fit::gps_match::place_on_track;
-use ecolap::fit::lap_fit::fit_lap;
+use ecolap::fit::lap_fit::{LapFit, fit_lap};
 use ecolap::fit::{fit_coastdown, fit_loss_map, loss_map_csv, read_bench, read_coastdown};
 use ecolap::io::input::read_text;
 use ecolap::io::log_csv::Log;
@@ -105,37 +105,53 @@ pub fn lap(args: FitLapArgs) -> anyhow::Result<()> {
     place_on_track(&mut log, &s.track)?;
     let fit = fit_lap(&log, &s)?;
     if let Some(out) = &args.out {
-        let vehicle = fit.vehicle(&s.vehicle)?;
-        let body = toml::to_string(&vehicle)?;
-        let text = format!(
-            "# {} recalibrated by `ecolap fit lap` from {}, at {:.1} kg:\n\
-             #   A = {:.3} ± {:.3} N, B = {:.4} ± {:.4} N/(m/s), C = {:.5} ± {:.5} N/(m/s)²\n\
-             #   (from {} coasting phases, {:.1}–{:.1} km/h), drive efficiency scale\n\
-             #   {:.4} ± {:.4} (from {} drive samples). Every other field is the vehicle's\n\
-             #   as it was; the cornering drag is kept (ratio folded into its stiffness).\n\n{body}",
-            vehicle.name,
-            fit.file,
-            fit.mass_kg,
-            fit.a_n,
-            fit.a_stderr_n,
-            fit.b_n_per_mps,
-            fit.b_stderr_n_per_mps,
-            fit.c_n_per_mps2,
-            fit.c_stderr_n_per_mps2,
-            fit.coast_phases,
-            fit.coast_speed_min_kmh,
-            fit.coast_speed_max_kmh,
-            fit.drive_efficiency_scale,
-            fit.drive_efficiency_stderr,
-            fit.drive_samples,
-        );
-        // What is written must read back.
-        ecolap::model::Vehicle::from_toml(&out.display().to_string(), &text)?;
-        write_atomic(out, text.as_bytes())?;
+        write_fitted_vehicle(out, &s, &fit)?;
     }
     if args.output.json {
         return print_json(&fit);
     }
+    print_fit(&s, &fit);
+    if let Some(out) = &args.out {
+        println!("wrote {} (use it with --vehicle)", out.display());
+    }
+    Ok(())
+}
+
+/// The vehicle with the fitted road load and drive scale, its provenance in a
+/// comment, checked to read back before it is written.
+fn write_fitted_vehicle(out: &std::path::Path, s: &Scenario, fit: &LapFit) -> anyhow::Result<()> {
+    let vehicle = fit.vehicle(&s.vehicle)?;
+    let body = toml::to_string(&vehicle)?;
+    let text = format!(
+        "# {} recalibrated by `ecolap fit lap` from {}, at {:.1} kg:\n\
+         #   A = {:.3} ± {:.3} N, B = {:.4} ± {:.4} N/(m/s), C = {:.5} ± {:.5} N/(m/s)²\n\
+         #   (from {} coasting phases, {:.1}–{:.1} km/h), drive efficiency scale\n\
+         #   {:.4} ± {:.4} (from {} drive samples). Every other field is the vehicle's\n\
+         #   as it was; the cornering drag is kept (ratio folded into its stiffness).\n\n{body}",
+        vehicle.name,
+        fit.file,
+        fit.mass_kg,
+        fit.a_n,
+        fit.a_stderr_n,
+        fit.b_n_per_mps,
+        fit.b_stderr_n_per_mps,
+        fit.c_n_per_mps2,
+        fit.c_stderr_n_per_mps2,
+        fit.coast_phases,
+        fit.coast_speed_min_kmh,
+        fit.coast_speed_max_kmh,
+        fit.drive_efficiency_scale,
+        fit.drive_efficiency_stderr,
+        fit.drive_samples,
+    );
+    // What is written must read back.
+    ecolap::model::Vehicle::from_toml(&out.display().to_string(), &text)?;
+    write_atomic(out, text.as_bytes())?;
+    Ok(())
+}
+
+/// The fit against the vehicle as it was, and a note where A, B and C are loose.
+fn print_fit(s: &Scenario, fit: &LapFit) {
     println!(
         "{}: recalibrated at {:.1} kg on {} ({} coasting phases over {:.0} s, {:.1}–{:.1} km/h; {} drive samples)",
         fit.file,
@@ -211,10 +227,6 @@ pub fn lap(args: FitLapArgs) -> anyhow::Result<()> {
             fit.coast_speed_max_kmh
         );
     }
-    if let Some(out) = &args.out {
-        println!("wrote {} (use it with --vehicle)", out.display());
-    }
-    Ok(())
 }
 
 /// A fitted coefficient whose standard error is over this share of it is

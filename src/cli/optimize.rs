@@ -416,22 +416,7 @@ fn print_drivability(r: &StrategyReport) {
 
 pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
     let t_command = Instant::now();
-    let mut s = scenario_from(&args.scenario)?;
-    if let Some(t) = args.lap_time_s {
-        if !(t.is_finite() && t > 0.0) {
-            anyhow::bail!("--lap-time-s: expected a positive time in s, found {t}");
-        }
-        s.limits.lap_time_max_s = t;
-    }
-    if !(args.dp_speed_step_mps.is_finite()
-        && args.dp_speed_step_mps > 0.0
-        && args.dp_speed_step_mps <= 1.0)
-    {
-        anyhow::bail!(
-            "--dp-speed-step-mps: expected a step in (0, 1] m/s, found {}",
-            args.dp_speed_step_mps
-        );
-    }
+    let s = strategy_scenario(&args)?;
     if let Some(p) = args.on_time_probability {
         return super::on_time::by_risk(&args, &s, p);
     }
@@ -515,6 +500,27 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
         print_regen_comparison(&reports, &same);
     }
     Ok(())
+}
+
+/// The scenario `optimize strategy` solves, its own options checked.
+fn strategy_scenario(args: &OptStrategyArgs) -> anyhow::Result<ecolap::model::Scenario> {
+    let mut s = scenario_from(&args.scenario)?;
+    if let Some(t) = args.lap_time_s {
+        if !(t.is_finite() && t > 0.0) {
+            anyhow::bail!("--lap-time-s: expected a positive time in s, found {t}");
+        }
+        s.limits.lap_time_max_s = t;
+    }
+    if !(args.dp_speed_step_mps.is_finite()
+        && args.dp_speed_step_mps > 0.0
+        && args.dp_speed_step_mps <= 1.0)
+    {
+        anyhow::bail!(
+            "--dp-speed-step-mps: expected a step in (0, 1] m/s, found {}",
+            args.dp_speed_step_mps
+        );
+    }
+    Ok(s)
 }
 
 /// `--save` and `--trace-csv` for the first case.

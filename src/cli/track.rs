@@ -48,7 +48,60 @@ pub fn info(args: TrackInfoArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// What `track import` reports.
+#[derive(Serialize)]
+struct ImportReport<'a> {
+    name: &'a str,
+    format: ecolap::io::import::SourceFormat,
+    out: String,
+    length_m: f64,
+    points: usize,
+    closed: bool,
+    elevation_min_m: f64,
+    elevation_max_m: f64,
+    /// The horizontal path's smoothing (noise found, m; raw length, m).
+    path_smoothing: Option<ecolap::io::import::PathSmoothing>,
+}
+
 pub fn import(args: TrackImportArgs) -> anyhow::Result<()> {
+    let opt = import_options(&args)?;
+    let name = args
+        .name
+        .clone()
+        .or_else(|| {
+            args.out
+                .file_stem()
+                .map(|s| s.to_string_lossy().to_string())
+        })
+        .unwrap_or_else(|| "imported".into());
+    let imported = import_track(&args.input, &name, &opt)?;
+    let (track, format) = (&imported.track, imported.format);
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| anyhow::anyhow!("--out: cannot create folder {}: {e}", dir.display()))?;
+    }
+    write_atomic(&args.out, track.to_csv().as_bytes())?;
+    let (lo, hi) = track.elevation_range_m();
+    let r = ImportReport {
+        name: &track.name,
+        format,
+        out: args.out.display().to_string(),
+        length_m: track.length_m(),
+        points: track.points.len(),
+        closed: track.closed,
+        elevation_min_m: lo,
+        elevation_max_m: hi,
+        path_smoothing: imported.path,
+    };
+    if args.output.json {
+        return print_json(&r);
+    }
+    print_import(&args, &opt, &r);
+    Ok(())
+}
+
+/// The import options, each distance checked.
+fn import_options(args: &TrackImportArgs) -> anyhow::Result<ImportOptions> {
     for (flag, v) in [
         ("--width-m", args.width_m),
         ("--elevation-smoothing-m", args.elevation_smoothing_m),
@@ -63,16 +116,7 @@ pub fn import(args: TrackImportArgs) -> anyhow::Result<()> {
             );
         }
     }
-    let name = args
-        .name
-        .clone()
-        .or_else(|| {
-            args.out
-                .file_stem()
-                .map(|s| s.to_string_lossy().to_string())
-        })
-        .unwrap_or_else(|| "imported".into());
-    let opt = ImportOptions {
+    Ok(ImportOptions {
         closure: if args.closed {
             Closure::Closed
         } else if args.open {
@@ -86,42 +130,10 @@ pub fn import(args: TrackImportArgs) -> anyhow::Result<()> {
         max_gap_m: args.max_gap_m,
         closure_tolerance_m: args.closure_tolerance_m,
         smooth_path: !args.no_path_smoothing,
-    };
-    let imported = import_track(&args.input, &name, &opt)?;
-    let (track, format) = (&imported.track, imported.format);
-    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| anyhow::anyhow!("--out: cannot create folder {}: {e}", dir.display()))?;
-    }
-    write_atomic(&args.out, track.to_csv().as_bytes())?;
-    let (lo, hi) = track.elevation_range_m();
-    #[derive(Serialize)]
-    struct Report<'a> {
-        name: &'a str,
-        format: ecolap::io::import::SourceFormat,
-        out: String,
-        length_m: f64,
-        points: usize,
-        closed: bool,
-        elevation_min_m: f64,
-        elevation_max_m: f64,
-        /// The horizontal path's smoothing (noise found, m; raw length, m).
-        path_smoothing: Option<ecolap::io::import::PathSmoothing>,
-    }
-    let r = Report {
-        name: &track.name,
-        format,
-        out: args.out.display().to_string(),
-        length_m: track.length_m(),
-        points: track.points.len(),
-        closed: track.closed,
-        elevation_min_m: lo,
-        elevation_max_m: hi,
-        path_smoothing: imported.path,
-    };
-    if args.output.json {
-        return print_json(&r);
-    }
+    })
+}
+
+fn print_import(args: &TrackImportArgs, opt: &ImportOptions, r: &ImportReport) {
     println!(
         "imported {} ({:?}) → {}: {:.1} m, {} samples, {}, elevation {:.2} … {:.2} m",
         args.input.display(),
@@ -142,10 +154,10 @@ pub fn import(args: TrackImportArgs) -> anyhow::Result<()> {
             (true, _) => "a closed loop".to_string(),
             (false, _) => "open".to_string(),
         },
-        lo,
-        hi
+        r.elevation_min_m,
+        r.elevation_max_m
     );
-    if let Some(p) = imported.path {
+    if let Some(p) = r.path_smoothing {
         println!(
             "  path smoothed: GPS noise about {:.2} m (raw length {:.1} m, {:+.2} %; λ {:.3e}, {:.0} degrees of freedom)",
             p.noise_m,
@@ -155,5 +167,4 @@ pub fn import(args: TrackImportArgs) -> anyhow::Result<()> {
             p.dof
         );
     }
-    Ok(())
 }

@@ -6,6 +6,7 @@
 use super::Session;
 use super::worker::{Job, JobKind, Message, Outcome};
 use crate::opt::price::Price;
+use crate::sim::Action;
 
 /// What applying a result replaced, to put it back: only that, and only while
 /// the scenario is the one it was applied to.
@@ -138,53 +139,7 @@ impl Session {
                 z,
                 energy_j,
                 feasible,
-            } => {
-                self.last_feasible = Some(feasible);
-                if feasible && self.job_kind == Some(JobKind::StrategyDp) {
-                    self.dp_energy = Some((self.job_rev, energy_j));
-                }
-                self.ga_gap = match (self.job_kind, self.dp_energy) {
-                    (Some(JobKind::StrategyGa), Some((rev, dp_j)))
-                        if feasible && rev == self.job_rev =>
-                    {
-                        Some(GaGap {
-                            ga_j: energy_j,
-                            dp_j,
-                            rev,
-                        })
-                    }
-                    _ => None,
-                };
-                if z.len() != self.base.segment_count() || self.job_rev != self.live.rev {
-                    self.message =
-                        "The scenario changed while the optimiser ran: its strategy is for the \
-                        old one and was not applied."
-                            .into();
-                } else if feasible {
-                    let old = Replaced::Strategy(self.settings.strategy.clone());
-                    self.settings.strategy = z;
-                    let per = if self.base.race.laps > 1 {
-                        "for the race"
-                    } else {
-                        "per lap"
-                    };
-                    self.message = format!("Applied the optimal strategy: {energy_j:.0} J {per}.");
-                    self.resimulate();
-                    self.price_plan();
-                    if self.job_kind == Some(JobKind::StrategyDp) {
-                        // The same DP as the live one: the optimum of this scenario.
-                        self.strategy_is_optimal(self.job_started.elapsed().as_secs_f64());
-                    } else {
-                        self.strategy_replaced();
-                    }
-                    self.undo = Some(Undo {
-                        replaced: old,
-                        rev: self.live.rev,
-                    });
-                } else {
-                    self.message = "No strategy meets the lap rules with these settings (raise the lap time limit).".into();
-                }
-            }
+            } => self.apply_strategy(z, energy_j, feasible),
             // Only the live price job brings these.
             Outcome::Unconstrained(_) => {}
             Outcome::Regen(c) => {
@@ -206,6 +161,55 @@ impl Session {
             }
         }
         self.saw();
+    }
+
+    /// A strategy job's outcome: its gap to the DP noted, applied when it is legal
+    /// and for the scenario on screen (else said why not).
+    fn apply_strategy(&mut self, z: Vec<Action>, energy_j: f64, feasible: bool) {
+        self.last_feasible = Some(feasible);
+        if feasible && self.job_kind == Some(JobKind::StrategyDp) {
+            self.dp_energy = Some((self.job_rev, energy_j));
+        }
+        self.ga_gap = match (self.job_kind, self.dp_energy) {
+            (Some(JobKind::StrategyGa), Some((rev, dp_j))) if feasible && rev == self.job_rev => {
+                Some(GaGap {
+                    ga_j: energy_j,
+                    dp_j,
+                    rev,
+                })
+            }
+            _ => None,
+        };
+        if z.len() != self.base.segment_count() || self.job_rev != self.live.rev {
+            self.message = "The scenario changed while the optimiser ran: its strategy is for the \
+                old one and was not applied."
+                .into();
+        } else if feasible {
+            let old = Replaced::Strategy(self.settings.strategy.clone());
+            self.settings.strategy = z;
+            let per = if self.base.race.laps > 1 {
+                "for the race"
+            } else {
+                "per lap"
+            };
+            self.message = format!("Applied the optimal strategy: {energy_j:.0} J {per}.");
+            self.resimulate();
+            self.price_plan();
+            if self.job_kind == Some(JobKind::StrategyDp) {
+                // The same DP as the live one: the optimum of this scenario.
+                self.strategy_is_optimal(self.job_started.elapsed().as_secs_f64());
+            } else {
+                self.strategy_replaced();
+            }
+            self.undo = Some(Undo {
+                replaced: old,
+                rev: self.live.rev,
+            });
+        } else {
+            self.message =
+                "No strategy meets the lap rules with these settings (raise the lap time limit)."
+                    .into();
+        }
     }
 
     /// The last applied result that can be undone (the scenario is still the one

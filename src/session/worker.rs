@@ -279,62 +279,9 @@ fn run(
         )
     };
     match kind {
-        JobKind::BrakingGa => {
-            let settings = GaSettings::new(defaults::BRAKING_POPULATION, seed);
-            // Generations counted across the attempts, for one convergence plot.
-            let (mut step, mut done_evals, mut last) = (0usize, 0usize, (0usize, 0usize));
-            let best = optimize_braking(
-                &s.vehicle,
-                &s.powertrain,
-                BrakingSetup::paper(s),
-                &settings,
-                defaults::BRAKING_ATTEMPTS,
-                Some(cancel),
-                |k, p| {
-                    if k != last.0 {
-                        done_evals += last.1;
-                    }
-                    last = (k, p.evaluations);
-                    step += 1;
-                    progress(step, -p.best_cost, done_evals + p.evaluations);
-                },
-            );
-            Ok((!best.cancelled).then(|| Outcome::Torque {
-                torque_nm: best.torque_nm.clone(),
-                recovered_energy_j: best.summary.recovered_energy_j,
-            }))
-        }
+        JobKind::BrakingGa => Ok(braking_job(s, seed, cancel, &progress)),
         JobKind::StrategyGa | JobKind::StrategyDp => {
-            let solver: Box<dyn StrategySolver> = if kind == JobKind::StrategyGa {
-                Box::new(GaSolver::new(
-                    GaGenome::default(),
-                    s,
-                    defaults::STRATEGY_POPULATION,
-                    defaults::STRATEGY_GENERATIONS,
-                    seed,
-                ))
-            } else {
-                Box::new(DpSolver(DpSettings::default()))
-            };
-            // The DP tells its multiplier (λ) in `mean_cost`.
-            let dp = kind == JobKind::StrategyDp;
-            let mut observe = |p: &Progress| {
-                let msg = Message::Progress {
-                    generation: p.generation,
-                    best: p.best_cost,
-                    evaluations: p.evaluations,
-                    lambda_j_per_s: dp.then_some(p.mean_cost),
-                };
-                send(tx, msg, wake)
-            };
-            let mut control = Control::new(Some(cancel), &mut observe);
-            Ok(solver
-                .solve(s, brake, &mut control)
-                .map(|o| Outcome::Strategy {
-                    energy_j: o.summary.energy_j,
-                    feasible: o.feasible,
-                    z: o.z,
-                }))
+            Ok(strategy_job(kind, s, brake, seed, cancel, tx, wake))
         }
         JobKind::Unconstrained => {
             let found = unconstrained_optimum(s, brake, cancel);
@@ -348,32 +295,116 @@ fn run(
             ))))
         }
         JobKind::TradeOff(param) => trade_off(s, brake, param, cancel, &progress),
-        JobKind::Sensitivity => {
-            let pairs = cases(
-                &defaults::SWEEP_MASS_RATIOS,
-                &defaults::SWEEP_RESISTANCE_RATIOS,
-            );
-            let mut observe = |p: &Progress| progress(p.generation, f64::NAN, p.evaluations);
-            let mut control = Control::new(Some(cancel), &mut observe);
-            let out = sensitivity(
-                &s.vehicle,
-                &s.powertrain,
-                BrakingSetup::paper(s),
-                &GaSettings::new(defaults::BRAKING_POPULATION, seed),
-                defaults::SWEEP_ATTEMPTS,
-                &pairs,
-                &mut control,
-            )?;
-            let Some(mut cases) = out else {
-                return Ok(None);
-            };
-            // What each case costs per race, at its optimum.
-            if !race_energies(s, brake, &mut cases, Some(cancel))? {
-                return Ok(None);
-            }
-            Ok(Some(Outcome::Sensitivity(cases)))
-        }
+        JobKind::Sensitivity => sensitivity_job(s, brake, seed, cancel, &progress),
     }
+}
+
+/// The braking GA's attempts, their generations counted across the attempts
+/// for one convergence plot.
+fn braking_job(
+    s: &Scenario,
+    seed: u64,
+    cancel: &AtomicBool,
+    progress: &dyn Fn(usize, f64, usize),
+) -> Option<Outcome> {
+    let settings = GaSettings::new(defaults::BRAKING_POPULATION, seed);
+    // Generations counted across the attempts, for one convergence plot.
+    let (mut step, mut done_evals, mut last) = (0usize, 0usize, (0usize, 0usize));
+    let best = optimize_braking(
+        &s.vehicle,
+        &s.powertrain,
+        BrakingSetup::paper(s),
+        &settings,
+        defaults::BRAKING_ATTEMPTS,
+        Some(cancel),
+        |k, p| {
+            if k != last.0 {
+                done_evals += last.1;
+            }
+            last = (k, p.evaluations);
+            step += 1;
+            progress(step, -p.best_cost, done_evals + p.evaluations);
+        },
+    );
+    (!best.cancelled).then(|| Outcome::Torque {
+        torque_nm: best.torque_nm.clone(),
+        recovered_energy_j: best.summary.recovered_energy_j,
+    })
+}
+
+/// The strategy GA or the DP (which tells its multiplier λ in `mean_cost`).
+fn strategy_job(
+    kind: JobKind,
+    s: &Scenario,
+    brake: BrakeMode,
+    seed: u64,
+    cancel: &AtomicBool,
+    tx: &SyncSender<Message>,
+    wake: &(dyn Fn() + Send + Sync),
+) -> Option<Outcome> {
+    let solver: Box<dyn StrategySolver> = if kind == JobKind::StrategyGa {
+        Box::new(GaSolver::new(
+            GaGenome::default(),
+            s,
+            defaults::STRATEGY_POPULATION,
+            defaults::STRATEGY_GENERATIONS,
+            seed,
+        ))
+    } else {
+        Box::new(DpSolver(DpSettings::default()))
+    };
+    // The DP tells its multiplier (λ) in `mean_cost`.
+    let dp = kind == JobKind::StrategyDp;
+    let mut observe = |p: &Progress| {
+        let msg = Message::Progress {
+            generation: p.generation,
+            best: p.best_cost,
+            evaluations: p.evaluations,
+            lambda_j_per_s: dp.then_some(p.mean_cost),
+        };
+        send(tx, msg, wake)
+    };
+    let mut control = Control::new(Some(cancel), &mut observe);
+    solver
+        .solve(s, brake, &mut control)
+        .map(|o| Outcome::Strategy {
+            energy_j: o.summary.energy_j,
+            feasible: o.feasible,
+            z: o.z,
+        })
+}
+
+/// The mass and resistance sweeps, each case's race energy at its optimum.
+fn sensitivity_job(
+    s: &Scenario,
+    brake: BrakeMode,
+    seed: u64,
+    cancel: &AtomicBool,
+    progress: &dyn Fn(usize, f64, usize),
+) -> Result<Option<Outcome>, ModelError> {
+    let pairs = cases(
+        &defaults::SWEEP_MASS_RATIOS,
+        &defaults::SWEEP_RESISTANCE_RATIOS,
+    );
+    let mut observe = |p: &Progress| progress(p.generation, f64::NAN, p.evaluations);
+    let mut control = Control::new(Some(cancel), &mut observe);
+    let out = sensitivity(
+        &s.vehicle,
+        &s.powertrain,
+        BrakingSetup::paper(s),
+        &GaSettings::new(defaults::BRAKING_POPULATION, seed),
+        defaults::SWEEP_ATTEMPTS,
+        &pairs,
+        &mut control,
+    )?;
+    let Some(mut cases) = out else {
+        return Ok(None);
+    };
+    // What each case costs per race, at its optimum.
+    if !race_energies(s, brake, &mut cases, Some(cancel))? {
+        return Ok(None);
+    }
+    Ok(Some(Outcome::Sensitivity(cases)))
 }
 
 /// The DP optimum at each of [`trade_off_values`] of `param` around the

@@ -101,108 +101,134 @@ fn status_ui(ui: &mut Ui, state: &LiveState) {
 
 /// The figures, with the difference from the baseline beside each when pinned.
 fn figures_ui(ui: &mut Ui, session: &Session, shown: &crate::session::figures::PanelFigures) {
-    let lap = &shown.lap;
-    let laps = shown.laps;
     let diff = if shown.stale {
         None
     } else {
         session.difference()
     };
-    let stale = shown.stale;
-    let value = |text: String| {
-        if stale {
-            RichText::new(text).color(Color32::GRAY)
-        } else {
-            RichText::new(text)
-        }
-    };
-    let delta = |ui: &mut Ui, d: Option<String>| {
-        ui.label(RichText::new(d.unwrap_or_default()).color(Color32::LIGHT_BLUE));
-    };
     egui::Grid::new("lap").num_columns(3).show(ui, |ui| {
-        ui.label(if laps > 1 {
-            "Race energy"
-        } else {
-            "Net energy"
-        });
-        ui.label(value(session.settings.energy(lap.energy_j)).strong());
+        energy_rows_ui(ui, session, shown, diff.as_ref());
+        time_rows_ui(ui, shown, diff.as_ref());
+    });
+}
+
+/// A figure, grey while it is the last legal result rather than the edit's.
+fn value(text: String, stale: bool) -> RichText {
+    if stale {
+        RichText::new(text).color(Color32::GRAY)
+    } else {
+        RichText::new(text)
+    }
+}
+
+/// The difference from the pinned baseline, if any.
+fn delta(ui: &mut Ui, d: Option<String>) {
+    ui.label(RichText::new(d.unwrap_or_default()).color(Color32::LIGHT_BLUE));
+}
+
+/// The energy rows: race (or net) energy, per lap, efficiency, drive and recovered.
+fn energy_rows_ui(
+    ui: &mut Ui,
+    session: &Session,
+    shown: &crate::session::figures::PanelFigures,
+    diff: Option<&Difference>,
+) {
+    let (lap, laps, stale) = (&shown.lap, shown.laps, shown.stale);
+    ui.label(if laps > 1 {
+        "Race energy"
+    } else {
+        "Net energy"
+    });
+    ui.label(value(session.settings.energy(lap.energy_j), stale).strong());
+    delta(
+        ui,
+        diff.and_then(|d| {
+            d.race_energy_j
+                .map(|j| format!("{j:+.0} J ({:+.2} %)", d.energy_pct))
+        }),
+    );
+    ui.end_row();
+    if let Some(shapes) = diff.and_then(|d| d.shapes.clone()) {
+        ui.label("Baseline");
+        ui.label(RichText::new(format!("{shapes}: compared per lap")).color(Color32::LIGHT_BLUE));
+        ui.end_row();
+    }
+    if laps > 1 || diff.is_some_and(|d| d.shapes.is_some()) {
+        ui.label("Per lap");
+        ui.label(value(
+            session.settings.energy(lap.energy_j / laps as f64),
+            stale,
+        ));
         delta(
             ui,
-            diff.as_ref().and_then(|d| {
-                d.race_energy_j
-                    .map(|j| format!("{j:+.0} J ({:+.2} %)", d.energy_pct))
+            diff.map(|d| {
+                if d.shapes.is_some() {
+                    format!("{:+.0} J ({:+.2} %)", d.lap_energy_j, d.energy_pct)
+                } else {
+                    format!("{:+.0} J", d.lap_energy_j)
+                }
             }),
         );
         ui.end_row();
-        if let Some(shapes) = diff.as_ref().and_then(|d| d.shapes.clone()) {
-            ui.label("Baseline");
-            ui.label(
-                RichText::new(format!("{shapes}: compared per lap")).color(Color32::LIGHT_BLUE),
-            );
-            ui.end_row();
-        }
-        if laps > 1 || diff.as_ref().is_some_and(|d| d.shapes.is_some()) {
-            ui.label("Per lap");
-            ui.label(value(session.settings.energy(lap.energy_j / laps as f64)));
-            delta(
-                ui,
-                diff.as_ref().map(|d| {
-                    if d.shapes.is_some() {
-                        format!("{:+.0} J ({:+.2} %)", d.lap_energy_j, d.energy_pct)
-                    } else {
-                        format!("{:+.0} J", d.lap_energy_j)
-                    }
-                }),
-            );
-            ui.end_row();
-        }
-        ui.label("Efficiency");
-        ui.label(value(format!(
-            "{:.0} km/kWh",
-            km_per_kwh(lap.distance_m, lap.energy_j)
-        )));
-        delta(
-            ui,
-            diff.as_ref()
-                .map(|d: &Difference| format!("{:+.1} km/kWh", d.km_per_kwh)),
-        );
-        ui.end_row();
-        ui.label("Drive / recovered");
-        ui.label(value(format!(
+    }
+    ui.label("Efficiency");
+    ui.label(value(
+        format!("{:.0} km/kWh", km_per_kwh(lap.distance_m, lap.energy_j)),
+        stale,
+    ));
+    delta(ui, diff.map(|d| format!("{:+.1} km/kWh", d.km_per_kwh)));
+    ui.end_row();
+    ui.label("Drive / recovered");
+    ui.label(value(
+        format!(
             "{} / {}",
             session.settings.energy(lap.drive_energy_j),
             session.settings.energy(lap.recovered_energy_j)
-        )));
-        ui.end_row();
-        ui.label(if laps > 1 { "Race time" } else { "Lap time" });
-        ui.label(value(format!(
+        ),
+        stale,
+    ));
+    ui.end_row();
+}
+
+/// The time rows: race (or lap) time, stops, distance, where the braking starts.
+fn time_rows_ui(
+    ui: &mut Ui,
+    shown: &crate::session::figures::PanelFigures,
+    diff: Option<&Difference>,
+) {
+    let (lap, laps, stale) = (&shown.lap, shown.laps, shown.stale);
+    ui.label(if laps > 1 { "Race time" } else { "Lap time" });
+    ui.label(value(
+        format!(
             "{:.1} s (limit {:.0} s)",
             lap.lap_time_s, shown.time_limit_s
-        )));
-        delta(
-            ui,
-            diff.as_ref()
-                .and_then(|d| d.time_s.map(|t| format!("{t:+.1} s"))),
-        );
+        ),
+        stale,
+    ));
+    delta(
+        ui,
+        diff.and_then(|d| d.time_s.map(|t| format!("{t:+.1} s"))),
+    );
+    ui.end_row();
+    if shown.stops_per_lap > 0 {
+        ui.label("Stops made");
+        ui.label(value(
+            format!("{} of {}", lap.stops_made, laps * shown.stops_per_lap),
+            stale,
+        ));
         ui.end_row();
-        if shown.stops_per_lap > 0 {
-            ui.label("Stops made");
-            ui.label(value(format!(
-                "{} of {}",
-                lap.stops_made,
-                laps * shown.stops_per_lap
-            )));
-            ui.end_row();
-        }
-        ui.label("Distance");
-        ui.label(value(format!("{:.1} m", lap.distance_m)));
+    }
+    ui.label("Distance");
+    ui.label(value(format!("{:.1} m", lap.distance_m), stale));
+    ui.end_row();
+    if let (Some(bs), Some(bv)) = (lap.brake_start_m, lap.brake_start_speed_mps) {
+        ui.label("Braking from");
+        ui.label(value(
+            format!("{bs:.0} m at {:.1} km/h", mps_to_kmh(bv)),
+            stale,
+        ));
         ui.end_row();
-        if let (Some(bs), Some(bv)) = (lap.brake_start_m, lap.brake_start_speed_mps) {
-            ui.label("Braking from");
-            ui.label(value(format!("{bs:.0} m at {:.1} km/h", mps_to_kmh(bv))));
-            ui.end_row();
-        }
-    });
+    }
 }
 
 /// How drivable the plan is, and what drivability costs against the unconstrained
