@@ -17,7 +17,7 @@
 use serde::Serialize;
 
 use super::log_laps::LogError;
-use crate::io::log_csv::Log;
+use crate::io::log_csv::{Log, LogSample};
 use crate::model::Track;
 
 /// How far beyond the road's edge a GPS position may lie before it is not on the
@@ -164,14 +164,41 @@ pub fn place_on_track(log: &mut Log, track: &Track) -> Result<Option<GpsMatch>, 
         lateral.push(m.3);
         prev = Some((m.1, smp.t_s));
     }
-    // Unwrapped along the race: a closed lap's distance steps back by a lap at the
-    // line; a log that starts in the second half of a lap starts before the line.
+    let gps_d = unwrapped(&lap_s, track.closed, length);
+    let mut race = corrected_odometer(&log.samples, &gps_d);
+    let s = &log.samples;
+    // A run that starts at rest within a few metres of the start line starts on
+    // it (the GPS cannot place a standing car to better than its noise, and the
+    // lap's drive-off energy would be cut at the wrong place).
+    if s[0].speed_mps < REST_MPS && race[0].abs() <= START_SNAP_M {
+        let d0 = race[0];
+        race.iter_mut().for_each(|d| *d -= d0);
+    }
+    let n = s.len() as f64;
+    let rms = |v: &mut dyn Iterator<Item = f64>| (v.map(|x| x * x).sum::<f64>() / n).sqrt();
+    let along_rms_m = rms(&mut race.iter().zip(&gps_d).map(|(a, b)| a - b));
+    let placed = GpsMatch {
+        samples: s.len(),
+        lateral_rms_m: rms(&mut lateral.iter().copied()),
+        lateral_max_m: lateral.iter().fold(0.0, |a: f64, b| a.max(b.abs())),
+        along_rms_m,
+    };
+    for (smp, d) in log.samples.iter_mut().zip(race) {
+        smp.distance_m = Some(d);
+    }
+    Ok(Some(placed))
+}
+
+/// The lap distances unwrapped along the race: a closed lap's distance steps back
+/// by a lap at the line; a log that starts in the second half of a lap starts
+/// before the line.
+fn unwrapped(lap_s: &[f64], closed: bool, length: f64) -> Vec<f64> {
     let mut gps_d = Vec::with_capacity(lap_s.len());
     for (k, &s) in lap_s.iter().enumerate() {
         let d = match gps_d.last() {
-            None if track.closed && s > 0.5 * length => s - length,
+            None if closed && s > 0.5 * length => s - length,
             None => s,
-            Some(&d0) if track.closed => {
+            Some(&d0) if closed => {
                 let prev_s = lap_s[k - 1];
                 let step = (s - prev_s + 0.5 * length).rem_euclid(length) - 0.5 * length;
                 d0 + step
@@ -180,8 +207,13 @@ pub fn place_on_track(log: &mut Log, track: &Track) -> Result<Option<GpsMatch>, 
         };
         gps_d.push(d);
     }
+    gps_d
+}
+
+/// The race distance of every sample: the speed integral, corrected by the GPS
+/// (`gps_d`) averaged over a moving window, never backwards.
+fn corrected_odometer(s: &[LogSample], gps_d: &[f64]) -> Vec<f64> {
     // The speed integral, corrected by the GPS over a moving window.
-    let s = &log.samples;
     let mut odo = vec![0.0; s.len()];
     for k in 1..s.len() {
         odo[k] =
@@ -203,24 +235,5 @@ pub fn place_on_track(log: &mut Log, track: &Track) -> Result<Option<GpsMatch>, 
         // Never backwards: the correction may not undo the car's own motion.
         race.push(race.last().map_or(d, |&p: &f64| p.max(d)));
     }
-    // A run that starts at rest within a few metres of the start line starts on
-    // it (the GPS cannot place a standing car to better than its noise, and the
-    // lap's drive-off energy would be cut at the wrong place).
-    if s[0].speed_mps < REST_MPS && race[0].abs() <= START_SNAP_M {
-        let d0 = race[0];
-        race.iter_mut().for_each(|d| *d -= d0);
-    }
-    let n = s.len() as f64;
-    let rms = |v: &mut dyn Iterator<Item = f64>| (v.map(|x| x * x).sum::<f64>() / n).sqrt();
-    let along_rms_m = rms(&mut race.iter().zip(&gps_d).map(|(a, b)| a - b));
-    let placed = GpsMatch {
-        samples: s.len(),
-        lateral_rms_m: rms(&mut lateral.iter().copied()),
-        lateral_max_m: lateral.iter().fold(0.0, |a: f64, b| a.max(b.abs())),
-        along_rms_m,
-    };
-    for (smp, d) in log.samples.iter_mut().zip(race) {
-        smp.distance_m = Some(d);
-    }
-    Ok(Some(placed))
+    race
 }

@@ -96,45 +96,7 @@ pub fn banded_pulse_and_glide(
                 let Some(line) = lines.iter().find(|l| l.segment >= k).copied() else {
                     break;
                 };
-                // Too fast to stop at the line from here? Coast earlier: back off the
-                // free segments before the zone one by one until the stop works.
-                let mut chosen = None;
-                for back in 0..=MAX_BACK_OFF_SEGMENTS.min(k) {
-                    let mut from = k - back;
-                    if back > 0 && rules[from] != SegmentRule::Free {
-                        break;
-                    }
-                    // A coast shorter than the minimum before a zone that may
-                    // brake at once would be a run too short to drive.
-                    if (1..min).contains(&back) {
-                        continue;
-                    }
-                    // Coasting from here must not leave a drive run shorter than the
-                    // minimum before it: coast that run too.
-                    let mut start = from;
-                    while start > 0
-                        && z[start - 1] == Action::Drive
-                        && rules[start - 1] == SegmentRule::Free
-                    {
-                        start -= 1;
-                    }
-                    let whole = start == 0 || rules[start - 1] == SegmentRule::Free;
-                    if start < from && from - start < min && whole {
-                        from = start;
-                    }
-                    let mut trial = states[from];
-                    if (from..k).any(|j| stepper.segment(&mut trial, j, Action::Coast)) {
-                        break;
-                    }
-                    let (zone, ended, valid) =
-                        best_brake_start(scenario, &stepper, &trial, k, line);
-                    if valid || chosen.is_none() {
-                        chosen = Some((from, zone, ended));
-                    }
-                    if valid {
-                        break;
-                    }
-                }
+                let chosen = zone_entry(scenario, &stepper, &rules, &z, &states, k, line, min);
                 let Some((from, zone, ended)) = chosen else {
                     break;
                 };
@@ -151,6 +113,61 @@ pub fn banded_pulse_and_glide(
         }
     }
     Strategy::new(z).unwrap_or_else(|_| Strategy::uniform(Action::Drive, n))
+}
+
+/// Where the plan enters the braking zone at segment `k` before `line`: the
+/// first of 0, 1, … free segments back from the zone (never a coast shorter than
+/// the minimum run `min`, and never leaving a drive shorter than it) from which
+/// coasting in and the best brake start stop the car by the rules; else the
+/// latest one tried. The segment it coasts from, the zone's actions and state,
+/// and whether the run ended there.
+#[allow(clippy::too_many_arguments)]
+fn zone_entry(
+    scenario: &Scenario,
+    stepper: &LapStepper,
+    rules: &[SegmentRule],
+    z: &[Action],
+    states: &[LapState],
+    k: usize,
+    line: RestLine,
+    min: usize,
+) -> Option<(usize, (Vec<Action>, LapState), bool)> {
+    // Too fast to stop at the line from here? Coast earlier: back off the
+    // free segments before the zone one by one until the stop works.
+    let mut chosen = None;
+    for back in 0..=MAX_BACK_OFF_SEGMENTS.min(k) {
+        let mut from = k - back;
+        if back > 0 && rules[from] != SegmentRule::Free {
+            break;
+        }
+        // A coast shorter than the minimum before a zone that may
+        // brake at once would be a run too short to drive.
+        if (1..min).contains(&back) {
+            continue;
+        }
+        // Coasting from here must not leave a drive run shorter than the
+        // minimum before it: coast that run too.
+        let mut start = from;
+        while start > 0 && z[start - 1] == Action::Drive && rules[start - 1] == SegmentRule::Free {
+            start -= 1;
+        }
+        let whole = start == 0 || rules[start - 1] == SegmentRule::Free;
+        if start < from && from - start < min && whole {
+            from = start;
+        }
+        let mut trial = states[from];
+        if (from..k).any(|j| stepper.segment(&mut trial, j, Action::Coast)) {
+            break;
+        }
+        let (zone, ended, valid) = best_brake_start(scenario, stepper, &trial, k, line);
+        if valid || chosen.is_none() {
+            chosen = Some((from, zone, ended));
+        }
+        if valid {
+            break;
+        }
+    }
+    chosen
 }
 
 /// How many free segments before a braking zone the heuristic may turn to coasting
