@@ -20,7 +20,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::input::{Table, read_text};
+use super::input::{Row, Table, read_text};
 use crate::model::ModelError;
 
 /// The longest gap between two samples, s: more is missing data.
@@ -69,6 +69,68 @@ impl Log {
     /// Parses a log's text; `source` names it in messages.
     pub fn parse(source: &str, text: &str) -> Result<Self, ModelError> {
         let table = Table::parse(source, text)?;
+        let cols = Columns::find(source, &table)?;
+        let mut samples: Vec<LogSample> = Vec::new();
+        let mut last_line = 0;
+        for row in table.rows() {
+            let sample = cols.sample(source, &row)?;
+            if let Some(prev) = samples.last() {
+                check_step(source, &row, prev.t_s, sample.t_s, last_line)?;
+            }
+            samples.push(sample);
+            last_line = row.line;
+        }
+        if samples.len() < 2 {
+            return Err(ModelError::invalid(
+                source,
+                "rows",
+                format!("expected at least 2 samples, found {}", samples.len()),
+            ));
+        }
+        Ok(Self {
+            source: source.to_string(),
+            samples,
+            power: cols.power,
+        })
+    }
+
+    /// The electric energy drawn from sample 0 to each sample, J: the cumulative
+    /// column as logged (from its first value), or the power integrated by the
+    /// trapezoid rule.
+    pub fn cumulative_energy_j(&self) -> Vec<f64> {
+        let s = &self.samples;
+        if self.power == PowerColumn::Energy {
+            let e0 = s[0].energy_j.unwrap_or(0.0);
+            return s.iter().map(|p| p.energy_j.unwrap_or(e0) - e0).collect();
+        }
+        let mut out = Vec::with_capacity(s.len());
+        let mut e = 0.0;
+        out.push(0.0);
+        for w in s.windows(2) {
+            let (a, b) = (w[0].power_w.unwrap_or(0.0), w[1].power_w.unwrap_or(0.0));
+            e += 0.5 * (a + b) * (w[1].t_s - w[0].t_s);
+            out.push(e);
+        }
+        out
+    }
+}
+
+/// What the header said: the column of each quantity a log may hold.
+struct Columns {
+    time: usize,
+    /// The speed's column, its name and its factor to m/s.
+    speed: (usize, &'static str, f64),
+    distance: Option<usize>,
+    lat_lon: Option<(usize, usize)>,
+    power_col: Option<usize>,
+    vi: Option<(usize, usize)>,
+    energy_col: Option<usize>,
+    power: PowerColumn,
+}
+
+impl Columns {
+    /// The columns of `table`, or what is missing, said with what is expected.
+    fn find(source: &str, table: &Table) -> Result<Self, ModelError> {
         let expected = "time_s, speed_kmh or speed_mps, distance_m and/or latitude_deg + \
                         longitude_deg, and power_w, voltage_v + current_a or energy_j";
         let time = table.column("time_s", expected)?;
@@ -118,101 +180,94 @@ impl Log {
                 ));
             }
         };
-        let mut samples: Vec<LogSample> = Vec::new();
-        let mut last_line = 0;
-        for row in table.rows() {
-            let t_s = row.number(time, "time_s")?;
-            let v = row.number(speed.0, speed.1)? * speed.2;
-            if v < 0.0 {
-                return Err(ModelError::invalid(
-                    source,
-                    row.place(speed.1),
-                    format!("expected a speed ≥ 0, found {}", row.raw(speed.0)),
-                ));
-            }
-            if let Some(prev) = samples.last() {
-                if t_s <= prev.t_s {
-                    return Err(ModelError::invalid(
-                        source,
-                        row.place("time_s"),
-                        format!(
-                            "time goes backwards or stands still: {t_s} s after {} s on line {last_line}",
-                            prev.t_s
-                        ),
-                    ));
-                }
-                if t_s - prev.t_s > MAX_GAP_S {
-                    return Err(ModelError::invalid(
-                        source,
-                        row.place("time_s"),
-                        format!(
-                            "a gap of {:.1} s after line {last_line} (more than {MAX_GAP_S} s): missing data?",
-                            t_s - prev.t_s
-                        ),
-                    ));
-                }
-            }
-            let distance_m = distance.map(|c| row.number(c, "distance_m")).transpose()?;
-            let lat_lon_deg = lat_lon
-                .map(|(a, b)| -> Result<(f64, f64), ModelError> {
-                    Ok((
-                        row.number(a, "latitude_deg")?,
-                        row.number(b, "longitude_deg")?,
-                    ))
-                })
-                .transpose()?;
-            let power_w = match (power_col, vi) {
-                (Some(c), _) => Some(row.number(c, "power_w")?),
-                (None, Some((cv, ci))) => {
-                    Some(row.number(cv, "voltage_v")? * row.number(ci, "current_a")?)
-                }
-                (None, None) => None,
-            };
-            let energy_j = energy_col.map(|c| row.number(c, "energy_j")).transpose()?;
-            samples.push(LogSample {
-                line: row.line,
-                t_s,
-                speed_mps: v,
-                distance_m,
-                lat_lon_deg,
-                power_w,
-                energy_j,
-            });
-            last_line = row.line;
-        }
-        if samples.len() < 2 {
-            return Err(ModelError::invalid(
-                source,
-                "rows",
-                format!("expected at least 2 samples, found {}", samples.len()),
-            ));
-        }
         Ok(Self {
-            source: source.to_string(),
-            samples,
+            time,
+            speed,
+            distance,
+            lat_lon,
+            power_col,
+            vi,
+            energy_col,
             power,
         })
     }
 
-    /// The electric energy drawn from sample 0 to each sample, J: the cumulative
-    /// column as logged (from its first value), or the power integrated by the
-    /// trapezoid rule.
-    pub fn cumulative_energy_j(&self) -> Vec<f64> {
-        let s = &self.samples;
-        if self.power == PowerColumn::Energy {
-            let e0 = s[0].energy_j.unwrap_or(0.0);
-            return s.iter().map(|p| p.energy_j.unwrap_or(e0) - e0).collect();
+    /// One row's sample, every number checked.
+    fn sample(&self, source: &str, row: &Row) -> Result<LogSample, ModelError> {
+        let speed = self.speed;
+        let t_s = row.number(self.time, "time_s")?;
+        let v = row.number(speed.0, speed.1)? * speed.2;
+        if v < 0.0 {
+            return Err(ModelError::invalid(
+                source,
+                row.place(speed.1),
+                format!("expected a speed ≥ 0, found {}", row.raw(speed.0)),
+            ));
         }
-        let mut out = Vec::with_capacity(s.len());
-        let mut e = 0.0;
-        out.push(0.0);
-        for w in s.windows(2) {
-            let (a, b) = (w[0].power_w.unwrap_or(0.0), w[1].power_w.unwrap_or(0.0));
-            e += 0.5 * (a + b) * (w[1].t_s - w[0].t_s);
-            out.push(e);
-        }
-        out
+        let distance_m = self
+            .distance
+            .map(|c| row.number(c, "distance_m"))
+            .transpose()?;
+        let lat_lon_deg = self
+            .lat_lon
+            .map(|(a, b)| -> Result<(f64, f64), ModelError> {
+                Ok((
+                    row.number(a, "latitude_deg")?,
+                    row.number(b, "longitude_deg")?,
+                ))
+            })
+            .transpose()?;
+        let power_w = match (self.power_col, self.vi) {
+            (Some(c), _) => Some(row.number(c, "power_w")?),
+            (None, Some((cv, ci))) => {
+                Some(row.number(cv, "voltage_v")? * row.number(ci, "current_a")?)
+            }
+            (None, None) => None,
+        };
+        let energy_j = self
+            .energy_col
+            .map(|c| row.number(c, "energy_j"))
+            .transpose()?;
+        Ok(LogSample {
+            line: row.line,
+            t_s,
+            speed_mps: v,
+            distance_m,
+            lat_lon_deg,
+            power_w,
+            energy_j,
+        })
     }
+}
+
+/// Time must go forwards, without a gap of more than [`MAX_GAP_S`].
+fn check_step(
+    source: &str,
+    row: &Row,
+    prev_t_s: f64,
+    t_s: f64,
+    last_line: u64,
+) -> Result<(), ModelError> {
+    if t_s <= prev_t_s {
+        return Err(ModelError::invalid(
+            source,
+            row.place("time_s"),
+            format!(
+                "time goes backwards or stands still: {t_s} s after {prev_t_s} s on line {last_line}"
+            ),
+        ));
+    }
+    if t_s - prev_t_s > MAX_GAP_S {
+        return Err(ModelError::invalid(
+            source,
+            row.place("time_s"),
+            format!(
+                "a gap of {:.1} s after line {last_line} (more than {MAX_GAP_S} s): missing data?",
+                t_s - prev_t_s
+            ),
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
