@@ -395,45 +395,7 @@ pub fn build(
     mut raw: Vec<Vertex>,
     opt: &ImportOptions,
 ) -> Result<(Track, Option<PathSmoothing>), ModelError> {
-    // Positions and heights a circuit can have (a number like 1e308 would
-    // overflow every difference taken later).
-    if let Some((i, v)) = raw.iter().enumerate().find(|(_, v)| {
-        ![v.x_m, v.y_m, v.elevation_m, v.width_m]
-            .iter()
-            .all(|x| x.is_finite() && x.abs() <= MAX_COORDINATE_M)
-    }) {
-        return Err(ModelError::invalid(
-            source,
-            format!("point {}", i + 1),
-            format!(
-                "expected positions, heights and widths within ±{MAX_COORDINATE_M:.0e} m, found \
-                 ({}, {}, {}, {})",
-                v.x_m, v.y_m, v.elevation_m, v.width_m
-            ),
-        ));
-    }
-    // Drop repeated points (GPS loggers repeat positions while standing).
-    raw.dedup_by(|b, a| (a.x_m - b.x_m).hypot(a.y_m - b.y_m) < 1e-3);
-    if raw.len() < 3 {
-        return Err(ModelError::invalid(
-            source,
-            "points",
-            format!("expected at least 3 distinct points, found {}", raw.len()),
-        ));
-    }
-    for (i, w) in raw.windows(2).enumerate() {
-        let d = (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m);
-        if d > opt.max_gap_m {
-            return Err(ModelError::invalid(
-                source,
-                format!("points {} to {}", i + 1, i + 2),
-                format!(
-                    "a gap of {d:.1} m (more than {} m): missing data?",
-                    opt.max_gap_m
-                ),
-            ));
-        }
-    }
+    check_vertices(source, &mut raw, opt.max_gap_m)?;
     let ends_gap_m = {
         let (a, b) = (raw[0], raw[raw.len() - 1]);
         (a.x_m - b.x_m).hypot(a.y_m - b.y_m)
@@ -476,7 +438,82 @@ pub fn build(
     if closed {
         raw.push(raw[0]);
     }
-    let mut v = resample(&raw, 1.0);
+    let points = resampled_points(source, &raw, closed, opt)?;
+    let xy: Vec<(f64, f64)> = points.iter().map(|p| (p.x_m, p.y_m)).collect();
+    if let Some((i, j)) = self_intersection(&xy, closed) {
+        return Err(ModelError::invalid(
+            source,
+            "geometry",
+            format!(
+                "the centreline crosses or touches itself near {:.0} m and {:.0} m",
+                points[i].s_m, points[j].s_m
+            ),
+        ));
+    }
+    let track = Track {
+        name: name.to_string(),
+        closed,
+        source: format!("imported from {source}"),
+        points,
+        geo: None,
+    };
+    // Round trip through the validated format.
+    Ok((Track::from_csv(source, &track.to_csv())?, path))
+}
+
+/// Refuses positions no circuit has and gaps in the data; drops repeated points
+/// (GPS loggers repeat positions while standing).
+fn check_vertices(source: &str, raw: &mut Vec<Vertex>, max_gap_m: f64) -> Result<(), ModelError> {
+    // Positions and heights a circuit can have (a number like 1e308 would
+    // overflow every difference taken later).
+    if let Some((i, v)) = raw.iter().enumerate().find(|(_, v)| {
+        ![v.x_m, v.y_m, v.elevation_m, v.width_m]
+            .iter()
+            .all(|x| x.is_finite() && x.abs() <= MAX_COORDINATE_M)
+    }) {
+        return Err(ModelError::invalid(
+            source,
+            format!("point {}", i + 1),
+            format!(
+                "expected positions, heights and widths within ±{MAX_COORDINATE_M:.0e} m, found \
+                 ({}, {}, {}, {})",
+                v.x_m, v.y_m, v.elevation_m, v.width_m
+            ),
+        ));
+    }
+    // Drop repeated points (GPS loggers repeat positions while standing).
+    raw.dedup_by(|b, a| (a.x_m - b.x_m).hypot(a.y_m - b.y_m) < 1e-3);
+    if raw.len() < 3 {
+        return Err(ModelError::invalid(
+            source,
+            "points",
+            format!("expected at least 3 distinct points, found {}", raw.len()),
+        ));
+    }
+    for (i, w) in raw.windows(2).enumerate() {
+        let d = (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m);
+        if d > max_gap_m {
+            return Err(ModelError::invalid(
+                source,
+                format!("points {} to {}", i + 1, i + 2),
+                format!(
+                    "a gap of {d:.1} m (more than {} m): missing data?",
+                    max_gap_m
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The centreline resampled every metre, its elevation and curvature smoothed.
+fn resampled_points(
+    source: &str,
+    raw: &[Vertex],
+    closed: bool,
+    opt: &ImportOptions,
+) -> Result<Vec<crate::model::track::TrackPoint>, ModelError> {
+    let mut v = resample(raw, 1.0);
     let length: f64 = v
         .windows(2)
         .map(|w| (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m))
@@ -503,26 +540,7 @@ pub fn build(
         closed,
         (opt.curvature_smoothing_m / spacing).round() as usize,
     );
-    let xy: Vec<(f64, f64)> = points.iter().map(|p| (p.x_m, p.y_m)).collect();
-    if let Some((i, j)) = self_intersection(&xy, closed) {
-        return Err(ModelError::invalid(
-            source,
-            "geometry",
-            format!(
-                "the centreline crosses or touches itself near {:.0} m and {:.0} m",
-                points[i].s_m, points[j].s_m
-            ),
-        ));
-    }
-    let track = Track {
-        name: name.to_string(),
-        closed,
-        source: format!("imported from {source}"),
-        points,
-        geo: None,
-    };
-    // Round trip through the validated format.
-    Ok((Track::from_csv(source, &track.to_csv())?, path))
+    Ok(points)
 }
 
 /// Point-to-point length of raw vertices, m.
