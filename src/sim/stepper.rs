@@ -104,6 +104,20 @@ impl LapState {
     }
 }
 
+/// A step begun and cut short: where and how fast it began (m, m/s), ½v² at its
+/// start and as integrated to its end, its length, the energy floor at which the
+/// car stops, and the grade force, N.
+#[derive(Debug, Clone, Copy)]
+struct Partial {
+    s0: f64,
+    v0: f64,
+    e: f64,
+    e1: f64,
+    ds: f64,
+    e_floor: f64,
+    grade_n: f64,
+}
+
 /// The forces on the car at one speed and action.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Forces {
@@ -318,13 +332,14 @@ impl<'a> LapStepper<'a> {
             _ => self.accel_only(v0, action, corner, grade_n, hw),
         };
         let e_mid = e + 0.5 * ds * a0;
+        let f = self.forces((2.0 * e_mid.max(0.0)).sqrt(), action, corner, grade_n, hw);
         let Forces {
             accel_mps2: a_mid,
             op,
             trac_n,
             res_n,
             hyd_n,
-        } = self.forces((2.0 * e_mid.max(0.0)).sqrt(), action, corner, grade_n, hw);
+        } = f;
         let e1 = e + ds * a_mid;
         if action == Action::Brake && st.brake_start.is_none() {
             st.brake_start = Some((s0, v0));
@@ -336,45 +351,16 @@ impl<'a> LapStepper<'a> {
             0.0
         };
         if e1 <= e_floor && a_mid < 0.0 {
-            let frac = if e > e_floor {
-                ((e - e_floor) / (e - e1)).clamp(0.0, 1.0)
-            } else {
-                0.0
+            let part = Partial {
+                s0,
+                v0,
+                e,
+                e1,
+                ds,
+                e_floor,
+                grade_n,
             };
-            let dsp = ds * frac;
-            // The hydraulic brake takes over at the hand-over speed, or at once
-            // from the speed the car has if it came into the zone slower.
-            let e_stop = e_floor.min(e.max(0.0));
-            let v_f = (2.0 * e_stop).sqrt();
-            let dt = if v0 + v_f > 0.0 {
-                2.0 * dsp / (v0 + v_f)
-            } else {
-                0.0
-            };
-            st.t_s += dt;
-            let e_j = electric_j(&op, trac_n, dsp, dt);
-            book_loss(st, &op, dt);
-            st.drive_j += e_j.max(0.0);
-            st.recovered_j += (-e_j).max(0.0);
-            st.w_trac += trac_n * dsp;
-            st.w_res += res_n * dsp;
-            st.w_hyd += hyd_n * dsp;
-            st.pe += grade_n * dsp;
-            let s_stop = s0 + dsp;
-            if e_floor > 0.0 {
-                // Hydraulic brake from there to rest.
-                let decel = self.scenario.vehicle.hydraulic_decel_mps2;
-                st.t_s += v_f / decel;
-                st.w_hyd += m * e_stop;
-                st.s_m = s_stop + e_stop / decel;
-                st.end = Some(LapEnd::Stopped);
-            } else {
-                st.s_m = s_stop;
-                st.end = Some(LapEnd::Stalled { s_m: s_stop });
-            }
-            st.e = 0.0;
-            st.speed_mps = 0.0;
-            push(trace, st, &op, self.inv_r);
+            self.stop_within(st, &f, part, trace);
             return true;
         }
         let v1 = (2.0 * e1.max(0.0)).sqrt();
@@ -397,6 +383,75 @@ impl<'a> LapStepper<'a> {
         st.prev = Some((action, a_mid, grade_n));
         push(trace, st, &op, self.inv_r);
         false
+    }
+
+    /// The car comes to rest inside the step begun as `part` says: in a braking
+    /// zone at the hand-over speed, then the hydraulic brake to rest; elsewhere
+    /// it stalls. Books the part of the step driven and where the car stopped.
+    #[inline]
+    fn stop_within(
+        &self,
+        st: &mut LapState,
+        f: &Forces,
+        part: Partial,
+        trace: &mut Option<&mut Vec<TracePoint>>,
+    ) {
+        let Partial {
+            s0,
+            v0,
+            e,
+            e1,
+            ds,
+            e_floor,
+            grade_n,
+        } = part;
+        let Forces {
+            op,
+            trac_n,
+            res_n,
+            hyd_n,
+            ..
+        } = *f;
+        let m = self.m;
+        let frac = if e > e_floor {
+            ((e - e_floor) / (e - e1)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let dsp = ds * frac;
+        // The hydraulic brake takes over at the hand-over speed, or at once
+        // from the speed the car has if it came into the zone slower.
+        let e_stop = e_floor.min(e.max(0.0));
+        let v_f = (2.0 * e_stop).sqrt();
+        let dt = if v0 + v_f > 0.0 {
+            2.0 * dsp / (v0 + v_f)
+        } else {
+            0.0
+        };
+        st.t_s += dt;
+        let e_j = electric_j(&op, trac_n, dsp, dt);
+        book_loss(st, &op, dt);
+        st.drive_j += e_j.max(0.0);
+        st.recovered_j += (-e_j).max(0.0);
+        st.w_trac += trac_n * dsp;
+        st.w_res += res_n * dsp;
+        st.w_hyd += hyd_n * dsp;
+        st.pe += grade_n * dsp;
+        let s_stop = s0 + dsp;
+        if e_floor > 0.0 {
+            // Hydraulic brake from there to rest.
+            let decel = self.scenario.vehicle.hydraulic_decel_mps2;
+            st.t_s += v_f / decel;
+            st.w_hyd += m * e_stop;
+            st.s_m = s_stop + e_stop / decel;
+            st.end = Some(LapEnd::Stopped);
+        } else {
+            st.s_m = s_stop;
+            st.end = Some(LapEnd::Stalled { s_m: s_stop });
+        }
+        st.e = 0.0;
+        st.speed_mps = 0.0;
+        push(trace, st, &op, self.inv_r);
     }
 
     /// Advances over course step `i` with `action` under the race rules: a stop in
