@@ -121,63 +121,7 @@ fn plot_ui(
         let out = ui
             .allocate_ui(egui::vec2(w, plot_h), |ui| {
                 plot.show(ui, |p| {
-                    let name = "generator efficiency (0-1)";
-                    p.heatmap(map_heatmap(
-                        &sc.powertrain,
-                        Machine::Generator,
-                        rw,
-                        name,
-                        range,
-                    ));
-                    let levels_w = [25.0, 50.0, 100.0, 200.0];
-                    for line in loss_lines(&sc.powertrain, Machine::Generator, &levels_w, rw, range)
-                    {
-                        p.line(line);
-                    }
-                    p.line(
-                        Line::new("envelope", PlotPoints::from(envelope))
-                            .color(Color32::BLACK)
-                            .width(2.0),
-                    );
-                    p.points(
-                        Points::new("braking run", PlotPoints::from(ops))
-                            .color(Color32::from_rgb(255, 200, 40))
-                            .radius(2.0),
-                    );
-                    p.line(
-                        Line::new("torque function", PlotPoints::from(nodes.clone()))
-                            .color(BRAKE)
-                            .width(2.0),
-                    );
-                    if let Some(o) = optimum {
-                        let ghost: Vec<[f64; 2]> = brake_node_speeds_kmh()
-                            .iter()
-                            .zip(&o.torque_nm)
-                            .map(|(v, t)| [*v, *t])
-                            .collect();
-                        p.line(
-                            Line::new("optimum", PlotPoints::from(ghost))
-                                .color(Color32::from_gray(250))
-                                .style(egui_plot::LineStyle::dashed_loose())
-                                .width(2.0),
-                        );
-                    }
-                    p.points(
-                        Points::new("torque function", PlotPoints::from(nodes.clone()))
-                            .color(BRAKE)
-                            .radius(5.0),
-                    );
-                    if !clamped.is_empty() {
-                        p.points(
-                            Points::new(
-                                "clamped to the envelope",
-                                PlotPoints::from(clamped.clone()),
-                            )
-                            .color(BRAKE)
-                            .filled(false)
-                            .radius(6.0),
-                        );
-                    }
+                    braking_items(p, sc, range, &envelope, &ops, &nodes, &clamped, optimum);
                     let resp = p.response().clone();
                     let pointer = p.pointer_coordinate();
                     (resp, pointer)
@@ -191,6 +135,79 @@ fn plot_ui(
     *transform = Some(out.transform);
     let (resp, pointer) = out.inner;
     drag_nodes(&resp, pointer, &nodes, s, dragging);
+}
+
+/// What the braking plot draws: the generator map with its loss lines and
+/// envelope, the braking run's operating points, the torque function (and the
+/// optimum's, dashed), and the nodes clamped to the envelope.
+#[allow(clippy::too_many_arguments)]
+fn braking_items(
+    p: &mut egui_plot::PlotUi,
+    sc: &crate::model::Scenario,
+    range: MapRange,
+    envelope: &[[f64; 2]],
+    ops: &[[f64; 2]],
+    nodes: &[[f64; 2]],
+    clamped: &[[f64; 2]],
+    optimum: Option<&BrakingOptimum>,
+) {
+    let rw = sc.vehicle.wheel_radius_m;
+    let name = "generator efficiency (0-1)";
+    p.heatmap(map_heatmap(
+        &sc.powertrain,
+        Machine::Generator,
+        rw,
+        name,
+        range,
+    ));
+    let levels_w = [25.0, 50.0, 100.0, 200.0];
+    for line in loss_lines(&sc.powertrain, Machine::Generator, &levels_w, rw, range) {
+        p.line(line);
+    }
+    p.line(
+        Line::new("envelope", PlotPoints::from(envelope.to_vec()))
+            .color(Color32::BLACK)
+            .width(2.0),
+    );
+    p.points(
+        Points::new("braking run", PlotPoints::from(ops.to_vec()))
+            .color(Color32::from_rgb(255, 200, 40))
+            .radius(2.0),
+    );
+    p.line(
+        Line::new("torque function", PlotPoints::from(nodes.to_vec()))
+            .color(BRAKE)
+            .width(2.0),
+    );
+    if let Some(o) = optimum {
+        let ghost: Vec<[f64; 2]> = brake_node_speeds_kmh()
+            .iter()
+            .zip(&o.torque_nm)
+            .map(|(v, t)| [*v, *t])
+            .collect();
+        p.line(
+            Line::new("optimum", PlotPoints::from(ghost))
+                .color(Color32::from_gray(250))
+                .style(egui_plot::LineStyle::dashed_loose())
+                .width(2.0),
+        );
+    }
+    p.points(
+        Points::new("torque function", PlotPoints::from(nodes.to_vec()))
+            .color(BRAKE)
+            .radius(5.0),
+    );
+    if !clamped.is_empty() {
+        p.points(
+            Points::new(
+                "clamped to the envelope",
+                PlotPoints::from(clamped.to_vec()),
+            )
+            .color(BRAKE)
+            .filled(false)
+            .radius(6.0),
+        );
+    }
 }
 
 /// The 13 node torques as typed values, one column per node.
