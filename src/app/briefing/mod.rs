@@ -9,6 +9,10 @@
 //! with egui and rendered offscreen through egui_kittest's wgpu harness.
 
 pub mod layout;
+mod map;
+mod plan;
+mod profile;
+mod splits;
 
 use egui::{Align2, Color32, FontId, Pos2, Rect, RichText, Stroke, pos2, vec2};
 use egui_plot::{Line, Plot, PlotPoint, PlotPoints, Text, VLine};
@@ -27,6 +31,10 @@ use crate::sim::{
 };
 use crate::units::{j_to_kwh, mps_to_kmh};
 use layout::{LabelKind, Placed, Wanted, contrast, map_bounds, place, readable_on};
+use map::{map_labels, map_ui};
+use plan::{instructions_ui, tolerance_line};
+use profile::{action_bands, speed_ui};
+use splits::splits_ui;
 
 /// A margin under this is shown with a warning, s.
 pub const MARGIN_WARNING_S: f64 = 2.0;
@@ -192,52 +200,24 @@ pub fn briefing_sheet(
     let proj = |p: Vec3| project(vp, p, map_px, map_px).map(|(x, y)| pos2(x, y));
     let at = |s_m: f64| proj(world.car_pose(s_m).0);
 
-    let mut race_trace = Vec::new();
-    let summary = simulate_lap(
-        scenario,
-        &Course::new(scenario),
-        z,
-        brake,
-        Some(&mut race_trace),
-    );
+    let LapPlan {
+        race_trace,
+        summary,
+        trace,
+        plan,
+        turns,
+        places,
+    } = lap_plan(scenario, z, brake, lap);
     let length = scenario.track.length_m();
-    let trace = lap_trace(&race_trace, lap, length);
-    let rules = scenario.segment_rules();
     let lap_z = &z[lap * n..(lap + 1) * n];
-    let plan = instructions(
-        lap_z,
-        &rules[lap * n..(lap + 1) * n],
-        &trace,
-        scenario.limits.segment_m,
-        &scenario.race.stops_m,
-    );
-    let turns = landmarks::turns(&scenario.track);
-    let places = plan
-        .iter()
-        .map(|i| landmarks::place(&turns, i.from_m))
-        .collect();
 
-    // Map decorations.
-    let origin = world.car_pose(0.0).0;
-    let px_per_m = proj(origin)
-        .zip(proj(origin + Vec3::X * 100.0))
-        .map_or(1.0, |(a, b)| a.distance(b) / 100.0);
-    let bar_m = [50.0, 100.0, 200.0, 250.0, 500.0, 1000.0]
-        .into_iter()
-        .find(|m| *m as f32 * px_per_m >= 0.16 * map_px as f32)
-        .unwrap_or(1000.0);
-    let north = proj(origin)
-        .zip(proj(origin + Vec3::Y * 100.0))
-        .map_or(vec2(0.0, -1.0), |(a, b)| (b - a).normalized());
-    let arrow = at(60.0).zip(at(140.0));
-    let across = |s_m: f64| {
-        at(s_m)
-            .zip(at(s_m + 5.0))
-            .map(|(a, b)| (a, (b - a).normalized().rot90()))
-    };
-    let mut lines: Vec<(Pos2, egui::Vec2)> = across(0.0).into_iter().collect();
-    lines.extend(scenario.race.stops_m.iter().filter_map(|&d| across(d)));
-
+    let MapDecor {
+        px_per_m,
+        bar_m,
+        north,
+        arrow,
+        lines,
+    } = map_decor(scenario, map_px, world.car_pose(0.0).0, &proj, &at);
     let wanted = map_labels(scenario, &plan, &turns, &at);
     let side = map_px as f32;
     let keep_clear = [
@@ -295,77 +275,98 @@ pub fn briefing_sheet(
     Ok((img, harness.state().layout.clone()))
 }
 
-/// The map's labels, most important first: the instruction numbers, then the
-/// start and stop lines, then the turns; `at` places a lap distance on the map.
-fn map_labels(
-    scenario: &Scenario,
-    plan: &[Instruction],
-    turns: &[Turn],
-    at: &impl Fn(f64) -> Option<Pos2>,
-) -> Vec<Wanted> {
-    let mut wanted: Vec<Wanted> = plan
-        .iter()
-        .enumerate()
-        .filter_map(|(k, i)| {
-            at(i.from_m).map(|anchor| Wanted {
-                kind: LabelKind::Instruction(k + 1),
-                text: (k + 1).to_string(),
-                size: vec2(2.0 * MARKER_R, 2.0 * MARKER_R),
-                anchor,
-            })
-        })
-        .collect();
-    if let Some(a) = at(0.0) {
-        wanted.push(Wanted {
-            kind: LabelKind::Start,
-            text: if scenario.track.closed {
-                "START / FINISH".into()
-            } else {
-                "START".into()
-            },
-            size: vec2(190.0, 30.0),
-            anchor: a,
-        });
-    }
-    for &d in &scenario.race.stops_m {
-        if let Some(a) = at(d) {
-            wanted.push(Wanted {
-                kind: LabelKind::Stop,
-                text: format!("STOP {d:.0} m"),
-                size: vec2(150.0, 30.0),
-                anchor: a,
-            });
-        }
-    }
-    for t in turns {
-        if let Some(a) = at(t.apex_m) {
-            wanted.push(Wanted {
-                kind: LabelKind::Turn(t.number),
-                text: format!("T{}", t.number),
-                size: vec2(50.0, 30.0),
-                anchor: turn_label_anchor(a, t, at),
-            });
-        }
-    }
-    wanted
+/// The map's decorations, in map pixels: the scale (px per m, and the bar's
+/// metres), north (a unit vector on screen), the direction arrow (tail, tip),
+/// and the start and stop lines (point, across-track unit vector).
+struct MapDecor {
+    px_per_m: f32,
+    bar_m: f64,
+    north: egui::Vec2,
+    arrow: Option<(Pos2, Pos2)>,
+    lines: Vec<(Pos2, egui::Vec2)>,
 }
 
-/// The speed plot's action bands: (from, to, action) per run of the lap's plan,
-/// up to where the trace ends (`end_m`).
-fn action_bands(lap_z: &[Action], segment_m: f64, end_m: f64) -> Vec<(f64, f64, Action)> {
-    let mut bands: Vec<(f64, f64, Action)> = Vec::new();
-    for (k, &a) in lap_z.iter().enumerate() {
-        let s0 = k as f64 * segment_m;
-        if s0 >= end_m {
-            continue;
-        }
-        let s1 = (s0 + segment_m).min(end_m);
-        match bands.last_mut() {
-            Some(b) if b.2 == a => b.1 = s1,
-            _ => bands.push((s0, s1, a)),
-        }
+fn map_decor(
+    scenario: &Scenario,
+    map_px: u32,
+    origin: Vec3,
+    proj: &impl Fn(Vec3) -> Option<Pos2>,
+    at: &impl Fn(f64) -> Option<Pos2>,
+) -> MapDecor {
+    let px_per_m = proj(origin)
+        .zip(proj(origin + Vec3::X * 100.0))
+        .map_or(1.0, |(a, b)| a.distance(b) / 100.0);
+    let bar_m = [50.0, 100.0, 200.0, 250.0, 500.0, 1000.0]
+        .into_iter()
+        .find(|m| *m as f32 * px_per_m >= 0.16 * map_px as f32)
+        .unwrap_or(1000.0);
+    let north = proj(origin)
+        .zip(proj(origin + Vec3::Y * 100.0))
+        .map_or(vec2(0.0, -1.0), |(a, b)| (b - a).normalized());
+    let arrow = at(60.0).zip(at(140.0));
+    let across = |s_m: f64| {
+        at(s_m)
+            .zip(at(s_m + 5.0))
+            .map(|(a, b)| (a, (b - a).normalized().rot90()))
+    };
+    let mut lines: Vec<(Pos2, egui::Vec2)> = across(0.0).into_iter().collect();
+    lines.extend(scenario.race.stops_m.iter().filter_map(|&d| across(d)));
+
+    MapDecor {
+        px_per_m,
+        bar_m,
+        north,
+        arrow,
+        lines,
     }
-    bands
+}
+
+/// The lap the sheet briefs: the race run and its trace, the lap's own trace and
+/// instructions, the turns and where each instruction starts.
+struct LapPlan {
+    race_trace: Vec<TracePoint>,
+    summary: crate::sim::LapSummary,
+    trace: Vec<TracePoint>,
+    plan: Vec<Instruction>,
+    turns: Vec<Turn>,
+    places: Vec<String>,
+}
+
+fn lap_plan(scenario: &Scenario, z: &[Action], brake: BrakeMode, lap: usize) -> LapPlan {
+    let n = scenario.segments_per_lap();
+    let mut race_trace = Vec::new();
+    let summary = simulate_lap(
+        scenario,
+        &Course::new(scenario),
+        z,
+        brake,
+        Some(&mut race_trace),
+    );
+    let length = scenario.track.length_m();
+    let trace = lap_trace(&race_trace, lap, length);
+    let rules = scenario.segment_rules();
+    let lap_z = &z[lap * n..(lap + 1) * n];
+    let plan = instructions(
+        lap_z,
+        &rules[lap * n..(lap + 1) * n],
+        &trace,
+        scenario.limits.segment_m,
+        &scenario.race.stops_m,
+    );
+    let turns = landmarks::turns(&scenario.track);
+    let places = plan
+        .iter()
+        .map(|i| landmarks::place(&turns, i.from_m))
+        .collect();
+
+    LapPlan {
+        race_trace,
+        summary,
+        trace,
+        plan,
+        turns,
+        places,
+    }
 }
 
 /// The sheet's title: the car, the track, and for a race the lap.
@@ -388,21 +389,6 @@ fn sheet_title(scenario: &Scenario, lap: usize) -> String {
     }
 }
 
-/// A turn's label goes on the outside of the bend: away from the centre of the
-/// circle through the points 40 m either side of the apex.
-fn turn_label_anchor(apex: Pos2, t: &Turn, at: &impl Fn(f64) -> Option<Pos2>) -> Pos2 {
-    let (Some(a), Some(b)) = (at(t.apex_m - 40.0), at(t.apex_m + 40.0)) else {
-        return apex;
-    };
-    let chord_mid = pos2(0.5 * (a.x + b.x), 0.5 * (a.y + b.y));
-    let out = apex - chord_mid;
-    if out.length() < 1e-3 {
-        apex
-    } else {
-        apex + out.normalized() * 34.0
-    }
-}
-
 /// Text in `colour` on `background`, recorded in the layout.
 fn ink(
     st: &mut SheetLayout,
@@ -413,25 +399,6 @@ fn ink(
 ) -> RichText {
     st.texts.push((colour, background));
     RichText::new(text.into()).size(size).color(colour)
-}
-
-/// Text painted on the map: a paper box with a dark outline and ink.
-fn map_text(painter: &egui::Painter, st: &mut SheetLayout, rect: Rect, text: &str, size: f32) {
-    painter.rect(
-        rect,
-        4.0,
-        PAPER,
-        Stroke::new(2.0, INK),
-        egui::StrokeKind::Inside,
-    );
-    painter.text(
-        rect.center(),
-        Align2::CENTER_CENTER,
-        text,
-        FontId::proportional(size),
-        INK,
-    );
-    st.texts.push((INK, PAPER));
 }
 
 fn sheet_ui(ui: &mut egui::Ui, st: &mut Sheet) {
@@ -478,27 +445,6 @@ fn sheet_ui(ui: &mut egui::Ui, st: &mut Sheet) {
         });
 }
 
-/// Runs of the sheet's robustness line.
-const TOLERANCE_RUNS: usize = 2000;
-
-/// The plan's tolerance in a driver's words: how often it finishes on time and
-/// legal when driven with the default spreads (`ecolap robustness`, seed 1).
-fn tolerance_line(scenario: &Scenario, brake: BrakeMode, z: &[Action]) -> String {
-    use crate::sim::robustness::{Spreads, drive_plan};
-    let sp = Spreads::DEFAULT;
-    match drive_plan(scenario, brake, z, &sp, TOLERANCE_RUNS, 1) {
-        Ok(r) => format!(
-            "As driven, switches within ±{:.0} m and speeds ±{:.1} km/h: on time {:.0} %, legal {:.0} % of {} runs",
-            sp.switch_sd_m,
-            sp.speed_sd_kmh,
-            100.0 * r.p_on_time,
-            100.0 * r.p_legal,
-            r.runs
-        ),
-        Err(e) => format!("As driven: not worked out ({e})"),
-    }
-}
-
 /// Title on the left; the time margin in large type on the right.
 fn header_ui(ui: &mut egui::Ui, st: &mut Sheet) {
     let s = &st.summary;
@@ -537,344 +483,6 @@ fn header_ui(ui: &mut egui::Ui, st: &mut Sheet) {
                 });
         }
     });
-}
-
-fn map_ui(ui: &mut egui::Ui, st: &mut Sheet, tex: &egui::TextureHandle, rect: Rect) {
-    let painter = ui.painter_at(rect);
-    painter.image(
-        tex.id(),
-        rect,
-        Rect::from_min_max(pos2(0.0, 0.0), pos2(1.0, 1.0)),
-        Color32::WHITE,
-    );
-    let o = rect.min.to_vec2();
-    // Start and stop lines across the track.
-    for (p, across) in &st.lines {
-        let p = *p + o;
-        painter.line_segment(
-            [p - *across * 16.0, p + *across * 16.0],
-            Stroke::new(5.0, INK),
-        );
-    }
-    // Direction of travel.
-    if let Some((tail, tip)) = st.arrow {
-        painter.arrow(tail + o, tip - tail, Stroke::new(6.0, INK));
-    }
-    let l = &mut st.layout;
-    for p in &l.labels.clone() {
-        let r = p.rect.translate(o);
-        let anchor = p.anchor + o;
-        if p.offset() {
-            // From the label's centre: the label, drawn after, covers its part.
-            painter.line_segment([r.center(), anchor], Stroke::new(2.0, INK));
-            painter.circle_filled(anchor, 4.0, INK);
-        }
-        match p.kind {
-            LabelKind::Instruction(k) => {
-                let kind = st.instructions[k - 1].kind;
-                painter.circle(
-                    r.center(),
-                    MARKER_R,
-                    PAPER,
-                    Stroke::new(5.0, readable_on(kind_color(kind), PAPER)),
-                );
-                painter.text(
-                    r.center(),
-                    Align2::CENTER_CENTER,
-                    &p.text,
-                    FontId::proportional(22.0),
-                    INK,
-                );
-                l.texts.push((INK, PAPER));
-            }
-            _ => map_text(&painter, l, r, &p.text, 20.0),
-        }
-    }
-    // Scale bar, bottom right.
-    let (bar_px, bar_m) = st.scale;
-    let y = rect.bottom() - 30.0;
-    let x0 = rect.right() - 20.0 - bar_px;
-    painter.rect_filled(
-        Rect::from_min_size(pos2(x0 - 8.0, y - 38.0), vec2(bar_px + 16.0, 58.0)),
-        4.0,
-        PAPER,
-    );
-    painter.line_segment([pos2(x0, y), pos2(x0 + bar_px, y)], Stroke::new(6.0, INK));
-    for x in [x0, x0 + bar_px] {
-        painter.line_segment(
-            [pos2(x, y - 10.0), pos2(x, y + 10.0)],
-            Stroke::new(3.0, INK),
-        );
-    }
-    painter.text(
-        pos2(x0 + 0.5 * bar_px, y - 14.0),
-        Align2::CENTER_BOTTOM,
-        format!("{bar_m:.0} m"),
-        FontId::proportional(20.0),
-        INK,
-    );
-    l.texts.push((INK, PAPER));
-    // North arrow, top right.
-    let c = pos2(rect.right() - 45.0, rect.top() + 75.0);
-    painter.circle_filled(c, 36.0, PAPER);
-    painter.arrow(c - st.north * 26.0, st.north * 52.0, Stroke::new(5.0, INK));
-    painter.text(
-        c + st.north * 50.0,
-        Align2::CENTER_CENTER,
-        "N",
-        FontId::proportional(22.0),
-        INK,
-    );
-    l.texts.push((INK, PAPER));
-}
-
-fn instructions_ui(ui: &mut egui::Ui, st: &mut Sheet, bottom: f32) {
-    let s = st.summary.clone();
-    let what = if st.race.is_some() { "Race" } else { "Lap" };
-    let l = &mut st.layout;
-    let km_per_kwh = s.distance_m / 1000.0 / j_to_kwh(s.energy_j.max(1e-9));
-    ui.label(
-        ink(
-            l,
-            format!("{what} energy {:.0} J · {km_per_kwh:.0} km/kWh", s.energy_j),
-            30.0,
-            INK,
-            PAPER,
-        )
-        .strong(),
-    );
-    ui.label(ink(
-        l,
-        format!(
-            "{what} time {:.1} s of {:.0} s · recovered {:.0} J by regenerative braking",
-            s.lap_time_s, st.limit_s, s.recovered_energy_j
-        ),
-        22.0,
-        INK,
-        PAPER,
-    ));
-    if let Some((k, splits)) = &st.race
-        && let Some(split) = splits.get(*k - 1)
-    {
-        ui.label(
-            ink(
-                l,
-                format!(
-                    "This sheet: lap {k}: {:.1} s, {:.0} J, entering it at {:.1} km/h, leaving it at {:.1} km/h{}",
-                    split.time_s,
-                    split.energy_j,
-                    split.start_speed_kmh,
-                    split.end_speed_kmh,
-                    if *k == splits.len() { " (the finish)" } else { "" }
-                ),
-                22.0,
-                INK,
-                PAPER,
-            )
-            .strong(),
-        );
-    }
-    let d = &st.drivability;
-    if d.is_drivable() {
-        let cap = d
-            .max_pulses_per_lap
-            .map_or(String::new(), |p| format!(", at most {p} pulses a lap"));
-        ui.label(ink(
-            l,
-            format!(
-                "Drivable plan: at least {:.0} s to spare, every action at least {:.0} m{cap}",
-                d.required_margin_s, d.min_action_m
-            ),
-            22.0,
-            INK,
-            PAPER,
-        ));
-    } else {
-        ui.label(
-            ink(
-                l,
-                format!("NOT DRIVABLE as asked: {}", d.faults().join("; ")),
-                22.0,
-                WARNING_BG,
-                PAPER,
-            )
-            .strong(),
-        );
-    }
-    ui.label(ink(l, st.tolerance.clone(), 22.0, INK, PAPER));
-    ui.add_space(12.0);
-    l.instruction_headers = INSTRUCTION_HEADERS.iter().map(|h| h.to_string()).collect();
-    let row_h = 34.0;
-    let room = ((bottom - ui.cursor().top() - 2.0 * row_h) / row_h)
-        .floor()
-        .max(1.0) as usize;
-    let shown = st.instructions.len().min(room);
-    egui::Grid::new("briefing-instructions")
-        .num_columns(INSTRUCTION_HEADERS.len())
-        .spacing(vec2(22.0, 8.0))
-        .min_row_height(row_h - 8.0)
-        .show(ui, |ui| {
-            for h in INSTRUCTION_HEADERS {
-                ui.label(ink(l, h, 22.0, INK, PAPER).strong().underline());
-            }
-            ui.end_row();
-            for (k, ins) in st.instructions.iter().enumerate().take(shown) {
-                let number = (k + 1).to_string();
-                let (rect, _) = ui.allocate_exact_size(vec2(40.0, 28.0), egui::Sense::hover());
-                ui.painter().circle(
-                    rect.center(),
-                    13.0,
-                    PAPER,
-                    Stroke::new(4.0, readable_on(kind_color(ins.kind), PAPER)),
-                );
-                ui.painter().text(
-                    rect.center(),
-                    Align2::CENTER_CENTER,
-                    &number,
-                    FontId::proportional(17.0),
-                    INK,
-                );
-                l.texts.push((INK, PAPER));
-                let from = format!("{:.0}", ins.from_m);
-                let text = ins.text();
-                let colour = readable_on(kind_color(ins.kind), PAPER);
-                ui.label(ink(l, from.clone(), 22.0, INK, PAPER).monospace());
-                ui.label(ink(l, text.clone(), 22.0, colour, PAPER).strong());
-                ui.label(ink(l, st.places[k].clone(), 22.0, INK, PAPER));
-                ui.end_row();
-                l.instruction_rows
-                    .push(vec![number, from, text, st.places[k].clone()]);
-            }
-        });
-    if st.instructions.len() > shown {
-        ui.label(ink(
-            l,
-            format!(
-                "… and {} more: a larger sheet (--width, --height) shows them all",
-                st.instructions.len() - shown
-            ),
-            20.0,
-            INK,
-            PAPER,
-        ));
-    }
-    ui.add_space(8.0);
-    ui.label(ink(
-        l,
-        "Map: green drive, blue coast, red brake; numbered circles start each instruction; \
-         the arrow shows the direction of travel.",
-        18.0,
-        INK,
-        PAPER,
-    ));
-}
-
-fn speed_ui(ui: &mut egui::Ui, st: &mut Sheet, height: f32) {
-    let speed: Vec<[f64; 2]> = st
-        .trace
-        .iter()
-        .map(|p| [p.s_m, mps_to_kmh(p.speed_mps)])
-        .collect();
-    let text = ui.visuals().text_color();
-    st.layout.texts.push((text, PAPER));
-    let l = &mut st.layout;
-    let x_label = ink(l, "distance from the lap line (m)", 20.0, text, PAPER);
-    let y_label = ink(l, "speed (km/h)", 20.0, text, PAPER);
-    // The instruction numbers sit in rows above the fastest point of the curve,
-    // never on it.
-    let top_kmh = speed.iter().map(|p| p[1]).fold(30.0, f64::max);
-    let row_kmh = 0.09 * top_kmh;
-    let number_y = move |row: usize| top_kmh + 0.6 * row_kmh + row_kmh * row as f64;
-    Plot::new("briefing-speed")
-        .height(height)
-        .x_axis_label(x_label)
-        .y_axis_label(y_label)
-        .include_y(0.0)
-        .include_y(number_y(2) + 0.6 * row_kmh)
-        .show_grid(true)
-        .allow_drag(false)
-        .allow_zoom(false)
-        .allow_scroll(false)
-        .show(ui, |p| {
-            for &(a, b, action) in &st.bands {
-                let band = PlotPoints::from(vec![[a, 1.0], [b, 1.0]]);
-                p.line(
-                    Line::new(action.verb(), band)
-                        .color(action_color(action))
-                        .width(12.0),
-                );
-            }
-            // Numbers closer than this along the axis step down a row, m.
-            let crowded_m = 0.025 * st.trace.last().map_or(1.0, |t| t.s_m);
-            let mut last: Option<(f64, usize)> = None;
-            for (k, ins) in st.instructions.iter().enumerate() {
-                p.vline(
-                    VLine::new("instruction", ins.from_m)
-                        .color(Color32::from_gray(120))
-                        .width(1.0),
-                );
-                let row = match last {
-                    Some((x, r)) if ins.from_m - x < crowded_m => (r + 1) % 3,
-                    _ => 0,
-                };
-                last = Some((ins.from_m, row));
-                p.text(Text::new(
-                    "number",
-                    PlotPoint::new(ins.from_m + 12.0, number_y(row)),
-                    RichText::new((k + 1).to_string()).size(18.0).color(INK),
-                ));
-            }
-            p.line(
-                Line::new("speed", PlotPoints::from(speed))
-                    .color(INK)
-                    .width(3.0),
-            );
-        });
-    l.texts.push((INK, PAPER));
-}
-
-fn splits_ui(ui: &mut egui::Ui, st: &mut Sheet) {
-    let Some((shown, splits)) = &st.race else {
-        return;
-    };
-    let l = &mut st.layout;
-    ui.label(ink(l, "Race splits: the plan lap by lap", 24.0, INK, PAPER).strong());
-    l.split_headers = SPLIT_HEADERS.iter().map(|h| h.to_string()).collect();
-    egui::Grid::new("briefing-splits")
-        .num_columns(SPLIT_HEADERS.len())
-        .spacing(vec2(18.0, 6.0))
-        .striped(false)
-        .show(ui, |ui| {
-            for h in SPLIT_HEADERS {
-                ui.label(ink(l, h, 19.0, INK, PAPER).strong().underline());
-            }
-            ui.end_row();
-            for sp in splits.iter().take(14) {
-                let cells = vec![
-                    sp.lap.to_string(),
-                    format!("{:.1}", sp.time_s),
-                    format!("{:.0}", sp.energy_j),
-                    format!("{:.1}", sp.start_speed_kmh),
-                    format!("{:.1}", sp.end_speed_kmh),
-                    st.stops_per_lap.to_string(),
-                ];
-                for c in &cells {
-                    let t = ink(l, c.clone(), 19.0, INK, PAPER).monospace();
-                    ui.label(if sp.lap == *shown { t.strong() } else { t });
-                }
-                ui.end_row();
-                l.split_rows.push(cells);
-            }
-        });
-    if splits.len() > 14 {
-        ui.label(ink(
-            l,
-            format!("… and {} more laps", splits.len() - 14),
-            19.0,
-            INK,
-            PAPER,
-        ));
-    }
 }
 
 /// Whether every text of `layout` reads with WCAG AA contrast.
