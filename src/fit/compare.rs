@@ -114,7 +114,6 @@ pub fn compare(
     plan: &[Action],
 ) -> Result<Comparison, LogError> {
     let logged = laps(log, &scenario.track, scenario.limits.distance_tolerance_m)?;
-    let seg = scenario.limits.segment_m;
     let rules = scenario.segment_rules();
     let n = rules.len();
     if plan.len() != n {
@@ -123,6 +122,55 @@ pub fn compare(
             expected: n,
         });
     }
+    let actual = driven_actions(scenario, log, plan, &rules);
+    let length = scenario.track.length_m();
+    let course = Course::new(scenario);
+    let laps_n = scenario.race.laps;
+    let mut replay_trace = Vec::new();
+    simulate_lap(scenario, &course, &actual, brake, Some(&mut replay_trace));
+    let mut planned_trace = Vec::new();
+    simulate_lap(scenario, &course, plan, brake, Some(&mut planned_trace));
+    let replayed = lap_splits(&replay_trace, length, laps_n);
+    let planned = lap_splits(&planned_trace, length, laps_n);
+    let mut out = Vec::new();
+    for l in logged.iter().filter(|l| l.lap <= laps_n) {
+        let k = l.lap - 1;
+        let (Some(r), Some(p)) = (replayed.get(k), planned.get(k)) else {
+            continue;
+        };
+        let speed_rms_kmh = speed_rms_kmh(log, &planned_trace, k, length);
+        let deviations = deviations(scenario, k, plan, &actual);
+        out.push(LapComparison {
+            lap: l.lap,
+            measured_energy_j: l.energy_j,
+            measured_time_s: l.time_s,
+            replayed_energy_j: r.energy_j,
+            replayed_time_s: r.time_s,
+            planned_energy_j: p.energy_j,
+            planned_time_s: p.time_s,
+            speed_rms_kmh,
+            deviations,
+        });
+    }
+    Ok(Comparison {
+        laps: out,
+        logged,
+        actual,
+        planned_trace,
+    })
+}
+
+/// What the driver did, segment by segment: the logged phases voted per segment
+/// (drive, coast, brake; a tie to the drive, an empty segment keeps the last),
+/// kept to what each segment allows; the plan's beyond the log.
+fn driven_actions(
+    scenario: &Scenario,
+    log: &Log,
+    plan: &[Action],
+    rules: &[SegmentRule],
+) -> Vec<Action> {
+    let seg = scenario.limits.segment_m;
+    let n = rules.len();
     let phase = phases(log);
     // Distances as logged, along the race from the start line.
     let d0 = 0.0;
@@ -170,80 +218,67 @@ pub fn compare(
         actual[k] = allowed(rules[k], a);
         prev = a;
     }
-    let course = Course::new(scenario);
-    let laps_n = scenario.race.laps;
-    let mut replay_trace = Vec::new();
-    simulate_lap(scenario, &course, &actual, brake, Some(&mut replay_trace));
-    let mut planned_trace = Vec::new();
-    simulate_lap(scenario, &course, plan, brake, Some(&mut planned_trace));
-    let replayed = lap_splits(&replay_trace, length, laps_n);
-    let planned = lap_splits(&planned_trace, length, laps_n);
-    let mut out = Vec::new();
-    for l in logged.iter().filter(|l| l.lap <= laps_n) {
-        let k = l.lap - 1;
-        let (Some(r), Some(p)) = (replayed.get(k), planned.get(k)) else {
+    actual
+}
+
+/// The RMS speed residual of lap `k`, km/h: its moving samples against the plan
+/// at their distance (time at rest would flatter it).
+fn speed_rms_kmh(log: &Log, planned_trace: &[TracePoint], k: usize, length: f64) -> f64 {
+    let d0 = 0.0;
+    let (lo, hi) = (k as f64 * length, (k + 1) as f64 * length);
+    let mut sq = 0.0;
+    let mut count = 0usize;
+    for smp in &log.samples {
+        let d = smp.distance_m.unwrap_or(d0) - d0;
+        // Moving samples only: time at rest would flatter the residual.
+        if d < lo || d >= hi || smp.speed_mps < 0.5 / 3.6 {
             continue;
-        };
-        // Speed residual: logged samples of the lap against the plan at their distance.
-        let (lo, hi) = (k as f64 * length, (k + 1) as f64 * length);
-        let mut sq = 0.0;
-        let mut count = 0usize;
-        for smp in &log.samples {
-            let d = smp.distance_m.unwrap_or(d0) - d0;
-            // Moving samples only: time at rest would flatter the residual.
-            if d < lo || d >= hi || smp.speed_mps < 0.5 / 3.6 {
-                continue;
-            }
-            let i = planned_trace
-                .partition_point(|q| q.s_m < d)
-                .min(planned_trace.len().saturating_sub(1));
-            let dv = 3.6 * (smp.speed_mps - planned_trace[i].speed_mps);
-            sq += dv * dv;
-            count += 1;
         }
-        let mut deviations: Vec<Deviation> = Vec::new();
-        // Merged by segment: the last segment of the stretch so far.
-        let mut last_j = usize::MAX;
-        for j in 0..per_lap {
-            let g = k * per_lap + j;
-            if g >= n || actual[g] == plan[g] {
-                continue;
-            }
-            let from_m = scenario.segment_start_m(j);
-            let to_m = (from_m + seg).min(length);
-            match deviations.last_mut() {
-                Some(dv) if last_j + 1 == j && dv.planned == plan[g] && dv.actual == actual[g] => {
-                    dv.to_m = to_m;
-                }
-                _ => deviations.push(Deviation {
-                    from_m,
-                    to_m,
-                    planned: plan[g],
-                    actual: actual[g],
-                }),
-            }
-            last_j = j;
-        }
-        out.push(LapComparison {
-            lap: l.lap,
-            measured_energy_j: l.energy_j,
-            measured_time_s: l.time_s,
-            replayed_energy_j: r.energy_j,
-            replayed_time_s: r.time_s,
-            planned_energy_j: p.energy_j,
-            planned_time_s: p.time_s,
-            speed_rms_kmh: if count > 0 {
-                (sq / count as f64).sqrt()
-            } else {
-                0.0
-            },
-            deviations,
-        });
+        let i = planned_trace
+            .partition_point(|q| q.s_m < d)
+            .min(planned_trace.len().saturating_sub(1));
+        let dv = 3.6 * (smp.speed_mps - planned_trace[i].speed_mps);
+        sq += dv * dv;
+        count += 1;
     }
-    Ok(Comparison {
-        laps: out,
-        logged,
-        actual,
-        planned_trace,
-    })
+    if count > 0 {
+        (sq / count as f64).sqrt()
+    } else {
+        0.0
+    }
+}
+
+/// Where lap `k`'s driving differed from the plan: stretches of segments with
+/// the same planned and driven action, merged.
+fn deviations(scenario: &Scenario, k: usize, plan: &[Action], actual: &[Action]) -> Vec<Deviation> {
+    let (seg, length, per_lap, n) = (
+        scenario.limits.segment_m,
+        scenario.track.length_m(),
+        scenario.segments_per_lap(),
+        plan.len(),
+    );
+    let mut deviations: Vec<Deviation> = Vec::new();
+    // Merged by segment: the last segment of the stretch so far.
+    let mut last_j = usize::MAX;
+    for j in 0..per_lap {
+        let g = k * per_lap + j;
+        if g >= n || actual[g] == plan[g] {
+            continue;
+        }
+        let from_m = scenario.segment_start_m(j);
+        let to_m = (from_m + seg).min(length);
+        match deviations.last_mut() {
+            Some(dv) if last_j + 1 == j && dv.planned == plan[g] && dv.actual == actual[g] => {
+                dv.to_m = to_m;
+            }
+            _ => deviations.push(Deviation {
+                from_m,
+                to_m,
+                planned: plan[g],
+                actual: actual[g],
+            }),
+        }
+        last_j = j;
+    }
+    deviations
 }
