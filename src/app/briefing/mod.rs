@@ -163,20 +163,8 @@ pub fn briefing_sheet(
     width: u32,
     height: u32,
 ) -> Result<(image::RgbaImage, SheetLayout), BriefingError> {
-    let laps = scenario.race.laps;
-    if lap >= laps {
-        return Err(BriefingError::NoSuchLap { lap: lap + 1, laps });
-    }
-    let n = scenario.segments_per_lap();
-    if z.len() != scenario.segment_count() {
-        return Err(BriefingError::StrategyLength {
-            found: z.len(),
-            expected: scenario.segment_count(),
-        });
-    }
-    if width < 1200 || height < 800 {
-        return Err(BriefingError::TooSmall { width, height });
-    }
+    check_request(scenario, z, lap, width, height)?;
+    let (laps, n) = (scenario.race.laps, scenario.segments_per_lap());
     let map_px = (height as f32 * 0.62) as u32;
     let mut h = Headless::new(
         scenario,
@@ -237,12 +225,10 @@ pub fn briefing_sheet(
     );
     let race = (laps > 1).then(|| (lap + 1, lap_splits(&race_trace, length, laps)));
     let drivability = drivable::check(scenario, z, &summary);
-    let tolerance = tolerance_line(scenario, brake, z);
     let map = egui::ColorImage::from_rgba_unmultiplied(
         [img.width() as usize, img.height() as usize],
         img.as_raw(),
     );
-    let title = sheet_title(scenario, lap);
     let state = Sheet {
         map,
         texture: None,
@@ -256,16 +242,25 @@ pub fn briefing_sheet(
         bands,
         summary,
         limit_s: scenario.race_time_max_s(),
-        title,
+        title: sheet_title(scenario, lap),
         race,
         stops_per_lap: scenario.race.stops_m.len(),
         drivability,
-        tolerance,
+        tolerance: tolerance_line(scenario, brake, z),
         layout: SheetLayout {
             labels,
             ..SheetLayout::default()
         },
     };
+    compose(state, width, height)
+}
+
+/// The sheet lettered and laid out by egui at `width`×`height`, and its layout.
+fn compose(
+    state: Sheet,
+    width: u32,
+    height: u32,
+) -> Result<(image::RgbaImage, SheetLayout), BriefingError> {
     let mut harness = egui_kittest::Harness::builder()
         .with_size(egui::vec2(width as f32, height as f32))
         .wgpu()
@@ -273,6 +268,30 @@ pub fn briefing_sheet(
     harness.run_steps(3);
     let img = harness.render().map_err(BriefingError::Compose)?;
     Ok((img, harness.state().layout.clone()))
+}
+
+/// A lap the race has, a plan of the race's length, and room for the sheet.
+fn check_request(
+    scenario: &Scenario,
+    z: &[Action],
+    lap: usize,
+    width: u32,
+    height: u32,
+) -> Result<(), BriefingError> {
+    let laps = scenario.race.laps;
+    if lap >= laps {
+        return Err(BriefingError::NoSuchLap { lap: lap + 1, laps });
+    }
+    if z.len() != scenario.segment_count() {
+        return Err(BriefingError::StrategyLength {
+            found: z.len(),
+            expected: scenario.segment_count(),
+        });
+    }
+    if width < 1200 || height < 800 {
+        return Err(BriefingError::TooSmall { width, height });
+    }
+    Ok(())
 }
 
 /// The map's decorations, in map pixels: the scale (px per m, and the bar's
