@@ -22,6 +22,17 @@ pub fn background(visuals: &egui::Visuals) -> egui::Color32 {
     visuals.panel_fill
 }
 
+/// Why a frame could not be painted or read back.
+#[derive(Debug, thiserror::Error)]
+pub enum PaintError {
+    #[error("the GPU did not finish the frame: {0}")]
+    Gpu(String),
+    #[error("nothing painted yet")]
+    NothingPainted,
+    #[error("could not read the frame back: {0}")]
+    ReadBack(String),
+}
+
 /// The window-like painter; cloned, it shares its render state and target.
 #[derive(Clone)]
 pub struct Painter {
@@ -49,7 +60,7 @@ impl Painter {
     }
 
     /// Paints `output` (the frame `ctx` laid out) and waits for the GPU.
-    pub fn paint(&self, ctx: &egui::Context, output: &egui::FullOutput) -> Result<(), String> {
+    pub fn paint(&self, ctx: &egui::Context, output: &egui::FullOutput) -> Result<(), PaintError> {
         let rs = &self.render_state;
         let pixels_per_point = ctx.pixels_per_point();
         let size = ctx.content_rect().size() * pixels_per_point;
@@ -96,7 +107,7 @@ impl Painter {
         self.wait()
     }
 
-    fn wait(&self) -> Result<(), String> {
+    fn wait(&self) -> Result<(), PaintError> {
         self.render_state
             .device
             .poll(wgpu::PollType::Wait {
@@ -104,7 +115,7 @@ impl Painter {
                 timeout: Some(GPU_TIMEOUT),
             })
             .map(|_| ())
-            .map_err(|e| format!("the GPU did not finish the frame: {e}"))
+            .map_err(|e| PaintError::Gpu(e.to_string()))
     }
 
     /// The target's view, made anew when the window's size changes.
@@ -139,9 +150,9 @@ impl Painter {
     }
 
     /// The last painted frame's pixels, as RGBA.
-    fn read_back(&self) -> Result<image::RgbaImage, String> {
+    fn read_back(&self) -> Result<image::RgbaImage, PaintError> {
         let guard = self.target.lock().unwrap_or_else(|e| e.into_inner());
-        let target = guard.as_ref().ok_or("nothing painted yet")?;
+        let target = guard.as_ref().ok_or(PaintError::NothingPainted)?;
         let [width, height] = target.size;
         let row_bytes = width as usize * 4;
         let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as usize;
@@ -181,9 +192,11 @@ impl Painter {
         self.wait()?;
         receiver
             .recv()
-            .map_err(|e| e.to_string())?
-            .map_err(|e| format!("could not read the frame back: {e}"))?;
-        let mapped = slice.get_mapped_range().map_err(|e| e.to_string())?;
+            .map_err(|e| PaintError::ReadBack(e.to_string()))?
+            .map_err(|e| PaintError::ReadBack(e.to_string()))?;
+        let mapped = slice
+            .get_mapped_range()
+            .map_err(|e| PaintError::ReadBack(e.to_string()))?;
         let mut pixels = Vec::with_capacity(row_bytes * height as usize);
         for row in mapped.chunks_exact(padded_row_bytes) {
             pixels.extend_from_slice(&row[..row_bytes]);
@@ -197,7 +210,7 @@ impl Painter {
             }
         }
         image::RgbaImage::from_raw(width, height, pixels)
-            .ok_or_else(|| "a frame of the wrong size".into())
+            .ok_or(PaintError::ReadBack("a frame of the wrong size".into()))
     }
 }
 
@@ -225,7 +238,9 @@ impl egui_kittest::TestRenderer for Painter {
         ctx: &egui::Context,
         output: &egui::FullOutput,
     ) -> Result<image::RgbaImage, String> {
-        self.paint(ctx, output)?;
-        self.read_back()
+        // The harness's trait speaks in strings.
+        self.paint(ctx, output)
+            .and_then(|()| self.read_back())
+            .map_err(|e| e.to_string())
     }
 }

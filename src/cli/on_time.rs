@@ -166,7 +166,8 @@ impl MarginSearch<'_> {
                 .iter()
                 .max_by(|a, b| a.p_on_time.total_cmp(&b.p_on_time));
             anyhow::bail!(
-                "--on-time-probability {p}: no margin up to {} s reaches it under these spreads (the best: {:.1} % at {} s); loosen the spreads or the race-time limit",
+                "--on-time-probability {p}: no margin up to {} s reaches it under these spreads \
+                 (the best: {:.1} % at {} s); loosen the spreads or the race-time limit",
                 MARGINS_S[MARGINS_S.len() - 1],
                 100.0 * top.map_or(0.0, |t| t.p_on_time),
                 top.map_or(0.0, |t| t.margin_s)
