@@ -1,7 +1,8 @@
 //! Benchmarks: one braking run, one lap run, one 7-lap race with a stop per lap,
 //! the full 10-attempt braking optimisation (population 260), the strategy GA
 //! (580 × 100 generations) and DP on one lap, the DP on the 7-lap race, and the
-//! robustness Monte Carlo (10 000 runs of the lap).
+//! robustness Monte Carlo (10 000 runs of the lap), and the re-plan of the laps
+//! left of the 7-lap race.
 //! `cargo bench --bench sim`.
 
 use std::hint::black_box;
@@ -146,5 +147,50 @@ fn robustness(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, runs, optimisation, robustness);
+/// The laps left of the 7-lap race re-planned at the lap-2 and lap-7 lines from
+/// the plan's own state (`race follow`'s re-plan: started near the plan's λ; and
+/// `optimize strategy --from-lap`'s: without it).
+fn replan(c: &mut Criterion) {
+    use ecolap::opt::replan::{RaceState, replan, replan_near};
+    let s = race_7_laps();
+    let brake = BrakeMode::Regenerative;
+    let o = optimize_strategy_dp(&s, brake, &DpSettings::default());
+    let mut trace = Vec::new();
+    simulate_lap(&s, &Course::new(&s), &o.z, brake, Some(&mut trace));
+    let length = s.track.length_m();
+    let state_at_line = |lap: usize| {
+        let line_m = (lap - 1) as f64 * length;
+        let p = trace[trace.partition_point(|p| p.s_m < line_m)];
+        RaceState {
+            lap,
+            lap_m: 0.0,
+            speed_mps: p.speed_mps,
+            elapsed_s: p.t_s,
+            energy_j: p.energy_j,
+        }
+    };
+    let mut g = c.benchmark_group("replan");
+    g.sample_size(10);
+    for lap in [2, 7] {
+        let state = state_at_line(lap);
+        g.bench_function(format!("7_laps_from_lap_{lap}"), |b| {
+            b.iter(|| replan(&s, brake, &DpSettings::default(), &state).unwrap())
+        });
+        g.bench_function(format!("7_laps_from_lap_{lap}_near_plan"), |b| {
+            b.iter(|| {
+                replan_near(
+                    &s,
+                    brake,
+                    &DpSettings::default(),
+                    &state,
+                    Some(o.lambda_j_per_s),
+                )
+                .unwrap()
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, runs, optimisation, robustness, replan);
 criterion_main!(benches);

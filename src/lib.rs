@@ -15,6 +15,8 @@
 //!   ([`sim::rules`]) (no GPU/UI);
 //! - [`opt`]: the GA engine, the braking and strategy problems, the DP, the solver
 //!   seam ([`opt::solver`]) and the shared defaults (no GPU/UI);
+//! - [`live`]: race day: following a race from telemetry, re-planning the laps left
+//!   (no I/O, no GPU/UI);
 //! - [`session`]: the app's state and actions with no UI in it (settings, scenario,
 //!   results, the optimiser job on its worker thread), driven by tests directly;
 //! - [`palette`]: the drive / coast / brake colours every front end draws with;
@@ -29,6 +31,7 @@ pub mod fit;
 #[cfg(feature = "render")]
 pub mod headless;
 pub mod io;
+pub mod live;
 pub mod model;
 pub mod opt;
 pub mod palette;

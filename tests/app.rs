@@ -439,7 +439,7 @@ fn a_race_with_a_stop_is_set_up_in_the_panel() {
     h.run();
     assert_eq!(h.state().session.settings.laps, 2);
     // A stop at 1200 m, typed into the stops field.
-    h.get_by_label("stops (m)").click();
+    h.get_by_label("stops (m)").focus();
     h.run();
     h.get_by_label("stops (m)").type_text("1200");
     h.run();
@@ -464,7 +464,7 @@ fn a_race_with_a_stop_is_set_up_in_the_panel() {
     settle(&mut h);
     assert!(h.query_by_label_contains("Stops made").is_some());
     // A stop off the 10 m grid is refused with the reason, and the race stays.
-    h.get_by_label("stops (m)").click();
+    h.get_by_label("stops (m)").focus();
     h.run();
     for _ in 0..4 {
         h.key_press(egui::Key::Backspace);
@@ -472,6 +472,11 @@ fn a_race_with_a_stop_is_set_up_in_the_panel() {
     }
     h.get_by_label("stops (m)").type_text("1205");
     h.run();
+    assert_eq!(
+        h.get_by_label("stops (m)").value().as_deref(),
+        Some("1205"),
+        "typed into the field"
+    );
     assert_eq!(
         h.state().session.results.scenario.race.stops_m,
         vec![1200.0]
@@ -1012,4 +1017,84 @@ fn the_robustness_section_drives_the_plan_on_screen_and_follows_the_spreads() {
         "figures for other spreads are not shown as these"
     );
     wait_for_label(&mut h, "on time 100 % · legal 100 %", 60);
+}
+
+/// The Race tab follows a logged race as the pit wall would: a 3-lap race with a
+/// stop per lap whose driver lost about 10 s on lap 2. The tab shows the car
+/// behind the plan, the re-plan's radio call, the laps and the finish over the
+/// limit; the 3D view's car goes where the telemetry puts it. A file that is not
+/// there is refused in the message.
+#[test]
+fn the_race_tab_follows_a_logged_race_and_replans_at_the_lap_lines() {
+    let settings = Settings {
+        laps: 3,
+        stops_text: "1200".into(),
+        ..Settings::default()
+    };
+    let mut h = harness(1400, 900, settings);
+    h.run_steps(3);
+    settle(&mut h);
+    assert_eq!(h.state().session.results.scenario.race.laps, 3);
+    h.get_by_label("Race day").click();
+    h.run();
+    assert_eq!(h.state().session.settings.tab, Tab::Race);
+    // A file that is not there.
+    h.get_by_role_and_label(Role::TextInput, "telemetry log")
+        .focus();
+    h.run();
+    h.get_by_role_and_label(Role::TextInput, "telemetry log")
+        .type_text("no/such/log.csv");
+    h.run();
+    assert_eq!(h.state().session.race.form.path, "no/such/log.csv");
+    h.get_by_label("Follow file").click();
+    h.run();
+    let msg = h.state().session.message.clone();
+    assert!(
+        msg.contains("Cannot follow the race") && msg.contains("no/such/log.csv"),
+        "{msg}"
+    );
+    // The example race, replayed at once.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/logs/example_race.csv");
+    h.get_by_role_and_label(Role::TextInput, "telemetry log")
+        .focus();
+    h.run();
+    for _ in 0.."no/such/log.csv".len() {
+        h.key_press(egui::Key::Backspace);
+    }
+    h.get_by_role_and_label(Role::TextInput, "telemetry log")
+        .type_text(path);
+    h.run();
+    assert_eq!(h.state().session.race.form.path, path);
+    h.get_by_label("as it grows").click();
+    h.run();
+    h.get_by_label("Follow file").click();
+    let t0 = Instant::now();
+    while h.state().session.race.finish.is_none() {
+        let r = &h.state().session.race;
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "the race did not finish: {:?} {:?} {:?} {} path '{}' {:?}",
+            r.position,
+            r.laps,
+            r.notices,
+            r.active(),
+            r.form.path,
+            r.following
+        );
+        std::thread::sleep(Duration::from_millis(20));
+        h.step();
+    }
+    h.run_steps(2);
+    let race = &h.state().session.race;
+    assert_eq!(race.laps.len(), 3);
+    let replan = race.replan.as_ref().expect("re-planned");
+    assert_eq!(replan.lap, 3);
+    assert!(replan.feasible && replan.legal);
+    assert!(
+        h.query_by_label_contains("RADIO  Lap 3 of 3, 11 s behind")
+            .is_some()
+    );
+    assert!(h.query_by_label_contains("OVER THE 1026 s LIMIT").is_some());
+    let end_m = h.state().session.results.scenario.race_length_m();
+    assert!(h.state().session.playback_s_m > end_m - 10.0);
 }

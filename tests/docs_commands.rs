@@ -140,7 +140,7 @@ fn prepare(dir: &Path, readme: &str) {
     std::fs::write(dir.join("team/home.toml"), toml.join("\n") + "\n").unwrap();
     // The logs the documents read, where they say they are.
     std::fs::create_dir_all(dir.join("assets/logs")).unwrap();
-    for f in ["example_lap.csv", "example_lap_gps.csv"] {
+    for f in ["example_lap.csv", "example_lap_gps.csv", "example_race.csv"] {
         std::fs::copy(
             repo().join("assets/logs").join(f),
             dir.join("assets/logs").join(f),

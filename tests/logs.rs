@@ -175,3 +175,164 @@ fn compare_takes_every_complete_lap_of_the_log_and_says_the_race_follows_it() {
     assert_eq!(one["race_laps"], 1);
     assert_eq!(one["race_laps_from_log"], false);
 }
+
+/// An odometer that reads 0.1 % long: the run seems to stop 7 m past the finish
+/// line of a 3-lap race. The reading is corrected by the track's length, said so,
+/// and the last lap ends where the car comes to rest, as on the true distance.
+#[test]
+fn an_odometer_that_reads_long_is_corrected_by_the_track_length() {
+    let s = common::race(3, &[]);
+    let z = common::pulse_and_glide(&s);
+    let (csv, _) = common::log_csv(&s, &z, 2.0, |t, v, d, w| format!("{t},{v},{d},{w}\n"));
+    let (long, _) = common::log_csv(&s, &z, 2.0, |t, v, d, w| {
+        format!("{t},{v},{},{w}\n", d * 1.001)
+    });
+    let dir = common::tmp_dir("odometer");
+    let (true_path, long_path) = (dir.join("true.csv"), dir.join("long.csv"));
+    std::fs::write(&true_path, csv).unwrap();
+    std::fs::write(&long_path, long).unwrap();
+    let truth = common::json(&["log", "import", true_path.to_str().unwrap(), "--json"]);
+    assert!(truth["odometer"].is_null(), "{}", truth["odometer"]);
+    let j = common::json(&["log", "import", long_path.to_str().unwrap(), "--json"]);
+    let o = &j["odometer"];
+    assert!(
+        (o["read_long_pct"].as_f64().unwrap() - 0.1).abs() < 0.03,
+        "{o}"
+    );
+    assert_eq!(o["laps"], 3);
+    let (a, b) = (
+        j["laps"].as_array().unwrap(),
+        truth["laps"].as_array().unwrap(),
+    );
+    assert_eq!(a.len(), 3);
+    // The last lap ends at rest: at the log's last sample, as the true one does.
+    assert_eq!(a[2]["end_s"], b[2]["end_s"]);
+    for (x, y) in a.iter().zip(b) {
+        let dt = (x["time_s"].as_f64().unwrap() - y["time_s"].as_f64().unwrap()).abs();
+        assert!(dt < 0.2, "lap {}: {dt} s off", x["lap"]);
+    }
+    let text = common::ecolap(&["log", "import", long_path.to_str().unwrap()]);
+    let said = String::from_utf8_lossy(&text.stdout).to_string();
+    assert!(
+        said.contains("the odometer read 0.") && said.contains("% long"),
+        "{said}"
+    );
+}
+
+/// A logger as a real team has it: CSV with no header, ISO-8601 timestamps,
+/// 10 Hz samples with the 1 Hz GPS fix repeated, throttle in %. Read with a
+/// column map (`--columns`, or the scenario's `[logger] columns`), it gives back
+/// the same laps as the simulator's trace, within the GPS's resolution.
+#[test]
+fn a_headerless_logger_with_iso_times_and_repeated_gps_fixes_reads_with_a_column_map() {
+    let s = common::race(2, &[]);
+    let z = common::pulse_and_glide(&s);
+    let proj = s.track.geo.as_ref().unwrap().projector().unwrap();
+    let length = s.track.length_m();
+    let mut fix = (0.0, 0.0);
+    let mut next_fix_s = 0.0;
+    let (csv, tr) = common::log_csv(&s, &z, 10.0, |t, v, d, w| {
+        // The GPS gives a fix once a second; the logger repeats it between.
+        if t >= next_fix_s - 1e-9 {
+            let p = s.track.sample_at(d.min(2.0 * length - 1e-6));
+            fix = proj.to_geographic(p.x_m, p.y_m).unwrap();
+            next_fix_s += 1.0;
+        }
+        let ms = (t * 1000.0).round() as i64;
+        let stamp = format!(
+            "2026-06-12T10:{:02}:{:02}.{:03}Z",
+            15 + ms / 60_000,
+            (ms / 1000) % 60,
+            ms % 1000
+        );
+        let throttle = if w > 10.0 { 100 } else { 0 };
+        format!(
+            "{stamp},{:.8},{:.8},{:.3},{throttle},{w:.1}\n",
+            fix.0,
+            fix.1,
+            3.6 * v
+        )
+    });
+    // No header: the logger writes none.
+    let body: String = csv.lines().skip(1).map(|l| format!("{l}\n")).collect();
+    let dir = common::tmp_dir("team-logger");
+    let path = dir.join("logger.csv");
+    std::fs::write(&path, &body).unwrap();
+    let map = "time=1,lat=2,lon=3,speed_kmh=4,throttle_pct=5,power_w=6";
+    let j = common::json(&[
+        "log",
+        "import",
+        path.to_str().unwrap(),
+        "--columns",
+        map,
+        "--laps",
+        "2",
+        "--json",
+    ]);
+    let got = j["laps"].as_array().unwrap();
+    assert_eq!(got.len(), 2, "{j}");
+    let splits = ecolap::sim::lap_splits(&tr, length, 2);
+    for (l, sp) in got.iter().zip(&splits) {
+        let (t, e) = (
+            l["time_s"].as_f64().unwrap(),
+            l["energy_j"].as_f64().unwrap(),
+        );
+        assert!((t - sp.time_s).abs() < 1.5, "{l} {sp:?}");
+        assert!((e - sp.energy_j).abs() < 0.02 * sp.energy_j, "{l} {sp:?}");
+    }
+    // One GPS fix per second, not ten.
+    let fixes = j["gps"]["samples"].as_u64().unwrap() as f64;
+    let duration = j["duration_s"].as_f64().unwrap();
+    assert!(
+        (fixes - duration).abs() < 3.0,
+        "{fixes} fixes over {duration} s"
+    );
+
+    // The same map from the scenario file.
+    let scenario = dir.join("team.toml");
+    std::fs::write(
+        &scenario,
+        format!("schema_version = 1\n[race]\nlaps = 2\n[logger]\ncolumns = \"{map}\"\n"),
+    )
+    .unwrap();
+    let k = common::json(&[
+        "log",
+        "import",
+        path.to_str().unwrap(),
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(k["laps"], j["laps"]);
+    // Without the map the first line is taken for a header, and the file refused.
+    let e = common::fails(&["log", "import", path.to_str().unwrap()]);
+    assert!(
+        e.contains("logger.csv") && e.contains("missing column 'time_s'"),
+        "{e}"
+    );
+    // A bad map is refused by name.
+    let e = common::fails(&[
+        "log",
+        "import",
+        path.to_str().unwrap(),
+        "--columns",
+        "time=1,speed=4",
+    ]);
+    assert!(
+        e.contains("--columns") && e.contains("unknown quantity 'speed'"),
+        "{e}"
+    );
+    std::fs::write(
+        &scenario,
+        "schema_version = 1\n[logger]\ncolumns = \"time=0\"\n",
+    )
+    .unwrap();
+    let e = common::fails(&[
+        "log",
+        "import",
+        path.to_str().unwrap(),
+        "--scenario",
+        scenario.to_str().unwrap(),
+    ]);
+    assert!(e.contains("logger.columns") && e.contains("from 1"), "{e}");
+}

@@ -286,6 +286,7 @@ impl EcolapApp {
                 }
             }
             Tab::TradeOff => panels::trade_off::trade_off_ui(ui, session),
+            Tab::Race => panels::race::race_ui(ui, session),
             Tab::Sensitivity => {
                 session.sensitivity_shown();
                 let stale = session.sensitivity_stale();
@@ -338,6 +339,9 @@ impl eframe::App for EcolapApp {
         self.session.settings_edited();
         // An edit this frame schedules the optimum: wake for its debounce.
         if let Some(wait) = self.session.tick(std::time::Instant::now()) {
+            ui.ctx().request_repaint_after(wait);
+        }
+        if let Some(wait) = self.session.race_tick() {
             ui.ctx().request_repaint_after(wait);
         }
         if let Some(wait) = self.session.robustness_tick(std::time::Instant::now()) {

@@ -90,65 +90,8 @@ impl EcolapApp {
     pub(super) fn view3d_ui(&mut self, ui: &mut egui::Ui) {
         let size = ui.available_size();
         let (rect, resp) = ui.allocate_exact_size(size, egui::Sense::drag());
-        // The first view frames the whole lap (unless the saved view is not the
-        // default one), so does the first after a change of track (unless the
-        // view follows the car), and so does "Frame the lap".
-        let track = &self.session.results.scenario.track.name;
-        let s = &self.session.settings;
-        let aspect = rect.width() / rect.height().max(1.0);
-        // A framed view nobody has moved since follows the view's size.
-        let resized = self.framed_view.is_some_and(|(a, d, yaw, pitch)| {
-            (a - aspect).abs() > 0.01 * aspect
-                && (s.distance_m, s.yaw_deg, s.pitch_deg) == (d, yaw, pitch)
-                && s.pan_east_m == 0.0
-                && s.pan_north_m == 0.0
-                && !s.follow_car
-        });
-        let want = self.frame_request
-            || resized
-            || match &self.framed_track {
-                None => {
-                    let d = Settings::default();
-                    s.pan_east_m == 0.0
-                        && s.pan_north_m == 0.0
-                        && !s.follow_car
-                        && (s.distance_m, s.yaw_deg, s.pitch_deg)
-                            == (d.distance_m, d.yaw_deg, d.pitch_deg)
-                }
-                Some(t) => t != track && !s.follow_car,
-            };
-        if rect.height() > 1.0 {
-            if want {
-                self.frame_request = false;
-                self.frame_lap(aspect);
-            } else if self.framed_track.is_none() {
-                self.framed_track = Some(track.clone());
-            }
-        }
-        let pan = resp.dragged_by(egui::PointerButton::Secondary)
-            || (resp.dragged() && ui.input(|i| i.modifiers.shift));
-        if pan {
-            // Move the look-at point in the ground plane, scaled with the zoom.
-            let d = resp.drag_delta();
-            let yaw = self.session.settings.yaw_deg.to_radians();
-            let (right, forward) = ((-yaw.sin(), yaw.cos()), (-yaw.cos(), -yaw.sin()));
-            let k = self.session.settings.distance_m / 900.0;
-            self.session.settings.pan_east_m -= k * (d.x * right.0 - d.y * forward.0);
-            self.session.settings.pan_north_m -= k * (d.x * right.1 - d.y * forward.1);
-        } else if resp.dragged() {
-            let d = resp.drag_delta();
-            self.session.settings.yaw_deg -= 0.3 * d.x;
-            self.session.settings.pitch_deg =
-                (self.session.settings.pitch_deg + 0.3 * d.y).clamp(5.0, 89.0);
-        }
-        if resp.hovered() {
-            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-            if scroll != 0.0 {
-                self.session.settings.distance_m = (self.session.settings.distance_m
-                    * (1.0 - 0.0015 * scroll))
-                    .clamp(30.0, 5000.0);
-            }
-        }
+        self.frame_if_wanted(rect);
+        self.camera_input(ui, &resp);
         if !self.has_3d {
             ui.painter().rect_filled(rect, 0.0, Color32::from_gray(40));
             ui.painter().text(
@@ -191,7 +134,79 @@ impl EcolapApp {
         };
         ui.painter()
             .add(egui_wgpu::Callback::new_paint_callback(rect, cb));
-        // HUD.
+        self.hud_ui(ui, rect);
+        self.wind_ui(ui, rect);
+    }
+
+    /// Frames the whole lap where it is wanted: the first view (unless the saved
+    /// view is not the default one), the first after a change of track (unless the
+    /// view follows the car), "Frame the lap", and a framed view nobody has moved
+    /// since, when the view's size changes.
+    fn frame_if_wanted(&mut self, rect: egui::Rect) {
+        let track = &self.session.results.scenario.track.name;
+        let s = &self.session.settings;
+        let aspect = rect.width() / rect.height().max(1.0);
+        // A framed view nobody has moved since follows the view's size.
+        let resized = self.framed_view.is_some_and(|(a, d, yaw, pitch)| {
+            (a - aspect).abs() > 0.01 * aspect
+                && (s.distance_m, s.yaw_deg, s.pitch_deg) == (d, yaw, pitch)
+                && s.pan_east_m == 0.0
+                && s.pan_north_m == 0.0
+                && !s.follow_car
+        });
+        let want = self.frame_request
+            || resized
+            || match &self.framed_track {
+                None => {
+                    let d = Settings::default();
+                    s.pan_east_m == 0.0
+                        && s.pan_north_m == 0.0
+                        && !s.follow_car
+                        && (s.distance_m, s.yaw_deg, s.pitch_deg)
+                            == (d.distance_m, d.yaw_deg, d.pitch_deg)
+                }
+                Some(t) => t != track && !s.follow_car,
+            };
+        if rect.height() > 1.0 {
+            if want {
+                self.frame_request = false;
+                self.frame_lap(aspect);
+            } else if self.framed_track.is_none() {
+                self.framed_track = Some(track.clone());
+            }
+        }
+    }
+
+    /// Orbit by dragging, pan by right-drag or shift-drag, zoom by scrolling.
+    fn camera_input(&mut self, ui: &egui::Ui, resp: &egui::Response) {
+        let pan = resp.dragged_by(egui::PointerButton::Secondary)
+            || (resp.dragged() && ui.input(|i| i.modifiers.shift));
+        if pan {
+            // Move the look-at point in the ground plane, scaled with the zoom.
+            let d = resp.drag_delta();
+            let yaw = self.session.settings.yaw_deg.to_radians();
+            let (right, forward) = ((-yaw.sin(), yaw.cos()), (-yaw.cos(), -yaw.sin()));
+            let k = self.session.settings.distance_m / 900.0;
+            self.session.settings.pan_east_m -= k * (d.x * right.0 - d.y * forward.0);
+            self.session.settings.pan_north_m -= k * (d.x * right.1 - d.y * forward.1);
+        } else if resp.dragged() {
+            let d = resp.drag_delta();
+            self.session.settings.yaw_deg -= 0.3 * d.x;
+            self.session.settings.pitch_deg =
+                (self.session.settings.pitch_deg + 0.3 * d.y).clamp(5.0, 89.0);
+        }
+        if resp.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                self.session.settings.distance_m = (self.session.settings.distance_m
+                    * (1.0 - 0.0015 * scroll))
+                    .clamp(30.0, 5000.0);
+            }
+        }
+    }
+
+    /// The readout top left of the 3D view: lap, distance, speed, mode, torque, energy.
+    fn hud_ui(&self, ui: &egui::Ui, rect: egui::Rect) {
         let p = sample_trace(&self.session.results, self.session.playback_s_m);
         let laps = self.session.results.scenario.race.laps;
         let hud = format!(
@@ -225,7 +240,6 @@ impl EcolapApp {
             Color32::from_black_alpha(170),
         );
         ui.painter().galley(pos, galley, Color32::WHITE);
-        self.wind_ui(ui, rect);
     }
 
     /// The wind, top right of the 3D view: an arrow the way it blows as seen by

@@ -76,6 +76,60 @@ pub enum Command {
         #[command(subcommand)]
         command: LogCommand,
     },
+    /// Race day: follow the race from the car's telemetry.
+    Race {
+        #[command(subcommand)]
+        command: RaceCommand,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+pub enum RaceCommand {
+    /// Follow a race as it is driven: every sample placed in the race with time
+    /// ahead of or behind the plan, energy against it and the projected finish;
+    /// at each lap line the laps left re-planned from the measured state and the
+    /// lap's instructions given as a radio call. The telemetry is logger CSV (the
+    /// header line first, as `log import` reads it, or --columns; distance_m or
+    /// GPS), from a growing file, standard input or an MQTT topic (one line per
+    /// message).
+    Follow(RaceFollowArgs),
+}
+
+#[derive(Args, Debug)]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["log", "mqtt"])))]
+pub struct RaceFollowArgs {
+    /// The logger's CSV as it grows (`-`: standard input). Without
+    /// --replay-speed, the end of the file is waited at, as `tail -f` does.
+    #[arg(long)]
+    pub log: Option<PathBuf>,
+    /// Play a finished log as if live at this multiple of real time (0: as fast
+    /// as it can); the end of the file ends it.
+    #[arg(long, requires = "log")]
+    pub replay_speed: Option<f64>,
+    /// An MQTT broker, HOST:PORT, to subscribe to --topic.
+    #[arg(long, requires = "topic")]
+    pub mqtt: Option<String>,
+    /// The MQTT topic the logger's lines arrive on.
+    #[arg(long, requires = "mqtt")]
+    pub topic: Option<String>,
+    /// Stop after this long without a sample, s.
+    #[arg(long, default_value_t = 300.0)]
+    pub idle_timeout_s: f64,
+    /// Print a position line at most this often (race clock), s; every event
+    /// else is printed as it comes (JSON: every sample).
+    #[arg(long, default_value_t = 10.0)]
+    pub every_s: f64,
+    /// Regenerative braking in the model (off: the hydraulic-brake reference).
+    #[arg(long, value_enum, default_value = "on")]
+    pub regen: OnOff,
+    #[command(flatten)]
+    pub format: LogFormatArgs,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// One JSON object per line: `{"event": "position" | "lap" | "replan" |
+    /// "finish" | "skipped" | "connection", …}`.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Subcommand, Debug)]
@@ -101,6 +155,8 @@ pub struct CompareArgs {
     /// Regenerative braking in the model (off: the hydraulic-brake reference).
     #[arg(long, value_enum, default_value = "on")]
     pub regen: OnOff,
+    #[command(flatten)]
+    pub format: LogFormatArgs,
     #[command(flatten)]
     pub scenario: ScenarioArgs,
     #[command(flatten)]
@@ -179,6 +235,8 @@ pub struct LogImportArgs {
     /// The logger's CSV file.
     pub input: PathBuf,
     #[command(flatten)]
+    pub format: LogFormatArgs,
+    #[command(flatten)]
     pub scenario: ScenarioArgs,
     #[command(flatten)]
     pub output: OutputArgs,
@@ -247,7 +305,48 @@ pub struct OptStrategyArgs {
     #[command(flatten)]
     pub spreads: SpreadArgs,
     #[command(flatten)]
+    pub from: FromStateArgs,
+    #[command(flatten)]
     pub output: OutputArgs,
+}
+
+/// How to read a logger's file.
+#[derive(Args, Debug, Clone, Default)]
+pub struct LogFormatArgs {
+    /// The logger's columns, for a file without a header: quantity=column (from
+    /// 1), e.g. `time=1,lat=2,lon=3,speed_kmh=4,throttle_pct=5,power_w=6`
+    /// (quantities: time, speed_kmh, speed_mps, distance_m, lat, lon, power_w,
+    /// voltage_v, current_a, energy_j, throttle_pct, ignore; a header line is
+    /// skipped) [default: the scenario's `[logger] columns`, else the header].
+    #[arg(long)]
+    pub columns: Option<String>,
+}
+
+/// A mid-race state to plan the rest of the race from (the DP's plan).
+#[derive(Args, Debug, Clone, Copy)]
+pub struct FromStateArgs {
+    /// Plan the rest of the race from this lap (1-based), with --from-m,
+    /// --from-speed-kmh and --elapsed-s.
+    #[arg(long, requires_all = ["from_m", "from_speed_kmh", "elapsed_s"])]
+    pub from_lap: Option<usize>,
+    /// Distance into that lap, m (inside a 10 m segment the car is taken to coast
+    /// to its end, where the plan starts).
+    #[arg(long, allow_negative_numbers = true, requires = "from_lap")]
+    pub from_m: Option<f64>,
+    /// Speed there, km/h.
+    #[arg(long, allow_negative_numbers = true, requires = "from_lap")]
+    pub from_speed_kmh: Option<f64>,
+    /// The race clock there, s.
+    #[arg(long, allow_negative_numbers = true, requires = "from_lap")]
+    pub elapsed_s: Option<f64>,
+    /// Net energy spent so far, J (added to the projected energy).
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        requires = "from_lap",
+        default_value_t = 0.0
+    )]
+    pub energy_so_far_j: f64,
 }
 
 /// GA settings shared by the optimisers.
@@ -385,6 +484,8 @@ pub struct FitLapArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// The car, track and mass during the run (--mass-kg: with the driver).
+    #[command(flatten)]
+    pub format: LogFormatArgs,
     #[command(flatten)]
     pub scenario: ScenarioArgs,
     #[command(flatten)]
@@ -693,6 +794,7 @@ pub enum TabArg {
     Optimizer,
     Sensitivity,
     TradeOff,
+    Race,
 }
 
 #[cfg(feature = "gui")]

@@ -7,6 +7,7 @@ use super::print_json;
 use super::simulate::{scenario_from, scenario_strategy, strategy_for};
 use ecolap::fit::compare::compare as run_compare;
 use ecolap::fit::gps_match::place_on_track;
+use ecolap::fit::log_laps::calibrate_odometer;
 use ecolap::io::log_csv::Log;
 use ecolap::io::plot_png::{self, LinePlot, Series};
 use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
@@ -15,8 +16,9 @@ use ecolap::sim::{BrakeMode, Course};
 pub fn compare(args: CompareArgs) -> anyhow::Result<()> {
     let mut s = scenario_from(&args.scenario)?;
     let brake = BrakeMode::with_regen(args.regen == OnOff::On);
-    let mut log = Log::load(&args.log)?;
+    let mut log = super::log::load_log(&args.log, &args.format, &args.scenario)?;
     place_on_track(&mut log, &s.track)?;
+    let odometer = calibrate_odometer(&mut log, &s.track, s.limits.distance_tolerance_m);
     let follows = race_follows_log(&mut s, &args, &log)?;
     let given = scenario_strategy(&args.scenario)?;
     let plan = if args.strategy.is_none() && given.is_none() {
@@ -44,7 +46,11 @@ pub fn compare(args: CompareArgs) -> anyhow::Result<()> {
         let mut j = serde_json::to_value(&c)?;
         j["race_laps"] = s.race.laps.into();
         j["race_laps_from_log"] = follows.is_some().into();
+        j["odometer"] = serde_json::to_value(odometer)?;
         return print_json(&j);
+    }
+    if let Some(o) = &odometer {
+        println!("{}", super::log::odometer_line(o));
     }
     if let Some(n) = follows {
         println!(

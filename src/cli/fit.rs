@@ -7,7 +7,6 @@ use ecolap::fit::gps_match::place_on_track;
 use ecolap::fit::lap_fit::{LapFit, fit_lap};
 use ecolap::fit::{fit_coastdown, fit_loss_map, loss_map_csv, read_bench, read_coastdown};
 use ecolap::io::input::read_text;
-use ecolap::io::log_csv::Log;
 use ecolap::model::Scenario;
 
 pub fn coastdown(args: FitCoastdownArgs) -> anyhow::Result<()> {
@@ -101,8 +100,13 @@ pub fn powertrain(args: FitPowertrainArgs) -> anyhow::Result<()> {
 
 pub fn lap(args: FitLapArgs) -> anyhow::Result<()> {
     let s = scenario_from(&args.scenario)?;
-    let mut log = Log::load(&args.log)?;
+    let mut log = super::log::load_log(&args.log, &args.format, &args.scenario)?;
     place_on_track(&mut log, &s.track)?;
+    if let Some(o) =
+        ecolap::fit::log_laps::calibrate_odometer(&mut log, &s.track, s.limits.distance_tolerance_m)
+    {
+        eprintln!("{}", super::log::odometer_line(&o));
+    }
     let fit = fit_lap(&log, &s)?;
     if let Some(out) = &args.out {
         write_fitted_vehicle(out, &s, &fit)?;

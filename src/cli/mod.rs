@@ -4,10 +4,12 @@
 mod args;
 mod compare;
 mod fit;
+mod from_state;
 mod log;
 mod on_time;
 mod optimize;
 mod progress;
+mod race;
 #[cfg(feature = "render")]
 mod render;
 mod robustness;
@@ -20,8 +22,8 @@ mod whatif;
 
 pub use args::Cli;
 use args::{
-    Command, FitCommand, LogCommand, OptimizeCommand, ScenarioCommand, SimulateCommand,
-    TrackCommand, VehicleCommand,
+    Command, FitCommand, LogCommand, OptimizeCommand, RaceCommand, ScenarioCommand,
+    SimulateCommand, TrackCommand, VehicleCommand,
 };
 
 /// Runs one parsed command line.
@@ -69,6 +71,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Robustness(a)) => robustness::robustness(a),
         Some(Command::Log { command }) => match command {
             LogCommand::Import(a) => log::import(a),
+        },
+        Some(Command::Race { command }) => match command {
+            RaceCommand::Follow(a) => race::follow(a),
         },
     }
 }

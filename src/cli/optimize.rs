@@ -420,6 +420,9 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
     if let Some(p) = args.on_time_probability {
         return super::on_time::by_risk(&args, &s, p);
     }
+    if args.from.from_lap.is_some() {
+        return super::from_state::rest_of_race(&args, &s, t_command);
+    }
     // (Validated as for every GA command.)
     let checked = ga_settings(&args.ga, args.population)?;
     let genome = GaGenome::from(args.ga_genome);

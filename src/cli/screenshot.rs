@@ -40,6 +40,7 @@ pub fn screenshot(args: ScreenshotArgs) -> anyhow::Result<()> {
         TabArg::Optimizer => Tab::Optimizer,
         TabArg::Sensitivity => Tab::Sensitivity,
         TabArg::TradeOff => Tab::TradeOff,
+        TabArg::Race => Tab::Race,
     };
     let s = scenario_from(&args.scenario)?;
     // A strategy given (on the command line or in the scenario file) is shown as

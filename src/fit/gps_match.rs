@@ -104,6 +104,23 @@ fn nearest(track: &Track, p: (f64, f64), range: Option<(f64, f64)>) -> (usize, f
     best
 }
 
+/// The nearest centreline point to `p` within `window` (the whole lap if none
+/// there is on the road), and how far off the centreline a fix may be there
+/// (half the road plus [`OFF_TRACK_MARGIN_M`]).
+fn matched(
+    track: &Track,
+    p: (f64, f64),
+    window: Option<(f64, f64)>,
+) -> ((usize, f64, f64, f64), f64) {
+    let limit =
+        |m: &(usize, f64, f64, f64)| 0.5 * track.sample_at(m.1).width_m + OFF_TRACK_MARGIN_M;
+    let mut m = nearest(track, p, window);
+    if window.is_some() && m.3.abs() > limit(&m) {
+        m = nearest(track, p, None);
+    }
+    (m, limit(&m))
+}
+
 /// Fills the race distance (`distance_m`) of a log that has only GPS positions,
 /// by matching them onto `track`. A log with a logged distance is left as it is
 /// (`Ok(None)`); one with positions only and a track without a geographic
@@ -125,15 +142,23 @@ pub fn place_on_track(log: &mut Log, track: &Track) -> Result<Option<GpsMatch>, 
         message: e.to_string(),
     })?;
     let length = track.length_m();
-    let mut lap_s = Vec::with_capacity(log.samples.len());
-    let mut lateral = Vec::with_capacity(log.samples.len());
+    // The samples with a fix of their own (a repeated fix is kept once).
+    let fixed: Vec<usize> = (0..log.samples.len())
+        .filter(|&k| log.samples[k].lat_lon_deg.is_some())
+        .collect();
+    if fixed.len() < 2 {
+        return Err(LogError::MissingPosition {
+            file,
+            line: log.samples.get(1).map_or(0, |p| p.line),
+        });
+    }
+    let mut lap_s = Vec::with_capacity(fixed.len());
+    let mut lateral = Vec::with_capacity(fixed.len());
     let mut prev: Option<(f64, f64)> = None;
-    for smp in &log.samples {
+    for &k in &fixed {
+        let smp = &log.samples[k];
         let Some((lat, lon)) = smp.lat_lon_deg else {
-            return Err(LogError::MissingPosition {
-                file,
-                line: smp.line,
-            });
+            continue;
         };
         let p = proj.to_local(lat, lon).map_err(|e| LogError::Projection {
             file: file.clone(),
@@ -144,27 +169,26 @@ pub fn place_on_track(log: &mut Log, track: &Track) -> Result<Option<GpsMatch>, 
             let ahead_m = smp.speed_mps * (smp.t_s - t0);
             (s0 - 30.0, s0 + ahead_m + 30.0)
         });
-        let mut m = nearest(track, p, window);
-        let limit =
-            |m: &(usize, f64, f64, f64)| 0.5 * track.sample_at(m.1).width_m + OFF_TRACK_MARGIN_M;
-        if window.is_some() && m.3.abs() > limit(&m) {
-            m = nearest(track, p, None);
-        }
-        if m.3.abs() > limit(&m) {
+        let (m, limit_m) = matched(track, p, window);
+        if m.3.abs() > limit_m {
             return Err(LogError::OffTrack {
                 file,
                 line: smp.line,
                 t_s: smp.t_s,
                 offset_m: m.3.abs(),
                 near_m: m.1,
-                limit_m: limit(&m),
+                limit_m,
             });
         }
         lap_s.push(m.1);
         lateral.push(m.3);
         prev = Some((m.1, smp.t_s));
     }
-    let gps_d = unwrapped(&lap_s, track.closed, length);
+    let gps_fixed = unwrapped(&lap_s, track.closed, length);
+    let mut gps_d = vec![None; log.samples.len()];
+    for (&k, &d) in fixed.iter().zip(&gps_fixed) {
+        gps_d[k] = Some(d);
+    }
     let mut race = corrected_odometer(&log.samples, &gps_d);
     let s = &log.samples;
     // A run that starts at rest within a few metres of the start line starts on
@@ -174,11 +198,11 @@ pub fn place_on_track(log: &mut Log, track: &Track) -> Result<Option<GpsMatch>, 
         let d0 = race[0];
         race.iter_mut().for_each(|d| *d -= d0);
     }
-    let n = s.len() as f64;
+    let n = fixed.len() as f64;
     let rms = |v: &mut dyn Iterator<Item = f64>| (v.map(|x| x * x).sum::<f64>() / n).sqrt();
-    let along_rms_m = rms(&mut race.iter().zip(&gps_d).map(|(a, b)| a - b));
+    let along_rms_m = rms(&mut fixed.iter().zip(&gps_fixed).map(|(&k, b)| race[k] - b));
     let placed = GpsMatch {
-        samples: s.len(),
+        samples: fixed.len(),
         lateral_rms_m: rms(&mut lateral.iter().copied()),
         lateral_max_m: lateral.iter().fold(0.0, |a: f64, b| a.max(b.abs())),
         along_rms_m,
@@ -211,29 +235,129 @@ fn unwrapped(lap_s: &[f64], closed: bool, length: f64) -> Vec<f64> {
 }
 
 /// The race distance of every sample: the speed integral, corrected by the GPS
-/// (`gps_d`) averaged over a moving window, never backwards.
-fn corrected_odometer(s: &[LogSample], gps_d: &[f64]) -> Vec<f64> {
+/// (`gps_d`, where a sample has a fix) averaged over a moving window, never
+/// backwards.
+fn corrected_odometer(s: &[LogSample], gps_d: &[Option<f64>]) -> Vec<f64> {
     // The speed integral, corrected by the GPS over a moving window.
     let mut odo = vec![0.0; s.len()];
     for k in 1..s.len() {
         odo[k] =
             odo[k - 1] + 0.5 * (s[k].speed_mps + s[k - 1].speed_mps) * (s[k].t_s - s[k - 1].t_s);
     }
-    let r: Vec<f64> = gps_d.iter().zip(&odo).map(|(g, o)| g - o).collect();
-    let (mut lo, mut hi, mut sum) = (0usize, 0usize, 0.0);
+    let r: Vec<Option<f64>> = gps_d
+        .iter()
+        .zip(&odo)
+        .map(|(g, o)| g.map(|g| g - o))
+        .collect();
+    let (mut lo, mut hi, mut sum, mut count) = (0usize, 0usize, 0.0, 0usize);
+    let mut last_correction = 0.0;
     let mut race = Vec::with_capacity(s.len());
     for k in 0..s.len() {
         while hi < s.len() && s[hi].t_s <= s[k].t_s + CORRECTION_HALF_WINDOW_S {
-            sum += r[hi];
+            if let Some(x) = r[hi] {
+                sum += x;
+                count += 1;
+            }
             hi += 1;
         }
         while s[lo].t_s < s[k].t_s - CORRECTION_HALF_WINDOW_S {
-            sum -= r[lo];
+            if let Some(x) = r[lo] {
+                sum -= x;
+                count -= 1;
+            }
             lo += 1;
         }
-        let d: f64 = odo[k] + sum / (hi - lo) as f64;
+        // (A window without a fix keeps the last correction.)
+        if count > 0 {
+            last_correction = sum / count as f64;
+        }
+        let d: f64 = odo[k] + last_correction;
         // Never backwards: the correction may not undo the car's own motion.
         race.push(race.last().map_or(d, |&p: &f64| p.max(d)));
     }
     race
+}
+
+/// GPS fixes placed one at a time as they come (a race followed live, where the
+/// later samples the log's matching averages over are not there yet): each fix
+/// is matched onto the track near where the car should be (the last place plus
+/// speed × time) and unwrapped along the race; a sample without a fix of its own
+/// (a repeated one) goes on by its speed. The race distance never runs backwards.
+pub struct LivePlacer {
+    projector: crate::model::geo::Projector,
+    /// The last race distance placed and its time.
+    last: Option<(f64, f64)>,
+}
+
+impl LivePlacer {
+    /// A placer for `track`, which must be geo-referenced.
+    pub fn new(track: &Track, file: &str) -> Result<Self, LogError> {
+        let geo = track.geo.as_ref().ok_or_else(|| LogError::NeedsDistance {
+            file: file.to_string(),
+            track: track.name.clone(),
+        })?;
+        let projector = geo.projector().map_err(|e| LogError::Projection {
+            file: file.to_string(),
+            line: 0,
+            message: e.to_string(),
+        })?;
+        Ok(Self {
+            projector,
+            last: None,
+        })
+    }
+
+    /// The race distance of `smp`, m; an error for a fix off the track.
+    pub fn place(&mut self, track: &Track, file: &str, smp: &LogSample) -> Result<f64, LogError> {
+        let length = track.length_m();
+        let predicted = self
+            .last
+            .map(|(d, t)| d + smp.speed_mps * (smp.t_s - t).max(0.0));
+        let Some((lat, lon)) = smp.lat_lon_deg else {
+            let d = predicted.ok_or_else(|| LogError::MissingPosition {
+                file: file.to_string(),
+                line: smp.line,
+            })?;
+            self.last = Some((d, smp.t_s));
+            return Ok(d);
+        };
+        let p = self
+            .projector
+            .to_local(lat, lon)
+            .map_err(|e| LogError::Projection {
+                file: file.to_string(),
+                line: smp.line,
+                message: e.to_string(),
+            })?;
+        let window = predicted
+            .zip(self.last)
+            .map(|(pred, (d0, _))| (d0 - 30.0, pred + 30.0));
+        let (m, limit_m) = matched(track, p, window);
+        if m.3.abs() > limit_m {
+            return Err(LogError::OffTrack {
+                file: file.to_string(),
+                line: smp.line,
+                t_s: smp.t_s,
+                offset_m: m.3.abs(),
+                near_m: m.1,
+                limit_m,
+            });
+        }
+        let lap_s = m.1;
+        let d = match (predicted, self.last) {
+            (Some(pred), Some((d0, _))) if track.closed => {
+                // The lap the car is on: the unwrapping nearest the prediction.
+                let k = ((pred - lap_s) / length).round();
+                (k * length + lap_s).max(d0)
+            }
+            (Some(_), Some((d0, _))) => lap_s.max(d0),
+            // The first fix: a standing car near the line is on it; a car in the
+            // lap's second half is before it.
+            _ if smp.speed_mps < REST_MPS && lap_s.min(length - lap_s) <= START_SNAP_M => 0.0,
+            _ if track.closed && lap_s > 0.5 * length => lap_s - length,
+            _ => lap_s,
+        };
+        self.last = Some((d, smp.t_s));
+        Ok(d)
+    }
 }

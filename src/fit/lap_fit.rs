@@ -179,6 +179,43 @@ fn runs(t: &[f64], phase: &[Phase], want: Phase) -> Vec<(usize, usize)> {
     out
 }
 
+/// One coasting sample as a row of the energy balance.
+struct CoastRow {
+    /// Which coasting phase it belongs to.
+    phase: usize,
+    /// ∫v dt, ∫v² dt, ∫v³ dt since the phase began (m, m²/s, m³/s²).
+    integrals: [f64; 3],
+    /// ½m·v² + climb + cornering work since the phase began, J.
+    energy_j: f64,
+    speed_mps: f64,
+}
+
+/// The coasting phases as rows, with their time and speed range.
+struct Coasting {
+    rows: Vec<CoastRow>,
+    phases: usize,
+    time_s: f64,
+    speed_lo_mps: f64,
+    speed_hi_mps: f64,
+}
+
+/// The road load fitted to the coasting rows.
+struct RoadLoad {
+    /// A (N), B (N/(m/s)), C (N/(m/s)²).
+    beta: [f64; 3],
+    stderr: [f64; 3],
+    residual_rms_j: f64,
+    samples: usize,
+    outliers: usize,
+}
+
+/// The drive's efficiency scale: logged power = model power ÷ scale.
+struct DriveScale {
+    scale: f64,
+    stderr: f64,
+    samples: usize,
+}
+
 /// Fits the road load and the drive's efficiency to `log` (whose samples carry the
 /// race distance) on the scenario's track, car and powertrain.
 pub fn fit_lap(log: &Log, s: &Scenario) -> Result<LapFit, LapFitError> {
@@ -191,7 +228,57 @@ pub fn fit_lap(log: &Log, s: &Scenario) -> Result<LapFit, LapFitError> {
     let v: Vec<f64> = smp.iter().map(|p| p.speed_mps).collect();
     let d: Vec<f64> = smp.iter().map(|p| p.distance_m.unwrap_or(0.0)).collect();
     let p = power_w(log);
-    let phase: Vec<Phase> = (0..smp.len())
+    let phase = classify(s, &v, &p);
+    let coast = coast_rows(s, &t, &v, &d, &runs(&t, &phase, Phase::Coast));
+    let (v_lo, v_hi) = (coast.speed_lo_mps, coast.speed_hi_mps);
+    if coast.rows.len() < MIN_COAST_SAMPLES {
+        return Err(LapFitError::TooLittleCoasting {
+            file,
+            found: coast.rows.len(),
+            needed: MIN_COAST_SAMPLES,
+        });
+    }
+    if 3.6 * (v_hi - v_lo) < MIN_SPEED_SPAN_KMH {
+        return Err(LapFitError::NarrowSpeedRange {
+            file,
+            from_kmh: 3.6 * v_lo,
+            to_kmh: 3.6 * v_hi,
+        });
+    }
+    let road = fit_road_load(&coast).ok_or_else(|| LapFitError::NarrowSpeedRange {
+        file: file.clone(),
+        from_kmh: 3.6 * v_lo,
+        to_kmh: 3.6 * v_hi,
+    })?;
+    let drive = fit_drive_scale(s, &v, &p, &runs(&t, &phase, Phase::Drive))
+        .ok_or_else(|| LapFitError::NoDriving { file: file.clone() })?;
+    let res = &s.vehicle.resistance;
+    Ok(LapFit {
+        file,
+        mass_kg: s.vehicle.mass_kg,
+        a_n: road.beta[0],
+        b_n_per_mps: road.beta[1],
+        c_n_per_mps2: road.beta[2],
+        a_stderr_n: road.stderr[0],
+        b_stderr_n_per_mps: road.stderr[1],
+        c_stderr_n_per_mps2: road.stderr[2],
+        residual_rms_j: road.residual_rms_j,
+        coast_phases: coast.phases - road.outliers,
+        coast_samples: road.samples,
+        coast_outliers: road.outliers,
+        coast_time_s: coast.time_s,
+        coast_speed_min_kmh: 3.6 * v_lo,
+        coast_speed_max_kmh: 3.6 * v_hi,
+        drive_efficiency_scale: drive.scale,
+        drive_efficiency_stderr: drive.stderr,
+        drive_samples: drive.samples,
+        cornering_stiffness_n_per_rad: res.cornering_stiffness_n_per_rad / res.ratio.max(1e-12),
+    })
+}
+
+/// Each sample's phase from its logged power against the model's full drive.
+fn classify(s: &Scenario, v: &[f64], p: &[f64]) -> Vec<Phase> {
+    (0..v.len())
         .map(|k| {
             let full = full_drive_power_w(s, v[k]);
             if v[k] < MIN_SPEED_MPS {
@@ -204,16 +291,23 @@ pub fn fit_lap(log: &Log, s: &Scenario) -> Result<LapFit, LapFitError> {
                 Phase::Other
             }
         })
-        .collect();
+        .collect()
+}
+
+/// One trajectory per coasting phase: the speed integrals and the energy terms.
+fn coast_rows(s: &Scenario, t: &[f64], v: &[f64], d: &[f64], coast: &[(usize, usize)]) -> Coasting {
     let m = s.vehicle.mass_kg;
     let res = &s.vehicle.resistance;
     let h = |x: f64| s.track.sample_at(x).elevation_m;
-    // One trajectory per coasting phase: (phase, row [S, V, W], y, speed).
-    let coast = runs(&t, &phase, Phase::Coast);
-    let mut rows: Vec<(usize, [f64; 3], f64, f64)> = Vec::new();
-    let (mut coast_time_s, mut v_lo, mut v_hi) = (0.0, f64::INFINITY, 0.0f64);
+    let mut out = Coasting {
+        rows: Vec::new(),
+        phases: coast.len(),
+        time_s: 0.0,
+        speed_lo_mps: f64::INFINITY,
+        speed_hi_mps: 0.0,
+    };
     for (j, &(a, b)) in coast.iter().enumerate() {
-        coast_time_s += t[b] - t[a];
+        out.time_s += t[b] - t[a];
         let (mut big_s, mut big_v, mut big_w, mut corner_j) = (0.0, 0.0, 0.0, 0.0);
         for k in a..=b {
             if k > a {
@@ -226,61 +320,52 @@ pub fn fit_lap(log: &Log, s: &Scenario) -> Result<LapFit, LapFitError> {
                 let vm = 0.5 * (v0 + v1);
                 corner_j += res.cornering_coeff(kappa, m) * vm.powi(5) * dt;
             }
-            let y = 0.5 * m * v[k] * v[k] + m * GRAVITY_MPS2 * (h(d[k]) - h(d[a])) + corner_j;
-            rows.push((j, [big_s, big_v, big_w], y, v[k]));
-            v_lo = v_lo.min(v[k]);
-            v_hi = v_hi.max(v[k]);
+            out.rows.push(CoastRow {
+                phase: j,
+                integrals: [big_s, big_v, big_w],
+                energy_j: 0.5 * m * v[k] * v[k] + m * GRAVITY_MPS2 * (h(d[k]) - h(d[a])) + corner_j,
+                speed_mps: v[k],
+            });
+            out.speed_lo_mps = out.speed_lo_mps.min(v[k]);
+            out.speed_hi_mps = out.speed_hi_mps.max(v[k]);
         }
     }
-    if rows.len() < MIN_COAST_SAMPLES {
-        return Err(LapFitError::TooLittleCoasting {
-            file,
-            found: rows.len(),
-            needed: MIN_COAST_SAMPLES,
-        });
-    }
-    if 3.6 * (v_hi - v_lo) < MIN_SPEED_SPAN_KMH {
-        return Err(LapFitError::NarrowSpeedRange {
-            file,
-            from_kmh: 3.6 * v_lo,
-            to_kmh: 3.6 * v_hi,
-        });
-    }
-    // ½m·v² + climb + cornering = E₀ (per phase) − A·S − B·V − C·W; the speed's
-    // noise is in ½m·v², with a spread ∝ v, so each row is weighted by 1/v.
+    out
+}
+
+/// ½m·v² + climb + cornering = E₀ (per phase) − A·S − B·V − C·W, by weighted least
+/// squares; the speed's noise is in ½m·v², with a spread ∝ v, so each row is
+/// weighted by 1/v. A phase that does not follow the road load (a touch of the
+/// brake, a gust) is dropped once. `None` where the system is singular.
+fn fit_road_load(coast: &Coasting) -> Option<RoadLoad> {
+    let weight = |r: &CoastRow| 1.0 / r.speed_mps.max(MIN_SPEED_MPS);
     let solve = |keep: &[bool]| {
-        let used: Vec<_> = rows.iter().filter(|r| keep[r.0]).collect();
-        let phases: Vec<usize> = (0..coast.len()).filter(|&j| keep[j]).collect();
+        let used: Vec<&CoastRow> = coast.rows.iter().filter(|r| keep[r.phase]).collect();
+        let phases: Vec<usize> = (0..coast.phases).filter(|&j| keep[j]).collect();
         let col = |j: usize| 3 + phases.iter().position(|&p| p == j).unwrap_or(0);
         let x = DMatrix::from_fn(used.len(), 3 + phases.len(), |i, c| {
             let r = used[i];
-            let w = 1.0 / r.3.max(MIN_SPEED_MPS);
             if c < 3 {
-                -r.1[c] * w
-            } else if c == col(r.0) {
-                w
+                -r.integrals[c] * weight(r)
+            } else if c == col(r.phase) {
+                weight(r)
             } else {
                 0.0
             }
         });
-        let y = DVector::from_fn(used.len(), |i, _| used[i].2 / used[i].3.max(MIN_SPEED_MPS));
+        let y = DVector::from_fn(used.len(), |i, _| {
+            used[i].energy_j / used[i].speed_mps.max(MIN_SPEED_MPS)
+        });
         least_squares(&x, &y).map(|(beta, se, r)| {
             // Residuals back in joules, with their phase.
             let res_j: Vec<(usize, f64)> = used
                 .iter()
                 .zip(r.iter())
-                .map(|(u, e)| (u.0, e * u.3.max(MIN_SPEED_MPS)))
+                .map(|(u, e)| (u.phase, e * u.speed_mps.max(MIN_SPEED_MPS)))
                 .collect();
             (beta, se, res_j)
         })
     };
-    let singular = || LapFitError::NarrowSpeedRange {
-        file: file.clone(),
-        from_kmh: 3.6 * v_lo,
-        to_kmh: 3.6 * v_hi,
-    };
-    let mut keep = vec![true; coast.len()];
-    let (_, _, r) = solve(&keep).ok_or_else(singular)?;
     let rms = |r: &[(usize, f64)], j: Option<usize>| {
         let e: Vec<f64> = r
             .iter()
@@ -289,22 +374,32 @@ pub fn fit_lap(log: &Log, s: &Scenario) -> Result<LapFit, LapFitError> {
             .collect();
         (e.iter().map(|x| x * x).sum::<f64>() / e.len().max(1) as f64).sqrt()
     };
-    // A phase that does not follow the road load (a touch of the brake, a gust)
-    // is dropped once.
+    let mut keep = vec![true; coast.phases];
+    let (_, _, r) = solve(&keep)?;
     let all = rms(&r, None);
     for (j, k) in keep.iter_mut().enumerate() {
         *k = rms(&r, Some(j)) <= 3.0 * all;
     }
     let outliers = keep.iter().filter(|k| !**k).count();
-    let (beta, se, r) = solve(&keep).ok_or_else(singular)?;
-    let residual_rms_j = rms(&r, None);
-    let coast_samples = r.len();
+    let (beta, se, r) = solve(&keep)?;
+    Some(RoadLoad {
+        beta: [beta[0], beta[1], beta[2]],
+        stderr: [se[0], se[1], se[2]],
+        residual_rms_j: rms(&r, None),
+        samples: r.len(),
+        outliers,
+    })
+}
 
-    // The drive: logged power = model power ÷ scale.
-    let (mut spp, mut sqq, mut n_drive) = (0.0, 0.0, 0usize);
-    let drive_runs = runs(&t, &phase, Phase::Drive);
-    // Only where the full torque is flat (not where it falls off towards top
-    // speed): the logged speed's noise would bias the scale there.
+/// The drive's efficiency scale from the driving phases, only where the full torque
+/// is flat (not where it falls off towards top speed): the logged speed's noise
+/// would bias the scale there. `None` with fewer than two such samples.
+fn fit_drive_scale(
+    s: &Scenario,
+    v: &[f64],
+    p: &[f64],
+    drive_runs: &[(usize, usize)],
+) -> Option<DriveScale> {
     let torque = |v: f64| {
         s.powertrain
             .max_drive_torque_nm(s.vehicle.wheel_speed_radps(v.max(0.0)))
@@ -316,14 +411,15 @@ pub fn fit_lap(log: &Log, s: &Scenario) -> Result<LapFit, LapFitError> {
         .flat_map(|&(a, b)| a..=b)
         .filter(|&k| flat(v[k]))
         .collect();
+    let (mut spp, mut sqq) = (0.0, 0.0);
     for &k in &drive {
         let q = full_drive_power_w(s, v[k]);
         spp += p[k] * q;
         sqq += q * q;
-        n_drive += 1;
     }
+    let n_drive = drive.len();
     if n_drive < 2 || sqq <= 0.0 {
-        return Err(LapFitError::NoDriving { file });
+        return None;
     }
     let inv_scale = spp / sqq;
     let ss: f64 = drive
@@ -332,28 +428,11 @@ pub fn fit_lap(log: &Log, s: &Scenario) -> Result<LapFit, LapFitError> {
         .sum();
     let inv_se = (ss / (n_drive as f64 - 1.0) / sqq).sqrt();
     let scale = 1.0 / inv_scale;
-    let fit = LapFit {
-        file: file.clone(),
-        mass_kg: m,
-        a_n: beta[0],
-        b_n_per_mps: beta[1],
-        c_n_per_mps2: beta[2],
-        a_stderr_n: se[0],
-        b_stderr_n_per_mps: se[1],
-        c_stderr_n_per_mps2: se[2],
-        residual_rms_j,
-        coast_phases: coast.len() - outliers,
-        coast_samples,
-        coast_outliers: outliers,
-        coast_time_s,
-        coast_speed_min_kmh: 3.6 * v_lo,
-        coast_speed_max_kmh: 3.6 * v_hi,
-        drive_efficiency_scale: scale,
-        drive_efficiency_stderr: inv_se * scale * scale,
-        drive_samples: n_drive,
-        cornering_stiffness_n_per_rad: res.cornering_stiffness_n_per_rad / res.ratio.max(1e-12),
-    };
-    Ok(fit)
+    Some(DriveScale {
+        scale,
+        stderr: inv_se * scale * scale,
+        samples: n_drive,
+    })
 }
 
 impl LapFit {

@@ -47,7 +47,10 @@ pub enum LogError {
         line: u64,
         message: String,
     },
-    #[error("{file}: line {line}: no position (latitude_deg/longitude_deg is empty)")]
+    #[error(
+        "{file}: line {line}: fewer than two GPS fixes (latitude_deg/longitude_deg) to place \
+         the run on the track"
+    )]
     MissingPosition { file: String, line: u64 },
     #[error(
         "{file}: line {line}, columns latitude_deg/longitude_deg: at {t_s} s the position is \
@@ -87,9 +90,68 @@ pub enum LogError {
     PlanLength { found: usize, expected: usize },
 }
 
+/// How far an odometer may read off before its reading is not taken for one:
+/// 0.5 % of the distance (a tyre's rolling radius off by 1.3 mm on the
+/// SZEmission's wheel).
+pub const MAX_ODOMETER_ERROR: f64 = 0.005;
+
+/// An odometer's reading corrected by the track's known length.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct OdometerScale {
+    /// The factor applied to every logged distance.
+    pub scale: f64,
+    /// How long the odometer read, % (negative: short).
+    pub read_long_pct: f64,
+    /// The distance at the end of the log as logged and as corrected, m.
+    pub logged_m: f64,
+    pub corrected_m: f64,
+    /// The laps whose line the run ended at.
+    pub laps: usize,
+}
+
+/// Corrects the logged distance of a run that ends at rest near a lap line but
+/// not inside the finish window of it (`tolerance_m` before the line): an
+/// odometer that reads 0.1 % long puts the finish 7 m past the line of a 3-lap
+/// race and cuts the last lap before the car stops. The reading is scaled so
+/// the car stops in the middle of the window, when that takes a scale within
+/// [`MAX_ODOMETER_ERROR`]; `None` (and the log as it is) otherwise, and for a
+/// distance matched from GPS (already on the track's length).
+pub fn calibrate_odometer(log: &mut Log, track: &Track, tolerance_m: f64) -> Option<OdometerScale> {
+    let s = &log.samples;
+    let last = s.last()?;
+    let logged_m = last.distance_m?;
+    if last.speed_mps >= 0.5 / 3.6 || logged_m <= 0.0 {
+        return None;
+    }
+    let length = track.length_m();
+    let laps = (logged_m / length).round().max(1.0) as usize;
+    let line_m = laps as f64 * length;
+    if (line_m - tolerance_m..=line_m).contains(&logged_m) {
+        return None;
+    }
+    let corrected_m = line_m - 0.5 * tolerance_m;
+    let scale = corrected_m / logged_m;
+    if (scale - 1.0).abs() > MAX_ODOMETER_ERROR {
+        return None;
+    }
+    for p in &mut log.samples {
+        if let Some(d) = p.distance_m.as_mut() {
+            *d *= scale;
+        }
+    }
+    Some(OdometerScale {
+        scale,
+        read_long_pct: 100.0 * (1.0 / scale - 1.0),
+        logged_m,
+        corrected_m,
+        laps,
+    })
+}
+
 /// The complete laps of `log` on `track`. A run that ends at rest (below
 /// 0.5 km/h) within `tolerance_m` before a lap line, as a finish in the rules
-/// does, completes that lap at its last sample.
+/// does, completes that lap where the car came to rest (the first sample of the
+/// log's last stretch at rest).
 pub fn laps(log: &Log, track: &Track, tolerance_m: f64) -> Result<Vec<LoggedLap>, LogError> {
     let s = &log.samples;
     if s[0].distance_m.is_none() {
@@ -140,7 +202,14 @@ pub fn laps(log: &Log, track: &Track, tolerance_m: f64) -> Result<Vec<LoggedLap>
     let finished =
         at_rest && ((covered + tolerance_m) / length).floor() > (covered / length).floor();
     let complete = (covered / length + 1e-9).floor() as usize + usize::from(finished);
-    let end_of_log = (last.t_s, energy[energy.len() - 1], last.speed_mps);
+    // The finish is where the car comes to rest: the first sample of the log's
+    // last stretch at rest (a logger may go on logging the parked car).
+    let rest = (0..s.len())
+        .rev()
+        .take_while(|&i| s[i].speed_mps < 0.5 / 3.6)
+        .last()
+        .unwrap_or(s.len() - 1);
+    let end_of_log = (s[rest].t_s, energy[rest], s[rest].speed_mps);
     let mut out = Vec::with_capacity(complete);
     for k in 0..complete {
         let end = if finished && k + 1 == complete {

@@ -52,19 +52,63 @@ impl<'a> Table<'a> {
             .headers()
             .map_err(|e| ModelError::invalid(source_name, "header", e.to_string()))?
             .clone();
-        let mut rows = Vec::new();
-        for record in reader.records() {
-            let record = record.map_err(|e| {
-                let line = e.position().map_or(0, |p| p.line());
-                ModelError::invalid(source_name, format!("line {line}"), e.to_string())
-            })?;
-            rows.push((record.position().map_or(0, |p| p.line()), record));
-        }
+        let rows = records(source_name, &mut reader, false)?;
         Ok(Self {
             source_name,
             headers,
             rows,
         })
+    }
+
+    /// A table without a header line of its own: `headers` name its columns; with
+    /// `skip_first`, the first record (a header the names replace) is dropped.
+    pub fn parse_headerless(
+        source_name: &'a str,
+        headers: &[&str],
+        text: &str,
+        skip_first: bool,
+    ) -> Result<Self, ModelError> {
+        let mut reader = csv::ReaderBuilder::new()
+            .comment(Some(b'#'))
+            .trim(csv::Trim::All)
+            .has_headers(false)
+            .flexible(true)
+            .from_reader(text.as_bytes());
+        let rows = records(source_name, &mut reader, skip_first)?;
+        Ok(Self {
+            source_name,
+            headers: csv::StringRecord::from(headers.to_vec()),
+            rows,
+        })
+    }
+
+    /// One record read on its own under `header` (a stream of lines, each its own
+    /// message); the row is numbered `line_no`.
+    pub fn parse_line(
+        source_name: &'a str,
+        header: &str,
+        line: &str,
+        line_no: u64,
+    ) -> Result<Self, ModelError> {
+        let mut t = Self::parse(source_name, &format!("{header}\n{line}\n")).map_err(|e| {
+            // The record is the text's line 2.
+            match e {
+                ModelError::Invalid {
+                    source_name,
+                    place,
+                    message,
+                } if place == "line 2" => ModelError::Invalid {
+                    source_name,
+                    place: format!("line {line_no}"),
+                    message,
+                },
+                other => other,
+            }
+        })?;
+        for (n, _) in &mut t.rows {
+            *n = line_no;
+        }
+        Ok(t)
     }
 
     /// The name the table was read under (for messages).
@@ -125,6 +169,24 @@ impl<'a> Table<'a> {
     }
 }
 
+/// The records of `reader` with their line numbers (the first dropped with
+/// `skip_first`); a malformed one is reported with its line.
+fn records(
+    source_name: &str,
+    reader: &mut csv::Reader<&[u8]>,
+    skip_first: bool,
+) -> Result<Vec<(u64, csv::StringRecord)>, ModelError> {
+    let mut rows = Vec::new();
+    for record in reader.records().skip(usize::from(skip_first)) {
+        let record = record.map_err(|e| {
+            let line = e.position().map_or(0, |p| p.line());
+            ModelError::invalid(source_name, format!("line {line}"), e.to_string())
+        })?;
+        rows.push((record.position().map_or(0, |p| p.line()), record));
+    }
+    Ok(rows)
+}
+
 /// A column name as [`Table::column_named`] compares it: lower case, a trailing
 /// unit in brackets dropped, spaces as underscores.
 pub fn normal_name(header: &str) -> String {
@@ -147,6 +209,27 @@ impl Row<'_> {
         self.record.get(col).unwrap_or("")
     }
 
+    /// A cell as a time, s: a number (seconds, or seconds since 1970), or an
+    /// ISO-8601 date and time (with an offset, or UTC without one), as seconds
+    /// since 1970.
+    pub fn time(&self, col: usize, column_name: &str) -> Result<f64, ModelError> {
+        let raw = self.raw(col);
+        if let Ok(x) = raw.parse::<f64>()
+            && x.is_finite()
+        {
+            return Ok(x);
+        }
+        iso_8601_s(raw).ok_or_else(|| {
+            ModelError::invalid(
+                self.source_name,
+                self.place(column_name),
+                format!(
+                    "expected a time in s or an ISO-8601 date and time (2026-06-12T10:15:03.2Z), found '{raw}'"
+                ),
+            )
+        })
+    }
+
     /// A cell as a finite number.
     pub fn number(&self, col: usize, column_name: &str) -> Result<f64, ModelError> {
         let raw = self.raw(col);
@@ -161,4 +244,17 @@ impl Row<'_> {
                 )
             })
     }
+}
+
+/// An ISO-8601 date and time as seconds since 1970 (UTC where no offset is given;
+/// a space may stand for the `T`).
+pub fn iso_8601_s(raw: &str) -> Option<f64> {
+    use time::format_description::well_known::Iso8601;
+    let text = raw.trim().replacen(' ', "T", 1);
+    let at = time::OffsetDateTime::parse(&text, &Iso8601::DEFAULT)
+        .or_else(|_| {
+            time::PrimitiveDateTime::parse(&text, &Iso8601::DEFAULT).map(|t| t.assume_utc())
+        })
+        .ok()?;
+    Some(at.unix_timestamp_nanos() as f64 * 1e-9)
 }

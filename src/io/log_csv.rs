@@ -68,8 +68,35 @@ impl Log {
 
     /// Parses a log's text; `source` names it in messages.
     pub fn parse(source: &str, text: &str) -> Result<Self, ModelError> {
-        let table = Table::parse(source, text)?;
-        let cols = Columns::find(source, &table)?;
+        Self::parse_table(source, &Table::parse(source, text)?)
+    }
+
+    /// Reads a log file whose columns `map` names (a logger that writes no
+    /// header; a header line, if there is one, is skipped).
+    pub fn load_mapped(path: &Path, map: &ColumnMap) -> Result<Self, ModelError> {
+        let text = read_text(path)?;
+        Self::parse_mapped(&path.display().to_string(), &text, map)
+    }
+
+    /// Parses a log's text with the columns `map` names.
+    pub fn parse_mapped(source: &str, text: &str, map: &ColumnMap) -> Result<Self, ModelError> {
+        let headers = map.headers();
+        let headers: Vec<&str> = headers.iter().map(String::as_str).collect();
+        // A first record whose time is not a time is a header line.
+        let first = Table::parse_headerless(source, &headers, text, false)?;
+        let time_col = map.column_of("time_s").unwrap_or(0);
+        let skip = first
+            .rows()
+            .next()
+            .is_some_and(|r| r.time(time_col, "time_s").is_err());
+        Self::parse_table(
+            source,
+            &Table::parse_headerless(source, &headers, text, skip)?,
+        )
+    }
+
+    fn parse_table(source: &str, table: &Table) -> Result<Self, ModelError> {
+        let cols = Columns::find(source, table)?;
         let mut samples: Vec<LogSample> = Vec::new();
         let mut last_line = 0;
         for row in table.rows() {
@@ -87,6 +114,8 @@ impl Log {
                 format!("expected at least 2 samples, found {}", samples.len()),
             ));
         }
+        from_first_sample(&mut samples);
+        one_per_fix(&mut samples);
         Ok(Self {
             source: source.to_string(),
             samples,
@@ -112,6 +141,217 @@ impl Log {
             out.push(e);
         }
         out
+    }
+}
+
+/// Times this large are dates (seconds since 1970, or ISO-8601 read as such), s:
+/// they are counted from the first sample.
+const DATE_S: f64 = 1e8;
+
+/// Dates (ISO-8601 or seconds since 1970) counted from the first sample.
+fn from_first_sample(samples: &mut [LogSample]) {
+    let t0 = samples[0].t_s;
+    if t0 > DATE_S {
+        samples.iter_mut().for_each(|p| p.t_s -= t0);
+    }
+}
+
+/// A logger that samples faster than its GPS repeats the last fix (10 Hz samples,
+/// a 1 Hz fix): a position equal to the one before is the same fix, kept once.
+fn one_per_fix(samples: &mut [LogSample]) {
+    let mut last = None;
+    for p in samples.iter_mut() {
+        match p.lat_lon_deg {
+            Some(fix) if last == Some(fix) => p.lat_lon_deg = None,
+            Some(fix) => last = Some(fix),
+            None => {}
+        }
+    }
+}
+
+/// The quantities a column map may name, with the column name they stand for.
+const MAP_NAMES: [(&str, &str); 15] = [
+    ("time", "time_s"),
+    ("time_s", "time_s"),
+    ("speed_kmh", "speed_kmh"),
+    ("speed_mps", "speed_mps"),
+    ("distance_m", "distance_m"),
+    ("lat", "latitude_deg"),
+    ("latitude_deg", "latitude_deg"),
+    ("lon", "longitude_deg"),
+    ("longitude_deg", "longitude_deg"),
+    ("power_w", "power_w"),
+    ("voltage_v", "voltage_v"),
+    ("current_a", "current_a"),
+    ("energy_j", "energy_j"),
+    ("throttle_pct", "throttle_pct"),
+    ("ignore", ""),
+];
+
+/// Which column (1-based) of a logger's file holds what, for loggers that write
+/// no header: `time=1,lat=2,lon=3,speed_kmh=4,throttle_pct=5,power_w=6`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct ColumnMap {
+    /// (column name as in a header, 1-based column).
+    pub columns: Vec<(String, usize)>,
+}
+
+impl ColumnMap {
+    /// Reads `quantity=column,…`; refuses an unknown quantity, a column that is
+    /// not a number from 1, and a quantity or column given twice.
+    pub fn parse(spec: &str) -> Result<Self, ModelError> {
+        let bad = |m: String| ModelError::parameter("columns", m);
+        let known = || {
+            MAP_NAMES
+                .iter()
+                .map(|(n, _)| *n)
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let mut columns: Vec<(String, usize)> = Vec::new();
+        for item in spec.split(',').map(str::trim).filter(|i| !i.is_empty()) {
+            let (name, col) = item
+                .split_once('=')
+                .ok_or_else(|| bad(format!("expected quantity=column, found '{item}'")))?;
+            let (name, col) = (name.trim(), col.trim());
+            let header = MAP_NAMES
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map(|(_, h)| *h)
+                .ok_or_else(|| {
+                    bad(format!(
+                        "unknown quantity '{name}' (expected one of {})",
+                        known()
+                    ))
+                })?;
+            let col: usize = col.parse().ok().filter(|&c| c >= 1).ok_or_else(|| {
+                bad(format!(
+                    "{name}: expected a column number from 1, found '{col}'"
+                ))
+            })?;
+            if columns.iter().any(|(_, c)| *c == col) {
+                return Err(bad(format!("column {col} is given twice")));
+            }
+            if !header.is_empty() && columns.iter().any(|(h, _)| h == header) {
+                return Err(bad(format!("{name} is given twice")));
+            }
+            if !header.is_empty() {
+                columns.push((header.to_string(), col));
+            }
+        }
+        if columns.is_empty() {
+            return Err(bad("expected at least one quantity=column".into()));
+        }
+        Ok(Self { columns })
+    }
+
+    /// The header the map stands for: a name per column, `_` for the others.
+    pub fn headers(&self) -> Vec<String> {
+        let width = self.columns.iter().map(|(_, c)| *c).max().unwrap_or(0);
+        (1..=width)
+            .map(|c| {
+                self.columns
+                    .iter()
+                    .find(|(_, k)| *k == c)
+                    .map_or_else(|| format!("_{c}"), |(h, _)| h.clone())
+            })
+            .collect()
+    }
+
+    /// The 0-based index of a column name.
+    fn column_of(&self, header: &str) -> Option<usize> {
+        self.columns
+            .iter()
+            .find(|(h, _)| h == header)
+            .map(|(_, c)| c - 1)
+    }
+}
+
+/// A log read line by line as it arrives (a growing file, a stream of messages):
+/// the header first, then one sample per line. A bad line is refused on its own
+/// (the reader goes on with the next); time must still go forwards, but a gap is
+/// not an error (a dropped connection).
+pub struct LogLineReader {
+    source: String,
+    header: String,
+    cols: Columns,
+    line_no: u64,
+    last_t_s: Option<f64>,
+    /// The first sample's date, where times are dates (they count from it).
+    t0: Option<f64>,
+    last_fix: Option<(f64, f64)>,
+    /// With a column map: the first line may be a header to skip.
+    may_be_header: bool,
+}
+
+impl LogLineReader {
+    /// A reader for the columns `header` names (line 1 of the stream).
+    pub fn new(source: &str, header: &str) -> Result<Self, ModelError> {
+        let table = Table::parse(source, header)?;
+        let cols = Columns::find(source, &table)?;
+        Ok(Self {
+            source: source.to_string(),
+            header: header.trim_end().to_string(),
+            cols,
+            line_no: 1,
+            last_t_s: None,
+            t0: None,
+            last_fix: None,
+            may_be_header: false,
+        })
+    }
+
+    /// A reader for a logger that writes no header: `map` names its columns (a
+    /// header line, if one comes first, is skipped).
+    pub fn mapped(source: &str, map: &ColumnMap) -> Result<Self, ModelError> {
+        let mut r = Self::new(source, &map.headers().join(","))?;
+        r.line_no = 0;
+        r.may_be_header = true;
+        Ok(r)
+    }
+
+    /// Where the electric power comes from.
+    pub fn power(&self) -> PowerColumn {
+        self.cols.power
+    }
+
+    /// The next line's sample; `Ok(None)` for a blank or comment line.
+    pub fn read(&mut self, line: &str) -> Result<Option<LogSample>, ModelError> {
+        self.line_no += 1;
+        let text = line.trim_end();
+        if text.trim().is_empty() || text.trim_start().starts_with('#') {
+            return Ok(None);
+        }
+        let table = Table::parse_line(&self.source, &self.header, text, self.line_no)?;
+        let Some(row) = table.rows().next() else {
+            return Ok(None);
+        };
+        if std::mem::take(&mut self.may_be_header) && row.time(self.cols.time, "time_s").is_err() {
+            return Ok(None);
+        }
+        let mut sample = self.cols.sample(&self.source, &row)?;
+        if sample.t_s > DATE_S {
+            sample.t_s -= *self.t0.get_or_insert(sample.t_s);
+        }
+        match sample.lat_lon_deg {
+            Some(fix) if self.last_fix == Some(fix) => sample.lat_lon_deg = None,
+            Some(fix) => self.last_fix = Some(fix),
+            None => {}
+        }
+        if let Some(prev) = self.last_t_s
+            && sample.t_s <= prev
+        {
+            return Err(ModelError::invalid(
+                &self.source,
+                row.place("time_s"),
+                format!(
+                    "time goes backwards or stands still: {} s after {prev} s",
+                    sample.t_s
+                ),
+            ));
+        }
+        self.last_t_s = Some(sample.t_s);
+        Ok(Some(sample))
     }
 }
 
@@ -195,7 +435,7 @@ impl Columns {
     /// One row's sample, every number checked.
     fn sample(&self, source: &str, row: &Row) -> Result<LogSample, ModelError> {
         let speed = self.speed;
-        let t_s = row.number(self.time, "time_s")?;
+        let t_s = row.time(self.time, "time_s")?;
         let v = row.number(speed.0, speed.1)? * speed.2;
         if v < 0.0 {
             return Err(ModelError::invalid(

@@ -1,6 +1,7 @@
 //! File formats and I/O: CSV tables and JSON input files, the vehicle TOML, the
 //! powertrain maps, track files and track import, scenario files, the assets
-//! embedded in the binary, and the one atomic write every output goes through.
+//! embedded in the binary, telemetry sources (a growing file, MQTT), and the one
+//! atomic write every output goes through.
 //! The model types stay free of file formats; the readers here add their
 //! `from_csv` / `from_toml` / `from_json` / `load` constructors.
 
@@ -13,6 +14,7 @@ pub mod log_csv;
 pub mod plot_png;
 pub mod powertrain_csv;
 pub mod scenario_file;
+pub mod telemetry;
 pub mod track_csv;
 pub mod vehicle_toml;
 

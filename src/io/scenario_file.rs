@@ -98,6 +98,16 @@ struct ScenarioFile {
     drivability: Option<DrivabilityFile>,
     #[serde(default)]
     weather: Option<Weather>,
+    #[serde(default)]
+    logger: Option<LoggerFile>,
+}
+
+/// How the team's logger writes its files.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LoggerFile {
+    /// A column map for a logger without a header (see `ColumnMap`).
+    columns: Option<String>,
 }
 
 /// A loaded scenario file: the scenario and the strategy it carries, if any.
@@ -108,66 +118,20 @@ pub struct LoadedScenario {
     pub strategy: Option<Vec<Action>>,
     /// Whether the file gives a braking-torque function (else the embedded one).
     pub torque_given: bool,
+    /// The `[logger]` table's column map, for a logger that writes no header.
+    pub log_columns: Option<crate::io::log_csv::ColumnMap>,
 }
 
 /// Reads a scenario file; relative paths inside it are relative to its folder.
 pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
     let text = read_text(path)?;
     let source = path.display().to_string();
-    // The version first, so that a newer file gets the right message.
-    #[derive(Deserialize)]
-    struct Version {
-        schema_version: Option<toml::Value>,
-    }
-    let v: Version = toml::from_str(&text)
-        .map_err(|e| ModelError::invalid(&source, "TOML", e.to_string().trim_end().to_string()))?;
-    match v.schema_version.as_ref().and_then(|x| x.as_integer()) {
-        Some(n) if n == SCHEMA_VERSION as i64 => {}
-        Some(n) => {
-            return Err(ModelError::invalid(
-                &source,
-                "schema_version",
-                format!("this ecolap reads schema version {SCHEMA_VERSION}, the file has {n}"),
-            ));
-        }
-        None => {
-            return Err(ModelError::invalid(
-                &source,
-                "schema_version",
-                format!("missing or not an integer (expected schema_version = {SCHEMA_VERSION})"),
-            ));
-        }
-    }
+    check_version(&source, &text)?;
     let f: ScenarioFile = toml::from_str(&text)
         .map_err(|e| ModelError::invalid(&source, "TOML", e.to_string().trim_end().to_string()))?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut s = Scenario::default_embedded();
-    match (&f.vehicle, &f.vehicle_inline) {
-        (Some(_), Some(_)) => {
-            return Err(ModelError::invalid(
-                &source,
-                "vehicle",
-                "give either `vehicle` (a file) or `[vehicle_inline]`, not both",
-            ));
-        }
-        (Some(p), None) => {
-            let p = dir.join(p);
-            let name = p.display().to_string();
-            let v = Vehicle::from_toml(&name, &read_text(&p)?)?;
-            s.set_vehicle(v)
-                .map_err(|e| ModelError::invalid(&name, "motor", e.to_string()))?;
-        }
-        (None, Some(v)) => {
-            let name = format!("{source}: vehicle_inline");
-            let v = v.resolve().map_err(|problems| ModelError::Fields {
-                source_name: name.clone(),
-                problems,
-            })?;
-            s.set_vehicle(v)
-                .map_err(|e| ModelError::invalid(&name, "motor", e.to_string()))?;
-        }
-        (None, None) => {}
-    }
+    apply_vehicle(&f, dir, &source, &mut s)?;
     if let Some(d) = &f.powertrain_dir {
         let d = dir.join(d);
         s.powertrain = Powertrain::from_dir(&d)?;
@@ -192,13 +156,100 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
             .map_err(|e| ModelError::invalid(&source, "braking_torque_nm", e.to_string()))?;
     }
     if let Some(l) = &f.limits {
+        s.limits = l.resolve(&source)?;
+    }
+    apply_race_rules(&f, &source, &mut s)?;
+    s.refresh_road_load();
+    let strategy = match &f.strategy {
+        Some(z) => Some(strategy_of(&source, z, &s)?),
+        None => None,
+    };
+    let log_columns = match f.logger.as_ref().and_then(|l| l.columns.as_deref()) {
+        Some(spec) => Some(
+            crate::io::log_csv::ColumnMap::parse(spec).map_err(|e| match e {
+                ModelError::Parameter { message, .. } => {
+                    ModelError::invalid(&source, "logger.columns", message)
+                }
+                other => other,
+            })?,
+        ),
+        None => None,
+    };
+    Ok(LoadedScenario {
+        name: f.name.unwrap_or_else(|| source.clone()),
+        scenario: s,
+        strategy,
+        torque_given: f.braking_torque_nm.is_some(),
+        log_columns,
+    })
+}
+
+/// The schema version first, so that a newer file gets the right message.
+fn check_version(source: &str, text: &str) -> Result<(), ModelError> {
+    #[derive(Deserialize)]
+    struct Version {
+        schema_version: Option<toml::Value>,
+    }
+    let v: Version = toml::from_str(text)
+        .map_err(|e| ModelError::invalid(source, "TOML", e.to_string().trim_end().to_string()))?;
+    match v.schema_version.as_ref().and_then(|x| x.as_integer()) {
+        Some(n) if n == SCHEMA_VERSION as i64 => Ok(()),
+        Some(n) => Err(ModelError::invalid(
+            source,
+            "schema_version",
+            format!("this ecolap reads schema version {SCHEMA_VERSION}, the file has {n}"),
+        )),
+        None => Err(ModelError::invalid(
+            source,
+            "schema_version",
+            format!("missing or not an integer (expected schema_version = {SCHEMA_VERSION})"),
+        )),
+    }
+}
+
+/// The vehicle: a file beside the scenario, an inline table, or the embedded car.
+fn apply_vehicle(
+    f: &ScenarioFile,
+    dir: &Path,
+    source: &str,
+    s: &mut Scenario,
+) -> Result<(), ModelError> {
+    match (&f.vehicle, &f.vehicle_inline) {
+        (Some(_), Some(_)) => Err(ModelError::invalid(
+            source,
+            "vehicle",
+            "give either `vehicle` (a file) or `[vehicle_inline]`, not both",
+        )),
+        (Some(p), None) => {
+            let p = dir.join(p);
+            let name = p.display().to_string();
+            let v = Vehicle::from_toml(&name, &read_text(&p)?)?;
+            s.set_vehicle(v)
+                .map_err(|e| ModelError::invalid(&name, "motor", e.to_string()))
+        }
+        (None, Some(v)) => {
+            let name = format!("{source}: vehicle_inline");
+            let v = v.resolve().map_err(|problems| ModelError::Fields {
+                source_name: name.clone(),
+                problems,
+            })?;
+            s.set_vehicle(v)
+                .map_err(|e| ModelError::invalid(&name, "motor", e.to_string()))
+        }
+        (None, None) => Ok(()),
+    }
+}
+
+impl LimitsFile {
+    /// The limits with the defaults for what the file leaves out, each checked.
+    fn resolve(&self, source: &str) -> Result<Limits, ModelError> {
         let d = Limits::default();
         let lim = Limits {
-            lap_time_max_s: l.lap_time_max_s.unwrap_or(d.lap_time_max_s),
-            distance_tolerance_m: l.distance_tolerance_m.unwrap_or(d.distance_tolerance_m),
-            segment_m: l.segment_m.unwrap_or(d.segment_m),
-            brake_zone_m: l.brake_zone_m.unwrap_or(d.brake_zone_m),
-            start_drive_segments: l.start_drive_segments.unwrap_or(d.start_drive_segments),
+            lap_time_max_s: self.lap_time_max_s.unwrap_or(d.lap_time_max_s),
+            distance_tolerance_m: self.distance_tolerance_m.unwrap_or(d.distance_tolerance_m),
+            segment_m: self.segment_m.unwrap_or(d.segment_m),
+            brake_zone_m: self.brake_zone_m.unwrap_or(d.brake_zone_m),
+            start_drive_segments: self.start_drive_segments.unwrap_or(d.start_drive_segments),
         };
         for (field, v) in [
             ("limits.lap_time_max_s", lim.lap_time_max_s),
@@ -206,7 +257,7 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(ModelError::invalid(
-                    &source,
+                    source,
                     field,
                     format!("expected a positive number, found {v}"),
                 ));
@@ -218,14 +269,27 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(ModelError::invalid(
-                    &source,
+                    source,
                     field,
                     format!("expected a number ≥ 0, found {v}"),
                 ));
             }
         }
-        s.limits = lim;
+        Ok(lim)
     }
+}
+
+/// The race, the drivability rules and the weather, each checked.
+fn apply_race_rules(f: &ScenarioFile, source: &str, s: &mut Scenario) -> Result<(), ModelError> {
+    // A parameter error of a table names the table's field in the file.
+    let in_table = |table: &'static str| {
+        move |e: ModelError| match e {
+            ModelError::Parameter { field, message } => {
+                ModelError::invalid(source, format!("{table}.{field}"), message)
+            }
+            other => other,
+        }
+    };
     if let Some(r) = &f.race {
         let d = Race::default();
         s.race = Race {
@@ -234,7 +298,7 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
             stop_dwell_s: r.stop_dwell_s.unwrap_or(d.stop_dwell_s),
             time_max_s: r.time_max_s.or(d.time_max_s),
         };
-        s.validate_race(&source)?;
+        s.validate_race(source)?;
     }
     if let Some(d) = &f.drivability {
         let def = Drivability::default();
@@ -243,53 +307,38 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ModelError> {
             min_action_m: d.min_action_m.unwrap_or(def.min_action_m),
             max_pulses_per_lap: d.max_pulses_per_lap.or(def.max_pulses_per_lap),
         };
-        s.drivability.validate().map_err(|e| match e {
-            ModelError::Parameter { field, message } => {
-                ModelError::invalid(&source, format!("drivability.{field}"), message)
-            }
-            other => other,
-        })?;
+        s.drivability.validate().map_err(in_table("drivability"))?;
     }
-    if let Some(w) = f.weather {
-        w.validate().map_err(|e| match e {
-            ModelError::Parameter { field, message } => {
-                ModelError::invalid(&source, format!("weather.{field}"), message)
-            }
-            other => other,
-        })?;
-        s.weather = w;
+    if let Some(w) = &f.weather {
+        w.validate().map_err(in_table("weather"))?;
+        s.weather = *w;
     }
-    s.refresh_road_load();
-    let mut strategy = None;
-    if let Some(z) = &f.strategy {
-        let actions = Action::list_from_values(z).map_err(|b| {
-            ModelError::invalid(
-                &source,
-                format!("strategy, element {}", b.index),
-                b.to_string(),
-            )
-        })?;
-        if z.len() != s.segment_count() {
-            return Err(ModelError::invalid(
-                &source,
-                "strategy",
-                format!(
-                    "has {} values, {} lap(s) of the track need {} (one per {} m of every lap)",
-                    z.len(),
-                    s.race.laps,
-                    s.segment_count(),
-                    s.limits.segment_m
-                ),
-            ));
-        }
-        strategy = Some(actions);
+    Ok(())
+}
+
+/// The file's strategy as actions, one per segment of the scenario's race.
+fn strategy_of(source: &str, z: &[i8], s: &Scenario) -> Result<Vec<Action>, ModelError> {
+    let actions = Action::list_from_values(z).map_err(|b| {
+        ModelError::invalid(
+            source,
+            format!("strategy, element {}", b.index),
+            b.to_string(),
+        )
+    })?;
+    if z.len() != s.segment_count() {
+        return Err(ModelError::invalid(
+            source,
+            "strategy",
+            format!(
+                "has {} values, {} lap(s) of the track need {} (one per {} m of every lap)",
+                z.len(),
+                s.race.laps,
+                s.segment_count(),
+                s.limits.segment_m
+            ),
+        ));
     }
-    Ok(LoadedScenario {
-        name: f.name.unwrap_or_else(|| source.clone()),
-        scenario: s,
-        strategy,
-        torque_given: f.braking_torque_nm.is_some(),
-    })
+    Ok(actions)
 }
 
 /// Writes a self-contained scenario (vehicle inline, built-in or given track name,
@@ -333,6 +382,8 @@ pub fn save(
             max_pulses_per_lap: scenario.drivability.max_pulses_per_lap,
         }),
         weather: Some(scenario.weather),
+        // The logger's format is the team's, not the scenario's physics.
+        logger: None,
     };
     let text = toml::to_string_pretty(&f)
         .map_err(|e| ModelError::invalid(&path.display().to_string(), "TOML", e.to_string()))?;

@@ -50,125 +50,14 @@ impl Track {
 
     /// Parses and validates a track file.
     pub fn from_csv(source_name: &str, text: &str) -> Result<Self, ModelError> {
-        let mut name = None;
-        let mut closed = None;
-        let mut source = String::new();
-        let (mut crs, mut proj, mut origin) = (None, None, None);
-        for (k, line) in text.lines().enumerate() {
-            let Some(meta) = line.strip_prefix('#') else {
-                continue;
-            };
-            let Some((key, value)) = meta.split_once(':') else {
-                continue;
-            };
-            let value = value.trim();
-            match key.trim() {
-                "name" => name = Some(value.to_string()),
-                "closed" => {
-                    closed = Some(match value {
-                        "true" => true,
-                        "false" => false,
-                        other => {
-                            return Err(ModelError::invalid(
-                                source_name,
-                                format!("line {}", k + 1),
-                                format!("'closed' must be true or false, found '{other}'"),
-                            ));
-                        }
-                    })
-                }
-                "source" => source = value.to_string(),
-                "crs" => crs = Some(value.to_string()),
-                "proj" => proj = Some(value.to_string()),
-                "origin_m" => {
-                    let v: Vec<Option<f64>> = value
-                        .split_whitespace()
-                        .map(|t| t.parse().ok().filter(|x: &f64| x.is_finite()))
-                        .collect();
-                    origin = match v[..] {
-                        [Some(e), Some(n)] => Some((e, n)),
-                        _ => {
-                            return Err(ModelError::invalid(
-                                source_name,
-                                format!("line {}", k + 1),
-                                format!(
-                                    "'origin_m' must be two numbers (easting northing), found '{value}'"
-                                ),
-                            ));
-                        }
-                    };
-                }
-                _ => {}
-            }
-        }
+        let meta = TrackMeta::parse(source_name, text)?;
         let table = Table::parse(source_name, text)?;
         let mut cols = [0usize; 8];
         for (k, wanted) in TRACK_COLUMNS.iter().enumerate() {
             cols[k] = table.column(wanted, &TRACK_COLUMNS.join(", "))?;
         }
         let geo_cols = table.optional_pair(GEO_COLUMNS[0], GEO_COLUMNS[1])?;
-        let mut lat_lon_deg = Vec::new();
-        let mut points = Vec::new();
-        for row in table.rows() {
-            if let Some((a, b)) = geo_cols {
-                let lat = row.number(a, GEO_COLUMNS[0])?;
-                let lon = row.number(b, GEO_COLUMNS[1])?;
-                if lat.abs() > 90.0 || lon.abs() > 180.0 {
-                    return Err(ModelError::invalid(
-                        source_name,
-                        row.place(GEO_COLUMNS[0]),
-                        format!("({lat}, {lon}) is not a latitude/longitude in degrees"),
-                    ));
-                }
-                lat_lon_deg.push((lat, lon));
-            }
-            let mut v = [0.0; 8];
-            for k in 0..8 {
-                v[k] = row.number(cols[k], TRACK_COLUMNS[k])?;
-            }
-            if let Some(prev) = points.last().map(|p: &TrackPoint| p.s_m) {
-                if v[0] <= prev {
-                    return Err(ModelError::invalid(
-                        source_name,
-                        row.place("s_m"),
-                        format!("distance must increase, found {} after {prev}", v[0]),
-                    ));
-                }
-                if v[0] - prev > MAX_SPACING_M {
-                    return Err(ModelError::invalid(
-                        source_name,
-                        row.place("s_m"),
-                        format!(
-                            "samples must be at most 1 m apart, found a gap of {:.3} m (resample with `ecolap track import`)",
-                            v[0] - prev
-                        ),
-                    ));
-                }
-            } else if v[0] != 0.0 {
-                return Err(ModelError::invalid(
-                    source_name,
-                    row.place("s_m"),
-                    format!("the first sample must be at s_m = 0, found {}", v[0]),
-                ));
-            }
-            if v[7] <= 0.0 {
-                return Err(ModelError::invalid(
-                    source_name,
-                    row.place("width_m"),
-                    format!("expected a positive width, found {}", v[7]),
-                ));
-            }
-            points.push(TrackPoint {
-                s_m: v[0],
-                x_m: v[1],
-                y_m: v[2],
-                elevation_m: v[3],
-                heading_rad: v[4],
-                curvature_1pm: v[5],
-                grade: v[6],
-                width_m: v[7],
-            });
-        }
+        let (points, lat_lon_deg) = read_points(source_name, &table, cols, geo_cols)?;
         if points.len() < MIN_POINTS {
             return Err(ModelError::invalid(
                 source_name,
@@ -179,7 +68,7 @@ impl Track {
                 ),
             ));
         }
-        let closed = closed.ok_or_else(|| {
+        let closed = meta.closed.ok_or_else(|| {
             ModelError::invalid(
                 source_name,
                 "metadata",
@@ -187,19 +76,9 @@ impl Track {
             )
         })?;
         if closed {
-            let (a, b) = (points[0], points[points.len() - 1]);
-            let gap_m = (a.x_m - b.x_m).hypot(a.y_m - b.y_m);
-            if gap_m > 1.0 {
-                return Err(ModelError::invalid(
-                    source_name,
-                    "last row",
-                    format!(
-                        "a closed track must end where it starts (last sample repeats the first); the ends are {gap_m:.2} m apart"
-                    ),
-                ));
-            }
+            check_ends_meet(source_name, &points)?;
         }
-        let geo = match (geo_cols, crs, proj, origin) {
+        let geo = match (geo_cols, meta.crs, meta.proj, meta.origin_m) {
             (None, None, None, None) => None,
             (Some(_), Some(crs), Some(proj), Some(origin)) => {
                 let georef = Georef {
@@ -222,9 +101,9 @@ impl Track {
             }
         };
         Ok(Self {
-            name: name.unwrap_or_else(|| source_name.to_string()),
+            name: meta.name.unwrap_or_else(|| source_name.to_string()),
             closed,
-            source,
+            source: meta.source,
             points,
             geo,
         })
@@ -265,6 +144,151 @@ impl Track {
         }
         out
     }
+}
+
+/// The `# key: value` lines of a track file.
+#[derive(Default)]
+struct TrackMeta {
+    name: Option<String>,
+    closed: Option<bool>,
+    source: String,
+    crs: Option<String>,
+    proj: Option<String>,
+    /// The easting and northing of x = y = 0, m.
+    origin_m: Option<(f64, f64)>,
+}
+
+impl TrackMeta {
+    /// Reads the metadata lines; an unknown key is ignored, a bad value refused.
+    fn parse(source_name: &str, text: &str) -> Result<Self, ModelError> {
+        let mut meta = Self::default();
+        for (k, line) in text.lines().enumerate() {
+            let Some((key, value)) = line.strip_prefix('#').and_then(|m| m.split_once(':')) else {
+                continue;
+            };
+            let value = value.trim();
+            let bad =
+                |what: String| ModelError::invalid(source_name, format!("line {}", k + 1), what);
+            match key.trim() {
+                "name" => meta.name = Some(value.to_string()),
+                "closed" => {
+                    meta.closed = Some(match value {
+                        "true" => true,
+                        "false" => false,
+                        other => {
+                            return Err(bad(format!(
+                                "'closed' must be true or false, found '{other}'"
+                            )));
+                        }
+                    })
+                }
+                "source" => meta.source = value.to_string(),
+                "crs" => meta.crs = Some(value.to_string()),
+                "proj" => meta.proj = Some(value.to_string()),
+                "origin_m" => {
+                    let v: Vec<Option<f64>> = value
+                        .split_whitespace()
+                        .map(|t| t.parse().ok().filter(|x: &f64| x.is_finite()))
+                        .collect();
+                    meta.origin_m = match v[..] {
+                        [Some(e), Some(n)] => Some((e, n)),
+                        _ => {
+                            return Err(bad(format!(
+                                "'origin_m' must be two numbers (easting northing), found '{value}'"
+                            )));
+                        }
+                    };
+                }
+                _ => {}
+            }
+        }
+        Ok(meta)
+    }
+}
+
+/// A track table's samples and, where it has them, their latitude and longitude (degrees).
+type TrackRows = (Vec<TrackPoint>, Vec<(f64, f64)>);
+
+/// The samples of a track table (and their latitude/longitude where the table has
+/// them), each checked: distance from 0, increasing, at most 1 m apart; positive width.
+fn read_points(
+    source_name: &str,
+    table: &Table,
+    cols: [usize; 8],
+    geo_cols: Option<(usize, usize)>,
+) -> Result<TrackRows, ModelError> {
+    let mut lat_lon_deg = Vec::new();
+    let mut points: Vec<TrackPoint> = Vec::new();
+    for row in table.rows() {
+        if let Some((a, b)) = geo_cols {
+            let lat = row.number(a, GEO_COLUMNS[0])?;
+            let lon = row.number(b, GEO_COLUMNS[1])?;
+            if lat.abs() > 90.0 || lon.abs() > 180.0 {
+                return Err(ModelError::invalid(
+                    source_name,
+                    row.place(GEO_COLUMNS[0]),
+                    format!("({lat}, {lon}) is not a latitude/longitude in degrees"),
+                ));
+            }
+            lat_lon_deg.push((lat, lon));
+        }
+        let mut v = [0.0; 8];
+        for k in 0..8 {
+            v[k] = row.number(cols[k], TRACK_COLUMNS[k])?;
+        }
+        let spacing = match points.last() {
+            Some(prev) if v[0] <= prev.s_m => Some(format!(
+                "distance must increase, found {} after {}",
+                v[0], prev.s_m
+            )),
+            Some(prev) if v[0] - prev.s_m > MAX_SPACING_M => Some(format!(
+                "samples must be at most 1 m apart, found a gap of {:.3} m (resample with `ecolap track import`)",
+                v[0] - prev.s_m
+            )),
+            None if v[0] != 0.0 => Some(format!(
+                "the first sample must be at s_m = 0, found {}",
+                v[0]
+            )),
+            _ => None,
+        };
+        if let Some(what) = spacing {
+            return Err(ModelError::invalid(source_name, row.place("s_m"), what));
+        }
+        if v[7] <= 0.0 {
+            return Err(ModelError::invalid(
+                source_name,
+                row.place("width_m"),
+                format!("expected a positive width, found {}", v[7]),
+            ));
+        }
+        points.push(TrackPoint {
+            s_m: v[0],
+            x_m: v[1],
+            y_m: v[2],
+            elevation_m: v[3],
+            heading_rad: v[4],
+            curvature_1pm: v[5],
+            grade: v[6],
+            width_m: v[7],
+        });
+    }
+    Ok((points, lat_lon_deg))
+}
+
+/// A closed track must end where it starts (within 1 m).
+fn check_ends_meet(source_name: &str, points: &[TrackPoint]) -> Result<(), ModelError> {
+    let (a, b) = (points[0], points[points.len() - 1]);
+    let gap_m = (a.x_m - b.x_m).hypot(a.y_m - b.y_m);
+    if gap_m > 1.0 {
+        return Err(ModelError::invalid(
+            source_name,
+            "last row",
+            format!(
+                "a closed track must end where it starts (last sample repeats the first); the ends are {gap_m:.2} m apart"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Checks the projection and every 100th sample's (and the last) latitude and

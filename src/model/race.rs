@@ -69,7 +69,7 @@ impl RaceError {
 }
 
 /// What a strategy segment allows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SegmentRule {
     /// z = 1 only (after the start and after each stop).

@@ -128,6 +128,37 @@ pub(super) struct Ctx<'a> {
     pub n: usize,
     /// The time a plan may take (the limit less the drivability margin), s.
     pub t_max_s: f64,
+    /// Where the roll-out begins: from rest on the start line, or mid-race.
+    pub start: Start,
+    /// For each stage, the stage whose transitions it shares: the laps of a race
+    /// repeat, so a stage's runs are those of the same segment of the first lap
+    /// solved with the same rule (and the race's last stage is its own).
+    pub twin: Vec<usize>,
+}
+
+/// Each stage's twin ([`Ctx::twin`]): the first stage from `first` at the same
+/// segment of the lap with the same rule; the last stage of the race stands alone.
+pub(super) fn twins(rules: &[SegmentRule], per_lap: usize, first: usize) -> Vec<usize> {
+    let n = rules.len();
+    let mut seen = std::collections::HashMap::new();
+    (0..n)
+        .map(|k| {
+            if k < first {
+                return k;
+            }
+            *seen
+                .entry((k % per_lap.max(1), rules[k], k + 1 == n))
+                .or_insert(k)
+        })
+        .collect()
+}
+
+/// Where a plan begins: the state at the start of race segment `stage` (the
+/// race clock in `state.t_s`); stages before it are not solved.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Start {
+    pub stage: usize,
+    pub state: crate::sim::LapState,
 }
 
 impl Ctx<'_> {
@@ -157,9 +188,60 @@ pub fn optimize_strategy_dp_observed(
     brake: BrakeMode,
     settings: &DpSettings,
     cancel: &AtomicBool,
-    mut observe: impl FnMut(&Progress),
+    observe: impl FnMut(&Progress),
 ) -> Option<DpOutcome> {
     let course = Course::new(scenario);
+    let start = Start {
+        stage: 0,
+        state: crate::sim::LapState::at_rest(),
+    };
+    solve_from(
+        scenario, &course, brake, settings, start, None, cancel, observe,
+    )
+}
+
+/// The DP of the rest of the race from `state`, a state at the start of race
+/// segment `stage` (its clock the race's) on `course` (the scenario's); the plan's
+/// actions before `stage` are coasts that are not run, its summary the rest's.
+/// `hint_lambda` (the multiplier of the plan being re-planned) starts the search
+/// around it.
+#[allow(clippy::too_many_arguments)]
+pub fn optimize_from(
+    scenario: &Scenario,
+    course: &Course,
+    brake: BrakeMode,
+    settings: &DpSettings,
+    stage: usize,
+    state: crate::sim::LapState,
+    hint_lambda: Option<f64>,
+    cancel: &AtomicBool,
+) -> Option<DpOutcome> {
+    let start = Start { stage, state };
+    solve_from(
+        scenario,
+        course,
+        brake,
+        settings,
+        start,
+        hint_lambda,
+        cancel,
+        |_| {},
+    )
+}
+
+/// The DP of the race from `start` on `course` (the scenario's), the λ search
+/// started around `hint` if given.
+#[allow(clippy::too_many_arguments)]
+fn solve_from(
+    scenario: &Scenario,
+    course: &Course,
+    brake: BrakeMode,
+    settings: &DpSettings,
+    start: Start,
+    hint: Option<f64>,
+    cancel: &AtomicBool,
+    mut observe: impl FnMut(&Progress),
+) -> Option<DpOutcome> {
     let rules = scenario.segment_rules();
     // The grid covers what the car can reach: at least the setting, and its top
     // speed on the flat with room for a descent.
@@ -180,20 +262,26 @@ pub fn optimize_strategy_dp_observed(
     let max_states = max_action_states(row_bytes);
     let ctx = Ctx {
         scenario,
-        course: &course,
-        stepper: LapStepper::new(scenario, &course, brake),
+        course,
+        stepper: LapStepper::new(scenario, course, brake),
         brake,
         runs: Runs::new(scenario, &rules, max_states),
         rules,
         lines: scenario.rest_lines(),
         n: scenario.segment_count(),
         t_max_s: scenario.plan_time_max_s(),
+        start,
+        twin: Vec::new(),
+    };
+    let ctx = Ctx {
+        twin: twins(&ctx.rules, scenario.segments_per_lap(), start.stage),
+        ..ctx
     };
     let samples = Samples::new(&ctx, settings.speed_max_mps, cancel)?;
     let mut step = 0;
     let mut evaluations = samples.runs();
     let mut solve = |dv_mps: f64, hint: Option<f64>| -> Option<(Grid, Found)> {
-        let grid = Grid::new(dv_mps, settings.speed_max_mps, ctx.n);
+        let grid = Grid::new(dv_mps, settings.speed_max_mps, ctx.start.stage, ctx.n);
         let table = Table::build(&ctx, &grid, &samples, cancel)?;
         evaluations += table.runs();
         let search = Search {
@@ -210,7 +298,7 @@ pub fn optimize_strategy_dp_observed(
         evaluations += found.evaluations;
         Some((grid, found))
     };
-    let (grid, found) = solve(settings.speed_step_mps, None)?;
+    let (grid, found) = solve(settings.speed_step_mps, hint)?;
     let resolution_j = if settings.resolution_check {
         let hint = found.best.as_ref().map(|b| b.lambda);
         let (_, fine) = solve(0.5 * settings.speed_step_mps, hint)?;
@@ -239,6 +327,19 @@ pub fn optimize_strategy_dp_observed(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Independent answer: a stage shares the first stage at its place in the lap
+    /// with its rule; another rule there, the race's last stage and the stages
+    /// before the start stand alone.
+    #[test]
+    fn the_laps_share_a_stage_only_at_the_same_place_with_the_same_rule() {
+        use SegmentRule::{BrakeZone, Drive, Free};
+        let rules = [
+            Drive, Free, Free, Free, Free, BrakeZone, Free, Free, BrakeZone,
+        ];
+        assert_eq!(twins(&rules, 3, 0), [0, 1, 2, 3, 1, 5, 3, 1, 8]);
+        assert_eq!(twins(&rules, 3, 4), [0, 1, 2, 3, 4, 5, 6, 4, 8]);
+    }
 
     /// Independent answer: 512 MiB holds 512 value functions of 1 MiB, 170 of
     /// 3 MiB, and always at least one.

@@ -13,6 +13,7 @@ pub mod plan;
 pub mod polish;
 pub mod price;
 pub mod regen;
+pub mod replan;
 pub mod sensitivity;
 pub mod solver;
 pub mod strategy;

@@ -318,36 +318,68 @@ pub const GHOST_COLOR: [f32; 3] = [0.55, 0.78, 1.0];
 
 /// The car body in another colour (the baseline's ghost).
 pub fn car_in(position: Vec3, heading_rad: f32, scale: f32, color: [f32; 3]) -> Mesh {
-    let (length, width, height) = (2.6 * scale, 0.7 * scale, 0.55 * scale);
     let fwd = Vec3::new(heading_rad.cos(), heading_rad.sin(), 0.0);
-    let left = Vec3::new(-fwd.y, fwd.x, 0.0);
-    let to_world = |x: f32, y: f32, z: f32| position + fwd * x + left * y + Vec3::Z * z;
+    let frame = CarFrame {
+        position,
+        fwd,
+        left: Vec3::new(-fwd.y, fwd.x, 0.0),
+        length: 2.6 * scale,
+        width: 0.7 * scale,
+        height: 0.55 * scale,
+        clearance: 0.08 * scale,
+        scale,
+    };
     let mut mesh = Mesh::default();
+    car_body(&mut mesh, &frame, [color[0], color[1], color[2], 1.0]);
+    car_canopy(&mut mesh, &frame);
+    car_wheels(&mut mesh, &frame);
+    mesh
+}
+
+/// Where the car stands and how big it is, for the parts of its mesh.
+struct CarFrame {
+    position: Vec3,
+    fwd: Vec3,
+    left: Vec3,
+    length: f32,
+    width: f32,
+    height: f32,
+    clearance: f32,
+    scale: f32,
+}
+
+impl CarFrame {
+    /// A point `x` forward, `y` left and `z` up of the car's origin, in the world.
+    fn to_world(&self, x: f32, y: f32, z: f32) -> Vec3 {
+        self.position + self.fwd * x + self.left * y + Vec3::Z * z
+    }
+}
+
+/// The body: lofted ellipses with a flattened underside, blunt nose, tapered tail.
+fn car_body(mesh: &mut Mesh, f: &CarFrame, body: [f32; 4]) {
     let sections = 18;
     let around = 14;
-    let clearance = 0.08 * scale;
     // Profile: radius along the body, t = 0 at the nose, 1 at the tail.
     let profile = |t: f32| {
         let nose = (t / 0.18).min(1.0).sqrt();
         let tail = ((1.0 - t) / 0.82).clamp(0.0, 1.0).powf(0.7);
         (nose * tail).max(0.04)
     };
-    let body = [color[0], color[1], color[2], 1.0];
     let mut rings = Vec::new();
     for s in 0..=sections {
         let t = s as f32 / sections as f32;
         let r = profile(t);
-        let x = length * (0.45 - t);
+        let x = f.length * (0.45 - t);
         let mut ring = Vec::new();
         for a in 0..around {
             let ang = std::f32::consts::TAU * a as f32 / around as f32;
             let (sy, sz) = (ang.cos(), ang.sin());
             // Flattened underside.
             let zf = if sz < 0.0 { sz * 0.45 } else { sz };
-            let y = 0.5 * width * r * sy;
-            let z = clearance + 0.5 * height + 0.5 * height * r * zf;
-            let n = (fwd * 0.0 + left * sy + Vec3::Z * sz).normalize();
-            ring.push(mesh.push(to_world(x, y, z), n, body));
+            let y = 0.5 * f.width * r * sy;
+            let z = f.clearance + 0.5 * f.height + 0.5 * f.height * r * zf;
+            let n = (f.fwd * 0.0 + f.left * sy + Vec3::Z * sz).normalize();
+            ring.push(mesh.push(f.to_world(x, y, z), n, body));
         }
         rings.push(ring);
     }
@@ -361,13 +393,13 @@ pub fn car_in(position: Vec3, heading_rad: f32, scale: f32, color: [f32; 3]) -> 
     }
     // Nose and tail caps.
     let nose_tip = mesh.push(
-        to_world(length * 0.47, 0.0, clearance + 0.5 * height),
-        fwd,
+        f.to_world(f.length * 0.47, 0.0, f.clearance + 0.5 * f.height),
+        f.fwd,
         body,
     );
     let tail_tip = mesh.push(
-        to_world(-length * 0.57, 0.0, clearance + 0.55 * height),
-        -fwd,
+        f.to_world(-f.length * 0.57, 0.0, f.clearance + 0.55 * f.height),
+        -f.fwd,
         body,
     );
     for a in 0..around {
@@ -375,10 +407,13 @@ pub fn car_in(position: Vec3, heading_rad: f32, scale: f32, color: [f32; 3]) -> 
         mesh.tri(nose_tip, rings[0][a], rings[0][b]);
         mesh.tri(tail_tip, rings[sections][b], rings[sections][a]);
     }
-    // Canopy: a dark half-ellipsoid over the front third.
+}
+
+/// The canopy: a dark half-ellipsoid over the front third.
+fn car_canopy(mesh: &mut Mesh, f: &CarFrame) {
     let glass = [0.08, 0.12, 0.18, 1.0];
-    let (cx, cz) = (length * 0.12, clearance + 0.95 * height);
-    let (rx, ry, rz) = (0.42 * length * 0.5, 0.3 * width, 0.35 * height);
+    let (cx, cz) = (f.length * 0.12, f.clearance + 0.95 * f.height);
+    let (rx, ry, rz) = (0.42 * f.length * 0.5, 0.3 * f.width, 0.35 * f.height);
     let (lat, lon) = (5, 12);
     let mut grid = Vec::new();
     for i in 0..=lat {
@@ -387,8 +422,8 @@ pub fn car_in(position: Vec3, heading_rad: f32, scale: f32, color: [f32; 3]) -> 
         for j in 0..=lon {
             let th = std::f32::consts::TAU * j as f32 / lon as f32;
             let d = Vec3::new(phi.cos() * th.cos(), phi.cos() * th.sin(), phi.sin());
-            let pos = to_world(cx + rx * d.x, ry * d.y, cz - 0.15 * height + rz * d.z);
-            let n = (fwd * d.x + left * d.y + Vec3::Z * d.z).normalize();
+            let pos = f.to_world(cx + rx * d.x, ry * d.y, cz - 0.15 * f.height + rz * d.z);
+            let n = (f.fwd * d.x + f.left * d.y + Vec3::Z * d.z).normalize();
             row.push(mesh.push(pos, n, glass));
         }
         grid.push(row);
@@ -405,24 +440,27 @@ pub fn car_in(position: Vec3, heading_rad: f32, scale: f32, color: [f32; 3]) -> 
             mesh.tri(q, u, r);
         }
     }
-    // Wheels: two at the front, one at the rear, as dark octagonal discs.
+}
+
+/// The wheels: two at the front, one at the rear, as dark discs of ten sides.
+fn car_wheels(mesh: &mut Mesh, f: &CarFrame) {
     let tyre = [0.06, 0.06, 0.06, 1.0];
-    let wheel_r = 0.24 * scale;
+    let wheel_r = 0.24 * f.scale;
     for (wx, wy) in [
-        (length * 0.28, 0.5 * width * 0.95),
-        (length * 0.28, -0.5 * width * 0.95),
-        (-length * 0.38, 0.0),
+        (f.length * 0.28, 0.5 * f.width * 0.95),
+        (f.length * 0.28, -0.5 * f.width * 0.95),
+        (-f.length * 0.38, 0.0),
     ] {
         let sides = 10;
         for side in [-1.0f32, 1.0] {
-            let cy = wy + side * 0.04 * scale;
-            let n = left * side;
-            let centre = mesh.push(to_world(wx, cy, wheel_r), n, tyre);
+            let cy = wy + side * 0.04 * f.scale;
+            let n = f.left * side;
+            let centre = mesh.push(f.to_world(wx, cy, wheel_r), n, tyre);
             let rim: Vec<u32> = (0..sides)
                 .map(|k| {
                     let a = std::f32::consts::TAU * k as f32 / sides as f32;
                     mesh.push(
-                        to_world(wx + wheel_r * a.cos(), cy, wheel_r + wheel_r * a.sin()),
+                        f.to_world(wx + wheel_r * a.cos(), cy, wheel_r + wheel_r * a.sin()),
                         n,
                         tyre,
                     )
@@ -433,5 +471,4 @@ pub fn car_in(position: Vec3, heading_rad: f32, scale: f32, color: [f32; 3]) -> 
             }
         }
     }
-    mesh
 }

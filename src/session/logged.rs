@@ -59,9 +59,17 @@ impl Session {
     pub fn open_log(&mut self, path: &Path) {
         match Log::load(path) {
             Ok(mut log) => {
-                // GPS positions are matched onto the track on screen when opened.
-                let comparison = place_on_track(&mut log, &self.results.scenario.track)
-                    .and_then(|_| self.compare_with_screen(&log));
+                // GPS positions are matched onto the track on screen when opened;
+                // an odometer that reads off is corrected by the track's length.
+                let track = &self.results.scenario.track;
+                let comparison = place_on_track(&mut log, track).and_then(|_| {
+                    crate::fit::log_laps::calibrate_odometer(
+                        &mut log,
+                        track,
+                        self.results.scenario.limits.distance_tolerance_m,
+                    );
+                    self.compare_with_screen(&log)
+                });
                 self.message = match &comparison {
                     Ok(c) => format!(
                         "Opened log {}: {} complete lap(s); drawn over the plan",

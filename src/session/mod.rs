@@ -12,6 +12,7 @@ pub mod history;
 pub mod jobs;
 pub mod live;
 pub mod logged;
+pub mod race;
 pub mod robustness;
 pub mod state;
 pub mod worker;
@@ -96,6 +97,8 @@ pub struct Session {
     regen: Option<(u64, crate::opt::regen::RegenComparison)>,
     /// The plan on screen as a driver drives it ([`robustness`]).
     pub robustness: robustness::RobustnessView,
+    /// The race followed from telemetry ([`race`]).
+    pub race: race::RaceView,
 }
 
 impl Session {
@@ -174,12 +177,41 @@ impl Session {
             job_scenario: None,
             regen: None,
             robustness: Default::default(),
+            race: Default::default(),
         }
     }
 
     /// Logs the status message if it is new (the app calls this every frame).
     /// Follows the plan on screen with the robustness section's figures
     /// ([`robustness::RobustnessView::tick`]); how soon to look again.
+    /// Starts following a race from telemetry, for the race on screen; the
+    /// outcome is said in the message.
+    pub fn follow_race(&mut self, source: race::RaceSource) {
+        let wake = self.wake.clone();
+        let regen = self.settings.regen;
+        self.message = match self.race.start(source, &self.results.scenario, regen, wake) {
+            Ok(()) => format!(
+                "Following {} for the race on screen ({} lap(s))",
+                self.race.following.clone().unwrap_or_default(),
+                self.results.scenario.race.laps
+            ),
+            Err(e) => format!("Cannot follow the race: {e}"),
+        };
+        self.log_message();
+    }
+
+    /// Collects the followed race's news; the car on the 3D view goes where the
+    /// telemetry puts it. How soon to look again, while it runs.
+    pub fn race_tick(&mut self) -> Option<std::time::Duration> {
+        let wait = self.race.tick();
+        if let Some(p) = &self.race.position
+            && self.race.following.is_some()
+        {
+            self.playback_s_m = p.race_m.clamp(0.0, self.results.scenario.race_length_m());
+        }
+        wait
+    }
+
     pub fn robustness_tick(&mut self, now: std::time::Instant) -> Option<std::time::Duration> {
         let wake = self.wake.clone();
         self.robustness.tick(

@@ -23,16 +23,18 @@ pub enum Tab {
     Optimizer,
     Sensitivity,
     TradeOff,
+    Race,
 }
 
 impl Tab {
-    pub const ALL: [Tab; 6] = [
+    pub const ALL: [Tab; 7] = [
         Tab::Braking,
         Tab::Efficiency,
         Tab::Strategy,
         Tab::Optimizer,
         Tab::Sensitivity,
         Tab::TradeOff,
+        Tab::Race,
     ];
 
     pub fn label(self) -> &'static str {
@@ -43,6 +45,7 @@ impl Tab {
             Tab::Optimizer => "Optimizer",
             Tab::Sensitivity => "Sensitivity",
             Tab::TradeOff => "Trade-off",
+            Tab::Race => "Race day",
         }
     }
 }

@@ -19,19 +19,47 @@ pub fn simulate_lap(
     course: &Course,
     z: &[Action],
     brake: BrakeMode,
+    trace: Option<&mut Vec<TracePoint>>,
+) -> LapSummary {
+    let summary = simulate_from(scenario, course, z, brake, LapState::at_rest(), 0, trace);
+    debug_assert!(
+        summary
+            .energy_balance_residual_j(scenario.vehicle.mass_kg)
+            .abs()
+            <= energy_balance_tolerance_j(summary.traction_work_j),
+        "the lap's energy balance does not close: {} J",
+        summary.energy_balance_residual_j(scenario.vehicle.mass_kg)
+    );
+    summary
+}
+
+/// Simulates the rest of a race from `start` (a state at the start of race segment
+/// `first_segment`, e.g. [`LapStepper::state_at`] with the race clock set) with
+/// strategy `z` (indexed by race segment; the entries before `first_segment` are
+/// not used). The summary's time is the race clock at the end; its energies are
+/// those spent from `start` on (as is the trace's energy, if one is kept).
+pub fn simulate_from(
+    scenario: &Scenario,
+    course: &Course,
+    z: &[Action],
+    brake: BrakeMode,
+    start: LapState,
+    first_segment: usize,
     mut trace: Option<&mut Vec<TracePoint>>,
 ) -> LapSummary {
     let stepper = LapStepper::new(scenario, course, brake);
-    let mut st = LapState::at_rest();
+    let mut st = start;
     let last = z.len().saturating_sub(1);
     let action_at = |i: usize| z.get(course.segment[i].min(last)).copied();
+    let first_step =
+        course.segment_first_step[first_segment.min(course.segment_first_step.len() - 1)];
     if trace.is_some() {
-        let first = action_at(0).unwrap_or(Action::Coast);
-        let op = stepper.forces(0.0, first, 0.0, 0.0, 0.0).op;
+        let first = action_at(first_step.min(course.s_m.len() - 1)).unwrap_or(Action::Coast);
+        let op = stepper.forces(st.speed_mps, first, 0.0, 0.0, 0.0).op;
         push(&mut trace, &st, &op, stepper.inv_r);
     }
     let mut stops = Vec::new();
-    for i in 0..course.s_m.len() {
+    for i in first_step..course.s_m.len() {
         let action = action_at(i).unwrap_or(Action::Coast);
         let ended = stepper.advance(&mut st, i, action, &mut trace);
         stops.extend(st.last_stop.take());
@@ -41,13 +69,5 @@ pub fn simulate_lap(
     }
     let mut summary = stepper.summary(&st);
     summary.stops = stops;
-    debug_assert!(
-        summary
-            .energy_balance_residual_j(scenario.vehicle.mass_kg)
-            .abs()
-            <= energy_balance_tolerance_j(summary.traction_work_j),
-        "the lap's energy balance does not close: {} J",
-        summary.energy_balance_residual_j(scenario.vehicle.mass_kg)
-    );
     summary
 }

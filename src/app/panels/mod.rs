@@ -7,6 +7,7 @@ mod braking;
 mod efficiency;
 mod lap;
 mod optimizer;
+pub mod race;
 pub mod robustness;
 mod scenario;
 mod sensitivity;

@@ -30,30 +30,7 @@ pub fn strategy_ui(
     cursor_s_m: f64,
 ) {
     if let Some(l) = logged {
-        match &l.comparison {
-            Ok(c) => {
-                for lap in &c.laps {
-                    ui.colored_label(
-                        LOGGED,
-                        format!(
-                            "log lap {}: measured {:.0} J in {:.1} s · as driven, in the model {:.0} J · \
-                             plan {:.0} J in {:.1} s · speed RMS {:.1} km/h · {} stretch(es) off the plan",
-                            lap.lap,
-                            lap.measured_energy_j,
-                            lap.measured_time_s,
-                            lap.replayed_energy_j,
-                            lap.planned_energy_j,
-                            lap.planned_time_s,
-                            lap.speed_rms_kmh,
-                            lap.deviations.len()
-                        ),
-                    );
-                }
-            }
-            Err(e) => {
-                ui.colored_label(LOGGED, format!("log {}: {e}", l.name));
-            }
-        }
+        logged_lines_ui(ui, l);
     }
     let laps = r.scenario.race.laps;
     let splits_h = if laps > 1 {
@@ -64,6 +41,56 @@ pub fn strategy_ui(
     let rows = laps.max(1) * if baseline.is_some() { 2 } else { 1 };
     let ledger_h = (40.0 + 18.0 * rows as f32).min(200.0);
     let h = ((ui.available_height() - 50.0 - splits_h - ledger_h) / 2.0).max(110.0);
+    // Room past the end of the run, where the legends sit clear of the data.
+    let end_m = r.lap_trace.last().map_or(1.0, |p| p.s_m);
+    let legend_room_m = end_m * 1.2;
+    speed_plot_ui(ui, r, baseline, logged, cursor_s_m, h, legend_room_m);
+    energy_plot_ui(ui, r, baseline, cursor_s_m, h, legend_room_m);
+    ledger_ui(ui, r, baseline, ledger_h);
+    if laps > 1 {
+        splits_ui(ui, r);
+    }
+}
+
+/// One line per compared lap of the logged run (or why it could not be compared).
+fn logged_lines_ui(ui: &mut Ui, l: &LoggedRun) {
+    match &l.comparison {
+        Ok(c) => {
+            for lap in &c.laps {
+                ui.colored_label(
+                    LOGGED,
+                    format!(
+                        "log lap {}: measured {:.0} J in {:.1} s · as driven, in the model {:.0} J · \
+                         plan {:.0} J in {:.1} s · speed RMS {:.1} km/h · {} stretch(es) off the plan",
+                        lap.lap,
+                        lap.measured_energy_j,
+                        lap.measured_time_s,
+                        lap.replayed_energy_j,
+                        lap.planned_energy_j,
+                        lap.planned_time_s,
+                        lap.speed_rms_kmh,
+                        lap.deviations.len()
+                    ),
+                );
+            }
+        }
+        Err(e) => {
+            ui.colored_label(LOGGED, format!("log {}: {e}", l.name));
+        }
+    }
+}
+
+/// Speed along the lap with the drive/coast/brake band, the baseline's and the
+/// logged run's speed.
+fn speed_plot_ui(
+    ui: &mut Ui,
+    r: &Results,
+    baseline: Option<&Baseline>,
+    logged: Option<&LoggedRun>,
+    cursor_s_m: f64,
+    h: f32,
+    legend_room_m: f64,
+) {
     let band = |m: Mode| -> Vec<[f64; 2]> {
         r.lap_trace
             .iter()
@@ -75,9 +102,6 @@ pub fn strategy_ui(
         .iter()
         .map(|p| [p.s_m, mps_to_kmh(p.speed_mps)])
         .collect();
-    // Room past the end of the run, where the legends sit clear of the data.
-    let end_m = r.lap_trace.last().map_or(1.0, |p| p.s_m);
-    let legend_room_m = end_m * 1.2;
     Plot::new("speed_plot")
         .height(h)
         .legend(Legend::default().position(egui_plot::Corner::RightTop))
@@ -126,6 +150,17 @@ pub fn strategy_ui(
                 );
             }
         });
+}
+
+/// Cumulative net electric energy along the lap, the baseline's dashed.
+fn energy_plot_ui(
+    ui: &mut Ui,
+    r: &Results,
+    baseline: Option<&Baseline>,
+    cursor_s_m: f64,
+    h: f32,
+    legend_room_m: f64,
+) {
     let energy: Vec<[f64; 2]> = r
         .lap_trace
         .iter()
@@ -160,10 +195,6 @@ pub fn strategy_ui(
                 );
             }
         });
-    ledger_ui(ui, r, baseline, ledger_h);
-    if laps > 1 {
-        splits_ui(ui, r);
-    }
 }
 
 /// The ledger's colours, one per loss term, in [`crate::sim::ledger::Ledger::terms`] order.

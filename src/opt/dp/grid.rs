@@ -17,6 +17,9 @@ pub(super) struct Grid {
     pub dv_mps: f64,
     /// Nodes per stage: 0, dv, …, ≥ the top speed.
     pub nodes: usize,
+    /// Stages `first..stages` are on the grid (a plan from mid-race needs none
+    /// before its start).
+    pub first: usize,
     pub stages: usize,
 }
 
@@ -26,17 +29,24 @@ impl Grid {
         (speed_max_mps / dv_mps).ceil() as usize + 1
     }
 
-    pub fn new(dv_mps: f64, speed_max_mps: f64, stages: usize) -> Self {
+    /// The nodes of stages `first..stages`.
+    pub fn new(dv_mps: f64, speed_max_mps: f64, first: usize, stages: usize) -> Self {
         Self {
             dv_mps,
             nodes: Self::nodes(dv_mps, speed_max_mps),
+            first,
             stages,
         }
     }
 
-    /// All nodes of all stages.
+    /// All nodes of all stages on the grid.
     pub fn total(&self) -> usize {
-        self.stages * self.nodes
+        (self.stages - self.first) * self.nodes
+    }
+
+    /// The flat index of stage `k`'s first node.
+    pub fn row(&self, k: usize) -> usize {
+        (k - self.first) * self.nodes
     }
 
     /// The cell worth nothing: the race is over.
@@ -59,19 +69,20 @@ impl Grid {
     /// node (to 1e-12) needs only that node.
     pub fn cell(&self, k: usize, speed_mps: f64) -> Option<(usize, f64)> {
         let x = speed_mps / self.dv_mps;
-        if x.is_nan() || x < 0.0 || k >= self.stages {
+        if x.is_nan() || x < 0.0 || k >= self.stages || k < self.first {
             return None;
         }
         let i = x.floor() as usize;
         let f = x - i as f64;
         if f <= 1e-12 {
-            (i < self.nodes).then_some((k * self.nodes + i, 0.0))
+            (i < self.nodes).then_some((self.row(k) + i, 0.0))
         } else {
-            (i + 1 < self.nodes).then_some((k * self.nodes + i, f))
+            (i + 1 < self.nodes).then_some((self.row(k) + i, f))
         }
     }
 
     /// As [`Grid::cell`], or the [`Grid::out_cell`].
+    #[cfg(test)]
     pub fn cell_or_out(&self, k: usize, speed_mps: f64) -> (usize, f64) {
         self.cell(k, speed_mps).unwrap_or((self.out_cell(), 0.0))
     }
@@ -91,7 +102,7 @@ impl Grid {
         }
         let x = speed_mps / self.dv_mps;
         let j = (x.floor().max(0.0) as usize).min(self.nodes - 2);
-        lerp(row, k * self.nodes + j, (x - j as f64).clamp(0.0, 1.0))
+        lerp(row, self.row(k) + j, (x - j as f64).clamp(0.0, 1.0))
     }
 }
 
@@ -107,7 +118,7 @@ mod tests {
 
     #[test]
     fn cells_and_lookups() {
-        let g = Grid::new(0.5, 1.0, 2);
+        let g = Grid::new(0.5, 1.0, 0, 2);
         assert_eq!((g.nodes, g.total()), (3, 6));
         assert_eq!(g.cell(0, 0.25), Some((0, 0.5)));
         assert_eq!(g.cell(1, 1.0), Some((5, 0.0)));
@@ -119,5 +130,10 @@ mod tests {
         assert_eq!(g.value(&row, 1, 1.5), BIG);
         assert_eq!(g.clamped(&row, 1, 1.5), 8.0);
         assert_eq!(g.clamped(&row, 2, 1.5), 0.0);
+        // From stage 1 on, stage 1 is the first row.
+        let late = Grid::new(0.5, 1.0, 1, 2);
+        assert_eq!((late.total(), late.done_cell()), (3, 3));
+        assert_eq!(late.cell(1, 0.75), Some((1, 0.5)));
+        assert_eq!(late.cell(0, 0.75), None);
     }
 }

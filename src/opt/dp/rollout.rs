@@ -17,6 +17,7 @@ use super::grid::Grid;
 use super::table::Policy;
 use super::transition::{Next, judge};
 use crate::model::SegmentRule;
+use crate::sim::lap::simulate_from;
 use crate::sim::{Action, LapState, LapSummary, simulate_lap};
 
 /// Braking zones up to this many segments are enumerated whole in the roll-out
@@ -45,13 +46,15 @@ struct Choice {
     projected_s: f64,
 }
 
-/// Rolls out `main` (guarded by `guard`, if any) from rest.
+/// Rolls out `main` (guarded by `guard`, if any) from the context's start (rest,
+/// or a mid-race state; the actions before its stage are coasts that are not run).
 pub(super) fn rollout(ctx: &Ctx, grid: &Grid, main: &Policy, guard: Option<&Policy>) -> Rolled {
     let n = ctx.n;
-    let mut st = LapState::at_rest();
+    let mut st = ctx.start.state;
+    let mut k = ctx.start.stage;
     let mut z = Vec::with_capacity(n);
+    z.resize(k, Action::Coast);
     let mut evaluations = 0;
-    let mut k = 0;
     let mut runs_state = ctx.runs.start();
     let mut choices = Vec::new();
     while k < n {
@@ -117,11 +120,23 @@ pub(super) fn rollout(ctx: &Ctx, grid: &Grid, main: &Policy, guard: Option<&Poli
         }
         k = last + 1;
     }
-    let summary = simulate_lap(ctx.scenario, ctx.course, &z, ctx.brake, None);
+    let summary = if ctx.start.stage == 0 && ctx.start.state == LapState::at_rest() {
+        simulate_lap(ctx.scenario, ctx.course, &z, ctx.brake, None)
+    } else {
+        simulate_from(
+            ctx.scenario,
+            ctx.course,
+            &z,
+            ctx.brake,
+            ctx.start.state,
+            ctx.start.stage,
+            None,
+        )
+    };
     Rolled {
         z,
         summary,
-        evaluations: evaluations + n,
+        evaluations: evaluations + n - ctx.start.stage,
     }
 }
 
@@ -271,6 +286,11 @@ mod tests {
             n: scenario.segment_count(),
             t_max_s: scenario.plan_time_max_s(),
             rules,
+            start: super::super::Start {
+                stage: 0,
+                state: LapState::at_rest(),
+            },
+            twin: (0..scenario.segment_count()).collect(),
         };
         let k = ctx
             .rules

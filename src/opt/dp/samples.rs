@@ -62,6 +62,8 @@ pub(super) struct Samples {
     /// Per stage, per sample speed, per action (the rule's order).
     stages: Vec<Option<Vec<Sample>>>,
     actions: Vec<usize>,
+    /// The stage whose samples each stage shares ([`super::Ctx::twin`]).
+    twin: Vec<usize>,
 }
 
 impl Samples {
@@ -74,7 +76,9 @@ impl Samples {
             .into_par_iter()
             .map(|k| {
                 let exact = ctx.rules[k] == SegmentRule::BrakeZone || k + 1 == ctx.n;
-                if exact || cancel.load(Ordering::Relaxed) {
+                // Stages before the start are never reached; a twin's are its twin's.
+                let shared = ctx.twin[k] != k;
+                if exact || shared || k < ctx.start.stage || cancel.load(Ordering::Relaxed) {
                     return None;
                 }
                 Some(sample_stage(ctx, k, step, count))
@@ -88,6 +92,7 @@ impl Samples {
             count,
             stages,
             actions: ctx.rules.iter().map(|r| r.actions().len()).collect(),
+            twin: ctx.twin.clone(),
         })
     }
 
@@ -129,7 +134,7 @@ impl Samples {
         a: usize,
         (b, w): (usize, [f64; 4]),
     ) -> Option<Interpolated> {
-        let s = self.stages[k].as_ref()?;
+        let s = self.stages[self.twin[k]].as_ref()?;
         let na = self.actions[k];
         let p: [&Sample; 4] = std::array::from_fn(|m| &s[(b + m) * na + a]);
         let ending = p[0].ending;
@@ -150,7 +155,7 @@ impl Samples {
 
     /// Whether stage `k` is sampled.
     pub fn covers(&self, k: usize) -> bool {
-        self.stages[k].is_some()
+        self.stages[self.twin[k]].is_some()
     }
 }
 

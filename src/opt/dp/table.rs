@@ -18,6 +18,11 @@ use super::runs::Runs;
 use super::samples::{Interpolated, Samples};
 use super::transition::{Next, judge};
 
+/// A stage's cell that means "the race is over" or "off the grid", before the
+/// table resolves it to the grid's sentinel ([`Grid::done_cell`], [`Grid::out_cell`]).
+const DONE: u32 = u32::MAX;
+const OUT: u32 = u32::MAX - 1;
+
 /// The time to go of a node no policy can use, s (above any race time).
 const BIG_TIME_S: f64 = 1e9;
 
@@ -90,6 +95,8 @@ pub(super) struct Table {
     frac: Vec<f32>,
     /// Segment runs integrated (the rest were interpolated).
     runs: usize,
+    /// The first stage built (the plan's start); the backward pass stops there.
+    start: usize,
 }
 
 /// One stage's transitions, before they are laid end to end.
@@ -107,10 +114,13 @@ impl Table {
     /// where they are smooth, integrated elsewhere; `None` when cancelled.
     pub fn build(ctx: &Ctx, grid: &Grid, samples: &Samples, cancel: &AtomicBool) -> Option<Self> {
         let n = ctx.n;
+        // Each stage that is its own twin is run (its cells relative to the next
+        // stage's first node); the others share its runs.
         let stages: Vec<Stage> = (0..n)
             .into_par_iter()
             .map(|k| {
-                if cancel.load(Ordering::Relaxed) {
+                // Stages before the start are never reached.
+                if k < ctx.start.stage || ctx.twin[k] != k || cancel.load(Ordering::Relaxed) {
                     return Stage::default();
                 }
                 stage(ctx, grid, samples, k)
@@ -119,7 +129,9 @@ impl Table {
         if cancel.load(Ordering::Relaxed) {
             return None;
         }
-        let total: usize = stages.iter().map(|s| s.cost_j.len()).sum();
+        let total: usize = (ctx.start.stage..n)
+            .map(|k| stages[ctx.twin[k]].cost_j.len())
+            .sum();
         let mut t = Table {
             first: Vec::with_capacity(n),
             actions: (0..n).map(|k| ctx.rules[k].actions().len()).collect(),
@@ -127,15 +139,25 @@ impl Table {
             time_s: Vec::with_capacity(total),
             cell: Vec::with_capacity(total),
             frac: Vec::with_capacity(total),
-            runs: 0,
+            runs: stages.iter().map(|s| s.runs).sum(),
+            start: ctx.start.stage,
         };
-        for s in stages {
+        for k in 0..n {
             t.first.push(t.cost_j.len());
-            t.cost_j.extend(s.cost_j);
-            t.time_s.extend(s.time_s);
-            t.cell.extend(s.cell);
-            t.frac.extend(s.frac);
-            t.runs += s.runs;
+            if k < ctx.start.stage {
+                continue;
+            }
+            let s = &stages[ctx.twin[k]];
+            t.cost_j.extend_from_slice(&s.cost_j);
+            t.time_s.extend_from_slice(&s.time_s);
+            t.frac.extend_from_slice(&s.frac);
+            // A relative cell: a node of the next stage, or a sentinel.
+            let next_row = if k + 1 < n { grid.row(k + 1) } else { 0 };
+            t.cell.extend(s.cell.iter().map(|&c| match c {
+                DONE => grid.done_cell() as u32,
+                OUT => grid.out_cell() as u32,
+                node => (next_row + node as usize) as u32,
+            }));
         }
         Some(t)
     }
@@ -184,7 +206,7 @@ impl Table {
             .unwrap_or(0);
         // E + λ·T to go of each (action, next state) pair of a stage, node by node.
         let mut q = vec![0.0; most_pairs * nodes];
-        for k in (0..self.first.len()).rev() {
+        for k in (self.start..self.first.len()).rev() {
             let na = self.actions[k];
             let first = self.first[k];
             let moves = runs.grouped(k);
@@ -202,7 +224,7 @@ impl Table {
                 }
             }
             for (s, pairs) in moves.of_state.iter().enumerate() {
-                let out = s * stride + k * nodes;
+                let out = s * stride + grid.row(k);
                 let Some((&p0, rest)) = pairs.split_first() else {
                     // No action is allowed from this state here.
                     values[out..out + nodes].fill(BIG);
@@ -274,13 +296,17 @@ fn stage(ctx: &Ctx, grid: &Grid, samples: &Samples, k: usize) -> Stage {
                     (st.energy_j(), st.t_s, next)
                 }
             };
+            // The cell relative to the next stage (shared by the stage's twins).
             let (cell, frac) = match next.speed_mps() {
-                None => (grid.done_cell(), 0.0),
-                Some(v) => grid.cell_or_out(k + 1, v),
+                None => (DONE, 0.0),
+                Some(v) => match grid.cell(k + 1, v) {
+                    Some((c, f)) => ((c - grid.row(k + 1)) as u32, f),
+                    None => (OUT, 0.0),
+                },
             };
             s.cost_j.push(energy_j + next.penalty_j());
             s.time_s.push(time_s as f32);
-            s.cell.push(cell as u32);
+            s.cell.push(cell);
             s.frac.push(frac as f32);
         }
     }
