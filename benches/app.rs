@@ -83,6 +83,12 @@ fn app(c: &mut Criterion) {
     // A frame with nothing in the 3D view changed: the last texture is drawn.
     h.run_steps(2);
     g.bench_function("frame_idle", |b| b.iter(|| frame(&mut h)));
+    // The idle frame's two halves: the layout alone (the app's code, egui's
+    // layout and tessellation-free output), and painting its output again.
+    g.bench_function("layout_idle", |b| b.iter(|| h.step()));
+    g.bench_function("paint_idle", |b| {
+        b.iter(|| painter.paint(&h.ctx, h.output()).expect("paint"))
+    });
     // The same frame while the optimiser solves a 7-lap race with a stop a lap
     // (restarted whenever it ends), on the pool that leaves the UI a core.
     {

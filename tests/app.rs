@@ -1098,3 +1098,72 @@ fn the_race_tab_follows_a_logged_race_and_replans_at_the_lap_lines() {
     let end_m = h.state().session.results.scenario.race_length_m();
     assert!(h.state().session.playback_s_m > end_m - 10.0);
 }
+
+/// The maps' colour grids go through the app's own GPU pipeline: each cell in
+/// its place (rows from the plot's bottom), in its own colour, on the software
+/// adapter as in the window.
+#[test]
+fn a_colour_grid_is_drawn_by_the_gpu_cell_for_cell_rows_from_the_bottom() {
+    use ecolap::app::colour_grid::{Cells, ColourGrid, GridPainter};
+    use egui::Color32;
+    use egui_plot::{Plot, PlotPoint, PlotTransform};
+    use std::{cell::Cell, rc::Rc};
+
+    let rs = egui_kittest::wgpu::create_render_state(
+        egui_kittest::wgpu::default_wgpu_setup(),
+        egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    GridPainter::install(&rs);
+    let (bottom_left, bottom_right) = (
+        Color32::from_rgb(200, 30, 30),
+        Color32::from_rgb(30, 200, 30),
+    );
+    let (top_left, top_right) = (
+        Color32::from_rgb(30, 30, 200),
+        Color32::from_rgb(240, 240, 240),
+    );
+    let transform: Rc<Cell<Option<PlotTransform>>> = Rc::default();
+    let t = transform.clone();
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(400.0, 300.0))
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(rs))
+        .build_ui(move |ui| {
+            ColourGrid::set_gpu(ui.ctx(), true);
+            let shown = Plot::new("grid")
+                .show_background(false)
+                .show_grid(false)
+                .include_x(-0.5)
+                .include_x(2.5)
+                .include_y(-0.5)
+                .include_y(2.5)
+                .show(ui, |p| {
+                    p.add(ColourGrid::new(
+                        "grid",
+                        Cells::new(vec![bottom_left, bottom_right, top_left, top_right], 2),
+                        PlotPoint::new(0.0, 0.0),
+                        PlotPoint::new(2.0, 2.0),
+                    ))
+                });
+            t.set(Some(shown.transform));
+        });
+    h.run();
+    let image = h.render().expect("rendered");
+    let callbacks = h
+        .output()
+        .shapes
+        .iter()
+        .filter(|s| matches!(s.shape, egui::Shape::Callback(_)))
+        .count();
+    assert_eq!(callbacks, 1, "one paint callback for the whole grid");
+    let t = transform.get().expect("the plot was shown");
+    for (x, y, want) in [
+        (0.5, 0.5, bottom_left),
+        (1.5, 0.5, bottom_right),
+        (0.5, 1.5, top_left),
+        (1.5, 1.5, top_right),
+    ] {
+        let p = t.position_from_point(&PlotPoint::new(x, y));
+        let got = image.get_pixel(p.x as u32, p.y as u32).0;
+        assert_eq!(got, want.to_array(), "cell at ({x}, {y}), pixel {p:?}");
+    }
+}

@@ -4,9 +4,11 @@
 //! repaints when the worker reports.
 
 pub mod briefing;
+pub mod colour_grid;
 mod export;
 pub mod painter;
 pub mod panels;
+mod texel_quad;
 pub mod view3d;
 mod viewport;
 
@@ -95,6 +97,7 @@ impl EcolapApp {
                 LapColoring::Mode
             };
             let course = crate::render::scene::course_for(&base.track);
+            colour_grid::GridPainter::install(rs);
             View3d::install(
                 rs,
                 &course,
@@ -304,6 +307,8 @@ impl eframe::App for EcolapApp {
             let ctx = ui.ctx().clone();
             self.session
                 .set_waker(Arc::new(move || ctx.request_repaint()));
+            colour_grid::ColourGrid::set_gpu(ui.ctx(), self.has_3d);
+            ui.ctx().all_styles_mut(lean_corners);
             self.waker_set = true;
         }
         self.session.poll_job();
@@ -358,6 +363,28 @@ impl eframe::App for EcolapApp {
     }
 }
 
+/// Corners of at most 5 px: egui draws those with 4 segments a corner instead of
+/// 8 (the default 6 px widgets), about half the triangles, which a software
+/// rasteriser pays for by the edge; the look barely changes.
+fn lean_corners(style: &mut egui::Style) {
+    let radius = egui::CornerRadius::same(LEAN_CORNER_PX);
+    let w = &mut style.visuals.widgets;
+    for v in [
+        &mut w.noninteractive,
+        &mut w.inactive,
+        &mut w.hovered,
+        &mut w.active,
+        &mut w.open,
+    ] {
+        v.corner_radius = radius;
+    }
+    style.visuals.window_corner_radius = radius;
+    style.visuals.menu_corner_radius = radius;
+}
+
+/// The corner radius of widgets, windows and menus, px.
+const LEAN_CORNER_PX: u8 = 4;
+
 /// A side or top panel's frame without a fill: the window's clear colour is
 /// the panels' background ([`painter::background`]).
 fn panel_frame(ui: &egui::Ui) -> egui::Frame {
@@ -404,6 +431,7 @@ pub fn run() -> anyhow::Result<()> {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size([1600.0, 900.0])
             .with_title("ecolap"),
+        dithering: WINDOW_RENDERER.dithering,
         ..Default::default()
     };
     eframe::run_native(
@@ -435,7 +463,7 @@ pub fn harness(
 }
 
 /// [`harness`] with egui's renderer set as the desktop window sets it
-/// (hardware texture filtering, dithering), and its painter, which paints a
+/// ([`WINDOW_RENDERER`]), and its painter, which paints a
 /// frame as the window does without reading it back: what a real frame costs,
 /// for benchmarks. Snapshots use [`harness`]'s predictable options.
 pub fn window_like_harness(
@@ -443,13 +471,19 @@ pub fn window_like_harness(
     height: u32,
     settings: Settings,
 ) -> (egui_kittest::Harness<'static, EcolapApp>, painter::Painter) {
-    harness_with(
-        width,
-        height,
-        settings,
-        egui_wgpu::RendererOptions::default(),
-    )
+    harness_with(width, height, settings, WINDOW_RENDERER)
 }
+
+/// egui's renderer as the window sets it: hardware texture filtering, and no
+/// dithering (nothing egui draws here is a gradient for it to smooth: the 3D
+/// view comes through its own blit and the maps through their own grid, and on
+/// a software rasteriser the noise costs a tenth of every frame).
+pub const WINDOW_RENDERER: egui_wgpu::RendererOptions = egui_wgpu::RendererOptions {
+    msaa_samples: 1,
+    depth_stencil_format: None,
+    dithering: false,
+    predictable_texture_filtering: false,
+};
 
 fn harness_with(
     width: u32,

@@ -1,18 +1,21 @@
 //! The adapter between egui and the wgpu renderer: the 3D view is drawn into an
 //! offscreen texture in the paint callback's `prepare` and put on screen in `paint`
-//! by a full-viewport blit. The renderer itself knows nothing of egui.
+//! texel for pixel ([`texel_quad`]). The renderer itself knows nothing of egui.
 
 use crate::render::offscreen::FORMAT;
 use crate::render::{LapColoring, Renderer, Scene, World, WorldInput};
 use crate::sim::TracePoint;
+
+use super::texel_quad;
 
 /// GPU state kept in egui-wgpu's callback resources.
 pub struct View3d {
     pub renderer: Renderer,
     texture: Option<(wgpu::Texture, wgpu::BindGroup, (u32, u32))>,
     layout: wgpu::BindGroupLayout,
-    sampler: wgpu::Sampler,
     pipeline: wgpu::RenderPipeline,
+    /// The format the blit reads the texture through ([`texel_quad::view_format`]).
+    read_format: wgpu::TextureFormat,
     device: wgpu::Device,
     /// The revision of the ribbon the renderer shows ([`Ribbon::rev`]).
     ribbon_rev: u64,
@@ -65,38 +68,14 @@ impl View3d {
             1
         };
         let renderer = Renderer::new(device, &rs.queue, FORMAT, (64, 64), samples, world);
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("view3d"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
-            ],
-        });
-        let pipeline = blit_pipeline(device, &layout, rs.target_format);
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("view3d"),
-            ..Default::default()
-        });
+        let layout = texel_quad::layout(device, "view3d");
+        let pipeline = texel_quad::pipeline(device, &layout, rs.target_format, "view3d");
         rs.renderer.write().callback_resources.insert(Self {
             renderer,
             texture: None,
             layout,
-            sampler,
             pipeline,
+            read_format: texel_quad::view_format(rs.target_format),
             device: device.clone(),
             ribbon_rev: 0,
             drawn: None,
@@ -119,23 +98,14 @@ impl View3d {
                 format: FORMAT,
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT
                     | wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
+                // Rendered as sRGB, read as the target wants it.
+                view_formats: &[self.read_format],
             });
-            let view = texture.create_view(&Default::default());
-            let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("view3d"),
-                layout: &self.layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: wgpu::BindingResource::TextureView(&view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::Sampler(&self.sampler),
-                    },
-                ],
+            let view = texture.create_view(&wgpu::TextureViewDescriptor {
+                format: Some(self.read_format),
+                ..Default::default()
             });
+            let bind = texel_quad::bind(&self.device, &self.layout, &view, "view3d");
             self.texture = Some((texture, bind, size));
         }
         &self.texture.as_ref().expect("just created").0
@@ -197,51 +167,4 @@ impl egui_wgpu::CallbackTrait for View3dCallback {
         pass.set_bind_group(0, bind, &[]);
         pass.draw(0..3, 0..1);
     }
-}
-
-/// The full-viewport blit of the 3D view's texture onto egui's target (sRGB
-/// encoded in the shader where the target is not an sRGB format).
-fn blit_pipeline(
-    device: &wgpu::Device,
-    layout: &wgpu::BindGroupLayout,
-    target_format: wgpu::TextureFormat,
-) -> wgpu::RenderPipeline {
-    let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("blit.wgsl"),
-        source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/blit.wgsl").into()),
-    });
-    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("view3d"),
-        bind_group_layouts: &[Some(layout)],
-        immediate_size: 0,
-    });
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("view3d blit"),
-        layout: Some(&pl),
-        vertex: wgpu::VertexState {
-            module: &shader,
-            entry_point: Some("vs_main"),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
-        primitive: Default::default(),
-        depth_stencil: None,
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &shader,
-            entry_point: Some(if target_format.is_srgb() {
-                "fs_main"
-            } else {
-                "fs_encode"
-            }),
-            compilation_options: Default::default(),
-            targets: &[Some(wgpu::ColorTargetState {
-                format: target_format,
-                blend: None,
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }),
-        multiview_mask: None,
-        cache: None,
-    })
 }

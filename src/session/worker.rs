@@ -174,6 +174,7 @@ pub fn optimiser_pool() -> &'static rayon::ThreadPool {
         rayon::ThreadPoolBuilder::new()
             .num_threads(optimiser_threads(cores))
             .thread_name(|i| format!("ecolap optimiser {i}"))
+            .start_handler(|_| yield_to_the_ui())
             .build()
             .unwrap_or_else(|_| {
                 // No thread for a pool: run on the caller's (the job's own thread).
@@ -184,6 +185,31 @@ pub fn optimiser_pool() -> &'static rayon::ThreadPool {
                     .expect("a pool on the current thread needs no new thread")
             })
     })
+}
+
+/// How much nicer the optimiser threads are than the thread that made them
+/// (Linux): below the UI thread and the software rasteriser, so that a frame
+/// drawn while a job runs gets the cores first; a job loses only the time the
+/// frames take.
+pub const OPTIMISER_NICE_STEP: i32 = 10;
+
+/// The nice value a thread at `nice` gives its optimiser threads (at most 19,
+/// the least priority there is).
+pub fn optimiser_nice(nice: i32) -> i32 {
+    (nice + OPTIMISER_NICE_STEP).min(19)
+}
+
+/// Lowers the calling thread's scheduling priority by [`OPTIMISER_NICE_STEP`]
+/// (Linux only; elsewhere, and where the system refuses, it stays as it is:
+/// the frames are then only slower while a job runs).
+fn yield_to_the_ui() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: on Linux, get/setpriority(PRIO_PROCESS, 0, …) read and set the
+    // nice value of the calling thread alone; they take no pointers.
+    unsafe {
+        let nice = libc::getpriority(libc::PRIO_PROCESS, 0);
+        libc::setpriority(libc::PRIO_PROCESS, 0, optimiser_nice(nice));
+    }
 }
 
 /// How many optimiser threads `cores` cores get: cores − 1, at least 1.
@@ -499,5 +525,28 @@ mod guard_tests {
         );
         let m = guarded(|| -> R { Ok(None) });
         assert!(matches!(m, Message::Cancelled));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_optimisers_leave_a_core_to_the_ui() {
+        assert_eq!(optimiser_threads(1), 1);
+        assert_eq!(optimiser_threads(2), 1);
+        assert_eq!(optimiser_threads(16), 15);
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn the_optimiser_threads_run_below_the_ui_threads_priority() {
+        // SAFETY: getpriority(PRIO_PROCESS, 0) reads the calling thread's nice value.
+        let nice = || unsafe { libc::getpriority(libc::PRIO_PROCESS, 0) };
+        let ui = nice();
+        let optimiser = optimiser_pool().install(nice);
+        assert_eq!(optimiser, optimiser_nice(ui), "ui thread at {ui}");
+        assert!(optimiser > ui || ui == 19);
     }
 }

@@ -104,6 +104,10 @@ fn plot_ui(
     let plot_h = (ui.available_height() - 70.0).max(160.0);
     let plot = Plot::new("braking_plot")
         .height(plot_h)
+        // No background and no grid: the generator map covers them (each layer
+        // of pixels costs on a software rasteriser).
+        .show_background(false)
+        .show_grid(false)
         // Bottom left: slow and hard braking, where the torque function never is.
         .legend(Legend::default().position(egui_plot::Corner::LeftBottom))
         .x_axis_label("speed (km/h)")
@@ -153,7 +157,7 @@ fn braking_items(
 ) {
     let rw = sc.vehicle.wheel_radius_m;
     let name = "generator efficiency (0-1)";
-    p.heatmap(map_heatmap(
+    p.add(map_heatmap(
         &sc.powertrain,
         Machine::Generator,
         rw,

@@ -2,9 +2,10 @@
 //! contours and the envelope, with the lap's operating points on top.
 
 use egui::{Color32, Ui};
-use egui_plot::{Heatmap, Legend, Line, Plot, PlotPoint, PlotPoints, Points};
+use egui_plot::{Legend, Line, Plot, PlotPoint, PlotPoints, Points};
 
 use super::mode_color;
+use crate::app::colour_grid::{Cells, ColourGrid};
 use crate::model::{Machine, Mode, Powertrain};
 use crate::session::state::Results;
 use crate::units::{kmh_to_mps, mps_to_kmh, radps_to_rpm};
@@ -51,15 +52,21 @@ impl MapRange {
     }
 }
 
-/// A machine's efficiency as a heatmap over the range (drawn with negative
-/// torques for the generator), named `name` in the legend.
+/// An efficiency (0–1) as the maps and colour bars colour it.
+pub(super) fn efficiency_colour(efficiency: f64) -> Color32 {
+    super::color(crate::palette::efficiency_srgb(efficiency))
+}
+
+/// A machine's efficiency as a colour grid over the range (drawn with negative
+/// torques for the generator), named `name` in the legend; coloured on the bar's
+/// fixed 0–1 scale.
 pub(super) fn map_heatmap(
     pt: &Powertrain,
     machine: Machine,
     wheel_radius_m: f64,
     name: &str,
     range: MapRange,
-) -> Heatmap {
+) -> ColourGrid {
     let MapRange {
         speed_max_kmh,
         torque_max_nm,
@@ -68,7 +75,7 @@ pub(super) fn map_heatmap(
     let speeds_radps: Vec<f64> = (0..cols)
         .map(|i| kmh_to_mps(speed_max_kmh * (i as f64 + 0.5) / cols as f64) / wheel_radius_m)
         .collect();
-    // egui_plot fills rows from the bottom of the plot: the smallest drive torque
+    // The grid's rows run from the bottom of the plot: the smallest drive torque
     // first, the largest braking torque (the most negative) first.
     let mut torques_nm: Vec<f64> = (0..rows)
         .map(|j| torque_max_nm * (j as f64 + 0.5) / rows as f64)
@@ -78,12 +85,17 @@ pub(super) fn map_heatmap(
         torques_nm.reverse();
     }
     let grid = pt.efficiency_grid(machine, &speeds_radps, &torques_nm);
-    let at = PlotPoint::new(0.0, if generator { -torque_max_nm } else { 0.0 });
-    Heatmap::new(grid, cols)
-        .at(at)
-        .size(speed_max_kmh as f32, torque_max_nm as f32)
-        .show_labels(false)
-        .name(name)
+    let (bottom, top) = if generator {
+        (-torque_max_nm, 0.0)
+    } else {
+        (0.0, torque_max_nm)
+    };
+    ColourGrid::new(
+        name,
+        Cells::new(grid.into_iter().map(efficiency_colour).collect(), cols),
+        PlotPoint::new(0.0, bottom),
+        PlotPoint::new(speed_max_kmh, top),
+    )
 }
 
 /// Lines of equal loss at `levels_w`, in km/h and signed Nm.
@@ -153,8 +165,12 @@ fn map_plot(ui: &mut Ui, id: &str, r: &Results, machine: Machine, height: f32) {
         .filter(|p| p.mode == want)
         .map(|p| [mps_to_kmh(p.speed_mps), p.torque_nm])
         .collect();
+    // No background and no grid: the map covers them (a software rasteriser
+    // pays for each layer of pixels).
     Plot::new(id)
         .height(height)
+        .show_background(false)
+        .show_grid(false)
         .legend(Legend::default())
         .x_axis_label(format!(
             "speed (km/h); wheel rpm = km/h × {:.2}",
@@ -175,7 +191,7 @@ fn map_plot(ui: &mut Ui, id: &str, r: &Results, machine: Machine, height: f32) {
             } else {
                 "motor efficiency"
             };
-            p.heatmap(map_heatmap(&sc.powertrain, machine, rw, name, range));
+            p.add(map_heatmap(&sc.powertrain, machine, rw, name, range));
             for line in loss_lines(&sc.powertrain, machine, &[50.0, 100.0, 200.0], rw, range) {
                 p.line(line);
             }
@@ -218,14 +234,18 @@ pub fn efficiency_ui(ui: &mut Ui, r: &Results) {
 /// Width of a colour bar with its numbers, px.
 pub(super) const COLOUR_BAR_W: f32 = 78.0;
 
-/// The efficiency colour scale, 0 to 1, numbered: the heat map's own palette
-/// (a one-column heat map of the values themselves).
+/// The efficiency colour scale, 0 to 1, numbered: the maps' own colours (a
+/// one-column grid of the values themselves).
 pub(super) fn colour_bar(ui: &mut Ui, id: &str, height: f32) {
     let rows = 50;
-    let values: Vec<f64> = (0..rows).map(|j| (j as f64 + 0.5) / rows as f64).collect();
+    let colours: Vec<Color32> = (0..rows)
+        .map(|j| efficiency_colour((j as f64 + 0.5) / rows as f64))
+        .collect();
     Plot::new(id)
         .width(COLOUR_BAR_W - 8.0)
         .height(height)
+        .show_background(false)
+        .show_grid(false)
         .show_x(false)
         .show_y(false)
         .x_axis_formatter(|_, _| String::new())
@@ -237,12 +257,11 @@ pub(super) fn colour_bar(ui: &mut Ui, id: &str, height: f32) {
         .include_y(0.0)
         .include_y(1.0)
         .show(ui, |p| {
-            p.heatmap(
-                Heatmap::new(values, 1)
-                    .at(PlotPoint::new(0.0, 0.0))
-                    .size(1.0, 1.0)
-                    .show_labels(false)
-                    .name("efficiency"),
-            );
+            p.add(ColourGrid::new(
+                "efficiency",
+                Cells::new(colours, 1),
+                PlotPoint::new(0.0, 0.0),
+                PlotPoint::new(1.0, 1.0),
+            ));
         });
 }
