@@ -3,8 +3,9 @@
 //! the live optimum (an edit until its DP optimum is on screen), and
 //! one frame of the whole UI at 1600×900 (laid out, tessellated and painted
 //! with the 3D view as the window paints it, less the present) on whatever adapter wgpu picks: with the 3D view redrawn, with it
-//! unchanged (idle), and unchanged while a 7-lap race DP runs on the optimiser
-//! pool. `cargo bench --bench app`.
+//! unchanged (idle; its layout and its painting apart; and on the strategy tab),
+//! and unchanged while a 7-lap race DP runs on the optimiser pool.
+//! `cargo bench --bench app`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ecolap::app::window_like_harness;
@@ -89,6 +90,12 @@ fn app(c: &mut Criterion) {
     g.bench_function("paint_idle", |b| {
         b.iter(|| painter.paint(&h.ctx, h.output()).expect("paint"))
     });
+    // The idle frame on the strategy tab (three plots and the ledger's bars).
+    h.state_mut().session.settings.tab = ecolap::session::state::Tab::Strategy;
+    h.run_steps(3);
+    g.bench_function("frame_idle_strategy", |b| b.iter(|| frame(&mut h)));
+    h.state_mut().session.settings.tab = ecolap::session::state::Tab::Braking;
+    h.run_steps(3);
     // The same frame while the optimiser solves a 7-lap race with a stop a lap
     // (restarted whenever it ends), on the pool that leaves the UI a core.
     {

@@ -155,6 +155,61 @@ impl PlotItem for ColourGrid {
     }
 }
 
+/// A plot shown over a backdrop of egui_plot's own background colour drawn as
+/// a one-cell grid: egui_plot's background is an egui rectangle the size of the
+/// plot, and a software rasteriser pays for each layer of pixels (the strategy
+/// tab's three plots cover 0.3 Mpx). The backdrop goes under the plot's shapes
+/// (a slot taken before the plot is drawn), with the plot's thin frame on it.
+pub trait OnBackdrop<'a> {
+    fn show_on_backdrop<R>(
+        self,
+        ui: &mut Ui,
+        build: impl FnOnce(&mut egui_plot::PlotUi<'a>) -> R + 'a,
+    ) -> egui_plot::PlotResponse<R>;
+}
+
+impl<'a> OnBackdrop<'a> for egui_plot::Plot<'a> {
+    fn show_on_backdrop<R>(
+        self,
+        ui: &mut Ui,
+        build: impl FnOnce(&mut egui_plot::PlotUi<'a>) -> R + 'a,
+    ) -> egui_plot::PlotResponse<R> {
+        let slot = ui.painter().add(Shape::Noop);
+        let shown = self.show_background(false).show(ui, build);
+        ui.painter()
+            .set(slot, backdrop(ui, *shown.transform.frame()));
+        shown
+    }
+}
+
+/// The backdrop of a plot whose frame is `rect`: egui_plot's background colour
+/// (through the grid painter where it is installed) and its thin frame.
+fn backdrop(ui: &Ui, rect: egui::Rect) -> Shape {
+    let visuals = ui.visuals();
+    let (fill, stroke) = (
+        visuals.extreme_bg_color,
+        visuals.widgets.noninteractive.bg_stroke,
+    );
+    let gpu = ui.data(|d| d.get_temp::<bool>(ColourGrid::gpu_id())) == Some(true);
+    let fill = if gpu {
+        Shape::Callback(egui_wgpu::Callback::new_paint_callback(
+            rect,
+            GridCallback {
+                cells: Arc::new(Cells::new(vec![fill], 1)),
+            },
+        ))
+    } else {
+        Shape::rect_filled(rect, 0.0, fill)
+    };
+    let frame = Shape::Rect(egui::epaint::RectShape::stroke(
+        rect,
+        0.0,
+        stroke,
+        egui::StrokeKind::Inside,
+    ));
+    Shape::Vec(vec![fill, frame])
+}
+
 /// The GPU side, kept in egui-wgpu's callback resources: one pipeline, and a
 /// texture for each grid recently drawn (by the hash of its colours).
 pub struct GridPainter {

@@ -2,6 +2,7 @@
 //! GA or the DP, follow its progress, cancel it, undo what it applied; the GA's
 //! gap to the DP.
 
+use crate::app::colour_grid::OnBackdrop;
 use egui::Ui;
 use egui_plot::{Line, Plot, PlotPoints, Points};
 
@@ -141,7 +142,7 @@ fn progress_ui(ui: &mut Ui, j: &Job, feasible: Option<bool>) {
             JobKind::StrategyDp => "energy of the step's strategy (J)",
             _ => "lap cost (J)",
         })
-        .show(ui, |p| {
+        .show_on_backdrop(ui, |p| {
             p.line(Line::new("best", PlotPoints::from(pts)).width(2.0));
         });
 }
@@ -163,7 +164,7 @@ fn multiplier_plot(ui: &mut Ui, j: &Job) {
         .height((ui.available_height() - 40.0).max(120.0))
         .x_axis_label("roll-out")
         .y_axis_label("multiplier λ of the time limit (J/s)")
-        .show(ui, |p| {
+        .show_on_backdrop(ui, |p| {
             p.points(Points::new("λ tried", PlotPoints::from(pts.clone())).radius(4.0));
             p.line(Line::new("search", PlotPoints::from(pts)).width(1.0));
         });

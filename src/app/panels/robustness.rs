@@ -2,6 +2,7 @@
 //! by, and the plan on screen as driven with them (P(on time), P(legal), the
 //! energy and finish time as histograms), following every edit once it rests.
 
+use crate::app::colour_grid::OnBackdrop;
 use egui::{Color32, Ui};
 use egui_plot::{Bar, BarChart, Plot, VLine};
 
@@ -166,7 +167,7 @@ fn histogram_ui(
         .allow_drag(false)
         .allow_zoom(false)
         .allow_scroll(false)
-        .show(ui, |p| {
+        .show_on_backdrop(ui, |p| {
             p.bar_chart(BarChart::new("runs", bars));
             p.vline(VLine::new("as planned", planned));
             if let Some(l) = limit {

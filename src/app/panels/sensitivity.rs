@@ -2,6 +2,7 @@
 //! of the race at the optimum, as bar charts against the ratio and a table. It
 //! runs when the tab is first opened.
 
+use crate::app::colour_grid::OnBackdrop;
 use egui::Ui;
 use egui_plot::{Bar, BarChart, Legend, Plot};
 
@@ -113,7 +114,7 @@ fn ratio_bars(ui: &mut Ui, id: &str, cases: &[Case], mass: bool, height: f32) {
             .y_axis_label(y.to_string())
             .y_axis_min_width(48.0)
     };
-    plot(format!("{id}_recovered"), "recovered (J)", 0.5 * height).show(ui, |p| {
+    plot(format!("{id}_recovered"), "recovered (J)", 0.5 * height).show_on_backdrop(ui, |p| {
         p.bar_chart(BarChart::new("recovered in the braking test", recovered).color(DRIVE));
     });
     plot(
@@ -121,7 +122,7 @@ fn ratio_bars(ui: &mut Ui, id: &str, cases: &[Case], mass: bool, height: f32) {
         "race energy − reference (J)",
         0.5 * height,
     )
-    .show(ui, |p| {
+    .show_on_backdrop(ui, |p| {
         p.bar_chart(BarChart::new("race energy at the optimum − reference", race).color(BRAKE));
     });
 }

@@ -5,6 +5,7 @@
 //! bar per lap of the energy ledger ([`crate::sim::ledger`]), the pinned
 //! baseline's beside it.
 
+use crate::app::colour_grid::OnBackdrop;
 use egui::{Color32, Ui};
 use egui_plot::{Bar, BarChart, HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
 
@@ -111,7 +112,7 @@ fn speed_plot_ui(
         .y_axis_label("speed (km/h)")
         .include_y(-2.0)
         .include_y(32.0)
-        .show(ui, |p| {
+        .show_on_backdrop(ui, |p| {
             p.line(
                 Line::new("speed", PlotPoints::from(speed))
                     .color(Color32::from_gray(235))
@@ -174,7 +175,7 @@ fn energy_plot_ui(
         .x_axis_label("distance (m)")
         .y_axis_label("cumulative energy (kJ)")
         .label_formatter(|pos| Some(readout(r, hover_x(pos))))
-        .show(ui, |p| {
+        .show_on_backdrop(ui, |p| {
             marks(p, r, cursor_s_m);
             p.line(
                 Line::new("net electric energy", PlotPoints::from(energy))
@@ -284,7 +285,7 @@ fn ledger_ui(ui: &mut Ui, r: &Results, baseline: Option<&Baseline>, h: f32) {
                 format!("lap {lap}")
             }
         })
-        .show(ui, |p| {
+        .show_on_backdrop(ui, |p| {
             for c in charts {
                 p.bar_chart(c);
             }

@@ -2,6 +2,7 @@
 //! the mass, or the resistance ratio) around the scenario on screen, the current
 //! value marked; a click on the curve sets the value.
 
+use crate::app::colour_grid::OnBackdrop;
 use egui::{Color32, Ui};
 use egui_plot::{Legend, Line, Plot, PlotPoints, Points, VLine};
 
@@ -67,7 +68,7 @@ pub fn trade_off_ui(ui: &mut Ui, session: &mut Session) {
         .allow_drag(false)
         .allow_zoom(false)
         .allow_scroll(false)
-        .show(ui, |p| {
+        .show_on_backdrop(ui, |p| {
             p.line(Line::new("optimum", PlotPoints::from(scaled(&legal))).width(2.0));
             p.points(
                 Points::new("legal", PlotPoints::from(scaled(&legal)))
