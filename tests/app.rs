@@ -431,6 +431,9 @@ fn choosing_the_gp_course_reruns_the_lap_on_it() {
 #[test]
 fn a_race_with_a_stop_is_set_up_in_the_panel() {
     let mut h = app();
+    // Where the side panel ends (the playback bar starts beside it).
+    let panel_edge = |h: &Harness<'static, EcolapApp>| h.get_by_label("Play").rect().left();
+    let lap_edge = panel_edge(&h);
     // Two laps, with the keyboard on the laps slider.
     let laps = h.get_by_role_and_label(Role::Slider, "laps");
     laps.focus();
@@ -463,6 +466,9 @@ fn a_race_with_a_stop_is_set_up_in_the_panel() {
     // then, the last legal result before the edit).
     settle(&mut h);
     assert!(h.query_by_label_contains("Stops made").is_some());
+    // The race's longer figures wrap: the panel keeps its width (nothing moves
+    // under the pointer).
+    assert_eq!(panel_edge(&h), lap_edge);
     // A stop off the 10 m grid is refused with the reason, and the race stays.
     h.get_by_label("stops (m)").focus();
     h.run();

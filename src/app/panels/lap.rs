@@ -106,10 +106,13 @@ fn figures_ui(ui: &mut Ui, session: &Session, shown: &crate::session::figures::P
     } else {
         session.difference()
     };
-    egui::Grid::new("lap").num_columns(3).show(ui, |ui| {
-        energy_rows_ui(ui, session, shown, diff.as_ref());
-        time_rows_ui(ui, shown, diff.as_ref());
-    });
+    egui::Grid::new("lap")
+        .num_columns(3)
+        .max_col_width(value_column_px(ui))
+        .show(ui, |ui| {
+            energy_rows_ui(ui, session, shown, diff.as_ref());
+            time_rows_ui(ui, shown, diff.as_ref());
+        });
 }
 
 /// A figure, grey while it is the last legal result rather than the edit's.
@@ -238,6 +241,7 @@ fn drivability_ui(ui: &mut Ui, session: &Session) {
     let pulses = d.pulses_range();
     egui::Grid::new("drivability")
         .num_columns(2)
+        .max_col_width(value_column_px(ui))
         .show(ui, |ui| {
             ui.label("Time margin");
             let margin = format!(
@@ -324,4 +328,11 @@ fn regen_ui(ui: &mut Ui, session: &mut Session) {
             ui.colored_label(BRAKE, format!("{name} breaks a rule: {b}"));
         }
     }
+}
+
+/// The widest a value column of the panel's grids may be before its text wraps:
+/// the panel's width less its names' column, so that a longer figure (a race's
+/// margin, its pulses) wraps instead of widening the panel under the pointer.
+fn value_column_px(ui: &Ui) -> f32 {
+    (ui.available_width() - 120.0).max(120.0)
 }
