@@ -328,9 +328,7 @@ impl egui_wgpu::CallbackTrait for GridCallback {
         let Some(slot) = painter.textures.get(&self.cells.key) else {
             return;
         };
-        pass.set_pipeline(&painter.pipeline);
-        pass.set_bind_group(0, &slot.bind, &[]);
-        pass.draw(0..3, 0..1);
+        texel_quad::draw(pass, &painter.pipeline, &slot.bind);
     }
 }
 

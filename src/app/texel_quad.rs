@@ -91,3 +91,14 @@ pub fn bind(
         }],
     })
 }
+
+/// Draws `bind`'s texture over the pass's viewport (one triangle covering it).
+pub fn draw(
+    pass: &mut wgpu::RenderPass<'static>,
+    pipeline: &wgpu::RenderPipeline,
+    bind: &wgpu::BindGroup,
+) {
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, bind, &[]);
+    pass.draw(0..3, 0..1);
+}

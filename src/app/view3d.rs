@@ -163,8 +163,6 @@ impl egui_wgpu::CallbackTrait for View3dCallback {
         let Some((_, bind, _)) = &view.texture else {
             return;
         };
-        pass.set_pipeline(&view.pipeline);
-        pass.set_bind_group(0, bind, &[]);
-        pass.draw(0..3, 0..1);
+        texel_quad::draw(pass, &view.pipeline, bind);
     }
 }
