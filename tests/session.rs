@@ -632,3 +632,77 @@ fn the_last_legal_result_is_legal_for_its_own_race() {
     assert!(f.legal && !f.stale);
     assert_eq!(f.lap.stops_made, 7);
 }
+
+/// The Race day tab reads a logger that writes no header by its column map (as
+/// `race follow --columns`): the same race, the same finish as with a header;
+/// a map it cannot read is refused by name.
+#[test]
+fn the_race_day_tab_follows_a_headerless_logger_by_its_column_map() {
+    use ecolap::session::race::RaceSource;
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/logs/example_race.csv");
+    let text = std::fs::read_to_string(example).expect("the example log");
+    // time_s,speed_kmh,distance_m,power_w,energy_j, rewritten without its header
+    // and in another order, with a column the map ignores.
+    let rows: Vec<String> = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            format!("{},{},{},7,{},{}", f[4], f[0], f[2], f[1], f[3])
+        })
+        .collect();
+    let dir = common::tmp_dir("headerless-race");
+    let headerless = dir.join("race.csv");
+    std::fs::write(&headerless, rows.join("\n") + "\n").unwrap();
+    let follow = |path: &str, columns: &str| {
+        let mut s = Session::new(Settings {
+            laps: 3,
+            stops_text: "1200".into(),
+            ..Settings::default()
+        });
+        s.race.form.columns = columns.into();
+        s.follow_race(RaceSource::File {
+            path: path.into(),
+            replay_speed: Some(0.0),
+        });
+        let t0 = Instant::now();
+        while s.race.finish.is_none() && s.race.active() {
+            assert!(t0.elapsed() < Duration::from_secs(120), "{}", s.message);
+            std::thread::sleep(Duration::from_millis(10));
+            s.race.tick();
+        }
+        (s.race.finish, s.race.laps.len(), s.message.clone())
+    };
+    let (with_header, laps, msg) = follow(example, "");
+    let with_header = with_header.unwrap_or_else(|| panic!("no finish: {msg}"));
+    let (mapped, mapped_laps, msg) = follow(
+        headerless.to_str().unwrap(),
+        "energy_j=1,time=2,distance_m=3,ignore=4,speed_kmh=5,power_w=6",
+    );
+    let mapped = mapped.unwrap_or_else(|| panic!("no finish: {msg}"));
+    assert_eq!(laps, 3);
+    assert_eq!(mapped_laps, laps);
+    assert_eq!(mapped, with_header);
+    // Without the map its first line is taken for a header, and the race is not
+    // followed to a finish.
+    let (unmapped, _, _) = follow(headerless.to_str().unwrap(), "");
+    assert!(unmapped.is_none());
+    let (_, _, refused) = follow(headerless.to_str().unwrap(), "time=0");
+    assert!(
+        refused.contains("Cannot follow the race") && refused.contains("columns"),
+        "{refused}"
+    );
+    // A scenario that describes the team's logger fills the tab's map in.
+    let team = dir.join("team.toml");
+    std::fs::write(
+        &team,
+        "schema_version = 1\n[logger]\ncolumns = \"time=2,ignore=4,distance_m=3,speed_kmh=5\"\n",
+    )
+    .unwrap();
+    let mut s = session();
+    s.open_scenario(&team);
+    assert!(s.message.starts_with("Opened"), "{}", s.message);
+    assert_eq!(s.race.form.columns, "time_s=2,distance_m=3,speed_kmh=5");
+    std::fs::remove_dir_all(&dir).ok();
+}

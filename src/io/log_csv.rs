@@ -245,6 +245,15 @@ impl ColumnMap {
         Ok(Self { columns })
     }
 
+    /// The map as `quantity=column,…`, as [`ColumnMap::parse`] reads it back.
+    pub fn spec(&self) -> String {
+        self.columns
+            .iter()
+            .map(|(h, c)| format!("{h}={c}"))
+            .collect::<Vec<_>>()
+            .join(",")
+    }
+
     /// The header the map stands for: a name per column, `_` for the others.
     pub fn headers(&self) -> Vec<String> {
         let width = self.columns.iter().map(|(_, c)| *c).max().unwrap_or(0);
@@ -513,6 +522,16 @@ fn check_step(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_column_map_reads_back_from_its_spec() {
+        let m = ColumnMap::parse("time=1, lat=2,lon=3,ignore=4,speed_kmh=5,power_w=6").unwrap();
+        assert_eq!(
+            m.spec(),
+            "time_s=1,latitude_deg=2,longitude_deg=3,speed_kmh=5,power_w=6"
+        );
+        assert_eq!(ColumnMap::parse(&m.spec()).unwrap(), m);
+    }
 
     #[test]
     fn a_log_reads_and_bad_ones_are_named() {

@@ -497,6 +497,10 @@ impl Session {
             return;
         }
         self.settings.base_scenario = path.display().to_string();
+        // The team's logger, as the scenario describes it, for the Race day tab.
+        if let Some(map) = &l.log_columns {
+            self.race.form.columns = map.spec();
+        }
         self.message = format!(
             "Opened {} ({}): {}{}.",
             path.display(),

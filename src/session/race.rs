@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, TryRecvError, channel};
 use std::time::Duration;
 
+use crate::io::log_csv::ColumnMap;
 use crate::io::telemetry::{FileSource, MqttSource, Next, Source};
 use crate::live::feed::{LineFeed, Said};
 use crate::live::follow::{Event, Finished, LapDone, Position, Replanned};
@@ -55,6 +56,9 @@ pub struct RaceForm {
     pub replay_speed: f64,
     pub broker: String,
     pub topic: String,
+    /// The logger's column map (`time=1,distance_m=2,…`) for a logger that
+    /// writes no header; empty: the first line is the header.
+    pub columns: String,
 }
 
 impl Default for RaceForm {
@@ -65,6 +69,7 @@ impl Default for RaceForm {
             replay_speed: 0.0,
             broker: "127.0.0.1:1883".into(),
             topic: "car/log".into(),
+            columns: String::new(),
         }
     }
 }
@@ -98,6 +103,10 @@ impl RaceView {
         wake: Arc<dyn Fn() + Send + Sync>,
     ) -> Result<(), String> {
         self.stop();
+        let map = match self.form.columns.trim() {
+            "" => None,
+            spec => Some(ColumnMap::parse(spec).map_err(|e| e.to_string())?),
+        };
         let (name, src): (String, Box<dyn Source>) = match &source {
             RaceSource::File { path, .. } if path.trim().is_empty() => {
                 return Err("type the path of the logger's CSV first".into());
@@ -133,6 +142,7 @@ impl RaceView {
             name,
             scenario: scenario.clone(),
             brake: BrakeMode::with_regen(regen),
+            map,
             replay_speed,
             stop: stop.clone(),
             replan: replan.clone(),
@@ -205,6 +215,8 @@ struct FeedThread {
     name: String,
     scenario: Scenario,
     brake: BrakeMode,
+    /// The columns of a logger without a header.
+    map: Option<ColumnMap>,
     replay_speed: Option<f64>,
     stop: Arc<AtomicBool>,
     replan: Arc<AtomicBool>,
@@ -216,7 +228,7 @@ impl FeedThread {
             &self.name,
             &self.scenario,
             self.brake,
-            None,
+            self.map.as_ref(),
             self.replay_speed,
         ) {
             Ok(f) => f,

@@ -65,6 +65,21 @@ fn source_ui(ui: &mut Ui, session: &mut Session) {
     });
     ui.horizontal(|ui| {
         let f = &mut session.race.form;
+        let label = ui.label("logger columns");
+        ui.add(
+            egui::TextEdit::singleline(&mut f.columns)
+                .desired_width(360.0)
+                .hint_text("time=1,distance_m=2,… (empty: a header line first)"),
+        )
+        .labelled_by(label.id)
+        .on_hover_text(
+            "for a logger that writes no header: which column holds what, as `--columns` \
+             (quantities: time, distance_m, speed_kmh, speed_mps, lat, lon, power_w, voltage_v, \
+             current_a, energy_j, throttle_pct, ignore)",
+        );
+    });
+    ui.horizontal(|ui| {
+        let f = &mut session.race.form;
         let label = ui.label("MQTT broker");
         ui.add(egui::TextEdit::singleline(&mut f.broker).desired_width(140.0))
             .labelled_by(label.id);
