@@ -304,6 +304,30 @@ fn a_headerless_logger_with_iso_times_and_repeated_gps_fixes_reads_with_a_column
         "--json",
     ]);
     assert_eq!(k["laps"], j["laps"]);
+    // `scenario save` from that scenario keeps its logger's map.
+    let saved = dir.join("team_saved.toml");
+    let out = common::ecolap(&[
+        "scenario",
+        "save",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--out",
+        saved.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let k = common::json(&[
+        "log",
+        "import",
+        path.to_str().unwrap(),
+        "--scenario",
+        saved.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(k["laps"], j["laps"]);
     // Without the map the first line is taken for a header, and the file refused.
     let e = common::fails(&["log", "import", path.to_str().unwrap()]);
     assert!(

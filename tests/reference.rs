@@ -129,6 +129,7 @@ fn every_scenario_field_is_documented_and_every_documented_one_is_read() {
         &s,
         "assen_eco",
         Some(&vec![ecolap::model::Action::Drive; s.segment_count()]),
+        Some(&ecolap::io::log_csv::ColumnMap::parse("time=1,distance_m=2").unwrap()),
     )
     .unwrap();
     let written = keys(&std::fs::read_to_string(&saved).unwrap());
@@ -137,7 +138,7 @@ fn every_scenario_field_is_documented_and_every_documented_one_is_read() {
             continue;
         }
         let listed = docs.get(table).cloned().unwrap_or_default();
-        let tables: BTreeSet<String> = ["limits", "race", "drivability", "weather"]
+        let tables: BTreeSet<String> = ["limits", "race", "drivability", "weather", "logger"]
             .iter()
             .map(|t| t.to_string())
             .collect();

@@ -704,5 +704,11 @@ fn the_race_day_tab_follows_a_headerless_logger_by_its_column_map() {
     s.open_scenario(&team);
     assert!(s.message.starts_with("Opened"), "{}", s.message);
     assert_eq!(s.race.form.columns, "time_s=2,distance_m=3,speed_kmh=5");
+    // Saved again, the map goes with the scenario.
+    let again = dir.join("again.toml");
+    s.save_scenario(&again).unwrap();
+    let mut t = session();
+    t.open_scenario(&again);
+    assert_eq!(t.race.form.columns, "time_s=2,distance_m=3,speed_kmh=5");
     std::fs::remove_dir_all(&dir).ok();
 }

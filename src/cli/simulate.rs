@@ -529,7 +529,19 @@ pub fn save_scenario(args: ScenarioSaveArgs) -> anyhow::Result<()> {
             s.track.name
         ),
     };
-    ecolap::io::scenario_file::save(&args.out, &args.name, &s, &track, z.as_deref())?;
+    // The team's logger, as the scenario given describes it.
+    let logger = match &args.scenario.scenario {
+        Some(p) => ecolap::io::scenario_file::load(p)?.log_columns,
+        None => None,
+    };
+    ecolap::io::scenario_file::save(
+        &args.out,
+        &args.name,
+        &s,
+        &track,
+        z.as_deref(),
+        logger.as_ref(),
+    )?;
     eprintln!("wrote {}", args.out.display());
     Ok(())
 }

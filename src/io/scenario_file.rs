@@ -342,13 +342,15 @@ fn strategy_of(source: &str, z: &[i8], s: &Scenario) -> Result<Vec<Action>, Mode
 }
 
 /// Writes a self-contained scenario (vehicle inline, built-in or given track name,
-/// torque, strategy, limits) atomically: a temporary file, then a rename.
+/// torque, strategy, limits, and the team's logger's column map if given)
+/// atomically: a temporary file, then a rename.
 pub fn save(
     path: &Path,
     name: &str,
     scenario: &Scenario,
     track: &str,
     strategy: Option<&[Action]>,
+    logger: Option<&crate::io::log_csv::ColumnMap>,
 ) -> Result<(), ModelError> {
     let l = scenario.limits;
     let f = ScenarioFile {
@@ -382,8 +384,11 @@ pub fn save(
             max_pulses_per_lap: scenario.drivability.max_pulses_per_lap,
         }),
         weather: Some(scenario.weather),
-        // The logger's format is the team's, not the scenario's physics.
-        logger: None,
+        // The logger's format is the team's, not the scenario's physics: kept
+        // as it was given.
+        logger: logger.map(|m| LoggerFile {
+            columns: Some(m.spec()),
+        }),
     };
     let text = toml::to_string_pretty(&f)
         .map_err(|e| ModelError::invalid(&path.display().to_string(), "TOML", e.to_string()))?;
@@ -412,8 +417,10 @@ mod tests {
         s.limits.lap_time_max_s = 330.0;
         let z = vec![Action::Drive; s.segment_count()];
         let p = tmp("round.toml");
-        save(&p, "test", &s, "assen_eco", Some(&z)).unwrap();
+        let map = crate::io::log_csv::ColumnMap::parse("time=1,distance_m=3").unwrap();
+        save(&p, "test", &s, "assen_eco", Some(&z), Some(&map)).unwrap();
         let l = load(&p).unwrap();
+        assert_eq!(l.log_columns.as_ref(), Some(&map));
         assert_eq!(l.scenario.vehicle.mass_kg, 180.0);
         assert_eq!(l.scenario.limits.lap_time_max_s, 330.0);
         assert_eq!(l.strategy.as_deref(), Some(&z[..]));
@@ -469,7 +476,7 @@ mod tests {
             time_max_s: Some(1000.0),
         };
         let p = tmp("race.toml");
-        save(&p, "race", &s, "assen_eco", None).unwrap();
+        save(&p, "race", &s, "assen_eco", None, None).unwrap();
         let l = load(&p).unwrap();
         assert_eq!(l.scenario.race, s.race);
         assert_eq!(l.scenario.segment_count(), 3 * 232);

@@ -465,16 +465,25 @@ impl Session {
     /// Saves the scenario (vehicle, torque function, race, strategy, limits).
     pub fn save_scenario(&mut self, path: &Path) -> Result<(), crate::model::ModelError> {
         let scenario = self.settings.scenario(&self.base);
+        // The Race day tab's logger columns go with it (a map it cannot read
+        // stays out, and the message says so).
+        let columns = self.race.form.columns.trim();
+        let logger = (!columns.is_empty()).then(|| crate::io::log_csv::ColumnMap::parse(columns));
         let r = crate::io::scenario_file::save(
             path,
             "saved from the ecolap app",
             &scenario,
             &scenario.track.name,
             Some(&self.settings.strategy),
+            logger.as_ref().and_then(|m| m.as_ref().ok()),
         );
-        self.message = match &r {
-            Ok(()) => format!("Scenario saved to {}", path.display()),
-            Err(e) => format!("Not saved: {e}"),
+        self.message = match (&r, &logger) {
+            (Ok(()), Some(Err(e))) => format!(
+                "Scenario saved to {} without the logger columns ({e})",
+                path.display()
+            ),
+            (Ok(()), _) => format!("Scenario saved to {}", path.display()),
+            (Err(e), _) => format!("Not saved: {e}"),
         };
         r
     }
