@@ -5,11 +5,14 @@
 //! bar per lap of the energy ledger ([`crate::sim::ledger`]), the pinned
 //! baseline's beside it.
 
-use crate::app::colour_grid::OnBackdrop;
+use crate::app::colour_grid::{Cells, ColourGrid, OnBackdrop};
 use egui::{Color32, Ui};
-use egui_plot::{Bar, BarChart, HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
+use egui_plot::{
+    Bar, BarChart, HoverPosition, Legend, Line, LineStyle, Plot, PlotPoint, PlotPoints, Points,
+    VLine,
+};
 
-use super::{BRAKE, COAST, DRIVE};
+use super::{BRAKE, COAST, DRIVE, mode_color};
 use crate::model::Mode;
 use crate::session::baseline::Baseline;
 use crate::session::logged::LoggedRun;
@@ -92,12 +95,6 @@ fn speed_plot_ui(
     h: f32,
     legend_room_m: f64,
 ) {
-    let band = |m: Mode| -> Vec<[f64; 2]> {
-        r.lap_trace
-            .iter()
-            .map(|p| [p.s_m, if p.mode == m { -1.0 } else { f64::NAN }])
-            .collect()
-    };
     let speed: Vec<[f64; 2]> = r
         .lap_trace
         .iter()
@@ -139,18 +136,49 @@ fn speed_plot_ui(
                 );
             }
             marks(p, r, cursor_s_m);
-            for (m, c, name) in [
-                (Mode::Motor, DRIVE, "drive"),
-                (Mode::Coast, COAST, "coast"),
-                (Mode::Generator, BRAKE, "brake"),
-            ] {
-                p.line(
-                    Line::new(name, PlotPoints::from(band(m)))
-                        .color(c)
-                        .width(8.0),
-                );
+            // The strip's colour key in the legend: a point a mode, under the
+            // strip (which is opaque).
+            for (c, name) in [(DRIVE, "drive"), (COAST, "coast"), (BRAKE, "brake")] {
+                p.points(Points::new(name, vec![[0.0, -1.2]]).color(c).radius(1.0));
+            }
+            if let Some(strip) = mode_strip(r) {
+                p.add(strip);
             }
         });
+}
+
+/// The most cells the drive/coast/brake strip has (a texture's width the GPU
+/// surely takes); at least one a metre up to that.
+const STRIP_CELLS_MAX: usize = 4096;
+
+/// The drive/coast/brake strip under the speed curve, km/h from −2 to −0.4: one
+/// cell per metre (or per the run's length / [`STRIP_CELLS_MAX`]), each the
+/// colour of the mode at its middle; one texture, where three 8 px lines with
+/// gaps were thousands of triangles. `None` for an empty run.
+fn mode_strip(r: &Results) -> Option<ColourGrid> {
+    let trace = &r.lap_trace;
+    let end_m = trace.last()?.s_m;
+    if end_m <= 0.0 {
+        return None;
+    }
+    let cells = (end_m.ceil() as usize).clamp(1, STRIP_CELLS_MAX);
+    let cell_m = end_m / cells as f64;
+    let mut k = 0;
+    let colours = (0..cells)
+        .map(|i| {
+            let mid_m = (i as f64 + 0.5) * cell_m;
+            while k + 1 < trace.len() && trace[k + 1].s_m <= mid_m {
+                k += 1;
+            }
+            mode_color(trace[k].mode)
+        })
+        .collect();
+    Some(ColourGrid::new(
+        "",
+        Cells::new(colours, cells),
+        PlotPoint::new(0.0, -2.0),
+        PlotPoint::new(end_m, -0.4),
+    ))
 }
 
 /// Cumulative net electric energy along the lap, the baseline's dashed.
