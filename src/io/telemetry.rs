@@ -77,6 +77,11 @@ impl<R: Read + Send> Source for FileSource<R> {
     }
 }
 
+/// A broker address that is not HOST:PORT.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[error("expected HOST:PORT, found '{0}'")]
+pub struct BrokerAddressError(pub String);
+
 /// An MQTT subscription: one CSV line per message; the client reconnects after a
 /// dropped connection and subscribes again.
 pub struct MqttSource {
@@ -85,11 +90,11 @@ pub struct MqttSource {
 
 impl MqttSource {
     /// Subscribes to `topic` on `broker` (HOST:PORT).
-    pub fn connect(broker: &str, topic: &str) -> Result<Self, String> {
+    pub fn connect(broker: &str, topic: &str) -> Result<Self, BrokerAddressError> {
         let (host, port) = broker
             .rsplit_once(':')
             .and_then(|(h, p)| Some((h.to_string(), p.parse::<u16>().ok()?)))
-            .ok_or_else(|| format!("expected HOST:PORT, found '{broker}'"))?;
+            .ok_or_else(|| BrokerAddressError(broker.to_string()))?;
         let mut options =
             rumqttc::MqttOptions::new(format!("ecolap-follow-{}", std::process::id()), host, port);
         options.set_keep_alive(Duration::from_secs(5));

@@ -74,6 +74,22 @@ impl Default for RaceForm {
     }
 }
 
+/// Why a race cannot be followed.
+#[derive(Debug, thiserror::Error)]
+pub enum FollowError {
+    #[error("type the path of the logger's CSV first")]
+    NoPath,
+    #[error("cannot open the log {path}: {source}")]
+    Open {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error(transparent)]
+    Broker(#[from] crate::io::telemetry::BrokerAddressError),
+    #[error(transparent)]
+    Columns(#[from] crate::model::ModelError),
+}
+
 /// The pit wall: the race as the telemetry says so far.
 #[derive(Default)]
 pub struct RaceView {
@@ -101,19 +117,21 @@ impl RaceView {
         scenario: &Scenario,
         regen: bool,
         wake: Arc<dyn Fn() + Send + Sync>,
-    ) -> Result<(), String> {
+    ) -> Result<(), FollowError> {
         self.stop();
         let map = match self.form.columns.trim() {
             "" => None,
-            spec => Some(ColumnMap::parse(spec).map_err(|e| e.to_string())?),
+            spec => Some(ColumnMap::parse(spec)?),
         };
         let (name, src): (String, Box<dyn Source>) = match &source {
             RaceSource::File { path, .. } if path.trim().is_empty() => {
-                return Err("type the path of the logger's CSV first".into());
+                return Err(FollowError::NoPath);
             }
             RaceSource::File { path, replay_speed } => {
-                let file = std::fs::File::open(path)
-                    .map_err(|e| format!("cannot open the log {path}: {e}"))?;
+                let file = std::fs::File::open(path).map_err(|source| FollowError::Open {
+                    path: path.clone(),
+                    source,
+                })?;
                 (
                     path.clone(),
                     Box::new(FileSource::new(file, replay_speed.is_none())),
