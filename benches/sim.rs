@@ -151,7 +151,7 @@ fn robustness(c: &mut Criterion) {
 /// the plan's own state (`race follow`'s re-plan: started near the plan's λ; and
 /// `optimize strategy --from-lap`'s: without it).
 fn replan(c: &mut Criterion) {
-    use ecolap::opt::replan::{RaceState, replan, replan_near};
+    use ecolap::opt::replan::{RaceState, Replanner, replan, replan_near};
     let s = race_7_laps();
     let brake = BrakeMode::Regenerative;
     let o = optimize_strategy_dp(&s, brake, &DpSettings::default());
@@ -171,6 +171,22 @@ fn replan(c: &mut Criterion) {
     };
     let mut g = c.benchmark_group("replan");
     g.sample_size(10);
+    // `race follow`'s re-plans: the race's transitions built once (before the
+    // start), each re-plan the search alone; from the plan's state, and 10 s
+    // behind it.
+    let replanner = Replanner::new(&s, brake, &DpSettings::default());
+    for lap in [2, 7] {
+        let on_plan = state_at_line(lap);
+        let behind = RaceState {
+            elapsed_s: on_plan.elapsed_s + 10.0,
+            ..on_plan
+        };
+        for (name, state) in [("on_plan", on_plan), ("10_s_behind", behind)] {
+            g.bench_function(format!("replanner_from_lap_{lap}_{name}"), |b| {
+                b.iter(|| replanner.replan(&state, Some(o.lambda_j_per_s)).unwrap())
+            });
+        }
+    }
     for lap in [2, 7] {
         let state = state_at_line(lap);
         g.bench_function(format!("7_laps_from_lap_{lap}"), |b| {

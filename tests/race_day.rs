@@ -13,7 +13,7 @@ use ecolap::io::log_csv::{Log, LogLineReader};
 use ecolap::live::follow::{Event, Follower};
 use ecolap::model::Scenario;
 use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
-use ecolap::opt::replan::{RaceState, replan};
+use ecolap::opt::replan::{RaceState, Replanner, replan, replan_near};
 use ecolap::sim::lap::simulate_from;
 use ecolap::sim::rules::Shortfalls;
 use ecolap::sim::{Action, BrakeMode, Course, TracePoint, simulate_lap};
@@ -58,6 +58,41 @@ fn a_plan_from_rest_on_the_start_line_is_the_whole_race_plan() {
     assert_eq!(r.summary.energy_j, o.summary.energy_j);
     assert_eq!(r.projected_race_time_s, o.summary.lap_time_s);
     assert!(r.feasible && r.legal);
+}
+
+/// A race's re-planner (its transitions built once) plans what the one-off
+/// functions plan, to the bit: the whole race from rest, and the laps left from
+/// states on and off the plan (mid-lap, at a lap line, late), one after another.
+#[test]
+fn the_race_s_replanner_plans_what_a_replan_from_scratch_plans() {
+    let (s, z, tr) = race_and_plan();
+    let settings = DpSettings::default();
+    let replanner = Replanner::new(&s, REGEN, &settings);
+    let whole = replanner.plan_race();
+    assert_eq!(whole.z, z);
+    let length_m = s.track.length_m();
+    for (lap, lap_m, late_s) in [
+        (2, 0.0, 0.0),
+        (2, 1500.0, 4.0),
+        (3, 0.0, 10.0),
+        (1, 700.0, -3.0),
+    ] {
+        let (t, v, e) = at(&tr, (lap - 1) as f64 * length_m + lap_m);
+        let state = RaceState {
+            lap,
+            lap_m,
+            speed_mps: v,
+            elapsed_s: t + late_s,
+            energy_j: e,
+        };
+        let hint = Some(whole.lambda_j_per_s);
+        let kept = replanner.replan(&state, hint).unwrap();
+        let fresh = replan_near(&s, REGEN, &settings, &state, hint).unwrap();
+        assert_eq!(kept.z, fresh.z, "lap {lap} at {lap_m} m, {late_s} s late");
+        assert_eq!(kept.rest_energy_j, fresh.rest_energy_j);
+        assert_eq!(kept.projected_race_time_s, fresh.projected_race_time_s);
+        assert_eq!(kept.lambda_j_per_s, fresh.lambda_j_per_s);
+    }
 }
 
 /// The driver loses 10 s on lap 2 (at the lap-3 line the clock reads 10 s more

@@ -16,8 +16,8 @@ use serde::Serialize;
 use crate::fit::gps_match::LivePlacer;
 use crate::io::log_csv::{LogSample, PowerColumn};
 use crate::model::{ModelError, Scenario};
-use crate::opt::dp::{DpSettings, optimize_strategy_dp};
-use crate::opt::replan::{RaceState, replan_near};
+use crate::opt::dp::DpSettings;
+use crate::opt::replan::{RaceState, Replanner};
 use crate::sim::{BrakeMode, Course, TracePoint, simulate_lap};
 
 /// Instructions said in a radio call (the rest are in the event's list).
@@ -146,7 +146,8 @@ pub enum Event {
 pub struct Follower {
     scenario: Scenario,
     brake: BrakeMode,
-    settings: DpSettings,
+    /// The race's transitions, built once for every re-plan.
+    replanner: Replanner,
     reference: Reference,
     /// The time limit's multiplier of the plan followed (re-plans start near it).
     lambda_j_per_s: f64,
@@ -188,14 +189,15 @@ impl Follower {
         settings: DpSettings,
         power: PowerColumn,
     ) -> Self {
-        let o = optimize_strategy_dp(scenario, brake, &settings);
+        let replanner = Replanner::new(scenario, brake, &settings);
+        let o = replanner.plan_race();
         let course = Course::new(scenario);
         let mut trace = Vec::new();
         simulate_lap(scenario, &course, &o.z, brake, Some(&mut trace));
         Self {
             scenario: scenario.clone(),
             brake,
-            settings,
+            replanner,
             reference: Reference { trace },
             lambda_j_per_s: o.lambda_j_per_s,
             power,
@@ -393,14 +395,10 @@ impl Follower {
         };
         let (plan_t, plan_e) = self.reference.at(m.race_m);
         let (_, end_e) = self.reference.end();
-        let r = replan_near(
-            &self.scenario,
-            self.brake,
-            &self.settings,
-            &state,
-            Some(self.lambda_j_per_s),
-        )
-        .ok()?;
+        let r = self
+            .replanner
+            .replan(&state, Some(self.lambda_j_per_s))
+            .ok()?;
         self.lambda_j_per_s = r.lambda_j_per_s;
         let instructions: Vec<String> = r
             .lap_instructions(&self.scenario, self.brake, lap)

@@ -44,7 +44,7 @@ use grid::Grid;
 use runs::Runs;
 use samples::Samples;
 use search::{Candidate, Found, Search};
-use table::Table;
+use table::{Pool, Table};
 
 /// The most memory one policy's value function may take, bytes (a few are in
 /// flight at once); drivability constraints whose state space would not fit are
@@ -229,6 +229,93 @@ pub fn optimize_from(
     )
 }
 
+/// `settings` with the grid reaching what the car can: at least the setting, and
+/// its top speed on the flat with room for a descent.
+fn widened(scenario: &Scenario, settings: &DpSettings) -> DpSettings {
+    DpSettings {
+        speed_max_mps: settings
+            .speed_max_mps
+            .max(scenario.top_speed_flat_mps() + TOP_SPEED_HEADROOM_MPS),
+        ..*settings
+    }
+}
+
+/// What the DP of `scenario` from `start` reads (`settings` widened).
+fn context<'a>(
+    scenario: &'a Scenario,
+    course: &'a Course,
+    brake: BrakeMode,
+    settings: &DpSettings,
+    start: Start,
+) -> Ctx<'a> {
+    let rules = scenario.segment_rules();
+    // The value functions in flight (a guard and the roll-outs beside it) must fit
+    // in memory: at most MAX_POLICY_BYTES each on the finest grid solved.
+    let finest_mps = if settings.resolution_check {
+        0.5 * settings.speed_step_mps
+    } else {
+        settings.speed_step_mps
+    };
+    let row_bytes = scenario.segment_count() * Grid::nodes(finest_mps, settings.speed_max_mps) * 8;
+    let max_states = max_action_states(row_bytes);
+    Ctx {
+        scenario,
+        course,
+        stepper: LapStepper::new(scenario, course, brake),
+        brake,
+        runs: Runs::new(scenario, &rules, max_states),
+        twin: twins(&rules, scenario.segments_per_lap(), start.stage),
+        rules,
+        lines: scenario.rest_lines(),
+        n: scenario.segment_count(),
+        t_max_s: scenario.plan_time_max_s(),
+        start,
+    }
+}
+
+/// One λ search over `table` on `grid` (whose first stage is the context's
+/// start), its value functions in `pool`'s buffers.
+#[allow(clippy::too_many_arguments)]
+fn search(
+    ctx: &Ctx,
+    table: &Table,
+    grid: &Grid,
+    settings: &DpSettings,
+    hint: Option<f64>,
+    pool: &Pool,
+    step: &mut usize,
+    cancel: &AtomicBool,
+    observe: &mut dyn FnMut(&Progress),
+) -> Option<Found> {
+    Search {
+        ctx,
+        table,
+        grid,
+        tolerance: settings.lambda_tolerance,
+        hint,
+        max_iterations: settings.bisection_iterations,
+        cancel,
+        pool,
+    }
+    .run(step, observe)
+}
+
+/// The DP's answer from what a search found.
+fn outcome(ctx: &Ctx, grid: &Grid, found: Found, evaluations: usize) -> DpOutcome {
+    let feasible = found.best.is_some();
+    let answer: Candidate = found.best.unwrap_or(found.fallback);
+    DpOutcome {
+        z: answer.rolled.z,
+        summary: answer.rolled.summary,
+        feasible,
+        lambda_j_per_s: answer.lambda,
+        speed_nodes: grid.nodes,
+        evaluations: evaluations + found.evaluations,
+        resolution_j: None,
+        drivability_relaxed: ctx.runs.relaxed,
+    }
+}
+
 /// The DP of the race from `start` on `course` (the scenario's), the λ search
 /// started around `hint` if given.
 #[allow(clippy::too_many_arguments)]
@@ -242,86 +329,151 @@ fn solve_from(
     cancel: &AtomicBool,
     mut observe: impl FnMut(&Progress),
 ) -> Option<DpOutcome> {
-    let rules = scenario.segment_rules();
-    // The grid covers what the car can reach: at least the setting, and its top
-    // speed on the flat with room for a descent.
-    let settings = &DpSettings {
-        speed_max_mps: settings
-            .speed_max_mps
-            .max(scenario.top_speed_flat_mps() + TOP_SPEED_HEADROOM_MPS),
-        ..*settings
-    };
-    // The value functions in flight (a guard and the roll-outs beside it) must fit
-    // in memory: at most MAX_POLICY_BYTES each on the finest grid solved.
-    let finest_mps = if settings.resolution_check {
-        0.5 * settings.speed_step_mps
-    } else {
-        settings.speed_step_mps
-    };
-    let row_bytes = scenario.segment_count() * Grid::nodes(finest_mps, settings.speed_max_mps) * 8;
-    let max_states = max_action_states(row_bytes);
-    let ctx = Ctx {
-        scenario,
-        course,
-        stepper: LapStepper::new(scenario, course, brake),
-        brake,
-        runs: Runs::new(scenario, &rules, max_states),
-        rules,
-        lines: scenario.rest_lines(),
-        n: scenario.segment_count(),
-        t_max_s: scenario.plan_time_max_s(),
-        start,
-        twin: Vec::new(),
-    };
-    let ctx = Ctx {
-        twin: twins(&ctx.rules, scenario.segments_per_lap(), start.stage),
-        ..ctx
-    };
+    let settings = &widened(scenario, settings);
+    let ctx = context(scenario, course, brake, settings, start);
     let samples = Samples::new(&ctx, settings.speed_max_mps, cancel)?;
     let mut step = 0;
-    let mut evaluations = samples.runs();
-    let mut solve = |dv_mps: f64, hint: Option<f64>| -> Option<(Grid, Found)> {
-        let grid = Grid::new(dv_mps, settings.speed_max_mps, ctx.start.stage, ctx.n);
-        let table = Table::build(&ctx, &grid, &samples, cancel)?;
-        evaluations += table.runs();
-        let search = Search {
-            ctx: &ctx,
-            table: &table,
-            grid: &grid,
-            tolerance: settings.lambda_tolerance,
+    let grid = Grid::new(
+        settings.speed_step_mps,
+        settings.speed_max_mps,
+        start.stage,
+        ctx.n,
+    );
+    let table = Table::build(&ctx, &grid, &samples, cancel)?;
+    let built = samples.runs() + table.runs();
+    let pool = Pool::default();
+    let found = search(
+        &ctx,
+        &table,
+        &grid,
+        settings,
+        hint,
+        &pool,
+        &mut step,
+        cancel,
+        &mut observe,
+    )?;
+    drop(table);
+    let mut o = outcome(&ctx, &grid, found, built);
+    if settings.resolution_check {
+        let fine = Grid::new(
+            0.5 * settings.speed_step_mps,
+            settings.speed_max_mps,
+            start.stage,
+            ctx.n,
+        );
+        let table = Table::build(&ctx, &fine, &samples, cancel)?;
+        o.evaluations += table.runs();
+        let hint = o.feasible.then_some(o.lambda_j_per_s);
+        let found = search(
+            &ctx,
+            &table,
+            &fine,
+            settings,
             hint,
-            max_iterations: settings.bisection_iterations,
+            &pool,
+            &mut step,
             cancel,
-            pool: Default::default(),
-        };
-        let found = search.run(&mut step, &mut observe)?;
-        evaluations += found.evaluations;
-        Some((grid, found))
-    };
-    let (grid, found) = solve(settings.speed_step_mps, hint)?;
-    let resolution_j = if settings.resolution_check {
-        let hint = found.best.as_ref().map(|b| b.lambda);
-        let (_, fine) = solve(0.5 * settings.speed_step_mps, hint)?;
-        found
+            &mut observe,
+        )?;
+        o.evaluations += found.evaluations;
+        o.resolution_j = found
             .best
-            .as_ref()
-            .zip(fine.best.as_ref())
-            .map(|(b, f)| b.rolled.summary.energy_j - f.rolled.summary.energy_j)
-    } else {
-        None
-    };
-    let feasible = found.best.is_some();
-    let answer: Candidate = found.best.unwrap_or(found.fallback);
-    Some(DpOutcome {
-        z: answer.rolled.z,
-        summary: answer.rolled.summary,
-        feasible,
-        lambda_j_per_s: answer.lambda,
-        speed_nodes: grid.nodes,
-        evaluations,
-        resolution_j,
-        drivability_relaxed: ctx.runs.relaxed,
-    })
+            .filter(|_| o.feasible)
+            .map(|f| o.summary.energy_j - f.rolled.summary.energy_j);
+    }
+    Some(o)
+}
+
+/// The DP's transitions of a whole race on its grid, built once and searched from
+/// any start (a re-plan mid-race, [`crate::opt::replan::Replanner`]): the samples
+/// and the table do not depend on where the plan starts, nor on λ.
+pub struct Prepared {
+    settings: DpSettings,
+    grid: Grid,
+    table: Table,
+    /// Segment runs to build it.
+    runs: usize,
+    /// The buffers of the re-plans' value functions, kept from one to the next.
+    pool: Pool,
+}
+
+impl Prepared {
+    /// The transitions of every stage of `scenario`'s race (`settings`' grid; no
+    /// resolution check); `None` when cancelled.
+    pub fn new(
+        scenario: &Scenario,
+        course: &Course,
+        brake: BrakeMode,
+        settings: &DpSettings,
+        cancel: &AtomicBool,
+    ) -> Option<Self> {
+        let settings = DpSettings {
+            resolution_check: false,
+            ..widened(scenario, settings)
+        };
+        let start = Start {
+            stage: 0,
+            state: crate::sim::LapState::at_rest(),
+        };
+        let ctx = context(scenario, course, brake, &settings, start);
+        let samples = Samples::new(&ctx, settings.speed_max_mps, cancel)?;
+        let grid = Grid::new(settings.speed_step_mps, settings.speed_max_mps, 0, ctx.n);
+        let table = Table::build(&ctx, &grid, &samples, cancel)?;
+        Some(Self {
+            runs: samples.runs() + table.runs(),
+            settings,
+            grid,
+            table,
+            pool: Pool::default(),
+        })
+    }
+
+    /// Segment runs its samples and table took.
+    pub fn runs(&self) -> usize {
+        self.runs
+    }
+
+    /// As [`optimize_from`] on these transitions (`scenario`, `course` and `brake`
+    /// those it was built for): only the λ search is run.
+    #[allow(clippy::too_many_arguments)]
+    pub fn optimize_from(
+        &self,
+        scenario: &Scenario,
+        course: &Course,
+        brake: BrakeMode,
+        stage: usize,
+        state: crate::sim::LapState,
+        hint_lambda: Option<f64>,
+        cancel: &AtomicBool,
+    ) -> Option<DpOutcome> {
+        let ctx = context(
+            scenario,
+            course,
+            brake,
+            &self.settings,
+            Start { stage, state },
+        );
+        let mut step = 0;
+        // The rows of the stages from the start on.
+        let grid = Grid {
+            first: stage,
+            ..self.grid
+        };
+        let (table, pool) = (&self.table, &self.pool);
+        let found = search(
+            &ctx,
+            table,
+            &grid,
+            &self.settings,
+            hint_lambda,
+            pool,
+            &mut step,
+            cancel,
+            &mut |_| {},
+        )?;
+        Some(outcome(&ctx, &grid, found, 0))
+    }
 }
 
 #[cfg(test)]

@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::dp::{DpOutcome, DpSettings, optimize_from};
+use super::dp::{DpOutcome, DpSettings, Prepared, optimize_from};
 use crate::model::{ModelError, Scenario};
 use crate::sim::instructions::{Instruction, instructions};
 use crate::sim::lap::simulate_from;
@@ -180,7 +180,8 @@ pub fn replan(
 /// As [`replan`], the search for the time limit's multiplier started around
 /// `hint_lambda` (the plan being followed's [`Replan::lambda_j_per_s`] or
 /// [`crate::opt::dp::DpOutcome::lambda_j_per_s`]): a re-plan of a race that goes
-/// about as planned needs fewer solves.
+/// about as planned needs fewer solves. Builds the DP's transitions of the laps
+/// left first; a race re-planned again and again keeps them in a [`Replanner`].
 pub fn replan_near(
     scenario: &Scenario,
     brake: BrakeMode,
@@ -191,12 +192,9 @@ pub fn replan_near(
     state.validate(scenario)?;
     let started = Instant::now();
     let course = Course::new(scenario);
-    let race_m = state.race_m(scenario);
-    let stepper = LapStepper::new(scenario, &course, brake);
-    let (segment, start) = start_state(&course, &stepper, state, race_m);
-    let from_race_m = course.s_m[course.segment_first_step[segment]];
+    let (segment, start) = start_of(scenario, &course, brake, state);
     let never = AtomicBool::new(false);
-    let o: DpOutcome = optimize_from(
+    let o = optimize_from(
         scenario,
         &course,
         brake,
@@ -207,14 +205,123 @@ pub fn replan_near(
         &never,
     )
     .expect("a run that is never cancelled finishes");
+    Ok(assemble(
+        scenario, &course, state, segment, start, o, started,
+    ))
+}
+
+/// Re-plans of one race: the DP's transitions of the whole race are built once
+/// (about as long as a solve's table), so that each re-plan from a measured state
+/// is only the search for its multiplier ([`Replanner::replan`]). `race follow`
+/// and the app's Race day tab keep one per race.
+pub struct Replanner {
+    scenario: Scenario,
+    course: Course,
+    brake: BrakeMode,
+    prepared: Prepared,
+}
+
+impl Replanner {
+    /// The re-planner of `scenario`'s race with `settings`' grid.
+    pub fn new(scenario: &Scenario, brake: BrakeMode, settings: &DpSettings) -> Self {
+        let course = Course::new(scenario);
+        let never = AtomicBool::new(false);
+        let prepared = Prepared::new(scenario, &course, brake, settings, &never)
+            .expect("a build that is never cancelled finishes");
+        Self {
+            scenario: scenario.clone(),
+            course,
+            brake,
+            prepared,
+        }
+    }
+
+    /// The scenario it plans for.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The DP plan of the whole race from rest on the start line, on the
+    /// transitions built once: the same as
+    /// [`crate::opt::dp::optimize_strategy_dp`] with these settings.
+    pub fn plan_race(&self) -> DpOutcome {
+        let never = AtomicBool::new(false);
+        (self.prepared)
+            .optimize_from(
+                &self.scenario,
+                &self.course,
+                self.brake,
+                0,
+                LapState::at_rest(),
+                None,
+                &never,
+            )
+            .expect("a run that is never cancelled finishes")
+    }
+
+    /// As [`replan_near`], on the transitions built once: the same plan, without
+    /// building them again.
+    pub fn replan(
+        &self,
+        state: &RaceState,
+        hint_lambda: Option<f64>,
+    ) -> Result<Replan, ModelError> {
+        let scenario = &self.scenario;
+        state.validate(scenario)?;
+        let started = Instant::now();
+        let (segment, start) = start_of(scenario, &self.course, self.brake, state);
+        let never = AtomicBool::new(false);
+        let o = (self.prepared)
+            .optimize_from(
+                scenario,
+                &self.course,
+                self.brake,
+                segment,
+                start,
+                hint_lambda,
+                &never,
+            )
+            .expect("a run that is never cancelled finishes");
+        Ok(assemble(
+            scenario,
+            &self.course,
+            state,
+            segment,
+            start,
+            o,
+            started,
+        ))
+    }
+}
+
+/// The race segment the plan from `state` starts at and the state there.
+fn start_of(
+    scenario: &Scenario,
+    course: &Course,
+    brake: BrakeMode,
+    state: &RaceState,
+) -> (usize, LapState) {
+    let stepper = LapStepper::new(scenario, course, brake);
+    start_state(course, &stepper, state, state.race_m(scenario))
+}
+
+/// The re-plan from the DP's answer `o` from `start` at `segment`.
+fn assemble(
+    scenario: &Scenario,
+    course: &Course,
+    state: &RaceState,
+    segment: usize,
+    start: LapState,
+    o: DpOutcome,
+    started: Instant,
+) -> Replan {
     let shortfalls = Shortfalls::of(scenario, &o.summary);
-    let legal = shortfalls.is_legal();
-    Ok(Replan {
+    Replan {
         from: *state,
         from_segment: segment,
-        from_race_m,
+        from_race_m: course.s_m[course.segment_first_step[segment]],
         feasible: o.feasible,
-        legal,
+        legal: shortfalls.is_legal(),
         broken: broken_rules(&shortfalls),
         projected_race_time_s: o.summary.lap_time_s,
         projected_energy_j: state.energy_j + o.summary.energy_j,
@@ -224,7 +331,7 @@ pub fn replan_near(
         z: o.z,
         summary: o.summary,
         start,
-    })
+    }
 }
 
 impl Replan {

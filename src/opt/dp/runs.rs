@@ -58,6 +58,9 @@ pub(in crate::opt) struct Moves {
     pub pairs: Vec<(usize, usize)>,
     /// Per state: indices into `pairs`.
     pub of_state: Vec<Vec<usize>>,
+    /// Per rule action: its pairs, as (index into `pairs`, next state), so that a
+    /// transition is read once for all the next states it leads to.
+    pub of_action: Vec<Vec<(usize, usize)>>,
 }
 
 impl Moves {
@@ -80,7 +83,19 @@ impl Moves {
                     .collect()
             })
             .collect();
-        Self { pairs, of_state }
+        let of_action = (0..actions)
+            .map(|i| {
+                (pairs.iter().enumerate())
+                    .filter(|(_, pair)| pair.0 == i)
+                    .map(|(p, &(_, ns))| (p, ns))
+                    .collect()
+            })
+            .collect();
+        Self {
+            pairs,
+            of_state,
+            of_action,
+        }
     }
 }
 

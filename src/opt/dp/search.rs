@@ -84,7 +84,7 @@ pub(super) struct Search<'a> {
     pub max_iterations: usize,
     pub cancel: &'a AtomicBool,
     /// Buffers for the backward passes.
-    pub pool: Pool,
+    pub pool: &'a Pool,
 }
 
 impl Search<'_> {
@@ -115,13 +115,12 @@ impl Search<'_> {
     fn solve(&self, lambda: f64) -> Candidate {
         let policy = self.backward(lambda, false);
         let rolled = rollout(self.ctx, self.grid, &policy, None);
-        policy.recycle(&self.pool);
+        policy.recycle(self.pool);
         Candidate { lambda, rolled }
     }
 
     fn backward(&self, lambda: f64, with_time: bool) -> Policy {
-        self.table
-            .backward(self.grid, &self.ctx.runs, lambda, with_time, &self.pool)
+        (self.table).backward(self.grid, &self.ctx.runs, lambda, with_time, self.pool)
     }
 
     /// Two unguarded roll-outs at once.
@@ -247,11 +246,11 @@ impl Search<'_> {
             .map(|share| {
                 let main = self.backward(share * hi, false);
                 let rolled = rollout(self.ctx, self.grid, &main, Some(&guard));
-                main.recycle(&self.pool);
+                main.recycle(self.pool);
                 Candidate { lambda: hi, rolled }
             })
             .collect();
-        guard.recycle(&self.pool);
+        guard.recycle(self.pool);
         found
     }
 }

@@ -172,9 +172,11 @@ impl Table {
         self.runs
     }
 
-    /// The backward pass for one λ: at every node of every stage, in every action
-    /// state of `runs`, the least E + λ·T to go and, with `with_time`, the time to
-    /// go of the action that achieves it (only a guard needs it).
+    /// The backward pass for one λ: at every node of every stage of `grid` (the
+    /// table's grid, or the same from a later first stage: a plan that starts
+    /// later), in every action state of `runs`, the least E + λ·T to go and, with
+    /// `with_time`, the time to go of the action that achieves it (only a guard
+    /// needs it). The policy's rows are `grid`'s.
     pub fn backward(
         &self,
         grid: &Grid,
@@ -183,6 +185,13 @@ impl Table {
         with_time: bool,
         pool: &Pool,
     ) -> Policy {
+        assert!(
+            grid.first >= self.start,
+            "a pass from before the table's start"
+        );
+        // The table's cells count from its own first stage; the policy's rows
+        // from the grid's.
+        let base = (grid.first - self.start) * grid.nodes;
         let stride = grid.total() + 4;
         let nodes = grid.nodes;
         // Every node of every row is written below; only the sentinels need values.
@@ -206,21 +215,20 @@ impl Table {
             .unwrap_or(0);
         // E + λ·T to go of each (action, next state) pair of a stage, node by node.
         let mut q = vec![0.0; most_pairs * nodes];
-        for k in (self.start..self.first.len()).rev() {
+        for k in (grid.first..self.first.len()).rev() {
             let na = self.actions[k];
             let first = self.first[k];
             let moves = runs.grouped(k);
-            for (p, &(i, ns)) in moves.pairs.iter().enumerate() {
-                let row = ns * stride;
-                for (j, qj) in q[p * nodes..(p + 1) * nodes].iter_mut().enumerate() {
+            // Each transition is read once and scored against every next state
+            // its action leads to.
+            for (i, targets) in moves.of_action.iter().enumerate() {
+                for j in 0..nodes {
                     let y = first + j * na + i;
-                    *qj = self.cost_j[y]
-                        + lambda * f64::from(self.time_s[y])
-                        + lerp(
-                            &values,
-                            row + self.cell[y] as usize,
-                            f64::from(self.frac[y]),
-                        );
+                    let here = self.cost_j[y] + lambda * f64::from(self.time_s[y]);
+                    let (cell, frac) = (self.cell[y] as usize - base, f64::from(self.frac[y]));
+                    for &(p, ns) in targets {
+                        q[p * nodes + j] = here + lerp(&values, ns * stride + cell, frac);
+                    }
                 }
             }
             for (s, pairs) in moves.of_state.iter().enumerate() {
@@ -245,7 +253,7 @@ impl Table {
                     if with_time {
                         let (i, ns) = moves.pairs[best];
                         let y = first + j * na + i;
-                        let cell = ns * stride + self.cell[y] as usize;
+                        let cell = ns * stride + self.cell[y] as usize - base;
                         time_to_go[out + j] = f64::from(self.time_s[y])
                             + lerp(&time_to_go, cell, f64::from(self.frac[y]));
                     }
