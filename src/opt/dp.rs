@@ -43,7 +43,7 @@ use crate::sim::{Action, BrakeMode, Course, LapStepper, LapSummary};
 use grid::Grid;
 use runs::Runs;
 use samples::Samples;
-use search::{Candidate, Found, Search};
+use search::{Candidate, Found, Near, Search};
 use table::{Pool, Table};
 
 /// The most memory one policy's value function may take, bytes (a few are in
@@ -281,7 +281,7 @@ fn search(
     table: &Table,
     grid: &Grid,
     settings: &DpSettings,
-    hint: Option<f64>,
+    hint: Option<Near>,
     pool: &Pool,
     step: &mut usize,
     cancel: &AtomicBool,
@@ -342,12 +342,13 @@ fn solve_from(
     let table = Table::build(&ctx, &grid, &samples, cancel)?;
     let built = samples.runs() + table.runs();
     let pool = Pool::default();
+    let near = hint.map(|h| Near::replan(h, settings.lambda_tolerance));
     let found = search(
         &ctx,
         &table,
         &grid,
         settings,
-        hint,
+        near,
         &pool,
         &mut step,
         cancel,
@@ -364,7 +365,7 @@ fn solve_from(
         );
         let table = Table::build(&ctx, &fine, &samples, cancel)?;
         o.evaluations += table.runs();
-        let hint = o.feasible.then_some(o.lambda_j_per_s);
+        let hint = o.feasible.then(|| Near::other_grid(o.lambda_j_per_s));
         let found = search(
             &ctx,
             &table,
@@ -466,7 +467,7 @@ impl Prepared {
             table,
             &grid,
             &self.settings,
-            hint_lambda,
+            hint_lambda.map(|h| Near::replan(h, self.settings.lambda_tolerance)),
             pool,
             &mut step,
             cancel,

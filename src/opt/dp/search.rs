@@ -7,6 +7,10 @@
 //! it; two points per round halve the rounds of a bisection on two cores. The
 //! points do not depend on the thread count, nor does the answer.
 //!
+//! With a λ known to be near the answer (a re-plan's: the plan being followed;
+//! the resolution check's: the coarser grid's), pairs around it come first
+//! ([`Near`]): a race that goes about as planned is bracketed by the first pair.
+//!
 //! The multiplier's jump leaves time unused (the discrete problem has a duality
 //! gap); more frugal policies (smaller λ) guarded by the time to go of the feasible
 //! one spend it. The guarded roll-outs are independent and run in parallel, their
@@ -70,6 +74,39 @@ impl Tally<'_> {
     }
 }
 
+/// Where a search starts when a λ near the answer is known: the pair
+/// `λ / (1 + w)`, `λ·(1 + w)` first; then, for `rounds − 1` more pairs, on the
+/// side the answer lies, each `w` three times the last, until a slow and a fast
+/// one bracket it.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Near {
+    pub lambda: f64,
+    pub width: f64,
+    pub rounds: usize,
+}
+
+impl Near {
+    /// Another grid's answer (the resolution check): one pair, ±10 %.
+    pub fn other_grid(lambda: f64) -> Self {
+        Self {
+            lambda,
+            width: 0.1,
+            rounds: 1,
+        }
+    }
+
+    /// The multiplier of the plan being re-planned: the race went about as
+    /// planned, so the answer is close and a pair as wide as the tolerance may
+    /// bracket it at once; widening up to ×2.5 and ÷2.5 in five pairs.
+    pub fn replan(lambda: f64, tolerance: f64) -> Self {
+        Self {
+            lambda,
+            width: 0.5 * tolerance,
+            rounds: 5,
+        }
+    }
+}
+
 /// One search over one table.
 pub(super) struct Search<'a> {
     pub ctx: &'a Ctx<'a>,
@@ -77,10 +114,9 @@ pub(super) struct Search<'a> {
     pub grid: &'a Grid,
     /// Relative width of the final bracket.
     pub tolerance: f64,
-    /// A λ expected near the answer (another grid's): the first pair tried is
-    /// ±10 % around it instead of 0 and 10 J/s; if it does not bracket, the search
-    /// goes on from 0 as without it.
-    pub hint: Option<f64>,
+    /// A λ expected near the answer and how to look around it ([`Near`]); if
+    /// that does not bracket the answer, the search goes on from 0 as without it.
+    pub hint: Option<Near>,
     pub max_iterations: usize,
     pub cancel: &'a AtomicBool,
     /// Buffers for the backward passes.
@@ -168,14 +204,10 @@ impl Search<'_> {
         tally: &mut Tally,
         best: &mut Option<Candidate>,
     ) -> Option<(f64, f64, Candidate)> {
-        if let Some(h) = self.hint.filter(|h| *h > 0.0) {
-            let [a, b] = self.solve_pair(h / 1.1, h * 1.1);
-            tally.tell(&a);
-            tally.tell(&b);
-            if !self.fast_enough(&a) && self.fast_enough(&b) {
-                self.consider(&b, best);
-                return Some((a.lambda, b.lambda, b));
-            }
+        if let Some(near) = self.hint.filter(|h| h.lambda > 0.0)
+            && let Some(found) = self.bracket_near(near, tally, best)
+        {
+            return Some(found);
         }
         let (mut lo, mut hi) = (f64::NAN, f64::NAN);
         let mut pair = [0.0, LAMBDA_FIRST];
@@ -205,6 +237,44 @@ impl Search<'_> {
                 _ => {}
             }
         }
+    }
+
+    /// The pairs around a λ near the answer ([`Near`]): (lo, hi, the hi
+    /// candidate) once a slow and a fast one bracket it; `None` when they do not
+    /// (or the times are not monotone there).
+    fn bracket_near(
+        &self,
+        near: Near,
+        tally: &mut Tally,
+        best: &mut Option<Candidate>,
+    ) -> Option<(f64, f64, Candidate)> {
+        let (mut lo, mut hi): (Option<f64>, Option<Candidate>) = (None, None);
+        let mut w = near.width;
+        let mut pair = [near.lambda / (1.0 + w), near.lambda * (1.0 + w)];
+        for _ in 0..near.rounds {
+            if self.cancelled() {
+                return None;
+            }
+            for c in self.solve_pair(pair[0], pair[1]) {
+                tally.tell(&c);
+                if self.fast_enough(&c) {
+                    self.consider(&c, best);
+                    if hi.as_ref().is_none_or(|h| c.lambda < h.lambda) {
+                        hi = Some(c);
+                    }
+                } else if lo.is_none_or(|l| c.lambda > l) {
+                    lo = Some(c.lambda);
+                }
+            }
+            w *= 3.0;
+            match (lo, &hi) {
+                (Some(l), Some(h)) => return (l < h.lambda).then(|| (l, h.lambda, h.clone())),
+                (Some(l), None) => pair = [l * (1.0 + w), l * (1.0 + w).powi(2)],
+                (None, Some(h)) => pair = [h.lambda / (1.0 + w).powi(2), h.lambda / (1.0 + w)],
+                (None, None) => return None,
+            }
+        }
+        None
     }
 
     /// Trisection of [lo, hi]: two inner points at once, the smallest fast enough
@@ -239,17 +309,29 @@ impl Search<'_> {
     }
 
     /// The frugal policies' roll-outs under the guard of the λ = `hi` policy.
+    /// The guard's pass (with the time to go: about two plain ones) runs beside
+    /// the first two frugal policies' passes.
     fn guarded(&self, hi: f64) -> Vec<Candidate> {
-        let guard = self.backward(hi, true);
-        let found = GUARDED_LAMBDA_SHARES
-            .par_iter()
-            .map(|share| {
-                let main = self.backward(share * hi, false);
-                let rolled = rollout(self.ctx, self.grid, &main, Some(&guard));
-                main.recycle(self.pool);
-                Candidate { lambda: hi, rolled }
-            })
-            .collect();
+        let (first, rest) = GUARDED_LAMBDA_SHARES.split_at(2);
+        let (guard, early) = rayon::join(
+            || self.backward(hi, true),
+            || {
+                first
+                    .iter()
+                    .map(|share| self.backward(share * hi, false))
+                    .collect::<Vec<_>>()
+            },
+        );
+        let roll = |main: Policy| {
+            let rolled = rollout(self.ctx, self.grid, &main, Some(&guard));
+            main.recycle(self.pool);
+            Candidate { lambda: hi, rolled }
+        };
+        let mut found: Vec<Candidate> = early.into_par_iter().map(roll).collect();
+        found.par_extend(
+            rest.par_iter()
+                .map(|share| roll(self.backward(share * hi, false))),
+        );
         guard.recycle(self.pool);
         found
     }

@@ -213,8 +213,11 @@ impl Table {
             .map(|k| runs.grouped(k).pairs.len())
             .max()
             .unwrap_or(0);
-        // E + λ·T to go of each (action, next state) pair of a stage, node by node.
+        // E + λ·T to go of each (action, next state) pair of a stage, node by node;
+        // and one action's transitions, laid out node by node.
         let mut q = vec![0.0; most_pairs * nodes];
+        let (mut here, mut cell, mut frac) =
+            (vec![0.0; nodes], vec![0usize; nodes], vec![0.0; nodes]);
         for k in (grid.first..self.first.len()).rev() {
             let na = self.actions[k];
             let first = self.first[k];
@@ -224,10 +227,15 @@ impl Table {
             for (i, targets) in moves.of_action.iter().enumerate() {
                 for j in 0..nodes {
                     let y = first + j * na + i;
-                    let here = self.cost_j[y] + lambda * f64::from(self.time_s[y]);
-                    let (cell, frac) = (self.cell[y] as usize - base, f64::from(self.frac[y]));
-                    for &(p, ns) in targets {
-                        q[p * nodes + j] = here + lerp(&values, ns * stride + cell, frac);
+                    here[j] = self.cost_j[y] + lambda * f64::from(self.time_s[y]);
+                    cell[j] = self.cell[y] as usize - base;
+                    frac[j] = f64::from(self.frac[y]);
+                }
+                for &(p, ns) in targets {
+                    let next = &values[ns * stride..(ns + 1) * stride];
+                    let qp = &mut q[p * nodes..(p + 1) * nodes];
+                    for (j, qj) in qp.iter_mut().enumerate() {
+                        *qj = here[j] + lerp(next, cell[j], frac[j]);
                     }
                 }
             }
@@ -241,16 +249,26 @@ impl Table {
                     }
                     continue;
                 };
-                for j in 0..nodes {
-                    let (mut best, mut best_q) = (p0, q[p0 * nodes + j]);
-                    for &p in rest {
-                        let qp = q[p * nodes + j];
-                        if qp < best_q {
-                            (best, best_q) = (p, qp);
+                let row = &mut values[out..out + nodes];
+                row.copy_from_slice(&q[p0 * nodes..(p0 + 1) * nodes]);
+                for &p in rest {
+                    // The first of equal values is kept (the rule's action order).
+                    for (v, &qp) in row.iter_mut().zip(&q[p * nodes..(p + 1) * nodes]) {
+                        if qp < *v {
+                            *v = qp;
                         }
                     }
-                    values[out + j] = best_q.min(BIG);
-                    if with_time {
+                }
+                row.iter_mut().for_each(|v| *v = v.min(BIG));
+                if with_time {
+                    for j in 0..nodes {
+                        let (mut best, mut best_q) = (p0, q[p0 * nodes + j]);
+                        for &p in rest {
+                            let qp = q[p * nodes + j];
+                            if qp < best_q {
+                                (best, best_q) = (p, qp);
+                            }
+                        }
                         let (i, ns) = moves.pairs[best];
                         let y = first + j * na + i;
                         let cell = ns * stride + self.cell[y] as usize - base;
