@@ -1,5 +1,5 @@
 //! The speed grid of the DP: nodes j·dv, the same at every stage, stored flat stage
-//! after stage, so that a value function or a time to go is one `Vec<f64>`.
+//! after stage, so that a value function or a time to go is one `Vec<Stored>`.
 //!
 //! Two sentinel cells follow the nodes: [`Grid::done_cell`] (two zeros: the race is
 //! over, nothing more to pay) and [`Grid::out_cell`] (two [`BIG`]s: the speed left
@@ -9,6 +9,10 @@
 /// Stands for "no finite cost": above any real cost, yet finite, so that
 /// interpolating towards it never gives NaN.
 pub(super) const BIG: f64 = 1e30;
+
+/// The precision value functions and times to go are stored in between the
+/// stages of a backward pass (each computed in f64).
+pub(super) type Stored = f32;
 
 /// The nodes of every stage.
 #[derive(Debug, Clone, Copy)]
@@ -88,7 +92,7 @@ impl Grid {
     }
 
     /// `row` interpolated at `speed_mps` on stage `k`; [`BIG`] off the grid.
-    pub fn value(&self, row: &[f64], k: usize, speed_mps: f64) -> f64 {
+    pub fn value(&self, row: &[Stored], k: usize, speed_mps: f64) -> f64 {
         match self.cell(k, speed_mps) {
             Some((i, f)) => lerp(row, i, f),
             None => BIG,
@@ -96,7 +100,7 @@ impl Grid {
     }
 
     /// `row` interpolated at `speed_mps` on stage `k`, clamped to the grid.
-    pub fn clamped(&self, row: &[f64], k: usize, speed_mps: f64) -> f64 {
+    pub fn clamped(&self, row: &[Stored], k: usize, speed_mps: f64) -> f64 {
         if k >= self.stages {
             return 0.0;
         }
@@ -108,8 +112,9 @@ impl Grid {
 
 /// Linear interpolation between `row[i]` and `row[i + 1]`.
 #[inline]
-pub(super) fn lerp(row: &[f64], i: usize, f: f64) -> f64 {
-    row[i] + (row[i + 1] - row[i]) * f
+pub(super) fn lerp(row: &[Stored], i: usize, f: f64) -> f64 {
+    let (a, b) = (f64::from(row[i]), f64::from(row[i + 1]));
+    a + (b - a) * f
 }
 
 #[cfg(test)]
@@ -125,7 +130,8 @@ mod tests {
         assert_eq!(g.cell(1, 1.1), None);
         assert_eq!(g.cell(0, -0.1), None);
         assert_eq!(g.cell_or_out(0, 2.0), (8, 0.0));
-        let row = [1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 0.0, 0.0, BIG, BIG];
+        let big = BIG as Stored;
+        let row: [Stored; 10] = [1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 0.0, 0.0, big, big];
         assert_eq!(g.value(&row, 1, 0.75), 7.0);
         assert_eq!(g.value(&row, 1, 1.5), BIG);
         assert_eq!(g.clamped(&row, 1, 1.5), 8.0);

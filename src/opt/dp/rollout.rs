@@ -13,7 +13,7 @@
 //! policy can spend exactly the time there is.
 
 use super::Ctx;
-use super::grid::Grid;
+use super::grid::{Grid, Stored};
 use super::table::Policy;
 use super::transition::{Next, judge};
 use crate::model::SegmentRule;
@@ -241,7 +241,7 @@ fn keep_drivable(
 
 /// The value to go (`values`: the policy's row of the next action state) after a
 /// stage that ended at stage `last`.
-fn continuation(grid: &Grid, values: &[f64], last: usize, next: Next) -> f64 {
+fn continuation(grid: &Grid, values: &[Stored], last: usize, next: Next) -> f64 {
     match next {
         Next::Speed(v) => grid.value(values, last + 1, v),
         Next::Penalized {
@@ -255,7 +255,7 @@ fn continuation(grid: &Grid, values: &[f64], last: usize, next: Next) -> f64 {
 
 /// The time a policy still spends (`time_to_go`: its row of the next action state)
 /// after a stage that ended at stage `last`, s.
-fn time_after(grid: &Grid, time_to_go: &[f64], last: usize, next: Next) -> f64 {
+fn time_after(grid: &Grid, time_to_go: &[Stored], last: usize, next: Next) -> f64 {
     next.speed_mps()
         .map_or(0.0, |v| grid.clamped(time_to_go, last + 1, v))
 }

@@ -13,7 +13,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rayon::prelude::*;
 
 use super::Ctx;
-use super::grid::{BIG, Grid, lerp};
+use super::grid::{BIG, Grid, Stored, lerp};
 use super::runs::Runs;
 use super::samples::{Interpolated, Samples};
 use super::transition::{Next, judge};
@@ -33,27 +33,27 @@ pub(super) struct Policy {
     /// Length of a row.
     stride: usize,
     /// Least E + λ·T to go from each node.
-    values: Vec<f64>,
+    values: Vec<Stored>,
     /// The race time that policy still spends from each node, s (empty unless
     /// asked for).
-    time_to_go: Vec<f64>,
+    time_to_go: Vec<Stored>,
 }
 
 /// Buffers of finished policies, reused by the next backward passes: a race's
 /// value function is tens of MB, and fresh pages cost more than the pass.
 #[derive(Default)]
-pub(super) struct Pool(Mutex<Vec<Vec<f64>>>);
+pub(super) struct Pool(Mutex<Vec<Vec<Stored>>>);
 
 impl Pool {
     /// A buffer of `len` values (their contents are whatever a pass left).
-    fn take(&self, len: usize) -> Vec<f64> {
+    fn take(&self, len: usize) -> Vec<Stored> {
         let found = self.0.lock().ok().and_then(|mut p| p.pop());
         let mut v = found.unwrap_or_default();
         v.resize(len, 0.0);
         v
     }
 
-    fn give(&self, v: Vec<f64>) {
+    fn give(&self, v: Vec<Stored>) {
         if v.capacity() > 0
             && let Ok(mut p) = self.0.lock()
         {
@@ -70,12 +70,12 @@ impl Policy {
     }
 
     /// The values to go in action state `s`.
-    pub fn values(&self, s: usize) -> &[f64] {
+    pub fn values(&self, s: usize) -> &[Stored] {
         &self.values[s * self.stride..(s + 1) * self.stride]
     }
 
     /// The time to go in action state `s` (only for a policy built with time).
-    pub fn time_to_go(&self, s: usize) -> &[f64] {
+    pub fn time_to_go(&self, s: usize) -> &[Stored] {
         &self.time_to_go[s * self.stride..(s + 1) * self.stride]
     }
 }
@@ -195,11 +195,11 @@ impl Table {
         let stride = grid.total() + 4;
         let nodes = grid.nodes;
         // Every node of every row is written below; only the sentinels need values.
-        let sentinels = |v: &mut Vec<f64>, done: f64, out: f64| {
+        let sentinels = |v: &mut Vec<Stored>, done: f64, out: f64| {
             for s in 0..runs.states {
                 let t = s * stride + grid.total();
-                v[t..t + 2].fill(done);
-                v[t + 2..t + 4].fill(out);
+                v[t..t + 2].fill(done as Stored);
+                v[t + 2..t + 4].fill(out as Stored);
             }
         };
         let mut values = pool.take(runs.states * stride);
@@ -216,6 +216,8 @@ impl Table {
         // E + λ·T to go of each (action, next state) pair of a stage, node by node;
         // and one action's transitions, laid out node by node.
         let mut q = vec![0.0; most_pairs * nodes];
+        // The least of them for one state.
+        let mut least = vec![0.0; nodes];
         let (mut here, mut cell, mut frac) =
             (vec![0.0; nodes], vec![0usize; nodes], vec![0.0; nodes]);
         for k in (grid.first..self.first.len()).rev() {
@@ -243,23 +245,23 @@ impl Table {
                 let out = s * stride + grid.row(k);
                 let Some((&p0, rest)) = pairs.split_first() else {
                     // No action is allowed from this state here.
-                    values[out..out + nodes].fill(BIG);
+                    values[out..out + nodes].fill(BIG as Stored);
                     if with_time {
-                        time_to_go[out..out + nodes].fill(BIG_TIME_S);
+                        time_to_go[out..out + nodes].fill(BIG_TIME_S as Stored);
                     }
                     continue;
                 };
-                let row = &mut values[out..out + nodes];
-                row.copy_from_slice(&q[p0 * nodes..(p0 + 1) * nodes]);
+                least.copy_from_slice(&q[p0 * nodes..(p0 + 1) * nodes]);
                 for &p in rest {
-                    // The first of equal values is kept (the rule's action order).
-                    for (v, &qp) in row.iter_mut().zip(&q[p * nodes..(p + 1) * nodes]) {
+                    for (v, &qp) in least.iter_mut().zip(&q[p * nodes..(p + 1) * nodes]) {
                         if qp < *v {
                             *v = qp;
                         }
                     }
                 }
-                row.iter_mut().for_each(|v| *v = v.min(BIG));
+                for (v, &l) in values[out..out + nodes].iter_mut().zip(&least) {
+                    *v = l.min(BIG) as Stored;
+                }
                 if with_time {
                     for j in 0..nodes {
                         let (mut best, mut best_q) = (p0, q[p0 * nodes + j]);
@@ -272,8 +274,9 @@ impl Table {
                         let (i, ns) = moves.pairs[best];
                         let y = first + j * na + i;
                         let cell = ns * stride + self.cell[y] as usize - base;
-                        time_to_go[out + j] = f64::from(self.time_s[y])
-                            + lerp(&time_to_go, cell, f64::from(self.frac[y]));
+                        time_to_go[out + j] = (f64::from(self.time_s[y])
+                            + lerp(&time_to_go, cell, f64::from(self.frac[y])))
+                            as Stored;
                     }
                 }
             }
