@@ -95,6 +95,50 @@ fn the_race_s_replanner_plans_what_a_replan_from_scratch_plans() {
     }
 }
 
+/// A re-plan started from the plan's multiplier (a guard without a bracket,
+/// [`Replanner::replan`]) spends about what the full search of the laps left
+/// finds (within 0.1 %; it may spend less: the multiplier's search is a
+/// heuristic on a step function), on time and legal, from states on and off the
+/// plan.
+#[test]
+fn a_replan_from_the_plan_s_multiplier_spends_what_the_full_search_finds() {
+    let (s, _, tr) = race_and_plan();
+    let settings = DpSettings::default();
+    let replanner = Replanner::new(&s, REGEN, &settings);
+    let whole = replanner.plan_race();
+    let length_m = s.track.length_m();
+    for (lap, lap_m, late_s) in [
+        (2, 0.0, 0.0),
+        (2, 0.0, 10.0),
+        (2, 1500.0, -5.0),
+        (3, 0.0, 6.0),
+    ] {
+        let (t, v, e) = at(&tr, (lap - 1) as f64 * length_m + lap_m);
+        let state = RaceState {
+            lap,
+            lap_m,
+            speed_mps: v,
+            elapsed_s: t + late_s,
+            energy_j: e,
+        };
+        let quick = replanner
+            .replan(&state, Some(whole.lambda_j_per_s))
+            .unwrap();
+        let full = replan(&s, REGEN, &settings, &state).unwrap();
+        let what = format!("lap {lap} at {lap_m} m, {late_s} s late");
+        assert!(quick.feasible && quick.legal, "{what}: {:?}", quick.broken);
+        assert!(full.feasible && full.legal, "{what}: {:?}", full.broken);
+        let extra = (quick.rest_energy_j - full.rest_energy_j) / full.rest_energy_j;
+        eprintln!(
+            "{what}: quick {:.1} J, full {:.1} J ({:+.4} %)",
+            quick.rest_energy_j,
+            full.rest_energy_j,
+            100.0 * extra
+        );
+        assert!(extra < 1e-3, "{what}: {:+.4} %", 100.0 * extra);
+    }
+}
+
 /// The driver loses 10 s on lap 2 (at the lap-3 line the clock reads 10 s more
 /// than planned): the laps left re-planned are on time and legal, and cost less
 /// than driving the old plan faster (the race's DP with every lap 10 s quicker,

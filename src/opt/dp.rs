@@ -296,6 +296,7 @@ fn search(
         max_iterations: settings.bisection_iterations,
         cancel,
         pool,
+        kept: Default::default(),
     }
     .run(step, observe)
 }
@@ -342,7 +343,7 @@ fn solve_from(
     let table = Table::build(&ctx, &grid, &samples, cancel)?;
     let built = samples.runs() + table.runs();
     let pool = Pool::default();
-    let near = hint.map(|h| Near::replan(h, settings.lambda_tolerance));
+    let near = hint.map(Near::Replan);
     let found = search(
         &ctx,
         &table,
@@ -365,7 +366,7 @@ fn solve_from(
         );
         let table = Table::build(&ctx, &fine, &samples, cancel)?;
         o.evaluations += table.runs();
-        let hint = o.feasible.then(|| Near::other_grid(o.lambda_j_per_s));
+        let hint = o.feasible.then_some(Near::OtherGrid(o.lambda_j_per_s));
         let found = search(
             &ctx,
             &table,
@@ -467,7 +468,7 @@ impl Prepared {
             table,
             &grid,
             &self.settings,
-            hint_lambda.map(|h| Near::replan(h, self.settings.lambda_tolerance)),
+            hint_lambda.map(Near::Replan),
             pool,
             &mut step,
             cancel,

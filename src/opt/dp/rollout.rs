@@ -9,8 +9,9 @@
 //! line is exact rather than read off the speed grid.
 //!
 //! With a guard policy, a stage takes the best-ranked action whose projected race
-//! time (time so far + the guard's time to go) meets the limit, so a slow, frugal
-//! policy can spend exactly the time there is.
+//! time (time so far + the guard's time to go) meets the limit, so a frugal
+//! ranking can spend exactly the time there is. The frugal rankings are the
+//! guard's own policy tilted to a smaller multiplier ([`rollout_frugal`]).
 
 use super::Ctx;
 use super::grid::{Grid, Stored};
@@ -49,6 +50,28 @@ struct Choice {
 /// Rolls out `main` (guarded by `guard`, if any) from the context's start (rest,
 /// or a mid-race state; the actions before its stage are coasts that are not run).
 pub(super) fn rollout(ctx: &Ctx, grid: &Grid, main: &Policy, guard: Option<&Policy>) -> Rolled {
+    roll(ctx, grid, main, guard, None)
+}
+
+/// Rolls out the frugal ranking at multiplier `lambda` (below the guard's own)
+/// under the guard: an action scores its energy, `lambda` times its time, and the
+/// guard's value to go made cheaper by `(λ_guard − lambda)` times the guard's
+/// time to go. That is the value to go at `lambda` of the guard's own policy (the
+/// first-order change of the value function in λ), so the ranking is the guard's
+/// policy tilted towards slower, thriftier actions, and costs no backward pass.
+pub(super) fn rollout_frugal(ctx: &Ctx, grid: &Grid, guard: &Policy, lambda: f64) -> Rolled {
+    roll(ctx, grid, guard, Some(guard), Some(lambda))
+}
+
+/// The roll-out: ranked by `main` (tilted to `frugal`'s multiplier, if given),
+/// guarded by `guard`.
+fn roll(
+    ctx: &Ctx,
+    grid: &Grid,
+    main: &Policy,
+    guard: Option<&Policy>,
+    frugal: Option<f64>,
+) -> Rolled {
     let n = ctx.n;
     let mut st = ctx.start.state;
     let mut k = ctx.start.stage;
@@ -79,9 +102,15 @@ pub(super) fn rollout(ctx: &Ctx, grid: &Grid, main: &Policy, guard: Option<&Poli
         let score = |c: &mut Choice| {
             let next = judge(ctx.scenario, &st, &c.state, c.ended, last + 1 == n);
             let s = c.runs_state;
-            c.q = (c.state.energy_j() - st.energy_j())
-                + main.lambda * (c.state.t_s - st.t_s)
-                + continuation(grid, main.values(s), last, next);
+            let (energy_j, time_s) = (c.state.energy_j() - st.energy_j(), c.state.t_s - st.t_s);
+            let value = continuation(grid, main.values(s), last, next);
+            c.q = match frugal {
+                None => energy_j + main.lambda * time_s + value,
+                Some(l) => {
+                    let later_s = time_after(grid, main.time_to_go(s), last, next);
+                    energy_j + l * time_s + value - (main.lambda - l) * later_s
+                }
+            };
             c.projected_s = guard.map_or(0.0, |g| {
                 c.state.t_s + time_after(grid, g.time_to_go(s), last, next)
             });

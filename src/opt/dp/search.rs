@@ -7,29 +7,34 @@
 //! it; two points per round halve the rounds of a bisection on two cores. The
 //! points do not depend on the thread count, nor does the answer.
 //!
-//! With a λ known to be near the answer (a re-plan's: the plan being followed;
-//! the resolution check's: the coarser grid's), pairs around it come first
-//! ([`Near`]): a race that goes about as planned is bracketed by the first pair.
+//! With a λ known to be near the answer (the resolution check's: the coarser
+//! grid's; a re-plan's: the plan being followed), pairs around it come first
+//! ([`Near`]); a re-plan takes the first fast-enough one as its guard.
 //!
 //! The multiplier's jump leaves time unused (the discrete problem has a duality
-//! gap); more frugal policies (smaller λ) guarded by the time to go of the feasible
-//! one spend it. The guarded roll-outs are independent and run in parallel, their
-//! results taken in a fixed order.
+//! gap); more frugal rankings (the feasible policy tilted to smaller λ) guarded by
+//! its time to go spend it. The guarded roll-outs are independent and run in
+//! parallel, their results taken in a fixed order.
 
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
 use super::Ctx;
 use super::grid::Grid;
-use super::rollout::{Rolled, rollout};
+use super::rollout::{Rolled, rollout, rollout_frugal};
 use super::table::{Policy, Pool, Table};
 use crate::opt::ga::Progress;
 use crate::sim::rules::Shortfalls;
 
-/// Multipliers (as shares of the feasible λ) whose policies are rolled out under
-/// the time guard.
-const GUARDED_LAMBDA_SHARES: [f64; 8] = [0.0, 0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.98];
+/// Multipliers (as shares of the feasible λ) whose frugal rankings are rolled out
+/// under the time guard. Which one spends least varies from race to race (0.475
+/// to 0.98 on the lap, the 3- and 7-lap races and their re-plans), and a roll-out
+/// is cheap: a dense set.
+const FRUGAL_SHARES: [f64; 16] = [
+    0.0, 0.3, 0.45, 0.55, 0.625, 0.7, 0.75, 0.8, 0.85, 0.875, 0.9, 0.925, 0.95, 0.965, 0.98, 0.99,
+];
 
 /// The bracket's first upper end, J/s, its growth factor, and the largest λ tried.
 const LAMBDA_FIRST: f64 = 10.0;
@@ -74,38 +79,25 @@ impl Tally<'_> {
     }
 }
 
-/// Where a search starts when a λ near the answer is known: the pair
-/// `λ / (1 + w)`, `λ·(1 + w)` first; then, for `rounds − 1` more pairs, on the
-/// side the answer lies, each `w` three times the last, until a slow and a fast
-/// one bracket it.
+/// Where a search starts when a λ near the answer is known.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Near {
-    pub lambda: f64,
-    pub width: f64,
-    pub rounds: usize,
+pub(super) enum Near {
+    /// Another grid's answer (the resolution check): the pair ±10 % around it
+    /// first; the search goes on as usual from the bracket it gives (or from 0).
+    OtherGrid(f64),
+    /// The multiplier of the plan being re-planned. The frugal rankings under
+    /// the guard ([`rollout_frugal`]) spend the time a too-fast guard leaves
+    /// (the plans hardly move as the tolerance goes from 1 % to 8 %), so a
+    /// re-plan needs no bracket: the smallest fast-enough of the pairs
+    /// λ·{1, 1 + [`REPLAN_STEP`]}, then λ·(1 + step)^{2, 3}, … (up to
+    /// [`REPLAN_ROUNDS`]) is the guard, its time to go kept from its own pass.
+    Replan(f64),
 }
 
-impl Near {
-    /// Another grid's answer (the resolution check): one pair, ±10 %.
-    pub fn other_grid(lambda: f64) -> Self {
-        Self {
-            lambda,
-            width: 0.1,
-            rounds: 1,
-        }
-    }
-
-    /// The multiplier of the plan being re-planned: the race went about as
-    /// planned, so the answer is close and a pair as wide as the tolerance may
-    /// bracket it at once; widening up to ×2.5 and ÷2.5 in five pairs.
-    pub fn replan(lambda: f64, tolerance: f64) -> Self {
-        Self {
-            lambda,
-            width: 0.5 * tolerance,
-            rounds: 5,
-        }
-    }
-}
+/// A re-plan's pairs of multipliers: relative step and most rounds (to about
+/// ×2.5 the plan's; beyond, the search goes on from 0 as without a hint).
+pub(super) const REPLAN_STEP: f64 = 0.06;
+pub(super) const REPLAN_ROUNDS: usize = 8;
 
 /// One search over one table.
 pub(super) struct Search<'a> {
@@ -121,6 +113,9 @@ pub(super) struct Search<'a> {
     pub cancel: &'a AtomicBool,
     /// Buffers for the backward passes.
     pub pool: &'a Pool,
+    /// The policy (with its time to go) of the fastest-enough λ found by a
+    /// timed pair, for the guard.
+    pub kept: Mutex<Option<Policy>>,
 }
 
 impl Search<'_> {
@@ -184,7 +179,12 @@ impl Search<'_> {
                 evaluations: tally.evaluations,
             });
         }
-        let hi = self.close_in(lo, hi, &mut tally, &mut best)?;
+        // A re-plan's guard comes without a bracket.
+        let hi = if lo.is_nan() {
+            hi
+        } else {
+            self.close_in(lo, hi, &mut tally, &mut best)?
+        };
         for c in &self.guarded(hi) {
             tally.evaluations += c.rolled.evaluations;
             self.consider(c, &mut best);
@@ -204,10 +204,22 @@ impl Search<'_> {
         tally: &mut Tally,
         best: &mut Option<Candidate>,
     ) -> Option<(f64, f64, Candidate)> {
-        if let Some(near) = self.hint.filter(|h| h.lambda > 0.0)
-            && let Some(found) = self.bracket_near(near, tally, best)
-        {
-            return Some(found);
+        match self.hint {
+            Some(Near::OtherGrid(h)) if h > 0.0 => {
+                let [a, b] = self.solve_pair(h / 1.1, h * 1.1);
+                tally.tell(&a);
+                tally.tell(&b);
+                if !self.fast_enough(&a) && self.fast_enough(&b) {
+                    self.consider(&b, best);
+                    return Some((a.lambda, b.lambda, b));
+                }
+            }
+            Some(Near::Replan(h)) if h > 0.0 => {
+                if let Some(c) = self.replan_guard(h, tally, best) {
+                    return Some((f64::NAN, c.lambda, c));
+                }
+            }
+            _ => {}
         }
         let (mut lo, mut hi) = (f64::NAN, f64::NAN);
         let mut pair = [0.0, LAMBDA_FIRST];
@@ -239,42 +251,69 @@ impl Search<'_> {
         }
     }
 
-    /// The pairs around a λ near the answer ([`Near`]): (lo, hi, the hi
-    /// candidate) once a slow and a fast one bracket it; `None` when they do not
-    /// (or the times are not monotone there).
-    fn bracket_near(
+    /// A re-plan's guard ([`Near::Replan`]): the smallest fast-enough multiplier
+    /// of the first pair that has one, its policy kept for [`Search::guarded`];
+    /// `None` when none is fast enough.
+    fn replan_guard(
         &self,
-        near: Near,
+        h: f64,
         tally: &mut Tally,
         best: &mut Option<Candidate>,
-    ) -> Option<(f64, f64, Candidate)> {
-        let (mut lo, mut hi): (Option<f64>, Option<Candidate>) = (None, None);
-        let mut w = near.width;
-        let mut pair = [near.lambda / (1.0 + w), near.lambda * (1.0 + w)];
-        for _ in 0..near.rounds {
+    ) -> Option<Candidate> {
+        let step = 1.0 + REPLAN_STEP;
+        for round in 0..REPLAN_ROUNDS as i32 {
             if self.cancelled() {
                 return None;
             }
-            for c in self.solve_pair(pair[0], pair[1]) {
+            let pair = [h * step.powi(2 * round), h * step.powi(2 * round + 1)];
+            let mut found = None;
+            for (c, policy) in self.solve_pair_keeping(pair, true) {
                 tally.tell(&c);
-                if self.fast_enough(&c) {
+                if found.is_none() && self.fast_enough(&c) {
                     self.consider(&c, best);
-                    if hi.as_ref().is_none_or(|h| c.lambda < h.lambda) {
-                        hi = Some(c);
-                    }
-                } else if lo.is_none_or(|l| c.lambda > l) {
-                    lo = Some(c.lambda);
+                    self.keep(policy);
+                    found = Some(c);
+                } else if let Some(p) = policy {
+                    p.recycle(self.pool);
                 }
             }
-            w *= 3.0;
-            match (lo, &hi) {
-                (Some(l), Some(h)) => return (l < h.lambda).then(|| (l, h.lambda, h.clone())),
-                (Some(l), None) => pair = [l * (1.0 + w), l * (1.0 + w).powi(2)],
-                (None, Some(h)) => pair = [h.lambda / (1.0 + w).powi(2), h.lambda / (1.0 + w)],
-                (None, None) => return None,
+            if found.is_some() {
+                return found;
             }
         }
         None
+    }
+
+    /// Two unguarded roll-outs at once; with `timed`, their policies are passed
+    /// with the time to go and handed back (otherwise recycled).
+    fn solve_pair_keeping(
+        &self,
+        [a, b]: [f64; 2],
+        timed: bool,
+    ) -> [(Candidate, Option<Policy>); 2] {
+        let one = |lambda: f64| {
+            let policy = self.backward(lambda, timed);
+            let rolled = rollout(self.ctx, self.grid, &policy, None);
+            let c = Candidate { lambda, rolled };
+            if timed {
+                (c, Some(policy))
+            } else {
+                policy.recycle(self.pool);
+                (c, None)
+            }
+        };
+        let (ca, cb) = rayon::join(|| one(a), || one(b));
+        [ca, cb]
+    }
+
+    /// Keeps `policy` (if any) as the guard candidate, recycling the one before.
+    fn keep(&self, policy: Option<Policy>) {
+        let Some(policy) = policy else { return };
+        if let Ok(mut kept) = self.kept.lock()
+            && let Some(old) = kept.replace(policy)
+        {
+            old.recycle(self.pool);
+        }
     }
 
     /// Trisection of [lo, hi]: two inner points at once, the smallest fast enough
@@ -308,30 +347,26 @@ impl Search<'_> {
         (!self.cancelled()).then_some(hi)
     }
 
-    /// The frugal policies' roll-outs under the guard of the λ = `hi` policy.
-    /// The guard's pass (with the time to go: about two plain ones) runs beside
-    /// the first two frugal policies' passes.
+    /// The frugal rankings' roll-outs under the guard of the λ = `hi` policy
+    /// (one backward pass, with the time to go).
     fn guarded(&self, hi: f64) -> Vec<Candidate> {
-        let (first, rest) = GUARDED_LAMBDA_SHARES.split_at(2);
-        let (guard, early) = rayon::join(
-            || self.backward(hi, true),
-            || {
-                first
-                    .iter()
-                    .map(|share| self.backward(share * hi, false))
-                    .collect::<Vec<_>>()
-            },
-        );
-        let roll = |main: Policy| {
-            let rolled = rollout(self.ctx, self.grid, &main, Some(&guard));
-            main.recycle(self.pool);
-            Candidate { lambda: hi, rolled }
+        let kept = self.kept.lock().ok().and_then(|mut k| k.take());
+        let guard = match kept {
+            Some(p) if p.lambda == hi => p,
+            other => {
+                if let Some(p) = other {
+                    p.recycle(self.pool);
+                }
+                self.backward(hi, true)
+            }
         };
-        let mut found: Vec<Candidate> = early.into_par_iter().map(roll).collect();
-        found.par_extend(
-            rest.par_iter()
-                .map(|share| roll(self.backward(share * hi, false))),
-        );
+        let found = FRUGAL_SHARES
+            .par_iter()
+            .map(|share| Candidate {
+                lambda: hi,
+                rolled: rollout_frugal(self.ctx, self.grid, &guard, share * hi),
+            })
+            .collect();
         guard.recycle(self.pool);
         found
     }

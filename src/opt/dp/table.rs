@@ -213,13 +213,14 @@ impl Table {
             .map(|k| runs.grouped(k).pairs.len())
             .max()
             .unwrap_or(0);
-        // E + λ·T to go of each (action, next state) pair of a stage, node by node;
-        // and one action's transitions, laid out node by node.
+        // E + λ·T to go of each (action, next state) pair of a stage, node by node
+        // (and with time, the time to go along it); one action's transitions, laid
+        // out node by node; the least for one state and its time.
         let mut q = vec![0.0; most_pairs * nodes];
-        // The least of them for one state.
-        let mut least = vec![0.0; nodes];
-        let (mut here, mut cell, mut frac) =
-            (vec![0.0; nodes], vec![0usize; nodes], vec![0.0; nodes]);
+        let mut qt = vec![0.0; if with_time { most_pairs * nodes } else { 0 }];
+        let (mut least, mut least_t) = (vec![0.0; nodes], vec![0.0; nodes]);
+        let (mut here, mut took_s) = (vec![0.0; nodes], vec![0.0; nodes]);
+        let (mut cell, mut frac) = (vec![0usize; nodes], vec![0.0; nodes]);
         for k in (grid.first..self.first.len()).rev() {
             let na = self.actions[k];
             let first = self.first[k];
@@ -229,7 +230,8 @@ impl Table {
             for (i, targets) in moves.of_action.iter().enumerate() {
                 for j in 0..nodes {
                     let y = first + j * na + i;
-                    here[j] = self.cost_j[y] + lambda * f64::from(self.time_s[y]);
+                    took_s[j] = f64::from(self.time_s[y]);
+                    here[j] = self.cost_j[y] + lambda * took_s[j];
                     cell[j] = self.cell[y] as usize - base;
                     frac[j] = f64::from(self.frac[y]);
                 }
@@ -238,6 +240,13 @@ impl Table {
                     let qp = &mut q[p * nodes..(p + 1) * nodes];
                     for (j, qj) in qp.iter_mut().enumerate() {
                         *qj = here[j] + lerp(next, cell[j], frac[j]);
+                    }
+                    if with_time {
+                        let next = &time_to_go[ns * stride..(ns + 1) * stride];
+                        let tp = &mut qt[p * nodes..(p + 1) * nodes];
+                        for (j, tj) in tp.iter_mut().enumerate() {
+                            *tj = took_s[j] + lerp(next, cell[j], frac[j]);
+                        }
                     }
                 }
             }
@@ -251,11 +260,26 @@ impl Table {
                     }
                     continue;
                 };
-                least.copy_from_slice(&q[p0 * nodes..(p0 + 1) * nodes]);
+                let row = |p: usize| p * nodes..(p + 1) * nodes;
+                least.copy_from_slice(&q[row(p0)]);
+                if with_time {
+                    least_t.copy_from_slice(&qt[row(p0)]);
+                }
+                // The first of equal values is kept (the rule's action order).
                 for &p in rest {
-                    for (v, &qp) in least.iter_mut().zip(&q[p * nodes..(p + 1) * nodes]) {
-                        if qp < *v {
-                            *v = qp;
+                    let qp = &q[row(p)];
+                    if with_time {
+                        let tp = &qt[row(p)];
+                        for j in 0..nodes {
+                            if qp[j] < least[j] {
+                                (least[j], least_t[j]) = (qp[j], tp[j]);
+                            }
+                        }
+                    } else {
+                        for (v, &x) in least.iter_mut().zip(qp) {
+                            if x < *v {
+                                *v = x;
+                            }
                         }
                     }
                 }
@@ -263,20 +287,8 @@ impl Table {
                     *v = l.min(BIG) as Stored;
                 }
                 if with_time {
-                    for j in 0..nodes {
-                        let (mut best, mut best_q) = (p0, q[p0 * nodes + j]);
-                        for &p in rest {
-                            let qp = q[p * nodes + j];
-                            if qp < best_q {
-                                (best, best_q) = (p, qp);
-                            }
-                        }
-                        let (i, ns) = moves.pairs[best];
-                        let y = first + j * na + i;
-                        let cell = ns * stride + self.cell[y] as usize - base;
-                        time_to_go[out + j] = (f64::from(self.time_s[y])
-                            + lerp(&time_to_go, cell, f64::from(self.frac[y])))
-                            as Stored;
+                    for (t, &l) in time_to_go[out..out + nodes].iter_mut().zip(&least_t) {
+                        *t = l as Stored;
                     }
                 }
             }
