@@ -892,3 +892,36 @@ fn non_finite_options_are_refused_at_the_boundary() {
         );
     }
 }
+
+/// The DP command's resolution check is opt-in (`--resolution-check`), and its
+/// price of drivability is the library's separate unconstrained solve.
+#[test]
+fn the_dp_command_checks_its_resolution_on_request_and_prices_drivability() {
+    let plain = common::json(&["optimize", "strategy", "--method", "dp", "--json"]);
+    assert!(
+        plain["dp_resolution_j"].is_null(),
+        "{}",
+        plain["dp_resolution_j"]
+    );
+    let s = ecolap::model::Scenario::default_embedded();
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let (free_j, _) =
+        ecolap::opt::price::unconstrained_optimum(&s, ecolap::sim::BrakeMode::Regenerative, &never)
+            .unwrap();
+    let price = &plain["price_of_drivability"];
+    assert_eq!(price["unconstrained_j"].as_f64(), Some(free_j));
+    let checked = common::json(&[
+        "optimize",
+        "strategy",
+        "--method",
+        "dp",
+        "--resolution-check",
+        "--json",
+    ]);
+    assert!(
+        checked["dp_resolution_j"]
+            .as_f64()
+            .is_some_and(f64::is_finite)
+    );
+    assert_eq!(checked["energy_j"], plain["energy_j"]);
+}

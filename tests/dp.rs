@@ -117,3 +117,31 @@ fn braking_ga_is_the_same_with_any_thread_count_and_keeps_its_optimum() {
     assert!((e - 4151.532).abs() <= 1e-4 * 4151.532, "{e} J");
     assert!((one.summary.recovery_efficiency - 0.83838).abs() <= 1e-4);
 }
+
+/// The price of drivability searched on the drivable DP's own transitions is the
+/// separate solve of the unconstrained scenario, to the bit; and it is below the
+/// drivable plan (it has more plans to choose from). Without constraints there
+/// is no price to report.
+#[test]
+fn the_price_of_drivability_from_the_same_transitions_is_the_separate_solve() {
+    let s = Scenario::default_embedded();
+    let settings = DpSettings {
+        price_of_drivability: true,
+        ..DpSettings::default()
+    };
+    let o = optimize_strategy_dp(&s, BrakeMode::Regenerative, &settings);
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let separate = ecolap::opt::price::unconstrained_optimum(&s, BrakeMode::Regenerative, &never);
+    assert!(separate.is_some());
+    assert_eq!(o.unconstrained, separate);
+    let (free_j, _) = separate.unwrap();
+    assert!(
+        free_j < o.summary.energy_j,
+        "{free_j} J vs {} J",
+        o.summary.energy_j
+    );
+    let plain = optimize_strategy_dp(&s, BrakeMode::Regenerative, &DpSettings::default());
+    assert_eq!((plain.z, plain.unconstrained), (o.z, None));
+    let free = optimize_strategy_dp(&s.unconstrained(), BrakeMode::Regenerative, &settings);
+    assert_eq!(free.unconstrained, None);
+}

@@ -277,6 +277,10 @@ pub struct OptStrategyArgs {
     /// DP speed-grid step, m/s.
     #[arg(long, default_value_t = 0.01)]
     pub dp_speed_step_mps: f64,
+    /// Also solve the DP at half the speed step and report how far the energy
+    /// moves (`dp_resolution_j`); about doubles the solve.
+    #[arg(long)]
+    pub resolution_check: bool,
     /// Population size.
     #[arg(long, default_value_t = defaults::STRATEGY_POPULATION)]
     pub population: usize,

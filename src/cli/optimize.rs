@@ -287,7 +287,7 @@ fn strategy_case(
     regen: bool,
     genome: GaGenome,
     settings: &GaSettings,
-    dp_step_mps: f64,
+    dp: DpSettings,
     unconstrained: &mut Vec<(bool, Option<(f64, f64)>)>,
 ) -> anyhow::Result<StrategyReport> {
     let brake = BrakeMode::with_regen(regen);
@@ -298,13 +298,8 @@ fn strategy_case(
             genome,
             settings: settings.clone(),
         }),
-        // The resolution check re-solves at half the step on the same samples, its
-        // λ search started around this answer's: about one solve more.
-        Method::Dp => Box::new(DpSolver(DpSettings {
-            speed_step_mps: dp_step_mps,
-            resolution_check: true,
-            ..DpSettings::default()
-        })),
+        // The price of drivability is searched on the DP's own transitions.
+        Method::Dp => Box::new(DpSolver(dp)),
     };
     let what = format!(
         "strategy {}{} ({})",
@@ -338,6 +333,9 @@ fn strategy_case(
         o.lambda_j_per_s,
         o.resolution_j,
     );
+    if method == Method::Dp && !unconstrained.iter().any(|(r, _)| *r == regen) {
+        unconstrained.push((regen, o.unconstrained));
+    }
     let (run, _) = run_report(s, &Course::new(s), &z, brake);
     let drivability = drivable::check(s, &z, &o.summary);
     // The unconstrained optimum, solved once per brake mode.
@@ -453,7 +451,12 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
             regen,
             genome,
             &settings,
-            args.dp_speed_step_mps,
+            DpSettings {
+                speed_step_mps: args.dp_speed_step_mps,
+                resolution_check: args.resolution_check,
+                price_of_drivability: true,
+                ..DpSettings::default()
+            },
             &mut unconstrained,
         )?);
     }

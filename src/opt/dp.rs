@@ -79,6 +79,11 @@ pub struct DpSettings {
     /// started around this answer's) and report the energy that moves
     /// ([`DpOutcome::resolution_j`]); about doubles the run time.
     pub resolution_check: bool,
+    /// Also search the scenario without its drivability constraints on the same
+    /// transitions (they do not depend on them) and report that optimum
+    /// ([`DpOutcome::unconstrained`]): the price of drivability for a search more,
+    /// without building the transitions again.
+    pub price_of_drivability: bool,
 }
 
 impl Default for DpSettings {
@@ -89,6 +94,7 @@ impl Default for DpSettings {
             bisection_iterations: 30,
             lambda_tolerance: 1e-2,
             resolution_check: false,
+            price_of_drivability: false,
         }
     }
 }
@@ -111,6 +117,11 @@ pub struct DpOutcome {
     /// were relaxed (the pulse cap dropped, the minimum run shortened): the plan
     /// is then only checked ([`crate::sim::drivable::check`]), not guaranteed.
     pub drivability_relaxed: bool,
+    /// With [`DpSettings::price_of_drivability`]: the optimum without the
+    /// drivability constraints (energy J, race time s), when the scenario has
+    /// any and that optimum meets the time (as
+    /// [`crate::opt::price::unconstrained_optimum`], to the bit).
+    pub unconstrained: Option<(f64, f64)>,
 }
 
 /// What every part of the DP reads: the scenario, its course and integrator, the
@@ -314,6 +325,7 @@ fn outcome(ctx: &Ctx, grid: &Grid, found: Found, evaluations: usize) -> DpOutcom
         evaluations: evaluations + found.evaluations,
         resolution_j: None,
         drivability_relaxed: ctx.runs.relaxed,
+        unconstrained: None,
     }
 }
 
@@ -355,8 +367,27 @@ fn solve_from(
         cancel,
         &mut observe,
     )?;
-    drop(table);
     let mut o = outcome(&ctx, &grid, found, built);
+    if settings.price_of_drivability && scenario.drivability.constrains(scenario.limits.segment_m) {
+        let free = scenario.unconstrained();
+        let fctx = context(&free, course, brake, settings, start);
+        let f = search(
+            &fctx,
+            &table,
+            &grid,
+            settings,
+            None,
+            &pool,
+            &mut step,
+            cancel,
+            &mut observe,
+        )?;
+        o.evaluations += f.evaluations;
+        o.unconstrained = f
+            .best
+            .map(|b| (b.rolled.summary.energy_j, b.rolled.summary.lap_time_s));
+    }
+    drop(table);
     if settings.resolution_check {
         let fine = Grid::new(
             0.5 * settings.speed_step_mps,

@@ -83,4 +83,7 @@ pub struct StrategyOutcome {
     /// The DP's resolution check: how far the energy moves on a halved speed grid, J
     /// (when asked for; None for the other solvers).
     pub resolution_j: Option<f64>,
+    /// The DP's optimum without the drivability constraints, from the same
+    /// transitions (energy J, time s; when asked for: None for the other solvers).
+    pub unconstrained: Option<(f64, f64)>,
 }

@@ -129,6 +129,7 @@ impl StrategySolver for DpSolver {
             history: Vec::new(),
             lambda_j_per_s: Some(o.lambda_j_per_s),
             resolution_j: o.resolution_j,
+            unconstrained: o.unconstrained,
         })
     }
 }
@@ -170,6 +171,7 @@ impl StrategySolver for PulseAndGlideSolver {
             history: Vec::new(),
             lambda_j_per_s: None,
             resolution_j: None,
+            unconstrained: None,
         })
     }
 }

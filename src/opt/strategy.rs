@@ -225,6 +225,7 @@ impl StrategyOutcome {
             history,
             lambda_j_per_s: None,
             resolution_j: None,
+            unconstrained: None,
         }
     }
 }
