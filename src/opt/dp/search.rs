@@ -267,14 +267,14 @@ impl Search<'_> {
             }
             let pair = [h * step.powi(2 * round), h * step.powi(2 * round + 1)];
             let mut found = None;
-            for (c, policy) in self.solve_pair_keeping(pair, true) {
+            for (c, policy) in self.solve_pair_timed(pair) {
                 tally.tell(&c);
                 if found.is_none() && self.fast_enough(&c) {
                     self.consider(&c, best);
                     self.keep(policy);
                     found = Some(c);
-                } else if let Some(p) = policy {
-                    p.recycle(self.pool);
+                } else {
+                    policy.recycle(self.pool);
                 }
             }
             if found.is_some() {
@@ -284,31 +284,20 @@ impl Search<'_> {
         None
     }
 
-    /// Two unguarded roll-outs at once; with `timed`, their policies are passed
-    /// with the time to go and handed back (otherwise recycled).
-    fn solve_pair_keeping(
-        &self,
-        [a, b]: [f64; 2],
-        timed: bool,
-    ) -> [(Candidate, Option<Policy>); 2] {
+    /// Two unguarded roll-outs at once, their policies passed with the time to go
+    /// and handed back.
+    fn solve_pair_timed(&self, [a, b]: [f64; 2]) -> [(Candidate, Policy); 2] {
         let one = |lambda: f64| {
-            let policy = self.backward(lambda, timed);
+            let policy = self.backward(lambda, true);
             let rolled = rollout(self.ctx, self.grid, &policy, None);
-            let c = Candidate { lambda, rolled };
-            if timed {
-                (c, Some(policy))
-            } else {
-                policy.recycle(self.pool);
-                (c, None)
-            }
+            (Candidate { lambda, rolled }, policy)
         };
         let (ca, cb) = rayon::join(|| one(a), || one(b));
         [ca, cb]
     }
 
-    /// Keeps `policy` (if any) as the guard candidate, recycling the one before.
-    fn keep(&self, policy: Option<Policy>) {
-        let Some(policy) = policy else { return };
+    /// Keeps `policy` as the guard candidate, recycling the one before.
+    fn keep(&self, policy: Policy) {
         if let Ok(mut kept) = self.kept.lock()
             && let Some(old) = kept.replace(policy)
         {
