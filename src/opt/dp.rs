@@ -427,7 +427,8 @@ pub struct Prepared {
     table: Table,
     /// Segment runs to build it.
     runs: usize,
-    /// The buffers of the re-plans' value functions, kept from one to the next.
+    /// The buffers of the re-plans' value functions (from after the start),
+    /// kept from one to the next.
     pool: Pool,
 }
 
@@ -493,7 +494,11 @@ impl Prepared {
             first: stage,
             ..self.grid
         };
-        let (table, pool) = (&self.table, &self.pool);
+        // A plan of the whole race is made once, before the start; its buffers,
+        // larger than any re-plan's, are not kept.
+        let whole = Pool::default();
+        let pool = if stage == 0 { &whole } else { &self.pool };
+        let table = &self.table;
         let found = search(
             &ctx,
             table,
