@@ -118,16 +118,10 @@ fn roll(
         choices.iter_mut().for_each(score);
         // Ties keep the enumeration order.
         choices.sort_by(|x, y| x.q.total_cmp(&y.q).then(x.code.cmp(&y.code)));
-        let pick = match guard {
-            None => 0,
-            Some(_) => choices
-                .iter()
-                .position(|c| c.projected_s <= ctx.t_max_s)
-                .unwrap_or_else(|| {
-                    (0..choices.len())
-                        .min_by(|&i, &j| choices[i].projected_s.total_cmp(&choices[j].projected_s))
-                        .unwrap_or(0)
-                }),
+        let pick = if guard.is_some() {
+            within_time(&choices, ctx.t_max_s)
+        } else {
+            0
         };
         let c = &choices[pick];
         let a = if zone_last.is_some() {
@@ -167,6 +161,19 @@ fn roll(
         summary,
         evaluations: evaluations + n - ctx.start.stage,
     }
+}
+
+/// Under a guard: the best-ranked of the (ranked) choices whose projected finish
+/// meets the limit, or else the one projected to finish soonest.
+fn within_time(choices: &[Choice], t_max_s: f64) -> usize {
+    choices
+        .iter()
+        .position(|c| c.projected_s <= t_max_s)
+        .unwrap_or_else(|| {
+            (0..choices.len())
+                .min_by(|&i, &j| choices[i].projected_s.total_cmp(&choices[j].projected_s))
+                .unwrap_or(0)
+        })
 }
 
 fn choice(code: u32, state: LapState, ended: bool) -> Choice {
