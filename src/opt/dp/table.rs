@@ -14,7 +14,7 @@ use rayon::prelude::*;
 
 use super::Ctx;
 use super::grid::{BIG, Grid, Stored, lerp};
-use super::runs::{Moves, Runs};
+use super::runs::Runs;
 use super::samples::{Interpolated, Samples};
 use super::transition::{Next, judge};
 
@@ -172,6 +172,14 @@ impl Table {
         self.runs
     }
 
+    /// The most (action, next state) pairs of any stage.
+    fn most_pairs(&self, runs: &Runs) -> usize {
+        (0..self.first.len())
+            .map(|k| runs.grouped(k).pairs.len())
+            .max()
+            .unwrap_or(0)
+    }
+
     /// The backward pass for one λ: at every node of every stage of `grid` (the
     /// table's grid, or the same from a later first stage: a plan that starts
     /// later), in every action state of `runs`, the least E + λ·T to go and, with
@@ -185,42 +193,90 @@ impl Table {
         with_time: bool,
         pool: &Pool,
     ) -> Policy {
-        assert!(
-            grid.first >= self.start,
-            "a pass from before the table's start"
-        );
-        // The table's cells count from its own first stage; the policy's rows
-        // from the grid's.
+        assert!(grid.first >= self.start, "a pass before the table's start");
+        // The table's cells count from its own first stage, the rows from the grid's.
         let base = (grid.first - self.start) * grid.nodes;
-        let stride = grid.total() + 4;
-        let nodes = grid.nodes;
-        // Every node of every row is written below; only the sentinels need values.
-        let sentinels = |v: &mut Vec<Stored>, done: f64, out: f64| {
-            for s in 0..runs.states {
-                let t = s * stride + grid.total();
-                v[t..t + 2].fill(done as Stored);
-                v[t + 2..t + 4].fill(out as Stored);
-            }
-        };
-        let mut values = pool.take(runs.states * stride);
-        sentinels(&mut values, 0.0, BIG);
-        let mut time_to_go = Vec::new();
-        if with_time {
-            time_to_go = pool.take(runs.states * stride);
-            sentinels(&mut time_to_go, 0.0, BIG_TIME_S);
-        }
-        let most_pairs = (0..self.first.len())
-            .map(|k| runs.grouped(k).pairs.len())
-            .max()
-            .unwrap_or(0);
-        let mut sc = Scratch::new(nodes, most_pairs, with_time);
-        let at = Rows { stride, base };
+        let (stride, nodes) = (grid.total() + 4, grid.nodes);
+        let (mut values, mut time_to_go) = policy_buffers(grid, runs, with_time, pool);
+        let most_pairs = self.most_pairs(runs);
+        // Per stage: E + λ·T to go (and time) of each (action, next state) pair and
+        // one action's transitions, node by node; the least for a state and its time.
+        let mut q = vec![0.0; most_pairs * nodes];
+        let mut qt = vec![0.0; if with_time { most_pairs * nodes } else { 0 }];
+        let (mut least, mut least_t) = (vec![0.0; nodes], vec![0.0; nodes]);
+        let (mut here, mut took_s) = (vec![0.0; nodes], vec![0.0; nodes]);
+        let (mut cell, mut frac) = (vec![0usize; nodes], vec![0.0; nodes]);
         for k in (grid.first..self.first.len()).rev() {
+            let na = self.actions[k];
+            let first = self.first[k];
             let moves = runs.grouped(k);
-            let ttg = with_time.then_some(&time_to_go[..]);
-            self.score_stage(k, moves, lambda, at, &values, ttg, &mut sc);
-            let ttg = with_time.then_some(&mut time_to_go[..]);
-            sc.settle_stage(moves, at, grid.row(k), &mut values, ttg);
+            // Each transition is read once and scored against every next state
+            // its action leads to.
+            for (i, targets) in moves.of_action.iter().enumerate() {
+                for j in 0..nodes {
+                    let y = first + j * na + i;
+                    took_s[j] = f64::from(self.time_s[y]);
+                    here[j] = self.cost_j[y] + lambda * took_s[j];
+                    cell[j] = self.cell[y] as usize - base;
+                    frac[j] = f64::from(self.frac[y]);
+                }
+                for &(p, ns) in targets {
+                    let next = &values[ns * stride..(ns + 1) * stride];
+                    let qp = &mut q[p * nodes..(p + 1) * nodes];
+                    for (j, qj) in qp.iter_mut().enumerate() {
+                        *qj = here[j] + lerp(next, cell[j], frac[j]);
+                    }
+                    if with_time {
+                        let next = &time_to_go[ns * stride..(ns + 1) * stride];
+                        let tp = &mut qt[p * nodes..(p + 1) * nodes];
+                        for (j, tj) in tp.iter_mut().enumerate() {
+                            *tj = took_s[j] + lerp(next, cell[j], frac[j]);
+                        }
+                    }
+                }
+            }
+            for (s, pairs) in moves.of_state.iter().enumerate() {
+                let out = s * stride + grid.row(k);
+                let Some((&p0, rest)) = pairs.split_first() else {
+                    // No action is allowed from this state here.
+                    values[out..out + nodes].fill(BIG as Stored);
+                    if with_time {
+                        time_to_go[out..out + nodes].fill(BIG_TIME_S as Stored);
+                    }
+                    continue;
+                };
+                let row = |p: usize| p * nodes..(p + 1) * nodes;
+                least.copy_from_slice(&q[row(p0)]);
+                if with_time {
+                    least_t.copy_from_slice(&qt[row(p0)]);
+                }
+                // The first of equal values is kept (the rule's action order).
+                for &p in rest {
+                    let qp = &q[row(p)];
+                    if with_time {
+                        let tp = &qt[row(p)];
+                        for j in 0..nodes {
+                            if qp[j] < least[j] {
+                                (least[j], least_t[j]) = (qp[j], tp[j]);
+                            }
+                        }
+                    } else {
+                        for (v, &x) in least.iter_mut().zip(qp) {
+                            if x < *v {
+                                *v = x;
+                            }
+                        }
+                    }
+                }
+                for (v, &l) in values[out..out + nodes].iter_mut().zip(&least) {
+                    *v = l.min(BIG) as Stored;
+                }
+                if with_time {
+                    for (t, &l) in time_to_go[out..out + nodes].iter_mut().zip(&least_t) {
+                        *t = l as Stored;
+                    }
+                }
+            }
         }
         Policy {
             lambda,
@@ -229,143 +285,33 @@ impl Table {
             time_to_go,
         }
     }
-
-    /// Stage `k`'s E + λ·T to go of each (action, next state) pair, node by node,
-    /// into `sc.q` (and with `time_to_go`, the time to go along it into `sc.qt`):
-    /// each transition is read once and scored against every next state its
-    /// action leads to.
-    #[allow(clippy::too_many_arguments)]
-    fn score_stage(
-        &self,
-        k: usize,
-        moves: &Moves,
-        lambda: f64,
-        at: Rows,
-        values: &[Stored],
-        time_to_go: Option<&[Stored]>,
-        sc: &mut Scratch,
-    ) {
-        let (na, first, nodes) = (self.actions[k], self.first[k], sc.nodes);
-        for (i, targets) in moves.of_action.iter().enumerate() {
-            for j in 0..nodes {
-                let y = first + j * na + i;
-                sc.took_s[j] = f64::from(self.time_s[y]);
-                sc.here[j] = self.cost_j[y] + lambda * sc.took_s[j];
-                sc.cell[j] = self.cell[y] as usize - at.base;
-                sc.frac[j] = f64::from(self.frac[y]);
-            }
-            for &(p, ns) in targets {
-                let next = &values[ns * at.stride..(ns + 1) * at.stride];
-                let qp = &mut sc.q[p * nodes..(p + 1) * nodes];
-                for (j, qj) in qp.iter_mut().enumerate() {
-                    *qj = sc.here[j] + lerp(next, sc.cell[j], sc.frac[j]);
-                }
-                if let Some(t) = time_to_go {
-                    let next = &t[ns * at.stride..(ns + 1) * at.stride];
-                    let tp = &mut sc.qt[p * nodes..(p + 1) * nodes];
-                    for (j, tj) in tp.iter_mut().enumerate() {
-                        *tj = sc.took_s[j] + lerp(next, sc.cell[j], sc.frac[j]);
-                    }
-                }
-            }
-        }
-    }
 }
 
-/// How a pass addresses its rows: the length of one action state's rows, and
-/// the table's cells' offset from the grid's first row.
-#[derive(Clone, Copy)]
-struct Rows {
-    stride: usize,
-    base: usize,
-}
-
-/// A backward pass's per-stage buffers: E + λ·T to go of each (action, next
-/// state) pair node by node (and the time to go along it), one action's
-/// transitions laid out node by node, and the least for one state and its time.
-struct Scratch {
-    nodes: usize,
-    q: Vec<f64>,
-    qt: Vec<f64>,
-    least: Vec<f64>,
-    least_t: Vec<f64>,
-    here: Vec<f64>,
-    took_s: Vec<f64>,
-    cell: Vec<usize>,
-    frac: Vec<f64>,
-}
-
-impl Scratch {
-    fn new(nodes: usize, most_pairs: usize, with_time: bool) -> Self {
-        let v = || vec![0.0; nodes];
-        Self {
-            nodes,
-            q: vec![0.0; most_pairs * nodes],
-            qt: vec![0.0; if with_time { most_pairs * nodes } else { 0 }],
-            least: v(),
-            least_t: v(),
-            here: v(),
-            took_s: v(),
-            cell: vec![0; nodes],
-            frac: v(),
+/// A policy's value-function buffer (and with `with_time`, its time to go) from
+/// `pool`, one row of `grid` per action state of `runs`: every node of every row
+/// is written by the pass, so only the sentinels are set here.
+fn policy_buffers(
+    grid: &Grid,
+    runs: &Runs,
+    with_time: bool,
+    pool: &Pool,
+) -> (Vec<Stored>, Vec<Stored>) {
+    let stride = grid.total() + 4;
+    let sentinels = |v: &mut Vec<Stored>, done: f64, out: f64| {
+        for s in 0..runs.states {
+            let t = s * stride + grid.total();
+            v[t..t + 2].fill(done as Stored);
+            v[t + 2..t + 4].fill(out as Stored);
         }
+    };
+    let mut values = pool.take(runs.states * stride);
+    sentinels(&mut values, 0.0, BIG);
+    let mut time_to_go = Vec::new();
+    if with_time {
+        time_to_go = pool.take(runs.states * stride);
+        sentinels(&mut time_to_go, 0.0, BIG_TIME_S);
     }
-
-    /// Each state's value to go at the stage whose rows start at `row` (and with
-    /// `time_to_go`, the time of the pair that achieves it): the least of its
-    /// pairs' scores, the first of equal ones kept (the rule's action order).
-    fn settle_stage(
-        &mut self,
-        moves: &Moves,
-        at: Rows,
-        row: usize,
-        values: &mut [Stored],
-        mut time_to_go: Option<&mut [Stored]>,
-    ) {
-        let nodes = self.nodes;
-        let span = |p: usize| p * nodes..(p + 1) * nodes;
-        for (s, pairs) in moves.of_state.iter().enumerate() {
-            let out = s * at.stride + row;
-            let Some((&p0, rest)) = pairs.split_first() else {
-                // No action is allowed from this state here.
-                values[out..out + nodes].fill(BIG as Stored);
-                if let Some(t) = time_to_go.as_deref_mut() {
-                    t[out..out + nodes].fill(BIG_TIME_S as Stored);
-                }
-                continue;
-            };
-            let timed = time_to_go.is_some();
-            self.least.copy_from_slice(&self.q[span(p0)]);
-            if timed {
-                self.least_t.copy_from_slice(&self.qt[span(p0)]);
-            }
-            for &p in rest {
-                let qp = &self.q[span(p)];
-                if timed {
-                    let tp = &self.qt[span(p)];
-                    for j in 0..nodes {
-                        if qp[j] < self.least[j] {
-                            (self.least[j], self.least_t[j]) = (qp[j], tp[j]);
-                        }
-                    }
-                } else {
-                    for (v, &x) in self.least.iter_mut().zip(qp) {
-                        if x < *v {
-                            *v = x;
-                        }
-                    }
-                }
-            }
-            for (v, &l) in values[out..out + nodes].iter_mut().zip(&self.least) {
-                *v = l.min(BIG) as Stored;
-            }
-            if let Some(t) = time_to_go.as_deref_mut() {
-                for (t, &l) in t[out..out + nodes].iter_mut().zip(&self.least_t) {
-                    *t = l as Stored;
-                }
-            }
-        }
-    }
+    (values, time_to_go)
 }
 
 /// The transitions of stage `k`.
