@@ -5,7 +5,7 @@
 
 use ecolap::model::Scenario;
 use ecolap::opt::braking::optimize_braking;
-use ecolap::opt::dp::{DpOutcome, DpSettings, optimize_strategy_dp};
+use ecolap::opt::dp::{DpOutcome, DpSettings, Refine, optimize_strategy_dp};
 use ecolap::opt::ga::GaSettings;
 use ecolap::sim::rules::verdict;
 use ecolap::sim::{BrakeMode, BrakingSetup, Course, simulate_lap};
@@ -144,4 +144,89 @@ fn the_price_of_drivability_from_the_same_transitions_is_the_separate_solve() {
     assert_eq!((plain.z, plain.unconstrained), (o.z, None));
     let free = optimize_strategy_dp(&s.unconstrained(), BrakeMode::Regenerative, &settings);
     assert_eq!(free.unconstrained, None);
+}
+
+/// Self-consistency: the refinement on a finer tube about the plan saves on the
+/// unconstrained lap (the speed grid's interpolation: 34 J measured) and
+/// reports what it saved; on a drivable lap `auto` leaves it off, and `on`
+/// never makes the plan worse.
+#[test]
+fn the_refinement_on_a_finer_tube_saves_where_the_actions_are_free_and_never_costs() {
+    let solve = |s: &Scenario, refine: Refine| {
+        let settings = DpSettings {
+            refine,
+            ..DpSettings::default()
+        };
+        optimize_strategy_dp(s, BrakeMode::Regenerative, &settings)
+    };
+    let free = Scenario::default_embedded().unconstrained();
+    let (grid, refined) = (solve(&free, Refine::Off), solve(&free, Refine::Auto));
+    check(&free, &refined, ONE_LAP_REFERENCE_J);
+    assert_eq!(grid.refined_j, None);
+    let saved = refined.refined_j.expect("auto refines the free lap");
+    assert!(
+        (grid.summary.energy_j - refined.summary.energy_j - saved).abs() < 1e-6,
+        "{saved} J reported, {} J to {} J",
+        grid.summary.energy_j,
+        refined.summary.energy_j
+    );
+    assert!(saved > 10.0, "{saved} J saved");
+    let drivable = Scenario::default_embedded();
+    let (off, auto, on) = (
+        solve(&drivable, Refine::Off),
+        solve(&drivable, Refine::Auto),
+        solve(&drivable, Refine::On),
+    );
+    assert_eq!((auto.refined_j, auto.z), (None, off.z));
+    check(&drivable, &on, f64::INFINITY);
+    assert!(on.summary.energy_j <= off.summary.energy_j);
+    assert!(on.refined_j.is_some_and(|j| j >= 0.0));
+}
+
+/// Independent answers: no solver in ecolap finds a legal plan more than 0.02 %
+/// below the DP's, on the lap and the 7-lap race with a stop per lap, drivable
+/// and unconstrained: the band GA from three seeds with the paper's budget
+/// (on the lap; on the race it stays about 0.5 % above) and the GAs' local
+/// search of the actions in the exact simulator, started from the DP's plan.
+#[test]
+#[ignore = "slow tier: .ci/run runs it with --ignored"]
+fn no_solver_in_ecolap_beats_the_dp_by_more_than_two_hundredths_of_a_percent() {
+    use ecolap::opt::polish::ActionSearch;
+    use ecolap::opt::strategy::GaGenome;
+    use ecolap::sim::rules::Shortfalls;
+    let brake = BrakeMode::Regenerative;
+    let lap = Scenario::default_embedded();
+    let race = common::race(7, &[1200.0]);
+    let (lap_seeds, race_seeds): (&[u64], &[u64]) = (&[1, 2, 3], &[]);
+    for (name, s, ga_seeds) in [
+        ("lap", lap.clone(), lap_seeds),
+        ("free lap", lap.unconstrained(), lap_seeds),
+        ("race", race.clone(), race_seeds),
+        ("free race", race.unconstrained(), race_seeds),
+    ] {
+        let dp = optimize_strategy_dp(&s, brake, &DpSettings::default());
+        check(&s, &dp, f64::INFINITY);
+        let course = Course::new(&s);
+        let (z, _, _) = ActionSearch::new(&s, &course, brake).polish(dp.z.clone(), 12_000, None);
+        let polished = simulate_lap(&s, &course, &z, brake, None);
+        assert!(Shortfalls::of(&s.planning(), &polished).is_legal());
+        let mut others = vec![("local search", polished.energy_j)];
+        for &seed in ga_seeds {
+            let settings = GaGenome::Bands.settings(&s, 580, 100, seed);
+            let ga = GaGenome::Bands.optimize(&s, brake, &settings, None, |_| {});
+            assert!(ga.feasible);
+            others.push(("band GA", ga.summary.energy_j));
+        }
+        for (solver, energy_j) in others {
+            eprintln!(
+                "{name}: DP {:.1} J, {solver} {energy_j:.1} J",
+                dp.summary.energy_j
+            );
+            assert!(
+                dp.summary.energy_j <= energy_j * 1.0002,
+                "{name}: {solver} {energy_j:.1} J, DP {:.1} J",
+                dp.summary.energy_j
+            );
+        }
+    }
 }

@@ -22,11 +22,28 @@ const REGEN: BrakeMode = BrakeMode::Regenerative;
 
 /// A 3-lap race with a stop per lap, its DP plan and the plan's trace.
 fn race_and_plan() -> (Scenario, Vec<Action>, Vec<TracePoint>) {
-    let s = common::race(3, &[1200.0]);
+    plan_of(common::race(3, &[1200.0]))
+}
+
+/// The DP plan of `s` and its trace.
+fn plan_of(s: Scenario) -> (Scenario, Vec<Action>, Vec<TracePoint>) {
     let o = optimize_strategy_dp(&s, REGEN, &DpSettings::default());
     let mut tr = Vec::new();
     simulate_lap(&s, &Course::new(&s), &o.z, REGEN, Some(&mut tr));
     (s, o.z, tr)
+}
+
+/// The race state `late_s` behind the traced run `lap_m` into lap `lap` (of
+/// `length_m`).
+fn on_trace(tr: &[TracePoint], length_m: f64, lap: usize, lap_m: f64, late_s: f64) -> RaceState {
+    let (t, v, e) = at(tr, (lap - 1) as f64 * length_m + lap_m);
+    RaceState {
+        lap,
+        lap_m,
+        speed_mps: v,
+        elapsed_s: t + late_s,
+        energy_j: e,
+    }
 }
 
 /// Time, speed and energy of a trace at race distance `x` (interpolated).
@@ -62,36 +79,42 @@ fn a_plan_from_rest_on_the_start_line_is_the_whole_race_plan() {
 
 /// A race's re-planner (its transitions built once) plans what the one-off
 /// functions plan, to the bit: the whole race from rest, and the laps left from
-/// states on and off the plan (mid-lap, at a lap line, late), one after another.
+/// states on and off the plan (mid-lap, at a lap line, late), one after another;
+/// so it does for the unconstrained race, whose plans are refined on a tube.
 #[test]
 fn the_race_s_replanner_plans_what_a_replan_from_scratch_plans() {
-    let (s, z, tr) = race_and_plan();
-    let settings = DpSettings::default();
-    let replanner = Replanner::new(&s, REGEN, &settings);
-    let whole = replanner.plan_race();
-    assert_eq!(whole.z, z);
-    let length_m = s.track.length_m();
-    for (lap, lap_m, late_s) in [
-        (2, 0.0, 0.0),
-        (2, 1500.0, 4.0),
-        (3, 0.0, 10.0),
-        (1, 700.0, -3.0),
-    ] {
-        let (t, v, e) = at(&tr, (lap - 1) as f64 * length_m + lap_m);
-        let state = RaceState {
-            lap,
-            lap_m,
-            speed_mps: v,
-            elapsed_s: t + late_s,
-            energy_j: e,
-        };
-        let hint = Some(whole.lambda_j_per_s);
-        let kept = replanner.replan(&state, hint).unwrap();
-        let fresh = replan_near(&s, REGEN, &settings, &state, hint).unwrap();
-        assert_eq!(kept.z, fresh.z, "lap {lap} at {lap_m} m, {late_s} s late");
-        assert_eq!(kept.rest_energy_j, fresh.rest_energy_j);
-        assert_eq!(kept.projected_race_time_s, fresh.projected_race_time_s);
-        assert_eq!(kept.lambda_j_per_s, fresh.lambda_j_per_s);
+    let states: [&[(usize, f64, f64)]; 2] = [
+        &[
+            (2, 0.0, 0.0),
+            (2, 1500.0, 4.0),
+            (3, 0.0, 10.0),
+            (1, 700.0, -3.0),
+        ],
+        &[(2, 1500.0, 4.0), (3, 0.0, 10.0)],
+    ];
+    let (drivable, _, _) = race_and_plan();
+    for (s, states) in [drivable.clone(), drivable.unconstrained()]
+        .into_iter()
+        .zip(states)
+    {
+        let (s, z, tr) = plan_of(s);
+        let settings = DpSettings::default();
+        let replanner = Replanner::new(&s, REGEN, &settings);
+        let whole = replanner.plan_race();
+        assert_eq!(whole.z, z);
+        let refines = settings.refine.applies(&s);
+        assert_eq!(whole.refined_j.is_some(), refines);
+        for &(lap, lap_m, late_s) in states {
+            let state = on_trace(&tr, s.track.length_m(), lap, lap_m, late_s);
+            let hint = Some(whole.lambda_j_per_s);
+            let kept = replanner.replan(&state, hint).unwrap();
+            let fresh = replan_near(&s, REGEN, &settings, &state, hint).unwrap();
+            let place = format!("lap {lap} at {lap_m} m, {late_s} s late (refined: {refines})");
+            assert_eq!(kept.z, fresh.z, "{place}");
+            assert_eq!(kept.rest_energy_j, fresh.rest_energy_j, "{place}");
+            assert_eq!(kept.projected_race_time_s, fresh.projected_race_time_s);
+            assert_eq!(kept.lambda_j_per_s, fresh.lambda_j_per_s);
+        }
     }
 }
 
@@ -113,14 +136,7 @@ fn a_replan_from_the_plan_s_multiplier_spends_what_the_full_search_finds() {
         (2, 1500.0, -5.0),
         (3, 0.0, 6.0),
     ] {
-        let (t, v, e) = at(&tr, (lap - 1) as f64 * length_m + lap_m);
-        let state = RaceState {
-            lap,
-            lap_m,
-            speed_mps: v,
-            elapsed_s: t + late_s,
-            energy_j: e,
-        };
+        let state = on_trace(&tr, length_m, lap, lap_m, late_s);
         let quick = replanner
             .replan(&state, Some(whole.lambda_j_per_s))
             .unwrap();
@@ -146,19 +162,11 @@ fn a_replan_from_the_plan_s_multiplier_spends_what_the_full_search_finds() {
 #[test]
 fn after_losing_10_s_the_replan_is_legal_and_cheaper_than_the_old_plan_driven_faster() {
     let (s, _, tr) = race_and_plan();
-    let line_m = 2.0 * s.track.length_m();
-    let (t, v, e) = at(&tr, line_m);
-    let state = RaceState {
-        lap: 3,
-        lap_m: 0.0,
-        speed_mps: v,
-        elapsed_s: t + 10.0,
-        energy_j: e,
-    };
+    let state = on_trace(&tr, s.track.length_m(), 3, 0.0, 10.0);
     let r = replan(&s, REGEN, &DpSettings::default(), &state).unwrap();
     assert!(r.feasible && r.legal, "{:?}", r.broken);
     assert!(r.projected_race_time_s <= s.race_time_max_s());
-    assert!(r.projected_race_time_s >= t + 10.0);
+    assert!(r.projected_race_time_s >= state.elapsed_s);
 
     let mut faster = s.clone();
     faster.race.time_max_s = Some(s.race_time_max_s() - 3.0 * 10.0);
@@ -191,15 +199,8 @@ fn after_losing_10_s_the_replan_is_legal_and_cheaper_than_the_old_plan_driven_fa
 #[test]
 fn a_plan_from_mid_lap_counts_the_stops_made_and_keeps_to_the_plan() {
     let (s, _, tr) = race_and_plan();
-    let race_m = s.track.length_m() + 1500.0;
-    let (t, v, e) = at(&tr, race_m);
-    let state = RaceState {
-        lap: 2,
-        lap_m: 1500.0,
-        speed_mps: v,
-        elapsed_s: t,
-        energy_j: e,
-    };
+    let state = on_trace(&tr, s.track.length_m(), 2, 1500.0, 0.0);
+    let (race_m, e) = (s.track.length_m() + 1500.0, state.energy_j);
     let r = replan(&s, REGEN, &DpSettings::default(), &state).unwrap();
     assert!(r.feasible && r.legal, "{:?}", r.broken);
     assert_eq!(r.summary.stops_made, 3);

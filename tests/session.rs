@@ -200,6 +200,7 @@ fn a_strategy_that_no_longer_fits_is_not_applied() {
         z: vec![Action::Drive; 10],
         energy_j: 1.0,
         feasible: true,
+        priced: None,
     });
     assert!(s.message.contains("was not applied"), "{}", s.message);
     assert_eq!(s.settings.strategy, z);
@@ -207,6 +208,7 @@ fn a_strategy_that_no_longer_fits_is_not_applied() {
         z: vec![Action::Coast; z.len()],
         energy_j: 1.0,
         feasible: false,
+        priced: None,
     });
     assert!(s.message.contains("No strategy meets"), "{}", s.message);
     assert_eq!(s.settings.strategy, z);
@@ -711,4 +713,48 @@ fn the_race_day_tab_follows_a_headerless_logger_by_its_column_map() {
     t.open_scenario(&again);
     assert_eq!(t.race.form.columns, "time_s=2,distance_m=3,speed_kmh=5");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Self-consistency: the live DP job tells its plan first (unpriced) and then
+/// its last word, the same plan priced against the unconstrained optimum it
+/// searched on its own transitions: the separate solve's, to the bit.
+#[test]
+fn the_dp_job_sends_its_plan_before_its_price_from_the_same_solve() {
+    use ecolap::session::worker::{Job, Message};
+    use ecolap::sim::BrakeMode;
+    let s = ecolap::model::Scenario::default_embedded();
+    let mut job = Job::start(
+        JobKind::StrategyDp,
+        s.clone(),
+        BrakeMode::Regenerative,
+        1,
+        std::sync::Arc::new(|| {}),
+    )
+    .expect("a worker thread");
+    let t0 = std::time::Instant::now();
+    let (mut plan, mut last) = (None, None);
+    while last.is_none() {
+        assert!(t0.elapsed().as_secs() < 60, "the job never ended");
+        match job.poll() {
+            Some(Message::Plan(Outcome::Strategy { z, priced, .. })) => {
+                assert_eq!(priced, None, "the plan comes before its price");
+                plan = Some(z);
+            }
+            Some(Message::Done(o)) => last = Some(o),
+            Some(other) => panic!("{other:?}"),
+            None => std::thread::sleep(std::time::Duration::from_micros(200)),
+        }
+    }
+    let Some(Outcome::Strategy { z, priced, .. }) = last else {
+        panic!("{last:?}");
+    };
+    assert_eq!(
+        plan.as_ref(),
+        Some(&z),
+        "the plan told first is the last word's"
+    );
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let separate = ecolap::opt::price::unconstrained_optimum(&s, BrakeMode::Regenerative, &never);
+    assert!(separate.is_some());
+    assert_eq!(priced, Some(separate));
 }

@@ -281,6 +281,13 @@ pub struct OptStrategyArgs {
     /// moves (`dp_resolution_j`); about doubles the solve.
     #[arg(long)]
     pub resolution_check: bool,
+    /// DP: solve again on a tube about the plan (a 4× finer speed grid, 0.6 m/s
+    /// either side of its speeds) and keep the better plan (`dp_refined_j`: what
+    /// it saved). auto: where the actions are free (no minimum run beyond one
+    /// segment, no pulse cap), as in the unconstrained optimum behind the price of
+    /// drivability.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub dp_refine: DpRefineArg,
     /// Population size.
     #[arg(long, default_value_t = defaults::STRATEGY_POPULATION)]
     pub population: usize,
@@ -675,6 +682,23 @@ impl From<GaGenomeArg> for ecolap::opt::strategy::GaGenome {
         match g {
             GaGenomeArg::Bands => Self::Bands,
             GaGenomeArg::Plain => Self::Plain,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum DpRefineArg {
+    Auto,
+    On,
+    Off,
+}
+
+impl From<DpRefineArg> for ecolap::opt::dp::Refine {
+    fn from(r: DpRefineArg) -> Self {
+        match r {
+            DpRefineArg::Auto => Self::Auto,
+            DpRefineArg::On => Self::On,
+            DpRefineArg::Off => Self::Off,
         }
     }
 }

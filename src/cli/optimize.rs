@@ -241,6 +241,8 @@ struct StrategyReport {
     /// DP only: energy change when the speed grid step is halved, J.
     #[serde(skip_serializing_if = "Option::is_none")]
     dp_resolution_j: Option<f64>,
+    /// The energy the DP's refinement on a finer tube saved, J (where it ran).
+    dp_refined_j: Option<f64>,
     /// How drivable the plan is (time margin, short runs, pulses per lap).
     drivability: drivable::Report,
     /// The plan's energy above the unconstrained DP optimum (None when the
@@ -326,12 +328,13 @@ fn strategy_case(
     if !o.feasible {
         return Err(infeasible(s, &o.summary));
     }
-    let (z, generations, evaluations, lambda, resolution) = (
+    let (z, generations, evaluations, lambda, resolution, refined) = (
         o.z,
         o.generations,
         o.evaluations,
         o.lambda_j_per_s,
         o.resolution_j,
+        o.refined_j,
     );
     if method == Method::Dp && !unconstrained.iter().any(|(r, _)| *r == regen) {
         unconstrained.push((regen, o.unconstrained));
@@ -361,6 +364,7 @@ fn strategy_case(
         elapsed_s,
         lambda_j_per_s: lambda,
         dp_resolution_j: resolution,
+        dp_refined_j: refined,
         drivability,
         price_of_drivability,
     })
@@ -454,6 +458,7 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
             DpSettings {
                 speed_step_mps: args.dp_speed_step_mps,
                 resolution_check: args.resolution_check,
+                refine: args.dp_refine.into(),
                 price_of_drivability: true,
                 ..DpSettings::default()
             },
@@ -494,18 +499,29 @@ pub fn strategy(args: OptStrategyArgs) -> anyhow::Result<()> {
     for r in &reports {
         print_drivability(r);
     }
-    for r in reports.iter().filter(|r| r.method == "dp") {
-        if let (Some(l), Some(d)) = (r.lambda_j_per_s, r.dp_resolution_j) {
-            println!(
-                "DP ({}): λ = {l:.2} J/s; halving the speed grid moves the energy by {d:+.2} J",
-                if r.regen { "regen" } else { "no regen" }
-            );
-        }
-    }
+    print_dp_notes(&reports);
     if reports.len() == 4 {
         print_regen_comparison(&reports, &same);
     }
     Ok(())
+}
+
+/// The DP's own lines: the resolution check (when asked) and the refinement
+/// (where it ran), for each brake mode.
+fn print_dp_notes(reports: &[StrategyReport]) {
+    for r in reports.iter().filter(|r| r.method == "dp") {
+        let brake = if r.regen { "regen" } else { "no regen" };
+        if let (Some(l), Some(d)) = (r.lambda_j_per_s, r.dp_resolution_j) {
+            println!(
+                "DP ({brake}): λ = {l:.2} J/s; halving the speed grid moves the energy by {d:+.2} J"
+            );
+        }
+        if let Some(saved) = r.dp_refined_j {
+            println!(
+                "DP ({brake}): refined on a 4× finer speed grid about the plan: {saved:.1} J saved"
+            );
+        }
+    }
 }
 
 /// The scenario `optimize strategy` solves, its own options checked.

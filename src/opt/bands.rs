@@ -3,7 +3,7 @@
 //! choices), with another genome. Instead of one action per 10 m, a genome holds
 //! a speed offset per lap and a pulse-and-glide band (bottom and width) per
 //! section (`SECTION_M` long), shared by the laps of a race. It is decoded into
-//! actions by [`banded_pulse_and_glide`], which drives up to the band's top,
+//! actions by [`super::heuristic::banded_pulse_and_glide`], which drives up to the band's top,
 //! coasts down to its bottom, keeps the minimum action and brakes in each braking
 //! zone from the segment that stops the car at the line for the least energy.
 //! After the GA, a memetic step ([`ActionSearch::polish`]) searches the actions of
@@ -20,6 +20,8 @@
 //! penalty ([`crate::sim::rules::cost_j`] against the plan's time limit) and the
 //! same repair as the plain GA where the pulse cap needs it.
 
+use std::collections::HashMap;
+use std::sync::Mutex;
 use std::sync::atomic::AtomicBool;
 
 use rand::SeedableRng;
@@ -27,11 +29,11 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use super::ga::{self, GaSettings, Gene, Problem, Progress};
-use super::heuristic::{banded_pulse_and_glide, best_band_kmh};
+use super::heuristic::{banded_pulse_and_glide_run, best_band_kmh};
 use super::plan::{PlanJudge, StrategyOutcome};
 use super::polish::ActionSearch;
 use crate::model::Scenario;
-use crate::sim::{Action, BrakeMode, Course};
+use crate::sim::{Action, BrakeMode, Course, LapSummary};
 use crate::units::kmh_to_mps;
 
 /// The length of one band's section, m.
@@ -62,7 +64,18 @@ pub struct BandProblem<'a> {
     lap_of: Vec<usize>,
     band_of: Vec<usize>,
     laps: usize,
+    /// The cost of every plan run so far, where the decode's own run does not
+    /// stand for it (the repair moved an action, or the decode gave up early):
+    /// the genomes of a converging population decode to plans already run
+    /// (about three in four over the paper's budget on the lap), and a run is
+    /// deterministic, so its cost is looked up rather than run again (the
+    /// result is the same to the bit).
+    costs: Mutex<HashMap<Vec<Action>, f64>>,
 }
+
+/// The most plans whose costs a band problem keeps ([`BandProblem`]'s look-up):
+/// a 7-lap race's plan is about 2.4 kB, so at most about 50 MB.
+const MAX_KEPT_PLANS: usize = 20_000;
 
 /// How much of a race's start (from rest) and end (the final glide) have bands
 /// of their own, m.
@@ -124,6 +137,7 @@ impl<'a> BandProblem<'a> {
             lap_of,
             band_of,
             laps,
+            costs: Mutex::default(),
         }
     }
 
@@ -140,6 +154,12 @@ impl<'a> BandProblem<'a> {
 
     /// The actions a genome decodes to (repaired where the drivability needs it).
     pub fn actions(&self, genome: &[f64]) -> Vec<Action> {
+        self.decoded(genome).0
+    }
+
+    /// [`BandProblem::actions`], and the summary of their run where the decode
+    /// ran them to the end and the repair left them as they were.
+    fn decoded(&self, genome: &[f64]) -> (Vec<Action>, Option<LapSummary>) {
         let band = |k: usize| {
             let offset = genome.get(self.lap_of[k]).copied().unwrap_or(0.0);
             let j = self.laps + 2 * self.band_of[k];
@@ -148,9 +168,15 @@ impl<'a> BandProblem<'a> {
             (kmh_to_mps(low), kmh_to_mps(low + width))
         };
         let j = &self.judge;
-        let mut z = banded_pulse_and_glide(j.scenario, j.course, band, j.brake).into_actions();
+        let (strategy, run) = banded_pulse_and_glide_run(j.scenario, j.course, band, j.brake);
+        let mut z = strategy.into_actions();
+        if run.is_none() || !j.repairs() {
+            return (z, run);
+        }
+        let decoded = z.clone();
         j.repair(&mut z);
-        z
+        let run = run.filter(|_| z == decoded);
+        (z, run)
     }
 }
 
@@ -159,7 +185,22 @@ impl Problem for BandProblem<'_> {
         &self.genes
     }
     fn cost(&self, genome: &[f64]) -> f64 {
-        self.judge.cost_of(&self.judge.run(&self.actions(genome)))
+        let (z, run) = self.decoded(genome);
+        // The decode's own run is the plan's (the same steps from rest).
+        if let Some(run) = run {
+            return self.judge.cost_of(&run);
+        }
+        let known = self.costs.lock().ok().and_then(|c| c.get(&z).copied());
+        if let Some(cost) = known {
+            return cost;
+        }
+        let cost = self.judge.cost_of(&self.judge.run(&z));
+        if let Ok(mut c) = self.costs.lock()
+            && c.len() < MAX_KEPT_PLANS
+        {
+            c.insert(z, cost);
+        }
+        cost
     }
 }
 
@@ -270,6 +311,49 @@ pub fn optimize_strategy_bands(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::simulate_lap;
+
+    /// Self-consistency: where the decode's own run stands for the plan's, it
+    /// is the plan's run from rest (every field but the list of stops, so the
+    /// same cost to the bit), over 60 random genomes each of the lap, a 3-lap
+    /// race with a stop per lap, and the lap without drivability (no repair);
+    /// and it stands for most of them.
+    #[test]
+    fn the_decode_s_own_run_is_the_plan_s_run() {
+        let lap = Scenario::default_embedded();
+        let mut race = lap.clone();
+        race.race.laps = 3;
+        race.race.stops_m = vec![1200.0];
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for s in [lap.clone(), race, lap.unconstrained()] {
+            let course = Course::new(&s);
+            let p = BandProblem::new(&s, &course, BrakeMode::Regenerative);
+            let mut stood = 0;
+            for _ in 0..60 {
+                let genome: Vec<f64> = p
+                    .genes()
+                    .iter()
+                    .map(|g| match g {
+                        Gene::Real { lo, hi } => rand::Rng::random_range(&mut rng, *lo..*hi),
+                        Gene::Discrete(_) => 0.0,
+                    })
+                    .collect();
+                let (z, run) = p.decoded(&genome);
+                let Some(run) = run else { continue };
+                stood += 1;
+                let again = simulate_lap(&s, &course, &z, BrakeMode::Regenerative, None);
+                assert_eq!(
+                    LapSummary {
+                        stops: again.stops.clone(),
+                        ..run.clone()
+                    },
+                    again
+                );
+                assert_eq!(p.judge.cost_of(&run), p.judge.cost_of(&again));
+            }
+            assert!(stood >= 30, "the decode's run stood for {stood} of 60");
+        }
+    }
 
     /// Independent answer: in a 3-lap race the laps share their sections' bands
     /// (segment k of lap 2 uses the band of segment k of lap 1), the first 300 m

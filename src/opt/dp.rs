@@ -84,7 +84,47 @@ pub struct DpSettings {
     /// ([`DpOutcome::unconstrained`]): the price of drivability for a search more,
     /// without building the transitions again.
     pub price_of_drivability: bool,
+    /// Whether to solve again on a tube about the plan found ([`Refine`]).
+    pub refine: Refine,
 }
+
+/// The refinement of a plan on a tube about it ([`Grid::tube`]: a grid
+/// [`TUBE_REFINEMENT`] times finer, [`TUBE_HALF_WIDTH_MPS`] either side of the
+/// plan's speeds), its λ search started around the grid's answer, the better
+/// legal plan kept ([`DpOutcome::refined_j`]). Where every segment may take its
+/// own action, the grid's interpolation costs the plan about a tenth of a percent
+/// (the Assen lap: 35 019 J on the grid, 34 984 J refined, 34 982 J on a uniform
+/// grid of the tube's step); where the drivability choices make the runs last
+/// several segments, those choices and not the grid bound the plan (the refined
+/// plan was no better on the lap or the 7-lap race), and the tube costs about
+/// half a solve more.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub enum Refine {
+    /// Where the actions are free (no minimum run beyond one segment, no pulse
+    /// cap): the paper's problem, the unconstrained optimum.
+    #[default]
+    Auto,
+    On,
+    Off,
+}
+
+impl Refine {
+    /// Whether the plan of `scenario` is refined.
+    pub fn applies(self, scenario: &Scenario) -> bool {
+        match self {
+            Refine::Auto => !scenario
+                .drivability
+                .constrains_actions(scenario.limits.segment_m),
+            Refine::On => true,
+            Refine::Off => false,
+        }
+    }
+}
+
+/// How many times finer a tube's speed step is than the grid's.
+pub const TUBE_REFINEMENT: f64 = 4.0;
+/// A tube's reach either side of the plan's speed, m/s.
+pub const TUBE_HALF_WIDTH_MPS: f64 = 0.6;
 
 impl Default for DpSettings {
     fn default() -> Self {
@@ -95,6 +135,7 @@ impl Default for DpSettings {
             lambda_tolerance: 1e-2,
             resolution_check: false,
             price_of_drivability: false,
+            refine: Refine::Auto,
         }
     }
 }
@@ -122,6 +163,9 @@ pub struct DpOutcome {
     /// any and that optimum meets the time (as
     /// [`crate::opt::price::unconstrained_optimum`], to the bit).
     pub unconstrained: Option<(f64, f64)>,
+    /// Where [`DpSettings::refine`] applies: the energy the tube's plan saves on
+    /// the grid's, J (0 when the grid's plan stays; `None` when not refined).
+    pub refined_j: Option<f64>,
 }
 
 /// What every part of the DP reads: the scenario, its course and integrator, the
@@ -201,14 +245,39 @@ pub fn optimize_strategy_dp_observed(
     cancel: &AtomicBool,
     observe: impl FnMut(&Progress),
 ) -> Option<DpOutcome> {
+    optimize_strategy_dp_staged(scenario, brake, settings, cancel, observe, |_| {})
+}
+
+/// As [`optimize_strategy_dp_observed`], telling `planned` of the plan as soon
+/// as it is found, before the price of drivability and the resolution check
+/// (what the app puts on screen while they run): the outcome so far, without
+/// them.
+pub fn optimize_strategy_dp_staged(
+    scenario: &Scenario,
+    brake: BrakeMode,
+    settings: &DpSettings,
+    cancel: &AtomicBool,
+    observe: impl FnMut(&Progress),
+    mut planned: impl FnMut(&DpOutcome),
+) -> Option<DpOutcome> {
     let course = Course::new(scenario);
     let start = Start {
         stage: 0,
         state: crate::sim::LapState::at_rest(),
     };
+    let watch = Watch {
+        observe,
+        planned: &mut planned,
+    };
     solve_from(
-        scenario, &course, brake, settings, start, None, cancel, observe,
+        scenario, &course, brake, settings, start, None, cancel, watch,
     )
+}
+
+/// Who hears of a solve: every multiplier tried, and the plan once found.
+struct Watch<'p, O> {
+    observe: O,
+    planned: &'p mut dyn FnMut(&DpOutcome),
 }
 
 /// The DP of the rest of the race from `state`, a state at the start of race
@@ -228,6 +297,10 @@ pub fn optimize_from(
     cancel: &AtomicBool,
 ) -> Option<DpOutcome> {
     let start = Start { stage, state };
+    let watch = Watch {
+        observe: |_: &Progress| {},
+        planned: &mut |_: &DpOutcome| {},
+    };
     solve_from(
         scenario,
         course,
@@ -236,7 +309,7 @@ pub fn optimize_from(
         start,
         hint_lambda,
         cancel,
-        |_| {},
+        watch,
     )
 }
 
@@ -326,6 +399,7 @@ fn outcome(ctx: &Ctx, grid: &Grid, found: Found, evaluations: usize) -> DpOutcom
         resolution_j: None,
         drivability_relaxed: ctx.runs.relaxed,
         unconstrained: None,
+        refined_j: None,
     }
 }
 
@@ -340,8 +414,12 @@ fn solve_from(
     start: Start,
     hint: Option<f64>,
     cancel: &AtomicBool,
-    mut observe: impl FnMut(&Progress),
+    watch: Watch<impl FnMut(&Progress)>,
 ) -> Option<DpOutcome> {
+    let Watch {
+        mut observe,
+        planned,
+    } = watch;
     let settings = &widened(scenario, settings);
     let ctx = context(scenario, course, brake, settings, start);
     let samples = Samples::new(&ctx, settings.speed_max_mps, cancel)?;
@@ -355,33 +433,37 @@ fn solve_from(
     let table = Table::build(&ctx, &grid, &samples, cancel)?;
     let built = samples.runs() + table.runs();
     let pool = Pool::default();
-    let near = hint.map(Near::Replan);
-    let found = search(
-        &ctx,
-        &table,
-        &grid,
-        settings,
-        near,
-        &pool,
-        &mut step,
-        cancel,
-        &mut observe,
-    )?;
-    let mut o = outcome(&ctx, &grid, found, built);
-    if settings.price_of_drivability && scenario.drivability.constrains(scenario.limits.segment_m) {
-        let free = scenario.unconstrained();
-        let fctx = context(&free, course, brake, settings, start);
-        let f = search(
-            &fctx,
-            &table,
-            &grid,
+    let mut run = |ctx: &Ctx, table: &Table, grid: &Grid, near: Option<Near>| {
+        search(
+            ctx,
+            table,
+            grid,
             settings,
-            None,
+            near,
             &pool,
             &mut step,
             cancel,
             &mut observe,
-        )?;
+        )
+    };
+    let found = run(&ctx, &table, &grid, hint.map(Near::Replan))?;
+    let (found, refined_j) = refined(
+        &ctx,
+        settings.refine,
+        &samples,
+        &grid,
+        found,
+        cancel,
+        &mut run,
+    )?;
+    let mut o = outcome(&ctx, &grid, found, built);
+    o.refined_j = refined_j;
+    planned(&o);
+    if settings.price_of_drivability && scenario.drivability.constrains(scenario.limits.segment_m) {
+        let free = scenario.unconstrained();
+        let fctx = context(&free, course, brake, settings, start);
+        let f = run(&fctx, &table, &grid, None)?;
+        let (f, _) = refined(&fctx, settings.refine, &samples, &grid, f, cancel, &mut run)?;
         o.evaluations += f.evaluations;
         o.unconstrained = f
             .best
@@ -398,17 +480,7 @@ fn solve_from(
         let table = Table::build(&ctx, &fine, &samples, cancel)?;
         o.evaluations += table.runs();
         let hint = o.feasible.then_some(Near::OtherGrid(o.lambda_j_per_s));
-        let found = search(
-            &ctx,
-            &table,
-            &fine,
-            settings,
-            hint,
-            &pool,
-            &mut step,
-            cancel,
-            &mut observe,
-        )?;
+        let found = run(&ctx, &table, &fine, hint)?;
         o.evaluations += found.evaluations;
         o.resolution_j = found
             .best
@@ -418,6 +490,72 @@ fn solve_from(
     Some(o)
 }
 
+/// `found` refined where `refine` applies to the context's scenario
+/// ([`DpSettings::refine`]): the λ search again on a tube about its plan
+/// (`grid`'s step over [`TUBE_REFINEMENT`]), the better legal plan kept; with
+/// the energy the tube saved, J (`None` where it does not apply). `None` when
+/// cancelled.
+#[allow(clippy::too_many_arguments)]
+fn refined(
+    ctx: &Ctx,
+    refine: Refine,
+    samples: &Samples,
+    grid: &Grid,
+    found: Found,
+    cancel: &AtomicBool,
+    run: &mut impl FnMut(&Ctx, &Table, &Grid, Option<Near>) -> Option<Found>,
+) -> Option<(Found, Option<f64>)> {
+    if !refine.applies(ctx.scenario) {
+        return Some((found, None));
+    }
+    let Some(best) = &found.best else {
+        return Some((found, Some(0.0)));
+    };
+    let speeds = plan_speeds(ctx, &best.rolled.z);
+    let tube = Grid::tube(
+        grid.dv_mps / TUBE_REFINEMENT,
+        &speeds,
+        TUBE_HALF_WIDTH_MPS,
+        grid.first,
+        &ctx.twin,
+    );
+    let table = Table::build(ctx, &tube, samples, cancel)?;
+    let fine = run(ctx, &table, &tube, Some(Near::OtherGrid(best.lambda)))?;
+    let evaluations = found.evaluations + table.runs() + fine.evaluations;
+    let energy = |c: &Candidate| c.rolled.summary.energy_j;
+    let saved_j = fine
+        .best
+        .as_ref()
+        .map_or(0.0, |f| (energy(best) - energy(f)).max(0.0));
+    let best = match fine.best {
+        Some(f) if saved_j > 0.0 => Some(f),
+        _ => found.best,
+    };
+    Some((
+        Found {
+            best,
+            fallback: found.fallback,
+            evaluations,
+        },
+        Some(saved_j),
+    ))
+}
+
+/// The speed of plan `z` at the start of every stage (0 before the context's
+/// start; after the race's end, its last), m/s.
+fn plan_speeds(ctx: &Ctx, z: &[Action]) -> Vec<f64> {
+    let mut speeds = vec![0.0; ctx.n];
+    let mut st = ctx.start.state;
+    let mut ended = false;
+    for k in ctx.start.stage..ctx.n {
+        speeds[k] = st.speed_mps;
+        if !ended {
+            ended = ctx.stepper.segment(&mut st, k, z[k]);
+        }
+    }
+    speeds
+}
+
 /// The DP's transitions of a whole race on its grid, built once and searched from
 /// any start (a re-plan mid-race, [`crate::opt::replan::Replanner`]): the samples
 /// and the table do not depend on where the plan starts, nor on λ.
@@ -425,8 +563,8 @@ pub struct Prepared {
     settings: DpSettings,
     grid: Grid,
     table: Table,
-    /// Segment runs to build it.
-    runs: usize,
+    /// The exact runs its table was read off, for a refinement's tube.
+    samples: Samples,
     /// The buffers of the re-plans' value functions (from after the start),
     /// kept from one to the next.
     pool: Pool,
@@ -455,7 +593,7 @@ impl Prepared {
         let grid = Grid::new(settings.speed_step_mps, settings.speed_max_mps, 0, ctx.n);
         let table = Table::build(&ctx, &grid, &samples, cancel)?;
         Some(Self {
-            runs: samples.runs() + table.runs(),
+            samples,
             settings,
             grid,
             table,
@@ -463,13 +601,9 @@ impl Prepared {
         })
     }
 
-    /// Segment runs its samples and table took.
-    pub fn runs(&self) -> usize {
-        self.runs
-    }
-
     /// As [`optimize_from`] on these transitions (`scenario`, `course` and `brake`
-    /// those it was built for): only the λ search is run.
+    /// those it was built for): only the λ search is run (and, where
+    /// [`DpSettings::refine`] applies, the refinement on its tube).
     #[allow(clippy::too_many_arguments)]
     pub fn optimize_from(
         &self,
@@ -492,25 +626,32 @@ impl Prepared {
         // The rows of the stages from the start on.
         let grid = Grid {
             first: stage,
-            ..self.grid
+            ..self.grid.clone()
         };
         // A plan of the whole race is made once, before the start; its buffers,
         // larger than any re-plan's, are not kept.
         let whole = Pool::default();
         let pool = if stage == 0 { &whole } else { &self.pool };
-        let table = &self.table;
-        let found = search(
-            &ctx,
-            table,
-            &grid,
-            &self.settings,
-            hint_lambda.map(Near::Replan),
-            pool,
-            &mut step,
-            cancel,
-            &mut |_| {},
-        )?;
-        Some(outcome(&ctx, &grid, found, 0))
+        let mut run = |ctx: &Ctx, table: &Table, grid: &Grid, near: Option<Near>| {
+            search(
+                ctx,
+                table,
+                grid,
+                &self.settings,
+                near,
+                pool,
+                &mut step,
+                cancel,
+                &mut |_| {},
+            )
+        };
+        let found = run(&ctx, &self.table, &grid, hint_lambda.map(Near::Replan))?;
+        let refine = self.settings.refine;
+        let (found, refined_j) =
+            refined(&ctx, refine, &self.samples, &grid, found, cancel, &mut run)?;
+        let mut o = outcome(&ctx, &grid, found, 0);
+        o.refined_j = refined_j;
+        Some(o)
     }
 }
 

@@ -7,7 +7,9 @@ use rayon::prelude::*;
 
 use crate::model::{RestLine, Scenario, SegmentRule};
 use crate::sim::rules::{self, cost_j};
-use crate::sim::{Action, BrakeMode, Course, LapState, LapStepper, Strategy, simulate_lap};
+use crate::sim::{
+    Action, BrakeMode, Course, LapState, LapStepper, LapSummary, Strategy, simulate_lap,
+};
 use crate::units::kmh_to_mps;
 
 /// Builds a pulse-and-glide strategy between `low_kmh` and `high_kmh` for the
@@ -35,6 +37,19 @@ pub fn banded_pulse_and_glide(
     band_mps: impl Fn(usize) -> (f64, f64),
     brake: BrakeMode,
 ) -> Strategy {
+    banded_pulse_and_glide_run(scenario, course, band_mps, brake).0
+}
+
+/// [`banded_pulse_and_glide`] and the run it made on the way: the summary of
+/// the strategy's whole run (what [`crate::sim::simulate_lap`] of it gives, less
+/// its list of stops) when the heuristic ran it to its end, `None` when it gave
+/// up before (a zone without a stop line, or no way into one).
+pub fn banded_pulse_and_glide_run(
+    scenario: &Scenario,
+    course: &Course,
+    band_mps: impl Fn(usize) -> (f64, f64),
+    brake: BrakeMode,
+) -> (Strategy, Option<LapSummary>) {
     let rules = scenario.segment_rules();
     let lines = scenario.rest_lines();
     let stepper = LapStepper::new(scenario, course, brake);
@@ -51,6 +66,8 @@ pub fn banded_pulse_and_glide(
         .drivability
         .min_run_segments(scenario.limits.segment_m);
     let (mut run, mut run_free) = (0usize, false);
+    // Whether the run got to its end (the last segment, or where it ended).
+    let mut whole = true;
     let mut k = 0;
     while k < n {
         states.push(st);
@@ -94,10 +111,12 @@ pub fn banded_pulse_and_glide(
             }
             SegmentRule::BrakeZone => {
                 let Some(line) = lines.iter().find(|l| l.segment >= k).copied() else {
+                    whole = false;
                     break;
                 };
                 let chosen = zone_entry(scenario, &stepper, &rules, &z, &states, k, line, min);
                 let Some((from, zone, ended)) = chosen else {
+                    whole = false;
                     break;
                 };
                 z[from..k].fill(Action::Coast);
@@ -112,7 +131,10 @@ pub fn banded_pulse_and_glide(
             }
         }
     }
-    Strategy::new(z).unwrap_or_else(|_| Strategy::uniform(Action::Drive, n))
+    match Strategy::new(z) {
+        Ok(strategy) => (strategy, whole.then(|| stepper.summary(&st))),
+        Err(_) => (Strategy::uniform(Action::Drive, n), None),
+    }
 }
 
 /// Where the plan enters the braking zone at segment `k` before `line`: the
@@ -189,18 +211,17 @@ fn best_brake_start(
     first: usize,
     line: RestLine,
 ) -> ((Vec<Action>, LapState), bool, bool) {
-    let mut best: Option<(f64, Vec<Action>, LapState, bool)> = None;
+    let mut best: Option<(f64, usize, LapState, bool)> = None;
+    // The coast before the brake start is the same run for every later start:
+    // carried on one segment per start rather than run again.
+    let (mut coasted, mut coast_ended) = (*start, false);
     for b in first..=line.segment + 1 {
-        let zone: Vec<Action> = (first..=line.segment)
-            .map(|j| if j < b { Action::Coast } else { Action::Brake })
-            .collect();
-        let mut st = *start;
-        let mut ended = false;
-        for (j, &a) in (first..).zip(&zone) {
-            if stepper.segment(&mut st, j, a) {
-                ended = true;
-                break;
-            }
+        if b > first && !coast_ended {
+            coast_ended = stepper.segment(&mut coasted, b - 1, Action::Coast);
+        }
+        let (mut st, mut ended) = (coasted, coast_ended);
+        if !ended {
+            ended = (b..=line.segment).any(|j| stepper.segment(&mut st, j, Action::Brake));
         }
         // The rules' penalty of the stop (or the finish); a run that ended at a
         // mandatory stop ranks below every stop that goes on.
@@ -216,10 +237,13 @@ fn best_brake_start(
             energy
         };
         if best.as_ref().is_none_or(|x| score < x.0) {
-            best = Some((score, zone, st, ended));
+            best = Some((score, b, st, ended));
         }
     }
-    let (score, zone, st, ended) = best.expect("the zone has at least one candidate");
+    let (score, b, st, ended) = best.expect("the zone has at least one candidate");
+    let zone = (first..=line.segment)
+        .map(|j| if j < b { Action::Coast } else { Action::Brake })
+        .collect();
     ((zone, st), ended, score < 1e13)
 }
 

@@ -86,4 +86,7 @@ pub struct StrategyOutcome {
     /// The DP's optimum without the drivability constraints, from the same
     /// transitions (energy J, time s; when asked for: None for the other solvers).
     pub unconstrained: Option<(f64, f64)>,
+    /// The energy the DP's refinement on a finer tube saved, J (where it ran;
+    /// None for the other solvers).
+    pub refined_j: Option<f64>,
 }

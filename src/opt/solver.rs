@@ -130,6 +130,7 @@ impl StrategySolver for DpSolver {
             lambda_j_per_s: Some(o.lambda_j_per_s),
             resolution_j: o.resolution_j,
             unconstrained: o.unconstrained,
+            refined_j: o.refined_j,
         })
     }
 }
@@ -172,6 +173,7 @@ impl StrategySolver for PulseAndGlideSolver {
             lambda_j_per_s: None,
             resolution_j: None,
             unconstrained: None,
+            refined_j: None,
         })
     }
 }

@@ -226,6 +226,7 @@ impl StrategyOutcome {
             lambda_j_per_s: None,
             resolution_j: None,
             unconstrained: None,
+            refined_j: None,
         }
     }
 }

@@ -291,17 +291,26 @@ pub fn run(
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let baseline = solve(base, brake, dp, &[]);
-    solved();
-    let mut out: Vec<CaseResult> = scenarios
-        .par_iter()
-        .zip(cases)
-        .map(|((s, b), c)| {
-            let r = solve(s, *b, dp, c);
+    // The baseline beside the cases (each solve is parallel within, not
+    // throughout).
+    let (baseline, mut out) = rayon::join(
+        || {
+            let b = solve(base, brake, dp, &[]);
             solved();
-            r
-        })
-        .collect();
+            b
+        },
+        || {
+            scenarios
+                .par_iter()
+                .zip(cases)
+                .map(|((s, b), c)| {
+                    let r = solve(s, *b, dp, c);
+                    solved();
+                    r
+                })
+                .collect::<Vec<CaseResult>>()
+        },
+    );
     for c in &mut out {
         c.delta_j = c.race_energy_j - baseline.race_energy_j;
         c.delta_pct = 100.0 * c.delta_j / baseline.race_energy_j;

@@ -101,7 +101,8 @@ impl Session {
                 self.message = format!("The optimiser failed: {e}");
                 true
             }
-            Some(Message::Progress { .. }) | None => false,
+            // (An optimiser-tab job's plan is applied with its last word.)
+            Some(Message::Progress { .. } | Message::Plan(_)) | None => false,
         }
     }
 
@@ -139,7 +140,8 @@ impl Session {
                 z,
                 energy_j,
                 feasible,
-            } => self.apply_strategy(z, energy_j, feasible),
+                priced,
+            } => self.apply_strategy(z, energy_j, feasible, priced),
             // Only the live price job brings these.
             Outcome::Unconstrained(_) => {}
             Outcome::Regen(c) => {
@@ -165,7 +167,13 @@ impl Session {
 
     /// A strategy job's outcome: its gap to the DP noted, applied when it is legal
     /// and for the scenario on screen (else said why not).
-    fn apply_strategy(&mut self, z: Vec<Action>, energy_j: f64, feasible: bool) {
+    fn apply_strategy(
+        &mut self,
+        z: Vec<Action>,
+        energy_j: f64,
+        feasible: bool,
+        priced: Option<Option<(f64, f64)>>,
+    ) {
         self.last_feasible = Some(feasible);
         if feasible && self.job_kind == Some(JobKind::StrategyDp) {
             self.dp_energy = Some((self.job_rev, energy_j));
@@ -194,7 +202,7 @@ impl Session {
             };
             self.message = format!("Applied the optimal strategy: {energy_j:.0} J {per}.");
             self.resimulate();
-            self.price_plan();
+            self.price_plan(priced);
             if self.job_kind == Some(JobKind::StrategyDp) {
                 // The same DP as the live one: the optimum of this scenario.
                 self.strategy_is_optimal(self.job_started.elapsed().as_secs_f64());

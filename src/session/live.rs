@@ -199,16 +199,26 @@ impl Session {
         }
     }
 
-    /// Starts pricing the strategy on screen (an optimiser's plan for the
-    /// scenario on screen): the unconstrained optimum of the same scenario, on the
-    /// worker, after the plan itself is on screen. Nothing to price when the
-    /// scenario asks for no drivability.
-    pub(super) fn price_plan(&mut self) {
+    /// Prices the strategy on screen (an optimiser's plan for the scenario on
+    /// screen) against the unconstrained optimum of the same scenario: the one
+    /// its solve found (`priced`: the DP's, from its own transitions), or else
+    /// one solved on the worker after the plan itself is on screen. Nothing to
+    /// price when the scenario asks for no drivability.
+    pub(super) fn price_plan(&mut self, priced: Option<Option<(f64, f64)>>) {
         if let Some((_, job, _, _)) = self.live.price.take() {
             job.cancel();
         }
         let scenario = self.settings.scenario(&self.base);
         if !scenario.drivability.constrains(scenario.limits.segment_m) {
+            return;
+        }
+        if let Some(found) = priced {
+            let (rev, plan, energy_j) = (
+                self.live.rev,
+                self.settings.strategy.clone(),
+                self.results.lap.energy_j,
+            );
+            self.price = found.map(|(e, t)| (rev, plan, Price::of(energy_j, e, t)));
             return;
         }
         match Job::start(
@@ -239,7 +249,10 @@ impl Session {
         if let Some((rev, job, started)) = self.live.dp.as_mut() {
             let (rev, solve_s) = (*rev, started.elapsed().as_secs_f64());
             if let Some(msg) = job.poll() {
-                self.live.dp = None;
+                // A plan ahead of its price: the job goes on.
+                if !matches!(msg, Message::Plan(_)) {
+                    self.live.dp = None;
+                }
                 if rev == self.live.rev {
                     self.land_optimum(msg, solve_s);
                 }
@@ -266,23 +279,43 @@ impl Session {
         }
     }
 
+    /// Lands the live DP's word: its plan (ahead of its price, or with it),
+    /// or why there is none.
     fn land_optimum(&mut self, msg: Message, solve_s: f64) {
-        self.live.state = match msg {
-            Message::Done(Outcome::Strategy { z, feasible, .. })
-                if feasible && z.len() == self.base.segment_count() =>
-            {
-                self.settings.strategy = z;
-                self.resimulate();
-                self.dp_energy = Some((self.live.rev, self.results.lap.energy_j));
-                self.price_plan();
-                self.saw();
-                LiveState::Optimal { solve_s }
+        let (outcome, last) = match msg {
+            Message::Plan(o) => (o, false),
+            Message::Done(o) => (o, true),
+            Message::Failed(e) => {
+                self.live.state = LiveState::Failed(e);
+                return;
             }
-            Message::Done(_) => LiveState::Infeasible,
-            Message::Failed(e) => LiveState::Failed(e),
             // Cancelled runs are stale; a newer one is due or running.
             Message::Cancelled | Message::Progress { .. } => return,
         };
+        match outcome {
+            Outcome::Strategy {
+                z,
+                feasible,
+                priced,
+                ..
+            } if feasible && z.len() == self.base.segment_count() => {
+                // The last word after the plan brings only its price.
+                let landed = matches!(self.live.state, LiveState::Optimal { .. })
+                    && self.settings.strategy == z;
+                if !landed {
+                    self.settings.strategy = z;
+                    self.resimulate();
+                    self.dp_energy = Some((self.live.rev, self.results.lap.energy_j));
+                    self.saw();
+                    self.live.state = LiveState::Optimal { solve_s };
+                }
+                if last {
+                    self.price_plan(priced);
+                }
+            }
+            _ if !last => {}
+            _ => self.live.state = LiveState::Infeasible,
+        }
     }
 
     /// Takes the braking optimum as the torque function.

@@ -9,12 +9,12 @@ use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
 use crate::model::{ModelError, Scenario};
 use crate::opt::braking::optimize_braking;
 use crate::opt::defaults;
-use crate::opt::dp::DpSettings;
+use crate::opt::dp::{DpOutcome, DpSettings, optimize_strategy_dp_staged};
 use crate::opt::ga::{GaSettings, Progress};
 use crate::opt::price::unconstrained_optimum;
 use crate::opt::regen::{RegenComparison, regen_comparison};
 use crate::opt::sensitivity::{Case, cases, race_energies, sensitivity};
-use crate::opt::solver::{Control, DpSolver, GaSolver, StrategySolver};
+use crate::opt::solver::{Control, GaSolver, StrategySolver};
 use crate::opt::strategy::GaGenome;
 use crate::sim::{BrakeMode, BrakingSetup};
 
@@ -57,6 +57,11 @@ pub enum Outcome {
         z: Vec<crate::model::Action>,
         energy_j: f64,
         feasible: bool,
+        /// Whether the solve priced its plan itself, and what against: the DP
+        /// searches the unconstrained optimum (energy J, time s; `None` when the
+        /// scenario asks for no drivability or that optimum misses the time) on
+        /// its own transitions. `None` for the GA, whose plan a job prices.
+        priced: Option<Option<(f64, f64)>>,
     },
     /// The unconstrained optimum (energy J, time s), if feasible.
     Unconstrained(Option<(f64, f64)>),
@@ -111,6 +116,9 @@ pub enum Message {
         /// The DP's multiplier of the time limit at this roll-out, J/s.
         lambda_j_per_s: Option<f64>,
     },
+    /// The plan of a job that goes on (the DP's, while it prices it): an
+    /// [`Outcome::Strategy`], not yet priced. The job's last word follows.
+    Plan(Outcome),
     Done(Outcome),
     Cancelled,
     Failed(String),
@@ -273,6 +281,12 @@ impl Job {
                     }
                     self.evaluations = evaluations;
                 }
+                // The plan ahead of the job's end: the latest word so far.
+                plan @ Message::Plan(_) => {
+                    if last.is_none() {
+                        last = Some(plan);
+                    }
+                }
                 other => {
                     self.finished = true;
                     last = Some(other);
@@ -368,20 +382,9 @@ fn strategy_job(
     tx: &SyncSender<Message>,
     wake: &(dyn Fn() + Send + Sync),
 ) -> Option<Outcome> {
-    let solver: Box<dyn StrategySolver> = if kind == JobKind::StrategyGa {
-        Box::new(GaSolver::new(
-            GaGenome::default(),
-            s,
-            defaults::STRATEGY_POPULATION,
-            defaults::STRATEGY_GENERATIONS,
-            seed,
-        ))
-    } else {
-        Box::new(DpSolver(DpSettings::default()))
-    };
     // The DP tells its multiplier (λ) in `mean_cost`.
     let dp = kind == JobKind::StrategyDp;
-    let mut observe = |p: &Progress| {
+    let observe = |p: &Progress| {
         let msg = Message::Progress {
             generation: p.generation,
             best: p.best_cost,
@@ -390,6 +393,31 @@ fn strategy_job(
         };
         send(tx, msg, wake)
     };
+    if dp {
+        // The plan goes on screen at once; its price of drivability follows,
+        // from the same transitions.
+        let settings = DpSettings {
+            price_of_drivability: true,
+            ..DpSettings::default()
+        };
+        let plan = |o: &DpOutcome, priced| Outcome::Strategy {
+            energy_j: o.summary.energy_j,
+            feasible: o.feasible,
+            z: o.z.clone(),
+            priced,
+        };
+        let planned = |o: &DpOutcome| send(tx, Message::Plan(plan(o, None)), wake);
+        let o = optimize_strategy_dp_staged(s, brake, &settings, cancel, observe, planned)?;
+        return Some(plan(&o, Some(o.unconstrained)));
+    }
+    let solver = GaSolver::new(
+        GaGenome::default(),
+        s,
+        defaults::STRATEGY_POPULATION,
+        defaults::STRATEGY_GENERATIONS,
+        seed,
+    );
+    let mut observe = observe;
     let mut control = Control::new(Some(cancel), &mut observe);
     solver
         .solve(s, brake, &mut control)
@@ -397,6 +425,7 @@ fn strategy_job(
             energy_j: o.summary.energy_j,
             feasible: o.feasible,
             z: o.z,
+            priced: None,
         })
 }
 

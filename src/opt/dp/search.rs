@@ -82,8 +82,10 @@ impl Tally<'_> {
 /// Where a search starts when a λ near the answer is known.
 #[derive(Debug, Clone, Copy)]
 pub(super) enum Near {
-    /// Another grid's answer (the resolution check): the pair ±10 % around it
-    /// first; the search goes on as usual from the bracket it gives (or from 0).
+    /// Another grid's answer (the resolution check's coarser grid, a tube's
+    /// grid): the pair ±[`NEAR_STEP`] around it first, then pairs further out
+    /// on the side the answer lies ([`Search::bracket_near`]); the search goes
+    /// on as usual from the bracket they give (or from 0).
     OtherGrid(f64),
     /// The multiplier of the plan being re-planned. The frugal rankings under
     /// the guard ([`rollout_frugal`]) spend the time a too-fast guard leaves
@@ -93,6 +95,12 @@ pub(super) enum Near {
     /// [`REPLAN_ROUNDS`]) is the guard, its time to go kept from its own pass.
     Replan(f64),
 }
+
+/// Another grid's pairs ([`Near::OtherGrid`]): the relative step and the most
+/// pairs (out to about ×1.5 either way; a finer grid's answer has been found up
+/// to a tenth below the coarser one's: the Assen lap's tube, 53.3 → 47.7 J/s).
+pub(super) const NEAR_STEP: f64 = 1.1;
+pub(super) const NEAR_ROUNDS: usize = 3;
 
 /// A re-plan's pairs of multipliers: relative step and most rounds (to about
 /// ×2.5 the plan's; beyond, the search goes on from 0 as without a hint).
@@ -206,12 +214,8 @@ impl Search<'_> {
     ) -> Option<(f64, f64, Candidate)> {
         match self.hint {
             Some(Near::OtherGrid(h)) if h > 0.0 => {
-                let [a, b] = self.solve_pair(h / 1.1, h * 1.1);
-                tally.tell(&a);
-                tally.tell(&b);
-                if !self.fast_enough(&a) && self.fast_enough(&b) {
-                    self.consider(&b, best);
-                    return Some((a.lambda, b.lambda, b));
+                if let Some(found) = self.bracket_near(h, tally, best) {
+                    return Some(found);
                 }
             }
             Some(Near::Replan(h)) if h > 0.0 => {
@@ -249,6 +253,53 @@ impl Search<'_> {
                 _ => {}
             }
         }
+    }
+
+    /// Pairs about another grid's answer `h` ([`Near::OtherGrid`]): h ÷ and ×
+    /// [`NEAR_STEP`], then, while all tried are fast enough (or all too slow),
+    /// the next two steps down (or up), up to [`NEAR_ROUNDS`] pairs. Returns the
+    /// bracket (the largest too slow below the smallest fast enough, and that
+    /// candidate) once there is one.
+    fn bracket_near(
+        &self,
+        h: f64,
+        tally: &mut Tally,
+        best: &mut Option<Candidate>,
+    ) -> Option<(f64, f64, Candidate)> {
+        let mut pair = [h / NEAR_STEP, h * NEAR_STEP];
+        let (mut slow, mut fast): (Vec<f64>, Option<Candidate>) = (Vec::new(), None);
+        for _ in 0..NEAR_ROUNDS {
+            if self.cancelled() {
+                return None;
+            }
+            for c in self.solve_pair(pair[0], pair[1]) {
+                tally.tell(&c);
+                if !self.fast_enough(&c) {
+                    slow.push(c.lambda);
+                    continue;
+                }
+                self.consider(&c, best);
+                if fast.as_ref().is_none_or(|f| c.lambda < f.lambda) {
+                    fast = Some(c);
+                }
+            }
+            if let Some(hi) = &fast {
+                let below = slow.iter().copied().filter(|&l| l < hi.lambda);
+                if let Some(lo) = below.reduce(f64::max) {
+                    return Some((lo, hi.lambda, hi.clone()));
+                }
+            }
+            pair = match &fast {
+                // All fast enough: further down.
+                Some(hi) => [hi.lambda / NEAR_STEP.powi(2), hi.lambda / NEAR_STEP],
+                // All too slow: further up.
+                None => {
+                    let lo = slow.iter().copied().fold(h, f64::max);
+                    [lo * NEAR_STEP, lo * NEAR_STEP.powi(2)]
+                }
+            };
+        }
+        None
     }
 
     /// A re-plan's guard ([`Near::Replan`]): the smallest fast-enough multiplier

@@ -115,12 +115,20 @@ impl Table {
     pub fn build(ctx: &Ctx, grid: &Grid, samples: &Samples, cancel: &AtomicBool) -> Option<Self> {
         let n = ctx.n;
         // Each stage that is its own twin is run (its cells relative to the next
-        // stage's first node); the others share its runs.
+        // stage's first node); the others share its runs. A tube's stages share
+        // where their windows do.
+        let twin = |k: usize| {
+            if grid.uniform() {
+                ctx.twin[k]
+            } else {
+                grid.twin[k]
+            }
+        };
         let stages: Vec<Stage> = (0..n)
             .into_par_iter()
             .map(|k| {
                 // Stages before the start are never reached.
-                if k < ctx.start.stage || ctx.twin[k] != k || cancel.load(Ordering::Relaxed) {
+                if k < ctx.start.stage || twin(k) != k || cancel.load(Ordering::Relaxed) {
                     return Stage::default();
                 }
                 stage(ctx, grid, samples, k)
@@ -130,7 +138,7 @@ impl Table {
             return None;
         }
         let total: usize = (ctx.start.stage..n)
-            .map(|k| stages[ctx.twin[k]].cost_j.len())
+            .map(|k| stages[twin(k)].cost_j.len())
             .sum();
         let mut t = Table {
             first: Vec::with_capacity(n),
@@ -147,7 +155,7 @@ impl Table {
             if k < ctx.start.stage {
                 continue;
             }
-            let s = &stages[ctx.twin[k]];
+            let s = &stages[twin(k)];
             t.cost_j.extend_from_slice(&s.cost_j);
             t.time_s.extend_from_slice(&s.time_s);
             t.frac.extend_from_slice(&s.frac);
@@ -328,7 +336,7 @@ fn stage(ctx: &Ctx, grid: &Grid, samples: &Samples, k: usize) -> Stage {
     let s0_m = ctx.segment_start_m(k);
     let interpolate = samples.step_mps >= 2.0 * grid.dv_mps && samples.covers(k);
     for j in 0..grid.nodes {
-        let v = grid.speed_mps(j);
+        let v = grid.speed_mps(k, j);
         let weights = interpolate.then(|| samples.weights(v)).flatten();
         for (ai, &a) in actions.iter().enumerate() {
             let smooth = weights.and_then(|w| samples.interpolate(k, ai, w));
