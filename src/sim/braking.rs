@@ -273,8 +273,44 @@ struct Points {
     fraction: [f64; PADDED],
 }
 
+/// The braking-only path's working arrays, one set per thread ([`SCRATCH`]).
+struct Scratch {
+    points: Points,
+    base_loss_w: [f64; PADDED],
+    q: [f64; PADDED],
+    electric_power_w: [f64; PADDED],
+    brake_power_w: [f64; PADDED],
+}
+
+impl Scratch {
+    /// All zero (the reference torque's padding nodes, which no segment writes,
+    /// stay so).
+    fn new() -> Box<Self> {
+        Box::new(Self {
+            points: Points {
+                reference_nm: [0.0; PADDED],
+                torque_abs_nm: [0.0; PADDED],
+                cell: [0.0; PADDED],
+                fraction: [0.0; PADDED],
+            },
+            base_loss_w: [0.0; PADDED],
+            q: [0.0; PADDED],
+            electric_power_w: [0.0; PADDED],
+            brake_power_w: [0.0; PADDED],
+        })
+    }
+}
+
+thread_local! {
+    /// This thread's [`Scratch`].
+    static SCRATCH: std::cell::RefCell<Box<Scratch>> = std::cell::RefCell::new(Scratch::new());
+}
+
 impl NodeArrays {
     fn new(nodes: &[Node]) -> Box<Self> {
+        // Every quadrature fills the same nodes, so the per-thread scratch's
+        // padding is never written by one and read stale by another.
+        debug_assert_eq!(nodes.len(), NODES);
         let mut a = Box::new(Self {
             segments: Vec::new(),
             torque_fraction: [0.0; PADDED],
@@ -409,15 +445,20 @@ impl<'a> BrakingQuadrature<'a> {
     pub fn run(&self, torque_nm: &[f64; BRAKE_NODES]) -> BrakingSummary {
         match self.braking_inv_step {
             Some(inv_step) if torque_nm.iter().all(|t| t.is_finite() && *t <= 0.0) => {
-                #[cfg(target_arch = "x86_64")]
-                if std::arch::is_x86_feature_detected!("avx2") {
-                    // SAFETY: the CPU has AVX2, checked just above (the check is
-                    // cached by std). The code is the same; only the vector width
-                    // changes, and no sum is reordered (explicit lanes), so the
-                    // result is the same to the bit.
-                    return unsafe { self.run_braking_avx2(torque_nm, inv_step) };
-                }
-                self.run_braking(torque_nm, inv_step)
+                // The scratch is taken out here, so that the AVX2 build's body
+                // is the kernel itself (a closure inside it would be compiled
+                // without AVX2).
+                SCRATCH.with_borrow_mut(|scratch| {
+                    #[cfg(target_arch = "x86_64")]
+                    if std::arch::is_x86_feature_detected!("avx2") {
+                        // SAFETY: the CPU has AVX2, checked just above (the check
+                        // is cached by std). The code is the same; only the vector
+                        // width changes, and no sum is reordered (explicit lanes),
+                        // so the result is the same to the bit.
+                        return unsafe { self.run_braking_avx2(torque_nm, inv_step, scratch) };
+                    }
+                    self.run_braking(torque_nm, inv_step, scratch)
+                })
             }
             _ => self.run_general(torque_nm),
         }
@@ -469,27 +510,34 @@ impl<'a> BrakingQuadrature<'a> {
         &self,
         torque_nm: &[f64; BRAKE_NODES],
         inv_step: f64,
+        scratch: &mut Scratch,
     ) -> BrakingSummary {
-        self.run_braking(torque_nm, inv_step)
+        self.run_braking(torque_nm, inv_step, scratch)
     }
 
     /// [`BrakingQuadrature::run`] for braking torques (finite, ≤ 0) and a uniform
     /// |torque| axis (1 / step `inv_step`), in passes over the node arrays: the
     /// clamped torque and where it sits on the generator map, its loss, then the
-    /// rates and their sums (in `LANES` partial sums).
+    /// rates and their sums (in `LANES` partial sums). Works in `scratch`
+    /// (every array written before it is read, but for the reference torque's
+    /// padding, which stays 0): zeroing fresh arrays each run cost a sixth of it.
     #[inline(always)]
-    fn run_braking(&self, torque_nm: &[f64; BRAKE_NODES], inv_step: f64) -> BrakingSummary {
+    fn run_braking(
+        &self,
+        torque_nm: &[f64; BRAKE_NODES],
+        inv_step: f64,
+        scratch: &mut Scratch,
+    ) -> BrakingSummary {
         let a = &*self.arrays;
-        // Filled in place (a returned `Points` would be copied).
-        let mut p = Points {
-            reference_nm: [0.0; PADDED],
-            torque_abs_nm: [0.0; PADDED],
-            cell: [0.0; PADDED],
-            fraction: [0.0; PADDED],
-        };
-        self.operating_points(torque_nm, inv_step, &mut p);
+        let Scratch {
+            points: p,
+            base_loss_w,
+            q,
+            electric_power_w,
+            brake_power_w,
+        } = scratch;
+        self.operating_points(torque_nm, inv_step, p);
         // The lookups, one node at a time (no gather in SSE2).
-        let mut base_loss_w = [0.0; PADDED];
         for ((loss_w, &cell), f) in base_loss_w.iter_mut().zip(&p.cell).zip(&p.fraction) {
             let [base_w, rise_w] = self.cells[cell as i32 as usize];
             *loss_w = base_w + rise_w * f;
@@ -497,9 +545,6 @@ impl<'a> BrakingQuadrature<'a> {
         // Rates: Simpson weight × dt/dv, 0 where nothing decelerates (the select
         // on the divisor keeps the division unconditional, so it packs), and the
         // integrands it multiplies.
-        let mut q = [0.0; PADDED];
-        let mut electric_power_w = [0.0; PADDED];
-        let mut brake_power_w = [0.0; PADDED];
         let mut never_stops = false;
         for k in 0..PADDED {
             let brake_n = p.torque_abs_nm[k] * self.inv_r;
@@ -521,11 +566,11 @@ impl<'a> BrakingQuadrature<'a> {
             brake_power_w[k] = brake_n * a.speed_mps[k];
         }
         let sums = [
-            lane_sum(&q),
-            dot(&q, &a.speed_mps),
-            -dot(&q, &electric_power_w),
-            dot(&q, &brake_power_w),
-            dot(&q, &a.resistance_power_w),
+            lane_sum(q),
+            dot(q, &a.speed_mps),
+            -dot(q, electric_power_w),
+            dot(q, brake_power_w),
+            dot(q, &a.resistance_power_w),
         ];
         self.summary(!never_stops, sums)
     }
@@ -680,9 +725,9 @@ mod tests {
         for _ in 0..200 {
             let torque: [f64; BRAKE_NODES] =
                 std::array::from_fn(|_| rng.random_range(-120.0..=0.0));
-            let plain = q.run_braking(&torque, inv);
+            let plain = q.run_braking(&torque, inv, &mut Scratch::new());
             // SAFETY: AVX2 is present (checked above).
-            let wide = unsafe { q.run_braking_avx2(&torque, inv) };
+            let wide = unsafe { q.run_braking_avx2(&torque, inv, &mut Scratch::new()) };
             for (a, b) in [
                 (plain.recovered_energy_j, wide.recovered_energy_j),
                 (plain.braking_work_j, wide.braking_work_j),
