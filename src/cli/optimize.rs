@@ -57,6 +57,9 @@ struct BrakingOptReport<'a> {
     population: usize,
     elapsed_s: f64,
     evaluations_per_s: f64,
+    /// Of all attempts' evaluations, the braking runs made: a child that is a
+    /// copy of its parent takes the parent's cost.
+    cost_runs: usize,
 }
 
 pub fn braking(args: OptBrakingArgs) -> anyhow::Result<()> {
@@ -107,6 +110,7 @@ pub fn braking(args: OptBrakingArgs) -> anyhow::Result<()> {
         population: settings.population,
         elapsed_s,
         evaluations_per_s: total_evals as f64 / elapsed_s,
+        cost_runs: best.attempts.iter().map(|a| a.cost_runs).sum(),
     };
     if let Some(path) = &args.save {
         write_atomic(path, serde_json::to_string_pretty(&report)?.as_bytes())?;
@@ -149,8 +153,8 @@ pub fn braking(args: OptBrakingArgs) -> anyhow::Result<()> {
     }
     println!("  variance over attempts {:.4} J²", report.variance_j2);
     println!(
-        "  {total_evals} evaluations in {elapsed_s:.3} s ({:.0}/s)",
-        report.evaluations_per_s
+        "  {total_evals} evaluations in {elapsed_s:.3} s ({:.0}/s; {} braking runs, the rest copies of a parent)",
+        report.evaluations_per_s, report.cost_runs
     );
     Ok(())
 }

@@ -104,6 +104,8 @@ pub struct Attempt {
     pub recovered_energy_j: f64,
     pub generations: usize,
     pub evaluations: usize,
+    /// Of `evaluations`, the braking runs made (the rest were copies of a parent).
+    pub cost_runs: usize,
     #[serde(skip)]
     pub result: GaResult,
 }
@@ -221,6 +223,7 @@ fn run_attempts(
                         recovered_energy_j: -r.best_cost,
                         generations: r.generations,
                         evaluations: r.evaluations,
+                        cost_runs: r.cost_runs,
                         result: r,
                     }
                 })

@@ -15,6 +15,14 @@
 //! Determinism: every random draw happens on the calling thread in a fixed order;
 //! only the cost evaluations run in parallel (rayon), and their results are
 //! collected in order. The same seed gives the same result with any thread count.
+//!
+//! A child that is, bit for bit after the repair, a genome of the generation it
+//! was bred from or an earlier child (a crossover of parents that agree wherever
+//! the picks fell on the other, a mutation that a bound or the repair undid)
+//! takes that genome's cost instead of being run again: [`Problem::cost`] is a
+//! function of the genome alone, so the result is the same, and as a population
+//! converges about half its children are such copies (the braking
+//! optimisation's: 47 %).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -22,6 +30,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
+use rustc_hash::FxHashMap;
 use serde::Serialize;
 
 /// The domain of one gene.
@@ -153,7 +162,11 @@ pub struct GaResult {
     pub best: Vec<f64>,
     pub best_cost: f64,
     pub generations: usize,
+    /// Genomes costed: the initial population and every child.
     pub evaluations: usize,
+    /// Of `evaluations`, those whose cost was run (the rest were copies of a
+    /// genome already costed and took its cost).
+    pub cost_runs: usize,
     pub termination: Termination,
     /// Best cost after each generation (generation 0 = the initial population).
     pub history: Vec<f64>,
@@ -186,7 +199,7 @@ pub fn run<P: Problem + ?Sized>(
     let mut next: Vec<f64> = Vec::with_capacity(n * len);
     let mut children: Vec<f64> = Vec::with_capacity(n * len);
     let mut cost = evaluate(problem, &pop, len, n);
-    let mut evaluations = n;
+    let (mut evaluations, mut cost_runs) = (n, n);
     let mut order = ranked(&cost);
     let mut history = vec![cost[order[0]]];
     observe(&progress(0, &cost, order[0], evaluations));
@@ -219,8 +232,9 @@ pub fn run<P: Problem + ?Sized>(
         }
         .breed(problem, n_children, n_cross, &mut rng, &mut children);
         repair_all(problem, &mut children, len);
-        let child_cost = evaluate(problem, &children, len, n_children);
+        let (child_cost, runs) = evaluate_children(problem, &pop, &cost, &children, len);
         evaluations += n_children;
+        cost_runs += runs;
         next.clear();
         for &i in &order[..elite] {
             next.extend_from_slice(&pop[genome(i)]);
@@ -239,6 +253,7 @@ pub fn run<P: Problem + ?Sized>(
         best_cost: cost[order[0]],
         generations: generation,
         evaluations,
+        cost_runs,
         termination,
         history,
         elite: order[..elite.max(1)]
@@ -326,6 +341,97 @@ fn evaluate<P: Problem + ?Sized>(problem: &P, pop: &[f64], len: usize, count: us
             if c.is_nan() { f64::INFINITY } else { c }
         })
         .collect()
+}
+
+/// A genome as its bits, to look it up: two genomes are the same when every
+/// gene has the same bits (so −0 and 0 differ, as they might to a cost).
+struct Bits<'a>(&'a [f64]);
+
+impl PartialEq for Bits<'_> {
+    fn eq(&self, other: &Self) -> bool {
+        self.0.len() == other.0.len()
+            && self
+                .0
+                .iter()
+                .zip(other.0)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+    }
+}
+
+impl Eq for Bits<'_> {}
+
+impl std::hash::Hash for Bits<'_> {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        for x in self.0 {
+            state.write_u64(x.to_bits());
+        }
+    }
+}
+
+/// Where a child's cost comes from.
+#[derive(Clone, Copy)]
+enum Known {
+    /// The same genome in the generation it was bred from, with this cost.
+    Cost(f64),
+    /// The same genome as an earlier child.
+    Child(usize),
+    /// Its own run.
+    Run,
+}
+
+/// The costs of `children` (side by side, `len` values each), bred from `pop`
+/// (whose costs are `cost`): a child that is a genome of `pop` or an earlier
+/// child, bit for bit, takes that genome's cost; the others are run in
+/// parallel (NaN → ∞). Also how many were run.
+fn evaluate_children<P: Problem + ?Sized>(
+    problem: &P,
+    pop: &[f64],
+    cost: &[f64],
+    children: &[f64],
+    len: usize,
+) -> (Vec<f64>, usize) {
+    if len == 0 {
+        // Every genome is the empty one.
+        return (vec![cost[0]; children.len()], 0);
+    }
+    let mut seen: FxHashMap<Bits, Known> = FxHashMap::default();
+    seen.reserve(cost.len() + children.len() / len);
+    for (g, &c) in pop.chunks_exact(len).zip(cost) {
+        seen.entry(Bits(g)).or_insert(Known::Cost(c));
+    }
+    let known: Vec<Known> = children
+        .chunks_exact(len)
+        .enumerate()
+        .map(
+            |(k, g)| match *seen.entry(Bits(g)).or_insert(Known::Child(k)) {
+                Known::Child(j) if j == k => Known::Run,
+                other => other,
+            },
+        )
+        .collect();
+    let todo: Vec<usize> = (0..known.len())
+        .filter(|&k| matches!(known[k], Known::Run))
+        .collect();
+    let runs: Vec<f64> = todo
+        .par_iter()
+        .map(|&k| {
+            let c = problem.cost(&children[k * len..(k + 1) * len]);
+            if c.is_nan() { f64::INFINITY } else { c }
+        })
+        .collect();
+    let mut out = vec![f64::INFINITY; known.len()];
+    for (&k, &c) in todo.iter().zip(&runs) {
+        out[k] = c;
+    }
+    for (k, source) in known.iter().enumerate() {
+        match *source {
+            Known::Cost(c) => out[k] = c,
+            // An earlier child, so already filled.
+            Known::Child(j) => out[k] = out[j],
+            Known::Run => {}
+        }
+    }
+    (out, todo.len())
 }
 
 /// [`Problem::repair`] on every genome of `pop` (`len` values each), in parallel
@@ -489,5 +595,75 @@ mod tests {
         }
         // (The fallback may redraw the gene's own value.)
         assert!(changed > 0);
+    }
+
+    /// A problem that records every genome it runs: the cost is a weighted count
+    /// of the genes (−0 and 0 cost differently, as a cost may tell them apart).
+    struct Recording {
+        genes: Vec<Gene>,
+        runs: std::sync::Mutex<Vec<Vec<f64>>>,
+    }
+
+    impl Problem for Recording {
+        fn genes(&self) -> &[Gene] {
+            &self.genes
+        }
+        fn cost(&self, genome: &[f64]) -> f64 {
+            self.runs.lock().unwrap().push(genome.to_vec());
+            genome
+                .iter()
+                .enumerate()
+                .map(|(i, x)| (i + 1) as f64 * x + if x.is_sign_negative() { 0.5 } else { 0.0 })
+                .sum()
+        }
+    }
+
+    fn recording(genes: Vec<Gene>) -> Recording {
+        Recording {
+            genes,
+            runs: std::sync::Mutex::new(Vec::new()),
+        }
+    }
+
+    /// Independent answer: a child that is a genome of its generation takes that
+    /// genome's cost, a repeated child is run once, and −0 is not 0.
+    #[test]
+    fn children_that_are_copies_take_the_known_cost_and_the_others_run_once() {
+        let p = recording(vec![Gene::Real { lo: -1.0, hi: 1.0 }; 2]);
+        let pop = [0.0, 1.0, 1.0, 1.0];
+        let cost = [7.0, 11.0];
+        let children = [1.0, 1.0, 0.5, 0.0, 0.5, 0.0, -0.0, 1.0, 0.0, 1.0];
+        let (out, runs) = evaluate_children(&p, &pop, &cost, &children, 2);
+        // 0.5·1 + 0·2 = 0.5; −0·1 + 1·2 + 0.5 = 2.5.
+        assert_eq!(out, vec![11.0, 0.5, 0.5, 2.5, 7.0]);
+        assert_eq!(runs, 2);
+        let mut ran = p.runs.lock().unwrap().clone();
+        ran.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        assert_eq!(ran.len(), 2);
+        assert_eq!(ran[0][0].to_bits(), (-0.0f64).to_bits());
+        assert_eq!(ran[1], vec![0.5, 0.0]);
+    }
+
+    /// Self-consistency: on a small discrete problem, where children repeat
+    /// often, the GA runs fewer costs than it counts, every one of them
+    /// recorded, and its best cost is the best genome's cost run afresh.
+    #[test]
+    fn a_converging_run_counts_every_child_but_runs_only_the_new_ones() {
+        let p = recording(vec![Gene::Discrete(vec![0.0, 1.0, 2.0]); 6]);
+        let mut s = GaSettings::new(40, 3);
+        s.max_generations = 30;
+        s.stall_generations = 0;
+        let r = run(&p, &s, &[], None, |_| {});
+        let ran = p.runs.lock().unwrap().len();
+        assert_eq!(r.evaluations, 40 + 30 * (40 - s.elite));
+        assert_eq!(r.cost_runs, ran);
+        assert!(
+            r.cost_runs < r.evaluations * 3 / 4,
+            "{} of {}",
+            r.cost_runs,
+            r.evaluations
+        );
+        assert_eq!(r.best_cost, recording(p.genes.clone()).cost(&r.best));
+        assert_eq!(r.best_cost, 0.0);
     }
 }
