@@ -17,6 +17,11 @@ use ecolap::session::worker::JobKind;
 use ecolap::sim::Course;
 use std::time::{Duration, Instant};
 
+/// The binary's allocator ([`mimalloc`]), so the figures are what the app and
+/// the command line see.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn app(c: &mut Criterion) {
     let base = Scenario::default_embedded();
     let mut settings = Settings::default();
@@ -27,8 +32,9 @@ fn app(c: &mut Criterion) {
             Results::compute(&settings, &base, Some(course.clone()))
         })
     });
-    // An edit of the mass until its optimum (DP, re-simulated) is on screen, less
-    // the 120 ms debounce: the session as the app drives it, without the frames.
+    // An edit of the mass until its optimum (DP, re-simulated) is on screen: the
+    // session as the app drives it, without the frames. The edit comes after a
+    // pause (the last optimum landed), so it starts at once, with no debounce.
     let mut session = Session::new(Settings::default());
     session.wait_for_optimum(Duration::from_secs(60));
     let mut g = c.benchmark_group("live");

@@ -17,6 +17,11 @@ use ecolap::opt::heuristic::best_pulse_and_glide;
 use ecolap::opt::strategy::{optimize_strategy_ga, strategy_settings};
 use ecolap::sim::{BrakeMode, BrakingSetup, Course, simulate_braking, simulate_lap};
 
+/// The binary's allocator ([`mimalloc`]), so the figures are what the app and
+/// the command line see.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn runs(c: &mut Criterion) {
     let s = Scenario::default_embedded();
     let setup = BrakingSetup::paper(&s);

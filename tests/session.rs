@@ -275,6 +275,28 @@ fn the_optimum_follows_a_mass_edit_and_shows_its_difference_from_the_baseline() 
     assert!((d.energy_pct - 100.0 * (e1 - e0) / e0).abs() < 1e-9);
 }
 
+/// Independent answer: an edit after a pause starts its optimum at the next
+/// tick; an edit hard on another's heels waits the debounce (and the first's
+/// run is cancelled).
+#[test]
+fn an_edit_after_a_pause_starts_at_once_and_a_quick_second_waits_the_debounce() {
+    use ecolap::session::live::DEBOUNCE;
+    let mut s = session();
+    settle(&mut s);
+    std::thread::sleep(DEBOUNCE);
+    s.settings.lap_time_limit_s = 330.0;
+    s.settings_edited();
+    assert_eq!(s.tick(Instant::now()), None, "started at once");
+    assert!(s.optimum_pending());
+    s.settings.lap_time_limit_s = 335.0;
+    s.settings_edited();
+    let wait = s.tick(Instant::now()).expect("the second edit waits");
+    assert!(wait > DEBOUNCE / 2 && wait <= DEBOUNCE, "{wait:?}");
+    settle(&mut s);
+    assert_eq!(s.results.scenario.limits.lap_time_max_s, 335.0);
+    assert!((s.results.lap.energy_j - dp_energy_j(&s)).abs() < 1e-6);
+}
+
 /// Self-consistency: the landed optimum against the DP solved directly for the newer 350 s limit.
 #[test]
 fn an_edit_during_a_running_optimum_cancels_it_and_the_newer_one_wins() {

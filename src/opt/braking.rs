@@ -137,7 +137,7 @@ pub fn optimize_braking(
     mut observe: impl FnMut(usize, &Progress),
 ) -> BrakingOptimum {
     let problem = BrakingProblem::new(vehicle, powertrain, setup);
-    let runs = run_attempts(&problem, settings, attempts.max(1), cancel, &mut observe);
+    let (runs, exact) = run_attempts(&problem, settings, attempts.max(1), cancel, &mut observe);
     let cancelled = runs
         .iter()
         .any(|a| a.result.termination == ga::Termination::Cancelled);
@@ -168,7 +168,7 @@ pub fn optimize_braking(
         torque_nm,
         summary,
         variance_j2,
-        exact: exact_braking(vehicle, powertrain, setup),
+        exact,
         attempts: runs,
         cancelled,
     }
@@ -186,48 +186,23 @@ enum Message {
 }
 
 /// Runs the attempts in parallel (seeds seed, seed+1, …), telling `observe` of
-/// their generations in attempt order.
+/// their generations in attempt order; the exact optimum beside them (it needs
+/// none of them, and alone it was a tenth of the command).
 fn run_attempts(
     problem: &BrakingProblem,
     settings: &GaSettings,
     attempts: usize,
     cancel: Option<&AtomicBool>,
     observe: &mut impl FnMut(usize, &Progress),
-) -> Vec<Attempt> {
+) -> (Vec<Attempt>, ExactBraking) {
     let (tx, rx) = mpsc::channel();
     std::thread::scope(|scope| {
+        let exact = || exact_braking(problem.vehicle, problem.powertrain, problem.setup);
         let worker = scope.spawn(move || {
-            (0..attempts)
-                .into_par_iter()
-                .map_with(tx, |tx, k| {
-                    let s = GaSettings {
-                        seed: settings.seed.wrapping_add(k as u64),
-                        ..settings.clone()
-                    };
-                    // The receiver outlives the senders: a send cannot fail.
-                    let mut batch = Vec::new();
-                    let mut sent: Option<Instant> = None;
-                    let r = ga::run(problem, &s, &[], cancel, |p| {
-                        batch.push(p.clone());
-                        if sent.is_none_or(|t| t.elapsed() >= PROGRESS_BATCH) {
-                            let _ = tx.send(Message::Progress(k, std::mem::take(&mut batch)));
-                            sent = Some(Instant::now());
-                        }
-                    });
-                    if !batch.is_empty() {
-                        let _ = tx.send(Message::Progress(k, batch));
-                    }
-                    let _ = tx.send(Message::Done(k));
-                    Attempt {
-                        seed: s.seed,
-                        recovered_energy_j: -r.best_cost,
-                        generations: r.generations,
-                        evaluations: r.evaluations,
-                        cost_runs: r.cost_runs,
-                        result: r,
-                    }
-                })
-                .collect::<Vec<_>>()
+            rayon::join(
+                move || attempts_in_parallel(problem, settings, attempts, cancel, tx),
+                exact,
+            )
         });
         let mut held: Vec<Vec<Progress>> = vec![Vec::new(); attempts];
         let mut done = vec![false; attempts];
@@ -255,4 +230,46 @@ fn run_attempts(
             .join()
             .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
     })
+}
+
+/// The attempts of [`run_attempts`], in parallel, each telling `tx` of its
+/// generations.
+fn attempts_in_parallel(
+    problem: &BrakingProblem,
+    settings: &GaSettings,
+    attempts: usize,
+    cancel: Option<&AtomicBool>,
+    tx: mpsc::Sender<Message>,
+) -> Vec<Attempt> {
+    (0..attempts)
+        .into_par_iter()
+        .map_with(tx, |tx, k| {
+            let s = GaSettings {
+                seed: settings.seed.wrapping_add(k as u64),
+                ..settings.clone()
+            };
+            // The receiver outlives the senders: a send cannot fail.
+            let mut batch = Vec::new();
+            let mut sent: Option<Instant> = None;
+            let r = ga::run(problem, &s, &[], cancel, |p| {
+                batch.push(p.clone());
+                if sent.is_none_or(|t| t.elapsed() >= PROGRESS_BATCH) {
+                    let _ = tx.send(Message::Progress(k, std::mem::take(&mut batch)));
+                    sent = Some(Instant::now());
+                }
+            });
+            if !batch.is_empty() {
+                let _ = tx.send(Message::Progress(k, batch));
+            }
+            let _ = tx.send(Message::Done(k));
+            Attempt {
+                seed: s.seed,
+                recovered_energy_j: -r.best_cost,
+                generations: r.generations,
+                evaluations: r.evaluations,
+                cost_runs: r.cost_runs,
+                result: r,
+            }
+        })
+        .collect::<Vec<_>>()
 }

@@ -1,6 +1,7 @@
 //! The optimum that follows the scenario on screen: every edit of the scenario
 //! (mass, resistance, torque function, lap-time limit, regen, track, race) starts
-//! the DP on the worker after a short debounce, cancelling the run it makes stale;
+//! the DP on the worker (at once after a pause, after a short debounce while edits
+//! follow each other), cancelling the run it makes stale;
 //! an edit of the vehicle also re-runs the braking optimum. Each run carries the
 //! revision of the scenario it solved, and only the newest revision's result lands.
 
@@ -10,8 +11,10 @@ use super::Session;
 use super::worker::{Job, JobKind, Message, Outcome};
 use crate::opt::price::Price;
 
-/// How long an edit waits for the next one before the DP starts (a slider drag
-/// sends an edit every frame).
+/// How long an edit that follows another within this time waits for the next
+/// one before the DP starts (a slider drag sends an edit every frame); an edit
+/// after a pause at least this long starts it at once (a click, a typed value,
+/// the first step of a drag, which the next step cancels).
 pub const DEBOUNCE: Duration = Duration::from_millis(120);
 
 /// What the lap result on screen is.
@@ -49,6 +52,8 @@ pub(super) struct Live {
     pub rev: u64,
     /// When the DP for the current revision is due to start.
     pub due: Option<Instant>,
+    /// When the scenario was last edited (for the debounce).
+    pub last_edit: Option<Instant>,
     /// Whether the braking optimum must be re-run too (the vehicle changed).
     pub braking_due: bool,
     /// The running DP: the revision it solves, the job, its start.
@@ -66,6 +71,7 @@ impl Live {
         Self {
             rev: 0,
             due: follow.then(Instant::now),
+            last_edit: None,
             braking_due: true,
             dp: None,
             braking: None,
@@ -116,9 +122,15 @@ impl Session {
 
     /// The scenario on screen changed (its results are already re-simulated): a
     /// new revision, and with "follow" on, its DP (and, if the vehicle changed, its
-    /// braking optimum) after the debounce.
+    /// braking optimum): at the next tick after a pause, else after the debounce.
     pub(super) fn scenario_changed(&mut self, vehicle: bool) {
         self.live.rev += 1;
+        let now = Instant::now();
+        let after_pause = self
+            .live
+            .last_edit
+            .is_none_or(|t| now.duration_since(t) >= DEBOUNCE);
+        self.live.last_edit = Some(now);
         // A price for the old scenario is of no use any more.
         if let Some((_, job, _, _)) = self.live.price.take() {
             job.cancel();
@@ -129,7 +141,7 @@ impl Session {
         }
         if self.settings.follow_optimum {
             self.live.cancel_dp();
-            self.live.due = Some(Instant::now() + DEBOUNCE);
+            self.live.due = Some(if after_pause { now } else { now + DEBOUNCE });
             self.live.state = LiveState::Pending;
         }
     }
