@@ -57,8 +57,8 @@ struct BrakingOptReport<'a> {
     population: usize,
     elapsed_s: f64,
     evaluations_per_s: f64,
-    /// Of all attempts' evaluations, the braking runs made: a child that is a
-    /// copy of its parent takes the parent's cost.
+    /// Of all attempts' evaluations, the braking runs made: a child that repeats
+    /// a genome of its generation or an earlier child takes that genome's cost.
     cost_runs: usize,
 }
 
@@ -153,7 +153,7 @@ pub fn braking(args: OptBrakingArgs) -> anyhow::Result<()> {
     }
     println!("  variance over attempts {:.4} J²", report.variance_j2);
     println!(
-        "  {total_evals} evaluations in {elapsed_s:.3} s ({:.0}/s; {} braking runs, the rest copies of a parent)",
+        "  {total_evals} evaluations in {elapsed_s:.3} s ({:.0}/s; {} braking runs, the rest repeats of a genome already costed)",
         report.evaluations_per_s, report.cost_runs
     );
     Ok(())

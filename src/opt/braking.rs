@@ -104,7 +104,8 @@ pub struct Attempt {
     pub recovered_energy_j: f64,
     pub generations: usize,
     pub evaluations: usize,
-    /// Of `evaluations`, the braking runs made (the rest were copies of a parent).
+    /// Of `evaluations`, the braking runs made (the rest repeated a genome
+    /// already costed and took its cost).
     pub cost_runs: usize,
     #[serde(skip)]
     pub result: GaResult,
