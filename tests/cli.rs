@@ -308,6 +308,20 @@ fn optimize_braking_json_and_saved_torque_round_trip() {
     }
     assert_eq!(v["attempts"].as_array().unwrap().len(), 2);
     assert!(v["generations"].as_u64().unwrap() > 0 && v["evaluations"].as_u64().unwrap() > 0);
+    // Every attempt's runs are among its evaluations, and the total is theirs;
+    // a converging population repeats genomes, which are not run again.
+    let attempts = v["attempts"].as_array().unwrap();
+    let field = |a: &serde_json::Value, f: &str| a[f].as_u64().unwrap();
+    let runs: u64 = attempts.iter().map(|a| field(a, "cost_runs")).sum();
+    let evaluations: u64 = attempts.iter().map(|a| field(a, "evaluations")).sum();
+    assert_eq!(v["cost_runs"].as_u64(), Some(runs));
+    assert!(
+        attempts
+            .iter()
+            .all(|a| field(a, "cost_runs") < field(a, "evaluations")),
+        "{attempts:?}"
+    );
+    assert!(runs > evaluations / 4, "{runs} of {evaluations}");
     let sim = json(&[
         "simulate",
         "braking",
