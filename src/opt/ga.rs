@@ -336,11 +336,15 @@ impl Parents<'_> {
 fn evaluate<P: Problem + ?Sized>(problem: &P, pop: &[f64], len: usize, count: usize) -> Vec<f64> {
     (0..count)
         .into_par_iter()
-        .map(|i| {
-            let c = problem.cost(&pop[i * len..(i + 1) * len]);
-            if c.is_nan() { f64::INFINITY } else { c }
-        })
+        .map(|i| cost_at(problem, pop, len, i))
         .collect()
+}
+
+/// The cost of genome `k` of `genomes` (side by side, `len` values each);
+/// NaN → ∞.
+fn cost_at<P: Problem + ?Sized>(problem: &P, genomes: &[f64], len: usize, k: usize) -> f64 {
+    let c = problem.cost(&genomes[k * len..(k + 1) * len]);
+    if c.is_nan() { f64::INFINITY } else { c }
 }
 
 /// A genome as its bits, to look it up: two genomes are the same when every
@@ -414,10 +418,7 @@ fn evaluate_children<P: Problem + ?Sized>(
         .collect();
     let runs: Vec<f64> = todo
         .par_iter()
-        .map(|&k| {
-            let c = problem.cost(&children[k * len..(k + 1) * len]);
-            if c.is_nan() { f64::INFINITY } else { c }
-        })
+        .map(|&k| cost_at(problem, children, len, k))
         .collect();
     let mut out = vec![f64::INFINITY; known.len()];
     for (&k, &c) in todo.iter().zip(&runs) {
