@@ -3,9 +3,12 @@
 //! A transition is one segment simulated with the lap integrator from one grid speed
 //! with one allowed action; it does not depend on λ, so each level's table is built
 //! once (stages in parallel, collected in order, so the table is the same with any
-//! thread count). It is stored as a struct of arrays, each transition already
-//! resolved to the cell of the next stage it lands in, so a backward pass is a
-//! tight loop of loads and multiply-adds.
+//! thread count). A stage's transitions are a struct of arrays, action by action,
+//! each already resolved to the cell it lands in, counted from the next stage's
+//! first node; the laps of a race share one such block per segment (a 7-lap race's
+//! table is a seventh of its stages'), and the pass adds the next stage's row. A
+//! backward pass is then a tight loop of loads, gathers and multiply-adds, built
+//! for AVX2 where the CPU has it (the same sums, so the same bits).
 
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -13,15 +16,17 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rayon::prelude::*;
 
 use super::Ctx;
-use super::grid::{BIG, Grid, Stored, lerp};
+use super::grid::{BIG, Grid, Stored};
 use super::runs::Runs;
 use super::samples::{Interpolated, Samples};
 use super::transition::{Next, judge};
 
 /// A stage's cell that means "the race is over" or "off the grid", before the
-/// table resolves it to the grid's sentinel ([`Grid::done_cell`], [`Grid::out_cell`]).
+/// pass resolves it to the grid's sentinel ([`Grid::done_cell`],
+/// [`Grid::out_cell`]). A node's cell plus the next stage's row is below 2³¹, so
+/// `OUT` plus any row is above the last cell and the pass's clamp resolves it.
 const DONE: u32 = u32::MAX;
-const OUT: u32 = u32::MAX - 1;
+const OUT: u32 = 1 << 31;
 
 /// The time to go of a node no policy can use, s (above any race time).
 const BIG_TIME_S: f64 = 1e9;
@@ -80,30 +85,33 @@ impl Policy {
     }
 }
 
-/// Every transition of one grid, struct of arrays: stage k's transitions start at
-/// `first[k]`, node by node, `actions[k]` per node in the order of the rule's actions.
+/// Every transition of one grid: one block per stage that is its own twin (the
+/// laps of a race repeat, so their stages share one block), each a struct of
+/// arrays, action by action (in the order of the rule's actions), each action's
+/// transitions node by node, so that a backward pass streams through them.
 pub(super) struct Table {
-    first: Vec<usize>,
-    actions: Vec<usize>,
-    /// Energy plus any penalty, J.
-    cost_j: Vec<f64>,
-    /// Time, s, and the fraction below, single precision: a third less to stream
-    /// through per backward pass, errors far below the grid's.
-    time_s: Vec<f32>,
-    /// Lower node of the next stage's cell (or a sentinel cell), and the fraction.
-    cell: Vec<u32>,
-    frac: Vec<f32>,
+    /// Per stage, its block in `blocks` (`None` before the table's start).
+    block: Vec<Option<usize>>,
+    blocks: Vec<Stage>,
+    /// Transitions of every stage from the start (those shared counted per stage).
+    len: usize,
     /// Segment runs integrated (the rest were interpolated).
     runs: usize,
     /// The first stage built (the plan's start); the backward pass stops there.
     start: usize,
 }
 
-/// One stage's transitions, before they are laid end to end.
+/// One stage's transitions, action by action, node by node.
 #[derive(Default)]
 struct Stage {
+    /// Energy plus any penalty, J.
     cost_j: Vec<f64>,
+    /// Time, s, and the fraction below, single precision: a third less to stream
+    /// through per backward pass, errors far below the grid's.
     time_s: Vec<f32>,
+    /// Lower node of the cell the run lands in, counted from the next stage's
+    /// first node (the same for every twin), or [`DONE`] or [`OUT`]; and the
+    /// fraction along it.
     cell: Vec<u32>,
     frac: Vec<f32>,
     runs: usize,
@@ -114,9 +122,8 @@ impl Table {
     /// where they are smooth, integrated elsewhere; `None` when cancelled.
     pub fn build(ctx: &Ctx, grid: &Grid, samples: &Samples, cancel: &AtomicBool) -> Option<Self> {
         let n = ctx.n;
-        // Each stage that is its own twin is run (its cells relative to the next
-        // stage's first node); the others share its runs. A tube's stages share
-        // where their windows do.
+        // Each stage that is its own twin is run; the others share its block.
+        // A tube's stages share where their windows do.
         let twin = |k: usize| {
             if grid.uniform() {
                 ctx.twin[k]
@@ -124,11 +131,11 @@ impl Table {
                 grid.twin[k]
             }
         };
-        let stages: Vec<Stage> = (0..n)
-            .into_par_iter()
-            .map(|k| {
-                // Stages before the start are never reached.
-                if k < ctx.start.stage || twin(k) != k || cancel.load(Ordering::Relaxed) {
+        let own: Vec<usize> = (ctx.start.stage..n).filter(|&k| twin(k) == k).collect();
+        let blocks: Vec<Stage> = own
+            .par_iter()
+            .map(|&k| {
+                if cancel.load(Ordering::Relaxed) {
                     return Stage::default();
                 }
                 stage(ctx, grid, samples, k)
@@ -137,42 +144,30 @@ impl Table {
         if cancel.load(Ordering::Relaxed) {
             return None;
         }
-        let total: usize = (ctx.start.stage..n)
-            .map(|k| stages[twin(k)].cost_j.len())
-            .sum();
-        let mut t = Table {
-            first: Vec::with_capacity(n),
-            actions: (0..n).map(|k| ctx.rules[k].actions().len()).collect(),
-            cost_j: Vec::with_capacity(total),
-            time_s: Vec::with_capacity(total),
-            cell: Vec::with_capacity(total),
-            frac: Vec::with_capacity(total),
-            runs: stages.iter().map(|s| s.runs).sum(),
-            start: ctx.start.stage,
-        };
-        for k in 0..n {
-            t.first.push(t.cost_j.len());
-            if k < ctx.start.stage {
-                continue;
-            }
-            let s = &stages[twin(k)];
-            t.cost_j.extend_from_slice(&s.cost_j);
-            t.time_s.extend_from_slice(&s.time_s);
-            t.frac.extend_from_slice(&s.frac);
-            // A relative cell: a node of the next stage, or a sentinel.
-            let next_row = if k + 1 < n { grid.row(k + 1) } else { 0 };
-            t.cell.extend(s.cell.iter().map(|&c| match c {
-                DONE => grid.done_cell() as u32,
-                OUT => grid.out_cell() as u32,
-                node => (next_row + node as usize) as u32,
-            }));
+        let mut block = vec![None; n];
+        for (b, &k) in own.iter().enumerate() {
+            block[k] = Some(b);
         }
-        Some(t)
+        for k in ctx.start.stage..n {
+            block[k] = block[twin(k)];
+        }
+        let len = block
+            .iter()
+            .flatten()
+            .map(|&b| blocks[b].cost_j.len())
+            .sum();
+        Some(Table {
+            block,
+            runs: blocks.iter().map(|s| s.runs).sum(),
+            blocks,
+            len,
+            start: ctx.start.stage,
+        })
     }
 
     /// Number of transitions.
     pub fn len(&self) -> usize {
-        self.cost_j.len()
+        self.len
     }
 
     /// Segment runs integrated to build it.
@@ -182,7 +177,7 @@ impl Table {
 
     /// The most (action, next state) pairs of any stage.
     fn most_pairs(&self, runs: &Runs) -> usize {
-        (0..self.first.len())
+        (0..self.block.len())
             .map(|k| runs.grouped(k).pairs.len())
             .max()
             .unwrap_or(0)
@@ -202,44 +197,122 @@ impl Table {
         pool: &Pool,
     ) -> Policy {
         assert!(grid.first >= self.start, "a pass before the table's start");
-        // The table's cells count from its own first stage, the rows from the grid's.
-        let base = (grid.first - self.start) * grid.nodes;
-        let (stride, nodes) = (grid.total() + 4, grid.nodes);
-        let (mut values, mut time_to_go) = policy_buffers(grid, runs, with_time, pool);
-        let most_pairs = self.most_pairs(runs);
+        let (values, time_to_go) = policy_buffers(grid, runs, with_time, pool);
+        let mut pass = Pass {
+            table: self,
+            grid,
+            runs,
+            lambda,
+            stride: grid.total() + 4,
+            values,
+            time_to_go,
+        };
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above (std caches the
+            // check). The code is the same, only its vectors are wider; no sum
+            // is reordered, so the policy is the same to the bit.
+            unsafe { pass.run_avx2() };
+            return pass.policy();
+        }
+        pass.run::<false>();
+        pass.policy()
+    }
+}
+
+/// One backward pass in the making: the table, the grid and action states it is
+/// over, its multiplier, and the policy's buffers it fills.
+struct Pass<'a> {
+    table: &'a Table,
+    grid: &'a Grid,
+    runs: &'a Runs,
+    lambda: f64,
+    /// Length of a policy row: the grid's nodes and four sentinel cells.
+    stride: usize,
+    values: Vec<Stored>,
+    /// Empty unless the pass is with time.
+    time_to_go: Vec<Stored>,
+}
+
+impl Pass<'_> {
+    fn policy(self) -> Policy {
+        Policy {
+            lambda: self.lambda,
+            stride: self.stride,
+            values: self.values,
+            time_to_go: self.time_to_go,
+        }
+    }
+
+    /// [`Pass::run`] compiled for AVX2 (the gathers and conversions four or eight
+    /// wide instead of two), chosen at run time where the CPU has it.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run_avx2(&mut self) {
+        // The gathers index a row with 32-bit offsets.
+        if self.stride <= i32::MAX as usize {
+            self.run::<true>();
+        } else {
+            self.run::<false>();
+        }
+    }
+
+    /// Fills the policy, stage by stage from the last; with `WIDE` (only from
+    /// [`Pass::run_avx2`], rows shorter than 2³¹), with AVX2 gathers.
+    #[inline(always)]
+    fn run<const WIDE: bool>(&mut self) {
+        let (t, grid, runs, lambda) = (self.table, self.grid, self.runs, self.lambda);
+        let with_time = !self.time_to_go.is_empty();
+        let (stride, nodes) = (self.stride, grid.nodes);
+        let done = grid.done_cell() as u32;
+        debug_assert_eq!(
+            grid.out_cell(),
+            stride - 2,
+            "the last cell is the out sentinel"
+        );
+        let most_pairs = t.most_pairs(runs);
         // Per stage: E + λ·T to go (and time) of each (action, next state) pair and
         // one action's transitions, node by node; the least for a state and its time.
         let mut q = vec![0.0; most_pairs * nodes];
         let mut qt = vec![0.0; if with_time { most_pairs * nodes } else { 0 }];
         let (mut least, mut least_t) = (vec![0.0; nodes], vec![0.0; nodes]);
         let (mut here, mut took_s) = (vec![0.0; nodes], vec![0.0; nodes]);
-        let (mut cell, mut frac) = (vec![0usize; nodes], vec![0.0; nodes]);
-        for k in (grid.first..self.first.len()).rev() {
-            let na = self.actions[k];
-            let first = self.first[k];
+        let (mut cell, mut frac) = (vec![0u32; nodes], vec![0.0; nodes]);
+        // Every cell (less `base`) indexes a row with its next node: a node of
+        // the next stage, or a sentinel pair.
+        let last_cell = (stride - 2) as u32;
+        for k in (grid.first..t.block.len()).rev() {
+            let Some(b) = t.block[k] else {
+                continue;
+            };
+            let s = &t.blocks[b];
+            // The cells count from the next stage's first node.
+            let next_row = if k + 1 < t.block.len() {
+                grid.row(k + 1) as u32
+            } else {
+                0
+            };
             let moves = runs.grouped(k);
             // Each transition is read once and scored against every next state
             // its action leads to.
             for (i, targets) in moves.of_action.iter().enumerate() {
+                let y = i * nodes..(i + 1) * nodes;
+                let (cost_j, time_s) = (&s.cost_j[y.clone()], &s.time_s[y.clone()]);
+                let (cells, fracs) = (&s.cell[y.clone()], &s.frac[y]);
                 for j in 0..nodes {
-                    let y = first + j * na + i;
-                    took_s[j] = f64::from(self.time_s[y]);
-                    here[j] = self.cost_j[y] + lambda * took_s[j];
-                    cell[j] = self.cell[y] as usize - base;
-                    frac[j] = f64::from(self.frac[y]);
+                    took_s[j] = f64::from(time_s[j]);
+                    here[j] = cost_j[j] + lambda * took_s[j];
+                    cell[j] = resolved(cells[j], next_row, done, last_cell);
+                    frac[j] = f64::from(fracs[j]);
                 }
                 for &(p, ns) in targets {
-                    let next = &values[ns * stride..(ns + 1) * stride];
+                    let next = &self.values[ns * stride..(ns + 1) * stride];
                     let qp = &mut q[p * nodes..(p + 1) * nodes];
-                    for (j, qj) in qp.iter_mut().enumerate() {
-                        *qj = here[j] + lerp(next, cell[j], frac[j]);
-                    }
+                    add_lerp::<WIDE>(qp, &here, next, &cell, &frac);
                     if with_time {
-                        let next = &time_to_go[ns * stride..(ns + 1) * stride];
+                        let next = &self.time_to_go[ns * stride..(ns + 1) * stride];
                         let tp = &mut qt[p * nodes..(p + 1) * nodes];
-                        for (j, tj) in tp.iter_mut().enumerate() {
-                            *tj = took_s[j] + lerp(next, cell[j], frac[j]);
-                        }
+                        add_lerp::<WIDE>(tp, &took_s, next, &cell, &frac);
                     }
                 }
             }
@@ -247,9 +320,9 @@ impl Table {
                 let out = s * stride + grid.row(k);
                 let Some((&p0, rest)) = pairs.split_first() else {
                     // No action is allowed from this state here.
-                    values[out..out + nodes].fill(BIG as Stored);
+                    self.values[out..out + nodes].fill(BIG as Stored);
                     if with_time {
-                        time_to_go[out..out + nodes].fill(BIG_TIME_S as Stored);
+                        self.time_to_go[out..out + nodes].fill(BIG_TIME_S as Stored);
                     }
                     continue;
                 };
@@ -276,23 +349,96 @@ impl Table {
                         }
                     }
                 }
-                for (v, &l) in values[out..out + nodes].iter_mut().zip(&least) {
+                for (v, &l) in self.values[out..out + nodes].iter_mut().zip(&least) {
                     *v = l.min(BIG) as Stored;
                 }
                 if with_time {
-                    for (t, &l) in time_to_go[out..out + nodes].iter_mut().zip(&least_t) {
+                    for (t, &l) in self.time_to_go[out..out + nodes].iter_mut().zip(&least_t) {
                         *t = l as Stored;
                     }
                 }
             }
         }
-        Policy {
-            lambda,
-            stride,
-            values,
-            time_to_go,
+    }
+}
+
+/// A stage's cell `c` as a cell of the policy's rows: a node of the next stage
+/// (whose first node is `next_row`), the done sentinel `done`, or, off the grid,
+/// `last_cell` (the out sentinel, where every cell is also clamped to).
+#[inline(always)]
+fn resolved(c: u32, next_row: u32, done: u32, last_cell: u32) -> u32 {
+    // DONE wraps, and is replaced; OUT lands above the last cell.
+    let landed = c.wrapping_add(next_row).min(last_cell);
+    if c == DONE { done } else { landed }
+}
+
+/// `out[j] = add[j] + lerp(row, cell[j], frac[j])` for every node `j`, where
+/// every cell has its next node in `row` (`cell[j] + 1 < row.len()`: [`Pass::run`]
+/// clamps every cell so). With `WIDE` (only inside [`Pass::run_avx2`], `row`
+/// shorter than 2³¹), four nodes at a time by AVX2 gathers; the same sums
+/// either way, so the same bits.
+#[inline(always)]
+fn add_lerp<const WIDE: bool>(
+    out: &mut [f64],
+    add: &[f64],
+    row: &[Stored],
+    cell: &[u32],
+    frac: &[f64],
+) {
+    let n = out.len().min(add.len()).min(cell.len()).min(frac.len());
+    let mut done = 0;
+    #[cfg(target_arch = "x86_64")]
+    if WIDE {
+        // SAFETY: WIDE is only set inside the AVX2 build, on a CPU that has it;
+        // the cells' bound is the caller's, as for the scalar loop.
+        done = unsafe { add_lerp_avx2(&mut out[..n], &add[..n], row, &cell[..n], &frac[..n]) };
+    }
+    for j in done..n {
+        let i = cell[j] as usize;
+        debug_assert!(i + 1 < row.len());
+        // SAFETY: i + 1 < row.len(), as the caller guarantees.
+        let (a, b) = unsafe { (*row.get_unchecked(i), *row.get_unchecked(i + 1)) };
+        let (a, b) = (f64::from(a), f64::from(b));
+        out[j] = add[j] + (a + (b - a) * frac[j]);
+    }
+}
+
+/// [`add_lerp`]'s nodes four at a time, up to the last whole four; returns how
+/// many it did. One 64-bit gather per four nodes reads each cell's two values.
+///
+/// # Safety
+/// The CPU has AVX2; the slices have one length; every `cell[j] + 1 < row.len()`
+/// and `row.len() <= i32::MAX`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn add_lerp_avx2(
+    out: &mut [f64],
+    add: &[f64],
+    row: &[Stored],
+    cell: &[u32],
+    frac: &[f64],
+) -> usize {
+    use std::arch::x86_64::*;
+    let whole = out.len() / 4 * 4;
+    let base = row.as_ptr().cast::<i64>();
+    // Lanes 0, 2, 4, 6 (each cell's value) low, 1, 3, 5, 7 (its next) high.
+    let split = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+    for j in (0..whole).step_by(4) {
+        // SAFETY: j + 4 ≤ the slices' length; each gathered cell and its next
+        // node lie in `row` (the caller's bound), at offsets below 2³¹.
+        unsafe {
+            let idx = _mm_loadu_si128(cell.as_ptr().add(j).cast());
+            let pairs = _mm256_i32gather_epi64::<4>(base, idx);
+            let sorted = _mm256_permutevar8x32_ps(_mm256_castsi256_ps(pairs), split);
+            let a = _mm256_cvtps_pd(_mm256_castps256_ps128(sorted));
+            let b = _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(sorted));
+            let f = _mm256_loadu_pd(frac.as_ptr().add(j));
+            let lerp = _mm256_add_pd(a, _mm256_mul_pd(_mm256_sub_pd(b, a), f));
+            let sum = _mm256_add_pd(_mm256_loadu_pd(add.as_ptr().add(j)), lerp);
+            _mm256_storeu_pd(out.as_mut_ptr().add(j), sum);
         }
     }
+    whole
 }
 
 /// A policy's value-function buffer (and with `with_time`, its time to go) from
@@ -327,10 +473,10 @@ fn stage(ctx: &Ctx, grid: &Grid, samples: &Samples, k: usize) -> Stage {
     let actions = ctx.rules[k].actions();
     let cap = grid.nodes * actions.len();
     let mut s = Stage {
-        cost_j: Vec::with_capacity(cap),
-        time_s: Vec::with_capacity(cap),
-        cell: Vec::with_capacity(cap),
-        frac: Vec::with_capacity(cap),
+        cost_j: vec![0.0; cap],
+        time_s: vec![0.0; cap],
+        cell: vec![0; cap],
+        frac: vec![0.0; cap],
         runs: 0,
     };
     let s0_m = ctx.segment_start_m(k);
@@ -365,11 +511,65 @@ fn stage(ctx: &Ctx, grid: &Grid, samples: &Samples, k: usize) -> Stage {
                     None => (OUT, 0.0),
                 },
             };
-            s.cost_j.push(energy_j + next.penalty_j());
-            s.time_s.push(time_s as f32);
-            s.cell.push(cell);
-            s.frac.push(frac as f32);
+            // Action by action, node by node.
+            let y = ai * grid.nodes + j;
+            s.cost_j[y] = energy_j + next.penalty_j();
+            s.time_s[y] = time_s as f32;
+            s.cell[y] = cell;
+            s.frac[y] = frac as f32;
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::opt::dp::grid::lerp;
+
+    /// Independent answer: a node's cell is the next stage's row plus the node;
+    /// the race's end is the done sentinel; off the grid is the out sentinel, the
+    /// row's last cell.
+    #[test]
+    fn a_stage_cell_resolves_to_the_next_row_or_a_sentinel() {
+        let (next_row, done, last_cell) = (900, 9_000, 9_002);
+        assert_eq!(resolved(0, next_row, done, last_cell), 900);
+        assert_eq!(resolved(17, next_row, done, last_cell), 917);
+        assert_eq!(resolved(DONE, next_row, done, last_cell), done);
+        assert_eq!(resolved(OUT, next_row, done, last_cell), last_cell);
+        // The last stage's cells count from row 0.
+        assert_eq!(resolved(5, 0, done, last_cell), 5);
+    }
+
+    /// The AVX2 gathers give the scalar loop's bits, on every length (the tail
+    /// past the last four included) and on cells at the row's end.
+    #[test]
+    fn the_wide_lerp_matches_the_scalar_one_to_the_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let row: Vec<Stored> = (0..1_000).map(|_| rng.random_range(-1e4..1e6)).collect();
+        for n in [0, 1, 3, 4, 5, 8, 901] {
+            let mut cell: Vec<u32> = (0..n).map(|_| rng.random_range(0..999)).collect();
+            if n > 0 {
+                cell[n - 1] = 998;
+            }
+            let frac: Vec<f64> = (0..n).map(|_| f64::from(rng.random::<f32>())).collect();
+            let add: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..1e3)).collect();
+            let mut narrow = vec![0.0; n];
+            add_lerp::<false>(&mut narrow, &add, &row, &cell, &frac);
+            for j in 0..n {
+                let expected = add[j] + lerp(&row, cell[j] as usize, frac[j]);
+                assert_eq!(narrow[j].to_bits(), expected.to_bits(), "node {j} of {n}");
+            }
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                let mut wide = vec![0.0; n];
+                add_lerp::<true>(&mut wide, &add, &row, &cell, &frac);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&wide), bits(&narrow), "{n} nodes");
+            }
+        }
+    }
 }
