@@ -80,6 +80,8 @@ fn roll(
     let mut evaluations = 0;
     let mut runs_state = ctx.runs.start();
     let mut choices = Vec::new();
+    // The stops the chosen runs record, as the plan's own run collects them.
+    let mut stops = Vec::new();
     while k < n {
         let zone_last = (ctx.rules[k] == SegmentRule::BrakeZone)
             .then(|| ctx.lines.iter().find(|l| l.segment >= k).map(|l| l.segment))
@@ -135,6 +137,7 @@ fn roll(
             a
         };
         st = c.state;
+        stops.extend(st.last_stop.take());
         runs_state = c.runs_state;
         if c.ended {
             // The car is at rest: the remaining decisions do nothing; keep the action.
@@ -143,23 +146,32 @@ fn roll(
         }
         k = last + 1;
     }
-    let summary = if ctx.start.stage == 0 && ctx.start.state == LapState::at_rest() {
-        simulate_lap(ctx.scenario, ctx.course, &z, ctx.brake, None)
+    // The chosen runs, one after another from the start, are the plan's own run
+    // (the same steps from the same states), so the summary is theirs.
+    let mut summary = ctx.stepper.summary(&st);
+    summary.stops = stops;
+    debug_assert_eq!(summary, rerun(ctx, &z), "the roll-out is its plan's run");
+    Rolled {
+        z,
+        summary,
+        evaluations,
+    }
+}
+
+/// Plan `z` run again from the context's start (what a roll-out's summary must be).
+fn rerun(ctx: &Ctx, z: &[Action]) -> LapSummary {
+    if ctx.start.stage == 0 && ctx.start.state == LapState::at_rest() {
+        simulate_lap(ctx.scenario, ctx.course, z, ctx.brake, None)
     } else {
         simulate_from(
             ctx.scenario,
             ctx.course,
-            &z,
+            z,
             ctx.brake,
             ctx.start.state,
             ctx.start.stage,
             None,
         )
-    };
-    Rolled {
-        z,
-        summary,
-        evaluations: evaluations + n - ctx.start.stage,
     }
 }
 
