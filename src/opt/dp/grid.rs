@@ -160,7 +160,8 @@ impl Grid {
         if x.is_nan() || x < 0.0 {
             return None;
         }
-        let i = x.floor() as usize;
+        // x ≥ 0: truncation is the floor (and no call to libm's).
+        let i = x as usize;
         let f = x - i as f64;
         if f <= 1e-12 {
             (i < self.nodes).then_some((self.row(k) + i, 0.0))
@@ -189,7 +190,8 @@ impl Grid {
             return 0.0;
         }
         let x = speed_mps / self.dv_mps - self.offset(k);
-        let j = (x.floor().max(0.0) as usize).min(self.nodes - 2);
+        // Truncation saturates below 0 (and NaN) to 0: the clamped floor.
+        let j = (x as usize).min(self.nodes - 2);
         lerp(row, self.row(k) + j, (x - j as f64).clamp(0.0, 1.0))
     }
 }

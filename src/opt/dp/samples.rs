@@ -109,7 +109,8 @@ impl Samples {
         if x.is_nan() || x < 0.0 {
             return None;
         }
-        let b = (x.floor() as usize).max(1) - 1;
+        // x ≥ 0: truncation is the floor (and no call to libm's).
+        let b = (x as usize).max(1) - 1;
         if b + 4 > self.count {
             return None;
         }

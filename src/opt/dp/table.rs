@@ -327,11 +327,30 @@ impl Pass<'_> {
                     continue;
                 };
                 let row = |p: usize| p * nodes..(p + 1) * nodes;
+                let values = &mut self.values[out..out + nodes];
+                // The first of equal values is kept (the rule's action order).
+                match (rest, with_time) {
+                    // One action (a run the driver must go on with), or two:
+                    // straight from the pairs' rows.
+                    ([], false) => {
+                        for (v, &x) in values.iter_mut().zip(&q[row(p0)]) {
+                            *v = x.min(BIG) as Stored;
+                        }
+                        continue;
+                    }
+                    (&[p1], false) => {
+                        let (q0, q1) = (&q[row(p0)], &q[row(p1)]);
+                        for ((v, &x0), &x1) in values.iter_mut().zip(q0).zip(q1) {
+                            *v = (if x1 < x0 { x1 } else { x0 }).min(BIG) as Stored;
+                        }
+                        continue;
+                    }
+                    _ => {}
+                }
                 least.copy_from_slice(&q[row(p0)]);
                 if with_time {
                     least_t.copy_from_slice(&qt[row(p0)]);
                 }
-                // The first of equal values is kept (the rule's action order).
                 for &p in rest {
                     let qp = &q[row(p)];
                     if with_time {
@@ -349,7 +368,7 @@ impl Pass<'_> {
                         }
                     }
                 }
-                for (v, &l) in self.values[out..out + nodes].iter_mut().zip(&least) {
+                for (v, &l) in values.iter_mut().zip(&least) {
                     *v = l.min(BIG) as Stored;
                 }
                 if with_time {
