@@ -28,6 +28,10 @@ use super::transition::{Next, judge};
 const DONE: u32 = u32::MAX;
 const OUT: u32 = 1 << 31;
 
+/// Nodes a backward pass takes at a time (their working rows, a few pairs of
+/// 8-byte values each, fit in a first-level cache).
+const BLOCK: usize = 128;
+
 /// The time to go of a node no policy can use, s (above any race time).
 const BIG_TIME_S: f64 = 1e9;
 
@@ -273,11 +277,11 @@ impl Pass<'_> {
         let most_pairs = t.most_pairs(runs);
         // Per stage: E + λ·T to go (and time) of each (action, next state) pair and
         // one action's transitions, node by node; the least for a state and its time.
-        let mut q = vec![0.0; most_pairs * nodes];
-        let mut qt = vec![0.0; if with_time { most_pairs * nodes } else { 0 }];
-        let (mut least, mut least_t) = (vec![0.0; nodes], vec![0.0; nodes]);
-        let (mut here, mut took_s) = (vec![0.0; nodes], vec![0.0; nodes]);
-        let (mut cell, mut frac) = (vec![0u32; nodes], vec![0.0; nodes]);
+        let mut q = vec![0.0; most_pairs * BLOCK];
+        let mut qt = vec![0.0; if with_time { most_pairs * BLOCK } else { 0 }];
+        let (mut least, mut least_t) = ([0.0; BLOCK], [0.0; BLOCK]);
+        let (mut here, mut took_s) = ([0.0; BLOCK], [0.0; BLOCK]);
+        let (mut cell, mut frac) = ([0u32; BLOCK], [0.0; BLOCK]);
         // Every cell (less `base`) indexes a row with its next node: a node of
         // the next stage, or a sentinel pair.
         let last_cell = (stride - 2) as u32;
@@ -293,87 +297,95 @@ impl Pass<'_> {
                 0
             };
             let moves = runs.grouped(k);
-            // Each transition is read once and scored against every next state
-            // its action leads to.
-            for (i, targets) in moves.of_action.iter().enumerate() {
-                let y = i * nodes..(i + 1) * nodes;
-                let (cost_j, time_s) = (&s.cost_j[y.clone()], &s.time_s[y.clone()]);
-                let (cells, fracs) = (&s.cell[y.clone()], &s.frac[y]);
-                for j in 0..nodes {
-                    took_s[j] = f64::from(time_s[j]);
-                    here[j] = cost_j[j] + lambda * took_s[j];
-                    cell[j] = resolved(cells[j], next_row, done, last_cell);
-                    frac[j] = f64::from(fracs[j]);
-                }
-                for &(p, ns) in targets {
-                    let next = &self.values[ns * stride..(ns + 1) * stride];
-                    let qp = &mut q[p * nodes..(p + 1) * nodes];
-                    add_lerp::<WIDE>(qp, &here, next, &cell, &frac);
-                    if with_time {
-                        let next = &self.time_to_go[ns * stride..(ns + 1) * stride];
-                        let tp = &mut qt[p * nodes..(p + 1) * nodes];
-                        add_lerp::<WIDE>(tp, &took_s, next, &cell, &frac);
+            // The stage's nodes a block at a time, so that a block's rows stay
+            // in the first-level cache from its transitions to its values.
+            for j0 in (0..nodes).step_by(BLOCK) {
+                let w = BLOCK.min(nodes - j0);
+                // Each transition is read once and scored against every next
+                // state its action leads to.
+                for (i, targets) in moves.of_action.iter().enumerate() {
+                    let y = i * nodes + j0..i * nodes + j0 + w;
+                    let (cost_j, time_s) = (&s.cost_j[y.clone()], &s.time_s[y.clone()]);
+                    let (cells, fracs) = (&s.cell[y.clone()], &s.frac[y]);
+                    for j in 0..w {
+                        took_s[j] = f64::from(time_s[j]);
+                        here[j] = cost_j[j] + lambda * took_s[j];
+                        cell[j] = resolved(cells[j], next_row, done, last_cell);
+                        frac[j] = f64::from(fracs[j]);
+                    }
+                    let (cell, frac) = (&cell[..w], &frac[..w]);
+                    for &(p, ns) in targets {
+                        let next = &self.values[ns * stride..(ns + 1) * stride];
+                        let qp = &mut q[p * BLOCK..p * BLOCK + w];
+                        add_lerp::<WIDE>(qp, &here[..w], next, cell, frac);
+                        if with_time {
+                            let next = &self.time_to_go[ns * stride..(ns + 1) * stride];
+                            let tp = &mut qt[p * BLOCK..p * BLOCK + w];
+                            add_lerp::<WIDE>(tp, &took_s[..w], next, cell, frac);
+                        }
                     }
                 }
-            }
-            for (s, pairs) in moves.of_state.iter().enumerate() {
-                let out = s * stride + grid.row(k);
-                let Some((&p0, rest)) = pairs.split_first() else {
-                    // No action is allowed from this state here.
-                    self.values[out..out + nodes].fill(BIG as Stored);
-                    if with_time {
-                        self.time_to_go[out..out + nodes].fill(BIG_TIME_S as Stored);
-                    }
-                    continue;
-                };
-                let row = |p: usize| p * nodes..(p + 1) * nodes;
-                let values = &mut self.values[out..out + nodes];
-                // The first of equal values is kept (the rule's action order).
-                match (rest, with_time) {
-                    // One action (a run the driver must go on with), or two:
-                    // straight from the pairs' rows.
-                    ([], false) => {
-                        for (v, &x) in values.iter_mut().zip(&q[row(p0)]) {
-                            *v = x.min(BIG) as Stored;
+                for (st, pairs) in moves.of_state.iter().enumerate() {
+                    let out = st * stride + grid.row(k) + j0;
+                    let Some((&p0, rest)) = pairs.split_first() else {
+                        // No action is allowed from this state here.
+                        self.values[out..out + w].fill(BIG as Stored);
+                        if with_time {
+                            self.time_to_go[out..out + w].fill(BIG_TIME_S as Stored);
                         }
                         continue;
-                    }
-                    (&[p1], false) => {
-                        let (q0, q1) = (&q[row(p0)], &q[row(p1)]);
-                        for ((v, &x0), &x1) in values.iter_mut().zip(q0).zip(q1) {
-                            *v = (if x1 < x0 { x1 } else { x0 }).min(BIG) as Stored;
+                    };
+                    let row = |p: usize| p * BLOCK..p * BLOCK + w;
+                    let values = &mut self.values[out..out + w];
+                    // The first of equal values is kept (the rule's action order).
+                    match (rest, with_time) {
+                        // One action (a run the driver must go on with), or two:
+                        // straight from the pairs' rows.
+                        ([], false) => {
+                            for (v, &x) in values.iter_mut().zip(&q[row(p0)]) {
+                                *v = x.min(BIG) as Stored;
+                            }
+                            continue;
                         }
-                        continue;
+                        (&[p1], false) => {
+                            let (q0, q1) = (&q[row(p0)], &q[row(p1)]);
+                            for ((v, &x0), &x1) in values.iter_mut().zip(q0).zip(q1) {
+                                *v = (if x1 < x0 { x1 } else { x0 }).min(BIG) as Stored;
+                            }
+                            continue;
+                        }
+                        _ => {}
                     }
-                    _ => {}
-                }
-                least.copy_from_slice(&q[row(p0)]);
-                if with_time {
-                    least_t.copy_from_slice(&qt[row(p0)]);
-                }
-                for &p in rest {
-                    let qp = &q[row(p)];
+                    let (least, least_t) = (&mut least[..w], &mut least_t[..w]);
+                    least.copy_from_slice(&q[row(p0)]);
                     if with_time {
-                        let tp = &qt[row(p)];
-                        for j in 0..nodes {
-                            if qp[j] < least[j] {
-                                (least[j], least_t[j]) = (qp[j], tp[j]);
+                        least_t.copy_from_slice(&qt[row(p0)]);
+                    }
+                    for &p in rest {
+                        let qp = &q[row(p)];
+                        if with_time {
+                            let tp = &qt[row(p)];
+                            for j in 0..w {
+                                if qp[j] < least[j] {
+                                    (least[j], least_t[j]) = (qp[j], tp[j]);
+                                }
                             }
-                        }
-                    } else {
-                        for (v, &x) in least.iter_mut().zip(qp) {
-                            if x < *v {
-                                *v = x;
+                        } else {
+                            for (v, &x) in least.iter_mut().zip(qp) {
+                                if x < *v {
+                                    *v = x;
+                                }
                             }
                         }
                     }
-                }
-                for (v, &l) in values.iter_mut().zip(&least) {
-                    *v = l.min(BIG) as Stored;
-                }
-                if with_time {
-                    for (t, &l) in self.time_to_go[out..out + nodes].iter_mut().zip(&least_t) {
-                        *t = l as Stored;
+                    for (v, &l) in values.iter_mut().zip(&*least) {
+                        *v = l.min(BIG) as Stored;
+                    }
+                    if with_time {
+                        let times = &mut self.time_to_go[out..out + w];
+                        for (t, &l) in times.iter_mut().zip(&*least_t) {
+                            *t = l as Stored;
+                        }
                     }
                 }
             }
