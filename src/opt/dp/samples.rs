@@ -104,6 +104,7 @@ impl Samples {
     /// Where `speed_mps` sits among the samples: the first of the four samples
     /// around it (the first four at the bottom of the grid) and their cubic
     /// Lagrange weights; `None` beyond the top.
+    #[inline]
     pub fn weights(&self, speed_mps: f64) -> Option<(usize, [f64; 4])> {
         let x = speed_mps / self.step_mps;
         if x.is_nan() || x < 0.0 {
@@ -129,6 +130,7 @@ impl Samples {
     /// The transition of stage `k`, action number `a`, interpolated with the
     /// [`Samples::weights`] of its start speed; `None` where the stage is not
     /// sampled or the four samples do not all go on, or all fail.
+    #[inline]
     pub fn interpolate(
         &self,
         k: usize,
@@ -142,11 +144,13 @@ impl Samples {
         if ending == Ending::Other || p.iter().any(|q| q.ending != ending) {
             return None;
         }
-        let dot = |f: fn(&Sample) -> f64| w.iter().zip(&p).map(|(w, q)| w * f(q)).sum::<f64>();
-        let (cost_j, time_s) = (dot(|q| q.cost_j), dot(|q| q.time_s));
+        // Σ wᵢ·xᵢ in sample order (a plain array, so the sums inline).
+        let dot = |x: [f64; 4]| w.iter().zip(x).map(|(w, x)| w * x).sum::<f64>();
+        let cost_j = dot(p.map(|q| q.cost_j));
+        let time_s = dot(p.map(|q| q.time_s));
         Some(match ending {
             Ending::Goes => Interpolated::Goes {
-                speed_mps: dot(|q| q.speed_mps),
+                speed_mps: dot(p.map(|q| q.speed_mps)),
                 cost_j,
                 time_s,
             },
