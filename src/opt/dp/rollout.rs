@@ -92,7 +92,15 @@ fn roll(
         match zone_last {
             Some(_) => evaluations += enumerate_zone(ctx, &st, k, last + 1 - k, &mut choices),
             None => {
-                for (code, &a) in ctx.rules[k].actions().iter().enumerate() {
+                // Only the actions the drivability choices allow are run (all,
+                // where none is: see `keep_drivable`).
+                let actions = ctx.rules[k].actions();
+                let allowed = |i: usize| ctx.runs.next(k, runs_state, i, actions.len()).is_some();
+                let any = (0..actions.len()).any(allowed);
+                for (code, &a) in actions.iter().enumerate() {
+                    if any && !allowed(code) {
+                        continue;
+                    }
                     let mut trial = st;
                     let ended = ctx.stepper.segment(&mut trial, k, a);
                     choices.push(choice(code as u32, trial, ended));
