@@ -10,6 +10,7 @@
 //! backward pass is then a tight loop of loads, gathers and multiply-adds, built
 //! for AVX2 where the CPU has it (the same sums, so the same bits).
 
+use std::ops::Range;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -17,7 +18,7 @@ use rayon::prelude::*;
 
 use super::Ctx;
 use super::grid::{BIG, Grid, Stored};
-use super::runs::Runs;
+use super::runs::{Moves, Runs};
 use super::samples::{Interpolated, Samples};
 use super::transition::{Next, judge};
 
@@ -265,106 +266,120 @@ impl Pass<'_> {
     /// [`Pass::run_avx2`], rows shorter than 2³¹), with AVX2 gathers.
     #[inline(always)]
     fn run<const WIDE: bool>(&mut self) {
-        let (t, grid, runs, lambda) = (self.table, self.grid, self.runs, self.lambda);
-        let with_time = !self.time_to_go.is_empty();
-        let (stride, nodes) = (self.stride, grid.nodes);
-        let done = grid.done_cell() as u32;
+        let (t, grid) = (self.table, self.grid);
         debug_assert_eq!(
             grid.out_cell(),
-            stride - 2,
+            self.stride - 2,
             "the last cell is the out sentinel"
         );
-        let most_pairs = t.most_pairs(runs);
-        // Per stage: E + λ·T to go (and time) of each (action, next state) pair and
-        // one action's transitions, node by node; the least for a state and its time.
-        let mut q = vec![0.0; most_pairs * BLOCK];
-        let mut qt = vec![0.0; if with_time { most_pairs * BLOCK } else { 0 }];
-        let (mut least, mut least_t) = ([0.0; BLOCK], [0.0; BLOCK]);
-        let (mut here, mut took_s) = ([0.0; BLOCK], [0.0; BLOCK]);
-        let (mut cell, mut frac) = ([0u32; BLOCK], [0.0; BLOCK]);
-        // Every cell (less `base`) indexes a row with its next node: a node of
-        // the next stage, or a sentinel pair.
-        let last_cell = (stride - 2) as u32;
+        let with_time = !self.time_to_go.is_empty();
+        let mut rows = Rows::new(t.most_pairs(self.runs), with_time);
         for k in (grid.first..t.block.len()).rev() {
             let Some(b) = t.block[k] else {
                 continue;
             };
-            let s = &t.blocks[b];
-            // The cells count from the next stage's first node.
-            let next_row = if k + 1 < t.block.len() {
-                grid.row(k + 1) as u32
-            } else {
-                0
+            let at = At {
+                k,
+                stage: &t.blocks[b],
+                moves: self.runs.grouped(k),
+                // The cells count from the next stage's first node.
+                next_row: if k + 1 < t.block.len() {
+                    grid.row(k + 1) as u32
+                } else {
+                    0
+                },
             };
-            let moves = runs.grouped(k);
             // The stage's nodes a block at a time, so that a block's rows stay
             // in the first-level cache from its transitions to its values.
-            for j0 in (0..nodes).step_by(BLOCK) {
-                let w = BLOCK.min(nodes - j0);
-                // Each transition is read once and scored against every next
-                // state its action leads to.
-                for (i, targets) in moves.of_action.iter().enumerate() {
-                    let y = i * nodes + j0..i * nodes + j0 + w;
-                    let (cost_j, time_s) = (&s.cost_j[y.clone()], &s.time_s[y.clone()]);
-                    let (cells, fracs) = (&s.cell[y.clone()], &s.frac[y]);
-                    for j in 0..w {
-                        took_s[j] = f64::from(time_s[j]);
-                        here[j] = cost_j[j] + lambda * took_s[j];
-                        cell[j] = resolved(cells[j], next_row, done, last_cell);
-                        frac[j] = f64::from(fracs[j]);
-                    }
-                    let (cell, frac) = (&cell[..w], &frac[..w]);
-                    for &(p, ns) in targets {
-                        let next = &self.values[ns * stride..(ns + 1) * stride];
-                        let qp = &mut q[p * BLOCK..p * BLOCK + w];
-                        add_lerp::<WIDE>(qp, &here[..w], next, cell, frac);
-                        if with_time {
-                            let next = &self.time_to_go[ns * stride..(ns + 1) * stride];
-                            let tp = &mut qt[p * BLOCK..p * BLOCK + w];
-                            add_lerp::<WIDE>(tp, &took_s[..w], next, cell, frac);
-                        }
+            for j0 in (0..grid.nodes).step_by(BLOCK) {
+                let nodes = j0..(j0 + BLOCK).min(grid.nodes);
+                self.score::<WIDE>(&at, nodes.clone(), &mut rows);
+                self.choose(&at, nodes, &mut rows);
+            }
+        }
+    }
+
+    /// E + λ·T to go (and the time to go) of each (action, next state) pair of
+    /// stage `at` from each of its `nodes`, into `rows`: each transition is read
+    /// once and scored against every next state its action leads to.
+    #[inline(always)]
+    fn score<const WIDE: bool>(&self, at: &At, nodes: Range<usize>, rows: &mut Rows) {
+        let (stride, w) = (self.stride, nodes.len());
+        let (done, last_cell) = (self.grid.done_cell() as u32, (stride - 2) as u32);
+        let with_time = !self.time_to_go.is_empty();
+        for (i, targets) in at.moves.of_action.iter().enumerate() {
+            let y = i * self.grid.nodes + nodes.start..i * self.grid.nodes + nodes.end;
+            let s = at.stage;
+            let (cost_j, time_s) = (&s.cost_j[y.clone()], &s.time_s[y.clone()]);
+            let (cells, fracs) = (&s.cell[y.clone()], &s.frac[y]);
+            for j in 0..w {
+                rows.took_s[j] = f64::from(time_s[j]);
+                rows.here[j] = cost_j[j] + self.lambda * rows.took_s[j];
+                // Each cell has its next node in a row: ≤ the last cell.
+                rows.cell[j] = resolved(cells[j], at.next_row, done, last_cell);
+                rows.frac[j] = f64::from(fracs[j]);
+            }
+            let (cell, frac) = (&rows.cell[..w], &rows.frac[..w]);
+            for &(p, ns) in targets {
+                let next = &self.values[ns * stride..(ns + 1) * stride];
+                let qp = &mut rows.q[p * BLOCK..p * BLOCK + w];
+                // SAFETY: every cell is at most the last cell, stride − 2, and
+                // the row is `stride` long.
+                unsafe { add_lerp::<WIDE>(qp, &rows.here[..w], next, cell, frac) };
+                if with_time {
+                    let next = &self.time_to_go[ns * stride..(ns + 1) * stride];
+                    let tp = &mut rows.qt[p * BLOCK..p * BLOCK + w];
+                    // SAFETY: as above.
+                    unsafe { add_lerp::<WIDE>(tp, &rows.took_s[..w], next, cell, frac) };
+                }
+            }
+        }
+    }
+
+    /// At stage `at`'s `nodes`, in every action state, the least of the pairs the
+    /// state may take (the first of equal values: the rule's action order), from
+    /// `rows`, into the policy (and its time to go).
+    #[inline(always)]
+    fn choose(&mut self, at: &At, nodes: Range<usize>, rows: &mut Rows) {
+        let with_time = !self.time_to_go.is_empty();
+        let w = nodes.len();
+        let row = |p: usize| p * BLOCK..p * BLOCK + w;
+        for (st, pairs) in at.moves.of_state.iter().enumerate() {
+            let out = st * self.stride + self.grid.row(at.k) + nodes.start;
+            let values = &mut self.values[out..out + w];
+            let Some((&p0, rest)) = pairs.split_first() else {
+                // No action is allowed from this state here.
+                values.fill(BIG as Stored);
+                if with_time {
+                    self.time_to_go[out..out + w].fill(BIG_TIME_S as Stored);
+                }
+                continue;
+            };
+            let q = &rows.q;
+            match (rest, with_time) {
+                // One action (a run the driver must go on with), or two:
+                // straight from the pairs' rows.
+                ([], false) => {
+                    for (v, &x) in values.iter_mut().zip(&q[row(p0)]) {
+                        *v = x.min(BIG) as Stored;
                     }
                 }
-                for (st, pairs) in moves.of_state.iter().enumerate() {
-                    let out = st * stride + grid.row(k) + j0;
-                    let Some((&p0, rest)) = pairs.split_first() else {
-                        // No action is allowed from this state here.
-                        self.values[out..out + w].fill(BIG as Stored);
-                        if with_time {
-                            self.time_to_go[out..out + w].fill(BIG_TIME_S as Stored);
-                        }
-                        continue;
-                    };
-                    let row = |p: usize| p * BLOCK..p * BLOCK + w;
-                    let values = &mut self.values[out..out + w];
-                    // The first of equal values is kept (the rule's action order).
-                    match (rest, with_time) {
-                        // One action (a run the driver must go on with), or two:
-                        // straight from the pairs' rows.
-                        ([], false) => {
-                            for (v, &x) in values.iter_mut().zip(&q[row(p0)]) {
-                                *v = x.min(BIG) as Stored;
-                            }
-                            continue;
-                        }
-                        (&[p1], false) => {
-                            let (q0, q1) = (&q[row(p0)], &q[row(p1)]);
-                            for ((v, &x0), &x1) in values.iter_mut().zip(q0).zip(q1) {
-                                *v = (if x1 < x0 { x1 } else { x0 }).min(BIG) as Stored;
-                            }
-                            continue;
-                        }
-                        _ => {}
+                (&[p1], false) => {
+                    let (q0, q1) = (&q[row(p0)], &q[row(p1)]);
+                    for ((v, &x0), &x1) in values.iter_mut().zip(q0).zip(q1) {
+                        *v = (if x1 < x0 { x1 } else { x0 }).min(BIG) as Stored;
                     }
-                    let (least, least_t) = (&mut least[..w], &mut least_t[..w]);
+                }
+                _ => {
+                    let (least, least_t) = (&mut rows.least[..w], &mut rows.least_t[..w]);
                     least.copy_from_slice(&q[row(p0)]);
                     if with_time {
-                        least_t.copy_from_slice(&qt[row(p0)]);
+                        least_t.copy_from_slice(&rows.qt[row(p0)]);
                     }
                     for &p in rest {
                         let qp = &q[row(p)];
                         if with_time {
-                            let tp = &qt[row(p)];
+                            let tp = &rows.qt[row(p)];
                             for j in 0..w {
                                 if qp[j] < least[j] {
                                     (least[j], least_t[j]) = (qp[j], tp[j]);
@@ -393,6 +408,45 @@ impl Pass<'_> {
     }
 }
 
+/// A stage of a backward pass: its number, its block of transitions, its moves
+/// between action states, and where its next stage's row starts.
+struct At<'a> {
+    k: usize,
+    stage: &'a Stage,
+    moves: &'a Moves,
+    next_row: u32,
+}
+
+/// A pass's working rows for one block of a stage's nodes: E + λ·T to go (and
+/// the time to go) of each (action, next state) pair, [`BLOCK`] values each; one
+/// action's transitions (their E + λ·T, time, resolved cell and fraction); the
+/// least over a state's pairs.
+struct Rows {
+    q: Vec<f64>,
+    qt: Vec<f64>,
+    here: [f64; BLOCK],
+    took_s: [f64; BLOCK],
+    cell: [u32; BLOCK],
+    frac: [f64; BLOCK],
+    least: [f64; BLOCK],
+    least_t: [f64; BLOCK],
+}
+
+impl Rows {
+    fn new(pairs: usize, with_time: bool) -> Self {
+        Self {
+            q: vec![0.0; pairs * BLOCK],
+            qt: vec![0.0; if with_time { pairs * BLOCK } else { 0 }],
+            here: [0.0; BLOCK],
+            took_s: [0.0; BLOCK],
+            cell: [0; BLOCK],
+            frac: [0.0; BLOCK],
+            least: [0.0; BLOCK],
+            least_t: [0.0; BLOCK],
+        }
+    }
+}
+
 /// A stage's cell `c` as a cell of the policy's rows: a node of the next stage
 /// (whose first node is `next_row`), the done sentinel `done`, or, off the grid,
 /// `last_cell` (the out sentinel, where every cell is also clamped to).
@@ -403,13 +457,15 @@ fn resolved(c: u32, next_row: u32, done: u32, last_cell: u32) -> u32 {
     if c == DONE { done } else { landed }
 }
 
-/// `out[j] = add[j] + lerp(row, cell[j], frac[j])` for every node `j`, where
-/// every cell has its next node in `row` (`cell[j] + 1 < row.len()`: [`Pass::run`]
-/// clamps every cell so). With `WIDE` (only inside [`Pass::run_avx2`], `row`
-/// shorter than 2³¹), four nodes at a time by AVX2 gathers; the same sums
-/// either way, so the same bits.
+/// `out[j] = add[j] + lerp(row, cell[j], frac[j])` for every node `j`. With
+/// `WIDE` (only inside [`Pass::run_avx2`], `row` shorter than 2³¹), four nodes at
+/// a time by AVX2 gathers; the same sums either way, so the same bits.
+///
+/// # Safety
+/// Every cell has its next node in `row`: `cell[j] + 1 < row.len()`
+/// ([`Pass::score`] clamps every cell so); with `WIDE`, the CPU has AVX2.
 #[inline(always)]
-fn add_lerp<const WIDE: bool>(
+unsafe fn add_lerp<const WIDE: bool>(
     out: &mut [f64],
     add: &[f64],
     row: &[Stored],
@@ -420,8 +476,8 @@ fn add_lerp<const WIDE: bool>(
     let mut done = 0;
     #[cfg(target_arch = "x86_64")]
     if WIDE {
-        // SAFETY: WIDE is only set inside the AVX2 build, on a CPU that has it;
-        // the cells' bound is the caller's, as for the scalar loop.
+        // SAFETY: WIDE only where the CPU has AVX2, and the cells' bound, are
+        // the caller's.
         done = unsafe { add_lerp_avx2(&mut out[..n], &add[..n], row, &cell[..n], &frac[..n]) };
     }
     for j in done..n {
@@ -589,7 +645,8 @@ mod tests {
             let frac: Vec<f64> = (0..n).map(|_| f64::from(rng.random::<f32>())).collect();
             let add: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..1e3)).collect();
             let mut narrow = vec![0.0; n];
-            add_lerp::<false>(&mut narrow, &add, &row, &cell, &frac);
+            // SAFETY: every cell is below 999, the row is 1 000 long.
+            unsafe { add_lerp::<false>(&mut narrow, &add, &row, &cell, &frac) };
             for j in 0..n {
                 let expected = add[j] + lerp(&row, cell[j] as usize, frac[j]);
                 assert_eq!(narrow[j].to_bits(), expected.to_bits(), "node {j} of {n}");
@@ -597,7 +654,8 @@ mod tests {
             #[cfg(target_arch = "x86_64")]
             if std::arch::is_x86_feature_detected!("avx2") {
                 let mut wide = vec![0.0; n];
-                add_lerp::<true>(&mut wide, &add, &row, &cell, &frac);
+                // SAFETY: as above, and the CPU has AVX2 (checked).
+                unsafe { add_lerp::<true>(&mut wide, &add, &row, &cell, &frac) };
                 let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                 assert_eq!(bits(&wide), bits(&narrow), "{n} nodes");
             }
