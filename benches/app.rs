@@ -103,7 +103,7 @@ fn app(c: &mut Criterion) {
     h.state_mut().session.settings.tab = ecolap::session::state::Tab::Braking;
     h.run_steps(3);
     // The same frame while the optimiser solves a 7-lap race with a stop a lap
-    // (restarted whenever it ends), on the pool that leaves the UI a core.
+    // (restarted whenever it ends), on the optimisers' pool (below the UI's priority).
     {
         let session = &mut h.state_mut().session;
         session.settings.laps = 7;

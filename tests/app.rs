@@ -47,6 +47,10 @@ fn settle(h: &mut Harness<'static, EcolapApp>) {
 #[test]
 fn dragging_a_torque_point_changes_the_recovered_energy() {
     let mut h = app();
+    // The drag alone: no optimum scheduled by its steps (their repaints would
+    // come as the jobs do).
+    h.state_mut().session.set_follow(false);
+    h.run();
     let before_e = h.state().session.results.braking.recovered_energy_j;
     let before_t = h.state().session.settings.torque_nm[6];
     let t = h.state().braking_plot.expect("the braking plot was drawn");
@@ -643,9 +647,9 @@ fn an_edit_while_the_optimum_runs_cancels_it_and_the_newer_one_lands() {
     lap_time.focus();
     h.run();
     h.key_press(egui::Key::ArrowLeft);
-    h.step();
-    // Past the debounce: the DP for the first edit starts.
-    std::thread::sleep(ecolap::session::live::DEBOUNCE + Duration::from_millis(30));
+    // An edit after a pause: its DP starts at once, and the second edit comes
+    // the next frame, while it runs (a solve is tens of ms; waiting out the
+    // debounce here let it finish first).
     h.step();
     assert!(h.state().session.optimum_pending());
     h.key_press(egui::Key::ArrowLeft);

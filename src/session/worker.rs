@@ -172,9 +172,12 @@ fn send(tx: &SyncSender<Message>, msg: Message, wake: &(dyn Fn() + Send + Sync))
     wake();
 }
 
-/// The optimisers' threads: all cores but one, which stays the UI's (at least
-/// one). Every job runs inside it, so its parallel loops never take the core the
-/// frames are drawn on; results do not depend on the thread count.
+/// The optimisers' threads: one per core, each below the UI's scheduling
+/// priority ([`OPTIMISER_NICE_STEP`]), so that a frame drawn while a job runs
+/// gets the cores first. Every job runs inside it; results do not depend on the
+/// thread count. (A core left to the UI bought no frame time once the
+/// optimisers ran below its priority, `ui/frame_while_optimising` 32.7 against
+/// 33.1 ms on 2 cores, and cost the live optimum a third: 158 against 110 ms.)
 pub fn optimiser_pool() -> &'static rayon::ThreadPool {
     static POOL: std::sync::OnceLock<rayon::ThreadPool> = std::sync::OnceLock::new();
     POOL.get_or_init(|| {
@@ -220,9 +223,9 @@ fn yield_to_the_ui() {
     }
 }
 
-/// How many optimiser threads `cores` cores get: cores − 1, at least 1.
+/// How many optimiser threads `cores` cores get: one each, at least 1.
 pub fn optimiser_threads(cores: usize) -> usize {
-    cores.saturating_sub(1).max(1)
+    cores.max(1)
 }
 
 impl Job {
@@ -562,10 +565,11 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_optimisers_leave_a_core_to_the_ui() {
+    fn the_optimisers_take_every_core_and_at_least_one_thread() {
+        assert_eq!(optimiser_threads(0), 1);
         assert_eq!(optimiser_threads(1), 1);
-        assert_eq!(optimiser_threads(2), 1);
-        assert_eq!(optimiser_threads(16), 15);
+        assert_eq!(optimiser_threads(2), 2);
+        assert_eq!(optimiser_threads(16), 16);
     }
 
     #[cfg(target_os = "linux")]
