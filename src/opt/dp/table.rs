@@ -98,8 +98,6 @@ pub(super) struct Table {
     /// Per stage, its block in `blocks` (`None` before the table's start).
     block: Vec<Option<usize>>,
     blocks: Vec<Stage>,
-    /// Transitions of every stage from the start (those shared counted per stage).
-    len: usize,
     /// Segment runs integrated (the rest were interpolated).
     runs: usize,
     /// The first stage built (the plan's start); the backward pass stops there.
@@ -156,23 +154,19 @@ impl Table {
         for k in ctx.start.stage..n {
             block[k] = block[twin(k)];
         }
-        let len = block
-            .iter()
-            .flatten()
-            .map(|&b| blocks[b].cost_j.len())
-            .sum();
         Some(Table {
             block,
             runs: blocks.iter().map(|s| s.runs).sum(),
             blocks,
-            len,
             start: ctx.start.stage,
         })
     }
 
-    /// Number of transitions.
+    /// Number of transitions: of every stage from the start, those shared
+    /// counted per stage.
     pub fn len(&self) -> usize {
-        self.len
+        let stage = |&b: &usize| self.blocks[b].cost_j.len();
+        self.block.iter().flatten().map(stage).sum()
     }
 
     /// Segment runs integrated to build it.
@@ -208,7 +202,7 @@ impl Table {
             grid,
             runs,
             lambda,
-            stride: grid.total() + 4,
+            stride: policy_stride(grid),
             values,
             time_to_go,
         };
@@ -528,6 +522,12 @@ unsafe fn add_lerp_avx2(
     whole
 }
 
+/// The length of a policy's row on `grid`: its nodes and four sentinel cells
+/// (the done pair, then the out pair).
+fn policy_stride(grid: &Grid) -> usize {
+    grid.total() + 4
+}
+
 /// A policy's value-function buffer (and with `with_time`, its time to go) from
 /// `pool`, one row of `grid` per action state of `runs`: every node of every row
 /// is written by the pass, so only the sentinels are set here.
@@ -537,7 +537,7 @@ fn policy_buffers(
     with_time: bool,
     pool: &Pool,
 ) -> (Vec<Stored>, Vec<Stored>) {
-    let stride = grid.total() + 4;
+    let stride = policy_stride(grid);
     let sentinels = |v: &mut Vec<Stored>, done: f64, out: f64| {
         for s in 0..runs.states {
             let t = s * stride + grid.total();
