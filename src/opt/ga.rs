@@ -314,11 +314,13 @@ impl Parents<'_> {
             let a = pick(rng);
             if k < n_cross {
                 let b = pick(rng);
-                children.extend(
-                    a.iter()
-                        .zip(b)
-                        .map(|(x, y)| if rng.random::<bool>() { *x } else { *y }),
-                );
+                // A select on the bits, not a branch: the pick is a coin
+                // flip, which no branch predictor learns (mispredicting it was
+                // a sixth of the braking optimisation).
+                children.extend(a.iter().zip(b).map(|(x, y)| {
+                    let mask = u64::from(rng.random::<bool>()).wrapping_neg();
+                    f64::from_bits((x.to_bits() & mask) | (y.to_bits() & !mask))
+                }));
             } else {
                 let start = children.len();
                 children.extend_from_slice(a);

@@ -457,7 +457,7 @@ impl<'a> BrakingQuadrature<'a> {
                         // so the result is the same to the bit.
                         return unsafe { self.run_braking_avx2(torque_nm, inv_step, scratch) };
                     }
-                    self.run_braking(torque_nm, inv_step, scratch)
+                    self.run_braking::<false>(torque_nm, inv_step, scratch)
                 })
             }
             _ => self.run_general(torque_nm),
@@ -512,7 +512,7 @@ impl<'a> BrakingQuadrature<'a> {
         inv_step: f64,
         scratch: &mut Scratch,
     ) -> BrakingSummary {
-        self.run_braking(torque_nm, inv_step, scratch)
+        self.run_braking::<true>(torque_nm, inv_step, scratch)
     }
 
     /// [`BrakingQuadrature::run`] for braking torques (finite, ≤ 0) and a uniform
@@ -521,8 +521,9 @@ impl<'a> BrakingQuadrature<'a> {
     /// rates and their sums (in `LANES` partial sums). Works in `scratch`
     /// (every array written before it is read, but for the reference torque's
     /// padding, which stays 0): zeroing fresh arrays each run cost a sixth of it.
+    /// `WIDE` only where the CPU has AVX2 (the map lookups then gather).
     #[inline(always)]
-    fn run_braking(
+    fn run_braking<const WIDE: bool>(
         &self,
         torque_nm: &[f64; BRAKE_NODES],
         inv_step: f64,
@@ -537,11 +538,7 @@ impl<'a> BrakingQuadrature<'a> {
             brake_power_w,
         } = scratch;
         self.operating_points(torque_nm, inv_step, p);
-        // The lookups, one node at a time (no gather in SSE2).
-        for ((loss_w, &cell), f) in base_loss_w.iter_mut().zip(&p.cell).zip(&p.fraction) {
-            let [base_w, rise_w] = self.cells[cell as i32 as usize];
-            *loss_w = base_w + rise_w * f;
-        }
+        lookups::<WIDE>(&self.cells, p, base_loss_w);
         // Rates: Simpson weight × dt/dv, 0 where nothing decelerates (the select
         // on the divisor keeps the division unconditional, so it packs), and the
         // integrands it multiplies.
@@ -613,6 +610,66 @@ impl<'a> BrakingQuadrature<'a> {
     fn summary(&self, stops: bool, sums: [f64; 5]) -> BrakingSummary {
         let (v0, v1) = (self.setup.start_speed_mps, self.setup.end_speed_mps);
         BrakingSummary::from_integrals(self.mass_kg, (v0, v1), stops && v0 > v1, sums)
+    }
+}
+
+/// Each node's generator loss, W: its cell's base plus the rise times the
+/// fraction along it. `WIDE` only where the CPU has AVX2: four nodes per pair of
+/// gathers; otherwise one node at a time (no gather in SSE2). Same sums either way.
+#[inline(always)]
+fn lookups<const WIDE: bool>(cells: &[[f64; 2]], p: &Points, loss_w: &mut [f64; PADDED]) {
+    #[cfg(target_arch = "x86_64")]
+    if WIDE {
+        // SAFETY: WIDE only where the CPU has AVX2 (the callers' check).
+        unsafe { lookups_avx2(cells, p, loss_w) };
+        return;
+    }
+    for ((loss_w, &cell), f) in loss_w.iter_mut().zip(&p.cell).zip(&p.fraction) {
+        let [base_w, rise_w] = cells[cell as i32 as usize];
+        *loss_w = base_w + rise_w * f;
+    }
+}
+
+/// [`lookups`] four nodes at a time: the cell indices converted to 32 bits and
+/// clamped into `cells` (they lie there already: the clamp only keeps a wrong
+/// index from reading outside it), one gather for the bases and one for the rises.
+///
+/// # Safety
+/// The CPU has AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn lookups_avx2(cells: &[[f64; 2]], p: &Points, loss_w: &mut [f64; PADDED]) {
+    use std::arch::x86_64::*;
+    const { assert!(PADDED % 4 == 0) };
+    // `BrakingQuadrature::new` keeps this path to maps with fewer than 2³¹ cells.
+    let last = i32::try_from(cells.len().saturating_sub(1)).unwrap_or(i32::MAX);
+    if cells.is_empty() {
+        loss_w.fill(0.0);
+        return;
+    }
+    let (lo, hi) = (_mm_setzero_si128(), _mm_set1_epi32(last));
+    let base = cells.as_ptr().cast::<f64>();
+    for j in (0..PADDED).step_by(4) {
+        // SAFETY: j + 4 ≤ PADDED, the arrays' length; every index is clamped to
+        // [0, cells.len() − 1], so both gathered values (2·i and 2·i + 1 f64s
+        // from the start) lie in `cells`.
+        unsafe {
+            let cell = _mm256_loadu_pd(p.cell.as_ptr().add(j));
+            let i = _mm_min_epi32(_mm_max_epi32(_mm256_cvttpd_epi32(cell), lo), hi);
+            // Each cell's (base, rise) pair in one 128-bit load, four pairs
+            // transposed into bases and rises (on this machine's AMD cores two
+            // gathers cost more than the loads).
+            let pair = |k: i32| _mm_loadu_pd(base.add(2 * k as usize));
+            let (c0, c1) = (_mm_cvtsi128_si32(i), _mm_extract_epi32::<1>(i));
+            let (c2, c3) = (_mm_extract_epi32::<2>(i), _mm_extract_epi32::<3>(i));
+            let even = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(pair(c0)), pair(c2));
+            let odd = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(pair(c1)), pair(c3));
+            let base_w = _mm256_unpacklo_pd(even, odd);
+            let rise_w = _mm256_unpackhi_pd(even, odd);
+            let f = _mm256_loadu_pd(p.fraction.as_ptr().add(j));
+            let sum = _mm256_add_pd(base_w, _mm256_mul_pd(rise_w, f));
+            _mm256_storeu_pd(loss_w.as_mut_ptr().add(j), sum);
+        }
     }
 }
 
@@ -725,7 +782,7 @@ mod tests {
         for _ in 0..200 {
             let torque: [f64; BRAKE_NODES] =
                 std::array::from_fn(|_| rng.random_range(-120.0..=0.0));
-            let plain = q.run_braking(&torque, inv, &mut Scratch::new());
+            let plain = q.run_braking::<false>(&torque, inv, &mut Scratch::new());
             // SAFETY: AVX2 is present (checked above).
             let wide = unsafe { q.run_braking_avx2(&torque, inv, &mut Scratch::new()) };
             for (a, b) in [

@@ -7,7 +7,7 @@
 //! each already resolved to the cell it lands in, counted from the next stage's
 //! first node; the laps of a race share one such block per segment (a 7-lap race's
 //! table is a seventh of its stages'), and the pass adds the next stage's row. A
-//! backward pass is then a tight loop of loads, gathers and multiply-adds, built
+//! backward pass is then a tight loop of loads and multiply-adds, built
 //! for AVX2 where the CPU has it (the same sums, so the same bits).
 
 use std::ops::Range;
@@ -243,21 +243,16 @@ impl Pass<'_> {
         }
     }
 
-    /// [`Pass::run`] compiled for AVX2 (the gathers and conversions four or eight
+    /// [`Pass::run`] compiled for AVX2 (the lerps and conversions four or eight
     /// wide instead of two), chosen at run time where the CPU has it.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn run_avx2(&mut self) {
-        // The gathers index a row with 32-bit offsets.
-        if self.stride <= i32::MAX as usize {
-            self.run::<true>();
-        } else {
-            self.run::<false>();
-        }
+        self.run::<true>();
     }
 
     /// Fills the policy, stage by stage from the last; with `WIDE` (only from
-    /// [`Pass::run_avx2`], rows shorter than 2³¹), with AVX2 gathers.
+    /// [`Pass::run_avx2`]), with AVX2 lerps.
     #[inline(always)]
     fn run<const WIDE: bool>(&mut self) {
         let (t, grid) = (self.table, self.grid);
@@ -452,8 +447,8 @@ fn resolved(c: u32, next_row: u32, done: u32, last_cell: u32) -> u32 {
 }
 
 /// `out[j] = add[j] + lerp(row, cell[j], frac[j])` for every node `j`. With
-/// `WIDE` (only inside [`Pass::run_avx2`], `row` shorter than 2³¹), four nodes at
-/// a time by AVX2 gathers; the same sums either way, so the same bits.
+/// `WIDE` (only inside [`Pass::run_avx2`]), four nodes at a time in AVX2; the
+/// same sums either way, so the same bits.
 ///
 /// # Safety
 /// Every cell has its next node in `row`: `cell[j] + 1 < row.len()`
@@ -485,11 +480,11 @@ unsafe fn add_lerp<const WIDE: bool>(
 }
 
 /// [`add_lerp`]'s nodes four at a time, up to the last whole four; returns how
-/// many it did. One 64-bit gather per four nodes reads each cell's two values.
+/// many it did. Each cell's two values come in one 64-bit load, four loads to a
+/// vector (on this machine's AMD cores a gather cost more than the four loads).
 ///
 /// # Safety
-/// The CPU has AVX2; the slices have one length; every `cell[j] + 1 < row.len()`
-/// and `row.len() <= i32::MAX`.
+/// The CPU has AVX2; the slices have one length; every `cell[j] + 1 < row.len()`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn add_lerp_avx2(
@@ -501,15 +496,18 @@ unsafe fn add_lerp_avx2(
 ) -> usize {
     use std::arch::x86_64::*;
     let whole = out.len() / 4 * 4;
-    let base = row.as_ptr().cast::<i64>();
+    let base = row.as_ptr();
     // Lanes 0, 2, 4, 6 (each cell's value) low, 1, 3, 5, 7 (its next) high.
     let split = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
     for j in (0..whole).step_by(4) {
-        // SAFETY: j + 4 ≤ the slices' length; each gathered cell and its next
-        // node lie in `row` (the caller's bound), at offsets below 2³¹.
+        // SAFETY: j + 4 ≤ the slices' length; each loaded cell and its next
+        // node lie in `row` (the caller's bound).
         unsafe {
-            let idx = _mm_loadu_si128(cell.as_ptr().add(j).cast());
-            let pairs = _mm256_i32gather_epi64::<4>(base, idx);
+            let pair = |k: usize| {
+                let at = base.add(*cell.get_unchecked(j + k) as usize);
+                at.cast::<i64>().read_unaligned()
+            };
+            let pairs = _mm256_setr_epi64x(pair(0), pair(1), pair(2), pair(3));
             let sorted = _mm256_permutevar8x32_ps(_mm256_castsi256_ps(pairs), split);
             let a = _mm256_cvtps_pd(_mm256_castps256_ps128(sorted));
             let b = _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(sorted));
@@ -631,7 +629,7 @@ mod tests {
         assert_eq!(resolved(5, 0, done, last_cell), 5);
     }
 
-    /// The AVX2 gathers give the scalar loop's bits, on every length (the tail
+    /// The AVX2 lerp gives the scalar loop's bits, on every length (the tail
     /// past the last four included) and on cells at the row's end.
     #[test]
     fn the_wide_lerp_matches_the_scalar_one_to_the_bit() {
