@@ -243,22 +243,23 @@ pub fn optimize_strategy_dp_observed(
     brake: BrakeMode,
     settings: &DpSettings,
     cancel: &AtomicBool,
-    observe: impl FnMut(&Progress),
+    observe: impl FnMut(&Progress) + Send,
 ) -> Option<DpOutcome> {
     optimize_strategy_dp_staged(scenario, brake, settings, cancel, observe, |_| {})
 }
 
 /// As [`optimize_strategy_dp_observed`], telling `planned` of the plan as soon
-/// as it is found, before the price of drivability and the resolution check
-/// (what the app puts on screen while they run): the outcome so far, without
-/// them.
+/// as it is found (what the app puts on screen while the rest runs): the outcome
+/// so far, without the price of drivability (searched beside the plan, on the
+/// other core) and the resolution check (after it). `observe` and `planned`
+/// may be called from a thread of rayon's pool.
 pub fn optimize_strategy_dp_staged(
     scenario: &Scenario,
     brake: BrakeMode,
     settings: &DpSettings,
     cancel: &AtomicBool,
-    observe: impl FnMut(&Progress),
-    mut planned: impl FnMut(&DpOutcome),
+    observe: impl FnMut(&Progress) + Send,
+    mut planned: impl FnMut(&DpOutcome) + Send,
 ) -> Option<DpOutcome> {
     let course = Course::new(scenario);
     let start = Start {
@@ -277,7 +278,7 @@ pub fn optimize_strategy_dp_staged(
 /// Who hears of a solve: every multiplier tried, and the plan once found.
 struct Watch<'p, O> {
     observe: O,
-    planned: &'p mut dyn FnMut(&DpOutcome),
+    planned: &'p mut (dyn FnMut(&DpOutcome) + Send),
 }
 
 /// The DP of the rest of the race from `state`, a state at the start of race
@@ -414,7 +415,7 @@ fn solve_from(
     start: Start,
     hint: Option<f64>,
     cancel: &AtomicBool,
-    watch: Watch<impl FnMut(&Progress)>,
+    watch: Watch<impl FnMut(&Progress) + Send>,
 ) -> Option<DpOutcome> {
     let Watch {
         mut observe,
@@ -433,37 +434,42 @@ fn solve_from(
     let table = Table::build(&ctx, &grid, &samples, cancel)?;
     let built = samples.runs() + table.runs();
     let pool = Pool::default();
-    let mut run = |ctx: &Ctx, table: &Table, grid: &Grid, near: Option<Near>| {
-        search(
-            ctx,
-            table,
-            grid,
-            settings,
-            near,
-            &pool,
-            &mut step,
-            cancel,
-            &mut observe,
-        )
-    };
-    let found = run(&ctx, &table, &grid, hint.map(Near::Replan))?;
-    let (found, refined_j) = refined(
-        &ctx,
-        settings.refine,
-        &samples,
-        &grid,
-        found,
+    let level = Level {
+        settings,
+        samples: &samples,
+        grid: &grid,
+        table: &table,
+        pool: &pool,
         cancel,
-        &mut run,
-    )?;
-    let mut o = outcome(&ctx, &grid, found, built);
-    o.refined_j = refined_j;
-    planned(&o);
-    if settings.price_of_drivability && scenario.drivability.constrains(scenario.limits.segment_m) {
-        let free = scenario.unconstrained();
-        let fctx = context(&free, course, brake, settings, start);
-        let f = run(&fctx, &table, &grid, None)?;
-        let (f, _) = refined(&fctx, settings.refine, &samples, &grid, f, cancel, &mut run)?;
+    };
+    let price =
+        settings.price_of_drivability && scenario.drivability.constrains(scenario.limits.segment_m);
+    // The plan, and beside it its price of drivability: the unconstrained optimum
+    // on the same table. The two searches share the cores, each filling the
+    // other's serial stretches (its roll-outs, its guard pass); the observer
+    // hears the plan's search alone.
+    let (plan, unconstrained) = rayon::join(
+        || {
+            let near = hint.map(Near::Replan);
+            let (found, refined_j) = level.refined_search(&ctx, near, &mut step, &mut observe)?;
+            let mut o = outcome(&ctx, &grid, found, built);
+            o.refined_j = refined_j;
+            planned(&o);
+            Some(o)
+        },
+        || {
+            if !price {
+                return Some(None);
+            }
+            let free = scenario.unconstrained();
+            let fctx = context(&free, course, brake, settings, start);
+            let (found, _) = level.refined_search(&fctx, None, &mut 0, &mut |_| {})?;
+            Some(Some(found))
+        },
+    );
+    // `None` from either: cancelled.
+    let mut o = plan?;
+    if let Some(f) = unconstrained? {
         o.evaluations += f.evaluations;
         o.unconstrained = f
             .best
@@ -480,7 +486,17 @@ fn solve_from(
         let table = Table::build(&ctx, &fine, &samples, cancel)?;
         o.evaluations += table.runs();
         let hint = o.feasible.then_some(Near::OtherGrid(o.lambda_j_per_s));
-        let found = run(&ctx, &table, &fine, hint)?;
+        let found = search(
+            &ctx,
+            &table,
+            &fine,
+            settings,
+            hint,
+            &pool,
+            &mut step,
+            cancel,
+            &mut observe,
+        )?;
         o.evaluations += found.evaluations;
         o.resolution_j = found
             .best
@@ -488,6 +504,49 @@ fn solve_from(
             .map(|f| o.summary.energy_j - f.rolled.summary.energy_j);
     }
     Some(o)
+}
+
+/// What the λ searches of one solve share: the transitions on the grid, the
+/// exact runs they were read off (for a refinement's tube) and the value
+/// functions' buffers.
+struct Level<'a> {
+    settings: &'a DpSettings,
+    samples: &'a Samples,
+    grid: &'a Grid,
+    table: &'a Table,
+    pool: &'a Pool,
+    cancel: &'a AtomicBool,
+}
+
+impl Level<'_> {
+    /// The λ search of `ctx` (started near `near`), refined where the settings'
+    /// refinement applies ([`refined`]), its roll-outs counted on from `step`
+    /// and told to `observe`.
+    fn refined_search(
+        &self,
+        ctx: &Ctx,
+        near: Option<Near>,
+        step: &mut usize,
+        observe: &mut dyn FnMut(&Progress),
+    ) -> Option<(Found, Option<f64>)> {
+        let s = self.settings;
+        let mut run = |ctx: &Ctx, table: &Table, grid: &Grid, near: Option<Near>| {
+            search(
+                ctx,
+                table,
+                grid,
+                s,
+                near,
+                self.pool,
+                step,
+                self.cancel,
+                observe,
+            )
+        };
+        let found = run(ctx, self.table, self.grid, near)?;
+        let (samples, grid) = (self.samples, self.grid);
+        refined(ctx, s.refine, samples, grid, found, self.cancel, &mut run)
+    }
 }
 
 /// `found` refined where `refine` applies to the context's scenario

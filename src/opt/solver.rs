@@ -18,12 +18,15 @@ use crate::sim::{BrakeMode, Course, simulate_lap};
 /// What a running solver is told and asked: report progress, stop when cancelled.
 pub struct Control<'a> {
     cancel: Option<&'a AtomicBool>,
-    observe: &'a mut dyn FnMut(&Progress),
+    observe: &'a mut (dyn FnMut(&Progress) + Send),
 }
 
 impl<'a> Control<'a> {
     /// A control with an observer and, optionally, a cancel flag.
-    pub fn new(cancel: Option<&'a AtomicBool>, observe: &'a mut dyn FnMut(&Progress)) -> Self {
+    pub fn new(
+        cancel: Option<&'a AtomicBool>,
+        observe: &'a mut (dyn FnMut(&Progress) + Send),
+    ) -> Self {
         Self { cancel, observe }
     }
 

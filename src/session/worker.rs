@@ -348,7 +348,7 @@ fn braking_job(
     s: &Scenario,
     seed: u64,
     cancel: &AtomicBool,
-    progress: &dyn Fn(usize, f64, usize),
+    progress: &(dyn Fn(usize, f64, usize) + Sync),
 ) -> Option<Outcome> {
     let settings = GaSettings::new(defaults::BRAKING_POPULATION, seed);
     // Generations counted across the attempts, for one convergence plot.
@@ -438,7 +438,7 @@ fn sensitivity_job(
     brake: BrakeMode,
     seed: u64,
     cancel: &AtomicBool,
-    progress: &dyn Fn(usize, f64, usize),
+    progress: &(dyn Fn(usize, f64, usize) + Sync),
 ) -> Result<Option<Outcome>, ModelError> {
     let pairs = cases(
         &defaults::SWEEP_MASS_RATIOS,
