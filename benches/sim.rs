@@ -1,8 +1,8 @@
-//! Benchmarks: one braking run, one lap run, one 7-lap race with a stop per lap,
-//! the full 10-attempt braking optimisation (population 260), the strategy GA
-//! (580 × 100 generations) and DP on one lap, the DP on the 7-lap race, and the
-//! robustness Monte Carlo (10 000 runs of the lap), and the re-plan of the laps
-//! left of the 7-lap race.
+//! Benchmarks: one braking run (and one run of the braking GA's quadrature), one
+//! lap run, one 7-lap race with a stop per lap, the full 10-attempt braking
+//! optimisation (population 260), the strategy GA (580 × 100 generations) and DP
+//! on one lap, the DP on the 7-lap race, and the robustness Monte Carlo (10 000
+//! runs of the lap), and the re-plan of the laps left of the 7-lap race.
 //! `cargo bench --bench sim`.
 
 use std::hint::black_box;
@@ -15,7 +15,9 @@ use ecolap::opt::dp::{DpSettings, optimize_strategy_dp};
 use ecolap::opt::ga::GaSettings;
 use ecolap::opt::heuristic::best_pulse_and_glide;
 use ecolap::opt::strategy::{optimize_strategy_ga, strategy_settings};
-use ecolap::sim::{BrakeMode, BrakingSetup, Course, simulate_braking, simulate_lap};
+use ecolap::sim::{
+    BrakeMode, BrakingQuadrature, BrakingSetup, Course, simulate_braking, simulate_lap,
+};
 
 /// The binary's allocator ([`mimalloc`]), so the figures are what the app and
 /// the command line see.
@@ -27,6 +29,12 @@ fn runs(c: &mut Criterion) {
     let setup = BrakingSetup::paper(&s);
     c.bench_function("braking_run", |b| {
         b.iter(|| simulate_braking(black_box(&s), setup, None))
+    });
+    // The braking GA's cost: one run of the quadrature for 13 node torques.
+    let quadrature = BrakingQuadrature::new(&s.vehicle, &s.powertrain, setup);
+    let torque_nm: [f64; 13] = std::array::from_fn(|i| -4.0 * i as f64);
+    c.bench_function("braking_quadrature_run", |b| {
+        b.iter(|| quadrature.run(black_box(&torque_nm)))
     });
     let course = Course::new(&s);
     let z = best_pulse_and_glide(&s, &course, BrakeMode::Regenerative).into_actions();
