@@ -456,9 +456,8 @@ fn tournament(cost: &[f64], size: usize, rng: &mut ChaCha8Rng) -> usize {
     let mut best = rng.random_range(0..cost.len());
     for _ in 1..size.max(1) {
         let c = rng.random_range(0..cost.len());
-        if cost[c] < cost[best] {
-            best = c;
-        }
+        // Which of two random genomes is cheaper is a coin flip too.
+        best = std::hint::select_unpredictable(cost[c] < cost[best], c, best);
     }
     best
 }
