@@ -48,7 +48,11 @@ impl Axis {
 
     /// Cell index `i` and fraction `f` in [0, 1] with x ≈ nodes[i]·(1−f) + nodes[i+1]·f,
     /// clamped to the axis.
-    #[inline]
+    ///
+    /// The clamps and the uniform axis's O(1) lookup are inlined into the caller
+    /// (the lap integrator makes several per step); a non-uniform axis's binary
+    /// search is not.
+    #[inline(always)]
     pub fn locate(&self, x: f64) -> (usize, f64) {
         let n = self.nodes.len();
         let x0 = self.nodes[0];
@@ -63,6 +67,13 @@ impl Axis {
             let i = (t as usize).min(n - 2);
             return (i, (t - i as f64).clamp(0.0, 1.0));
         }
+        self.search(x)
+    }
+
+    /// [`Axis::locate`] inside a non-uniform axis (x strictly between its ends).
+    #[inline(never)]
+    fn search(&self, x: f64) -> (usize, f64) {
+        let n = self.nodes.len();
         let i = self
             .nodes
             .partition_point(|&node| node <= x)
