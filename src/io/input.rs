@@ -46,7 +46,7 @@ impl<'a> Table<'a> {
     pub fn parse(source_name: &'a str, text: &str) -> Result<Self, ModelError> {
         let mut reader = csv::ReaderBuilder::new()
             .comment(Some(b'#'))
-            .trim(csv::Trim::All)
+            .trim(csv::Trim::Headers)
             .from_reader(text.as_bytes());
         let headers = reader
             .headers()
@@ -70,7 +70,7 @@ impl<'a> Table<'a> {
     ) -> Result<Self, ModelError> {
         let mut reader = csv::ReaderBuilder::new()
             .comment(Some(b'#'))
-            .trim(csv::Trim::All)
+            .trim(csv::Trim::Headers)
             .has_headers(false)
             .flexible(true)
             .from_reader(text.as_bytes());
@@ -204,9 +204,11 @@ impl Row<'_> {
         format!("line {}, column {column_name}", self.line)
     }
 
-    /// The raw text of a cell ("" when the record is short).
+    /// The raw text of a cell, without the spaces around it ("" when the record
+    /// is short). (Trimmed here rather than by the reader, which would rebuild
+    /// every record: a fifth of reading a track.)
     pub fn raw(&self, col: usize) -> &str {
-        self.record.get(col).unwrap_or("")
+        self.record.get(col).unwrap_or("").trim()
     }
 
     /// A cell as a time, s: a number (seconds, or seconds since 1970), or an
