@@ -316,7 +316,7 @@ impl Parents<'_> {
                 let b = pick(rng);
                 // A select on the bits, not a branch: the pick is a coin
                 // flip, which no branch predictor learns (mispredicting it was
-                // a sixth of the braking optimisation).
+                // a tenth of the braking optimisation's CPU).
                 children.extend(a.iter().zip(b).map(|(x, y)| {
                     let mask = u64::from(rng.random::<bool>()).wrapping_neg();
                     f64::from_bits((x.to_bits() & mask) | (y.to_bits() & !mask))

@@ -521,7 +521,7 @@ impl<'a> BrakingQuadrature<'a> {
     /// rates and their sums (in `LANES` partial sums). Works in `scratch`
     /// (every array written before it is read, but for the reference torque's
     /// padding, which stays 0): zeroing fresh arrays each run cost a sixth of it.
-    /// `WIDE` only where the CPU has AVX2 (the map lookups then gather).
+    /// `WIDE` only where the CPU has AVX2 (the map lookups then four at a time).
     #[inline(always)]
     fn run_braking<const WIDE: bool>(
         &self,
@@ -614,8 +614,8 @@ impl<'a> BrakingQuadrature<'a> {
 }
 
 /// Each node's generator loss, W: its cell's base plus the rise times the
-/// fraction along it. `WIDE` only where the CPU has AVX2: four nodes per pair of
-/// gathers; otherwise one node at a time (no gather in SSE2). Same sums either way.
+/// fraction along it. `WIDE` only where the CPU has AVX2: four nodes at a time;
+/// otherwise one node at a time. Same sums either way.
 #[inline(always)]
 fn lookups<const WIDE: bool>(cells: &[[f64; 2]], p: &Points, loss_w: &mut [f64; PADDED]) {
     #[cfg(target_arch = "x86_64")]
@@ -632,7 +632,7 @@ fn lookups<const WIDE: bool>(cells: &[[f64; 2]], p: &Points, loss_w: &mut [f64; 
 
 /// [`lookups`] four nodes at a time: the cell indices converted to 32 bits and
 /// clamped into `cells` (they lie there already: the clamp only keeps a wrong
-/// index from reading outside it), one gather for the bases and one for the rises.
+/// index from reading outside it), each cell's two values in one load.
 ///
 /// # Safety
 /// The CPU has AVX2.
@@ -640,25 +640,25 @@ fn lookups<const WIDE: bool>(cells: &[[f64; 2]], p: &Points, loss_w: &mut [f64; 
 #[target_feature(enable = "avx2")]
 unsafe fn lookups_avx2(cells: &[[f64; 2]], p: &Points, loss_w: &mut [f64; PADDED]) {
     use std::arch::x86_64::*;
-    const { assert!(PADDED % 4 == 0) };
-    // `BrakingQuadrature::new` keeps this path to maps with fewer than 2³¹ cells.
-    let last = i32::try_from(cells.len().saturating_sub(1)).unwrap_or(i32::MAX);
+    const { assert!(PADDED.is_multiple_of(4)) };
     if cells.is_empty() {
         loss_w.fill(0.0);
         return;
     }
+    // `BrakingQuadrature::new` keeps this path to maps with fewer than 2³¹ cells.
+    let last = i32::try_from(cells.len() - 1).unwrap_or(i32::MAX);
     let (lo, hi) = (_mm_setzero_si128(), _mm_set1_epi32(last));
     let base = cells.as_ptr().cast::<f64>();
     for j in (0..PADDED).step_by(4) {
         // SAFETY: j + 4 ≤ PADDED, the arrays' length; every index is clamped to
-        // [0, cells.len() − 1], so both gathered values (2·i and 2·i + 1 f64s
+        // [0, cells.len() − 1], so both values loaded (2·i and 2·i + 1 f64s
         // from the start) lie in `cells`.
         unsafe {
             let cell = _mm256_loadu_pd(p.cell.as_ptr().add(j));
             let i = _mm_min_epi32(_mm_max_epi32(_mm256_cvttpd_epi32(cell), lo), hi);
             // Each cell's (base, rise) pair in one 128-bit load, four pairs
             // transposed into bases and rises (on this machine's AMD cores two
-            // gathers cost more than the loads).
+            // AVX2 gathers cost more than the four loads).
             let pair = |k: i32| _mm_loadu_pd(base.add(2 * k as usize));
             let (c0, c1) = (_mm_cvtsi128_si32(i), _mm_extract_epi32::<1>(i));
             let (c2, c3) = (_mm_extract_epi32::<2>(i), _mm_extract_epi32::<3>(i));
