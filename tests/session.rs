@@ -739,7 +739,10 @@ fn the_race_day_tab_follows_a_headerless_logger_by_its_column_map() {
 
 /// Self-consistency: the live DP job tells its plan first (unpriced) and then
 /// its last word, the same plan priced against the unconstrained optimum it
-/// searched on its own transitions: the separate solve's, to the bit.
+/// searched on its own transitions: the separate solve's, to the bit. (The
+/// price is searched beside the plan, so the two messages may land in one
+/// poll, the last word then standing for the plan; the order of the solve's
+/// own words is `the_staged_dp_tells_its_plan_unpriced_before_its_priced_outcome`.)
 #[test]
 fn the_dp_job_sends_its_plan_before_its_price_from_the_same_solve() {
     use ecolap::session::worker::{Job, Message};
@@ -770,13 +773,41 @@ fn the_dp_job_sends_its_plan_before_its_price_from_the_same_solve() {
     let Some(Outcome::Strategy { z, priced, .. }) = last else {
         panic!("{last:?}");
     };
-    assert_eq!(
-        plan.as_ref(),
-        Some(&z),
-        "the plan told first is the last word's"
-    );
+    if let Some(plan) = &plan {
+        assert_eq!(plan, &z, "the plan told first is the last word's");
+    }
     let never = std::sync::atomic::AtomicBool::new(false);
     let separate = ecolap::opt::price::unconstrained_optimum(&s, BrakeMode::Regenerative, &never);
     assert!(separate.is_some());
     assert_eq!(priced, Some(separate));
+}
+
+/// Self-consistency: a staged DP solve tells its plan once, before it returns
+/// and without its price of drivability (searched beside it), and returns the
+/// same plan priced.
+#[test]
+fn the_staged_dp_tells_its_plan_unpriced_before_its_priced_outcome() {
+    use ecolap::opt::dp::optimize_strategy_dp_staged;
+    use ecolap::sim::BrakeMode;
+    let s = ecolap::model::Scenario::default_embedded();
+    let settings = DpSettings {
+        price_of_drivability: true,
+        ..DpSettings::default()
+    };
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let mut told = Vec::new();
+    let o = optimize_strategy_dp_staged(
+        &s,
+        BrakeMode::Regenerative,
+        &settings,
+        &never,
+        |_| {},
+        |p| told.push((p.z.clone(), p.unconstrained)),
+    )
+    .expect("not cancelled");
+    assert_eq!(told.len(), 1, "the plan is told once");
+    let (z, unconstrained) = &told[0];
+    assert_eq!(z, &o.z, "the plan told is the plan returned");
+    assert_eq!(*unconstrained, None, "the plan is told before its price");
+    assert!(o.unconstrained.is_some(), "the outcome is priced");
 }
